@@ -1,0 +1,218 @@
+//! Scalar functions of one coordinate that drive the axes of a custom joint, as OpenSim's
+//! `SpatialTransform` does: constant, linear, natural cubic spline, polynomial, multiplier.
+//!
+//! Each function gives its value and first and second derivatives, which the custom joint's
+//! motion subspace and bias acceleration need.
+
+use crate::scalar::Real;
+
+/// Why a function definition is invalid.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FunctionError {
+    /// A spline needs at least two knots.
+    #[error("a spline needs at least 2 points, got {0}")]
+    TooFewPoints(usize),
+    /// `x` and `y` have different lengths.
+    #[error("spline x has {x} values but y has {y}")]
+    LengthMismatch {
+        /// Number of abscissae.
+        x: usize,
+        /// Number of ordinates.
+        y: usize,
+    },
+    /// Knots must be strictly increasing.
+    #[error("spline x values must be strictly increasing (x[{index}] = {value} is not above the previous one)")]
+    Unsorted {
+        /// Index of the offending knot.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// A coefficient or knot is NaN or infinite.
+    #[error("function values must be finite")]
+    NotFinite,
+    /// A polynomial needs at least one coefficient.
+    #[error("a polynomial needs at least one coefficient")]
+    EmptyPolynomial,
+}
+
+/// A natural cubic spline through `(x_i, y_i)`: second derivative zero at both ends,
+/// extrapolated linearly beyond the knots.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NaturalCubicSpline {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    /// Second derivatives at the knots (the spline moments).
+    m: Vec<f64>,
+}
+
+impl NaturalCubicSpline {
+    /// Fits the spline, solving the tridiagonal system for the moments (Thomas algorithm).
+    pub fn new(x: Vec<f64>, y: Vec<f64>) -> Result<Self, FunctionError> {
+        if x.len() != y.len() {
+            return Err(FunctionError::LengthMismatch { x: x.len(), y: y.len() });
+        }
+        let n = x.len();
+        if n < 2 {
+            return Err(FunctionError::TooFewPoints(n));
+        }
+        if x.iter().chain(y.iter()).any(|v| !v.is_finite()) {
+            return Err(FunctionError::NotFinite);
+        }
+        for i in 1..n {
+            if x[i] <= x[i - 1] {
+                return Err(FunctionError::Unsorted { index: i, value: x[i] });
+            }
+        }
+        let mut m = vec![0.0; n];
+        if n > 2 {
+            let k = n - 2;
+            let mut diag = vec![0.0; k];
+            let mut rhs = vec![0.0; k];
+            let mut upper = vec![0.0; k];
+            for j in 0..k {
+                let i = j + 1;
+                let h0 = x[i] - x[i - 1];
+                let h1 = x[i + 1] - x[i];
+                diag[j] = 2.0 * (h0 + h1);
+                upper[j] = h1;
+                rhs[j] = 6.0 * ((y[i + 1] - y[i]) / h1 - (y[i] - y[i - 1]) / h0);
+            }
+            for j in 1..k {
+                let lower = x[j + 1] - x[j];
+                let w = lower / diag[j - 1];
+                diag[j] -= w * upper[j - 1];
+                rhs[j] -= w * rhs[j - 1];
+            }
+            m[k] = rhs[k - 1] / diag[k - 1];
+            for j in (0..k - 1).rev() {
+                m[j + 1] = (rhs[j] - upper[j] * m[j + 2]) / diag[j];
+            }
+        }
+        Ok(Self { x, y, m })
+    }
+    /// Knot abscissae.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+    /// Knot ordinates.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+    /// Value and first two derivatives at `t`.
+    pub fn eval<T: Real>(&self, t: T) -> (T, T, T) {
+        let n = self.x.len();
+        let tv = t.value();
+        if tv <= self.x[0] || tv >= self.x[n - 1] {
+            let (i, j) = if tv <= self.x[0] { (0, 1) } else { (n - 2, n - 1) };
+            let xe = if tv <= self.x[0] { self.x[0] } else { self.x[n - 1] };
+            let ye = if tv <= self.x[0] { self.y[0] } else { self.y[n - 1] };
+            let slope = self.slope_at_end(i, j, tv <= self.x[0]);
+            return (T::c(ye) + (t - T::c(xe)) * slope, T::c(slope), T::zero());
+        }
+        let i = match self.x.binary_search_by(|v| v.total_cmp(&tv)) {
+            Ok(k) => k.min(n - 2),
+            Err(k) => k - 1,
+        };
+        let h = self.x[i + 1] - self.x[i];
+        let a = (T::c(self.x[i + 1]) - t) / h;
+        let b = (t - T::c(self.x[i])) / h;
+        let (m0, m1) = (self.m[i], self.m[i + 1]);
+        let value = a * self.y[i]
+            + b * self.y[i + 1]
+            + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h / 6.0);
+        let d1 = T::c((self.y[i + 1] - self.y[i]) / h)
+            + (-(a * a * 3.0 - 1.0) * m0 + (b * b * 3.0 - 1.0) * m1) * (h / 6.0);
+        let d2 = a * m0 + b * m1;
+        (value, d1, d2)
+    }
+    fn slope_at_end(&self, i: usize, j: usize, start: bool) -> f64 {
+        let h = self.x[j] - self.x[i];
+        let s = (self.y[j] - self.y[i]) / h;
+        if start {
+            s - h * (2.0 * self.m[i] + self.m[j]) / 6.0
+        } else {
+            s + h * (self.m[i] + 2.0 * self.m[j]) / 6.0
+        }
+    }
+}
+
+/// A function of one coordinate.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Function {
+    /// `f(x) = value`.
+    Constant(f64),
+    /// `f(x) = slope · x + intercept`.
+    Linear {
+        /// Slope.
+        slope: f64,
+        /// Value at zero.
+        intercept: f64,
+    },
+    /// A natural cubic spline.
+    NaturalCubicSpline(NaturalCubicSpline),
+    /// `f(x) = Σ c_k x^(n-1-k)`, coefficients from the highest power down (OpenSim's order).
+    Polynomial(Vec<f64>),
+    /// `f(x) = scale · g(x)`.
+    Multiplier {
+        /// The factor.
+        scale: f64,
+        /// The scaled function.
+        function: Box<Function>,
+    },
+}
+
+impl Function {
+    /// The identity `f(x) = x`.
+    pub fn identity() -> Self {
+        Function::Linear { slope: 1.0, intercept: 0.0 }
+    }
+    /// Checks coefficients.
+    pub fn validate(&self) -> Result<(), FunctionError> {
+        match self {
+            Function::Constant(v) if !v.is_finite() => Err(FunctionError::NotFinite),
+            Function::Linear { slope, intercept } if !(slope.is_finite() && intercept.is_finite()) => {
+                Err(FunctionError::NotFinite)
+            }
+            Function::Polynomial(c) if c.is_empty() => Err(FunctionError::EmptyPolynomial),
+            Function::Polynomial(c) if c.iter().any(|v| !v.is_finite()) => Err(FunctionError::NotFinite),
+            Function::Multiplier { scale, function } => {
+                if !scale.is_finite() {
+                    return Err(FunctionError::NotFinite);
+                }
+                function.validate()
+            }
+            _ => Ok(()),
+        }
+    }
+    /// True when the function ignores its argument.
+    pub fn is_constant(&self) -> bool {
+        match self {
+            Function::Constant(_) => true,
+            Function::Polynomial(c) => c.len() <= 1,
+            Function::Multiplier { scale, function } => *scale == 0.0 || function.is_constant(),
+            _ => false,
+        }
+    }
+    /// Value, first and second derivative at `x`.
+    pub fn eval<T: Real>(&self, x: T) -> (T, T, T) {
+        match self {
+            Function::Constant(v) => (T::c(*v), T::zero(), T::zero()),
+            Function::Linear { slope, intercept } => (x * *slope + *intercept, T::c(*slope), T::zero()),
+            Function::NaturalCubicSpline(s) => s.eval(x),
+            Function::Polynomial(c) => {
+                let (mut p, mut d1, mut d2) = (T::zero(), T::zero(), T::zero());
+                for &ck in c {
+                    d2 = d2 * x + d1 * 2.0;
+                    d1 = d1 * x + p;
+                    p = p * x + ck;
+                }
+                (p, d1, d2)
+            }
+            Function::Multiplier { scale, function } => {
+                let (v, d1, d2) = function.eval(x);
+                (v * *scale, d1 * *scale, d2 * *scale)
+            }
+        }
+    }
+}

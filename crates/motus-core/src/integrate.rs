@@ -1,0 +1,298 @@
+//! Time integration of `M(q) v̇ + b(q, v) = τ(t, q, v)` with forward dynamics by ABA:
+//! semi-implicit (symplectic) Euler, classical RK4, and adaptive Dormand-Prince 5(4)
+//! (Hairer, Nørsett & Wanner, Solving ODEs I, §II.5) with its embedded error estimate.
+//! Quaternions are integrated through `q̇ = ½ q ⊗ (0, ω)` and renormalized after every step.
+
+use crate::aba::{aba, DynamicsError};
+use crate::data::Data;
+use crate::model::Model;
+
+/// Which integration scheme to use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integrator {
+    /// `v ← v + h a(q, v)`, then `q ← q ⊕ h v` (first order, symplectic), fixed step.
+    SemiImplicitEuler {
+        /// Step (s).
+        step: f64,
+    },
+    /// Classical fourth-order Runge-Kutta, fixed step.
+    Rk4 {
+        /// Step (s).
+        step: f64,
+    },
+    /// Dormand-Prince 5(4) with step-size control.
+    DormandPrince {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+        /// Largest step (s).
+        max_step: f64,
+    },
+}
+
+/// Why a simulation stopped early.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    /// The state became NaN or infinite.
+    #[error("at t = {time:.6} s the state of '{coordinate}' is not finite")]
+    NotFinite {
+        /// Time (s).
+        time: f64,
+        /// Name of the first non-finite entry.
+        coordinate: String,
+    },
+    /// The adaptive step fell below its floor.
+    #[error("at t = {time:.6} s the step size fell to {step:.3e} s (stiff or singular dynamics)")]
+    StepSizeUnderflow {
+        /// Time (s).
+        time: f64,
+        /// The step (s).
+        step: f64,
+    },
+    /// Forward dynamics failed.
+    #[error("at t = {time:.6} s: {source}")]
+    Dynamics {
+        /// Time (s).
+        time: f64,
+        /// Cause.
+        source: DynamicsError,
+    },
+}
+
+/// Counters of one simulation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SimulationStats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps (adaptive only).
+    pub rejected: usize,
+    /// Calls to forward dynamics.
+    pub evaluations: usize,
+}
+
+const A: [[f64; 6]; 6] = [
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+];
+const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+/// Fifth-order minus fourth-order weights.
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+
+/// A reusable simulator: state `y = (q, v)` of size nq + nv and all stage buffers.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    /// The integration scheme.
+    pub integrator: Integrator,
+    data: Data<f64>,
+    tau: Vec<f64>,
+    k: [Vec<f64>; 7],
+    y_stage: Vec<f64>,
+    y_new: Vec<f64>,
+    h: f64,
+    fsal_valid: bool,
+}
+
+impl Simulator {
+    /// Allocates the buffers for `model`.
+    pub fn new(model: &Model, integrator: Integrator) -> Self {
+        let n = model.nq + model.nv;
+        let h0 = match integrator {
+            Integrator::SemiImplicitEuler { step } | Integrator::Rk4 { step } => step,
+            Integrator::DormandPrince { max_step, .. } => max_step.min(1e-3),
+        };
+        Self {
+            integrator,
+            data: Data::new(model),
+            tau: vec![0.0; model.nv],
+            k: std::array::from_fn(|_| vec![0.0; n]),
+            y_stage: vec![0.0; n],
+            y_new: vec![0.0; n],
+            h: h0,
+            fsal_valid: false,
+        }
+    }
+
+    /// `dy/dt = (q̇(q, v), a(q, v, τ))` into `out`.
+    fn derivative<F>(&mut self, model: &Model, t: f64, y: &[f64], out_index: usize, torque: &mut F) -> Result<(), SimulationError>
+    where
+        F: FnMut(f64, &[f64], &[f64], &mut [f64]),
+    {
+        let (q, v) = y.split_at(model.nq);
+        self.tau.fill(0.0);
+        torque(t, q, v, &mut self.tau);
+        let ddq = aba(model, &mut self.data, q, v, &self.tau, None)
+            .map_err(|source| SimulationError::Dynamics { time: t, source })?;
+        let out = &mut self.k[out_index];
+        out[model.nq..].copy_from_slice(ddq.as_slice());
+        model.qdot(q, v, &mut out[..model.nq]);
+        Ok(())
+    }
+
+    fn check_finite(model: &Model, t: f64, y: &[f64]) -> Result<(), SimulationError> {
+        if let Some(i) = y.iter().position(|x| !x.is_finite()) {
+            let coordinate = if i < model.nq { model.q_names[i].clone() } else { format!("{} (speed)", model.v_names[i - model.nq]) };
+            return Err(SimulationError::NotFinite { time: t, coordinate });
+        }
+        Ok(())
+    }
+
+    /// Integrates from `t0` to `t1`, with the state `y = [q; v]` updated in place. `torque`
+    /// writes the joint torques for `(t, q, v)` (pre-zeroed). `observe(t, y)` is called at
+    /// the start and after every accepted step.
+    pub fn simulate<F, O>(
+        &mut self,
+        model: &Model,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        mut torque: F,
+        mut observe: O,
+    ) -> Result<SimulationStats, SimulationError>
+    where
+        F: FnMut(f64, &[f64], &[f64], &mut [f64]),
+        O: FnMut(f64, &[f64]),
+    {
+        assert_eq!(y.len(), model.nq + model.nv, "state must be [q; v]");
+        let mut stats = SimulationStats::default();
+        let mut t = t0;
+        self.fsal_valid = false;
+        observe(t, y);
+        while t < t1 - 1e-14 * t1.abs().max(1.0) {
+            match self.integrator {
+                Integrator::SemiImplicitEuler { step } => {
+                    let h = step.min(t1 - t);
+                    self.derivative(model, t, y, 0, &mut torque)?;
+                    stats.evaluations += 1;
+                    let (q, v) = y.split_at_mut(model.nq);
+                    for (vi, ai) in v.iter_mut().zip(&self.k[0][model.nq..]) {
+                        *vi += h * ai;
+                    }
+                    self.y_new[..model.nq].copy_from_slice(q);
+                    model.integrate(&self.y_new[..model.nq], v, h, q);
+                    t += h;
+                }
+                Integrator::Rk4 { step } => {
+                    let h = step.min(t1 - t);
+                    self.rk4_step(model, t, h, y, &mut torque)?;
+                    stats.evaluations += 4;
+                    t += h;
+                }
+                Integrator::DormandPrince { rtol, atol, max_step } => {
+                    let accepted = self.dopri_step(model, t, t1, y, rtol, atol, max_step, &mut torque, &mut stats)?;
+                    t = accepted;
+                }
+            }
+            model.normalize(&mut y[..model.nq]);
+            Self::check_finite(model, t, y)?;
+            stats.steps += 1;
+            observe(t, y);
+        }
+        Ok(stats)
+    }
+
+    fn rk4_step<F>(&mut self, model: &Model, t: f64, h: f64, y: &mut [f64], torque: &mut F) -> Result<(), SimulationError>
+    where
+        F: FnMut(f64, &[f64], &[f64], &mut [f64]),
+    {
+        let n = y.len();
+        self.derivative(model, t, y, 0, torque)?;
+        for (stage, (frac, src)) in [(0.5, 0), (0.5, 1), (1.0, 2)].into_iter().enumerate() {
+            for i in 0..n {
+                self.y_stage[i] = y[i] + frac * h * self.k[src][i];
+            }
+            let ys = std::mem::take(&mut self.y_stage);
+            let r = self.derivative(model, t + frac * h, &ys, stage + 1, torque);
+            self.y_stage = ys;
+            r?;
+        }
+        for i in 0..n {
+            y[i] += h / 6.0 * (self.k[0][i] + 2.0 * self.k[1][i] + 2.0 * self.k[2][i] + self.k[3][i]);
+        }
+        Ok(())
+    }
+
+    /// One accepted Dormand-Prince step (retrying smaller steps as needed); returns the new time.
+    #[allow(clippy::too_many_arguments)]
+    fn dopri_step<F>(
+        &mut self,
+        model: &Model,
+        t: f64,
+        t1: f64,
+        y: &mut [f64],
+        rtol: f64,
+        atol: f64,
+        max_step: f64,
+        torque: &mut F,
+        stats: &mut SimulationStats,
+    ) -> Result<f64, SimulationError>
+    where
+        F: FnMut(f64, &[f64], &[f64], &mut [f64]),
+    {
+        let n = y.len();
+        if !self.fsal_valid {
+            self.derivative(model, t, y, 0, torque)?;
+            stats.evaluations += 1;
+            self.fsal_valid = true;
+        }
+        loop {
+            let h = self.h.min(max_step).min(t1 - t);
+            if h < 1e-14 * t.abs().max(1.0) {
+                return Err(SimulationError::StepSizeUnderflow { time: t, step: h });
+            }
+            for s in 1..7 {
+                for i in 0..n {
+                    let mut acc = 0.0;
+                    for (j, aij) in A[s - 1].iter().enumerate().take(s) {
+                        acc += aij * self.k[j][i];
+                    }
+                    self.y_stage[i] = y[i] + h * acc;
+                }
+                let ys = std::mem::take(&mut self.y_stage);
+                let r = self.derivative(model, t + C[s] * h, &ys, s, torque);
+                if s == 6 {
+                    self.y_new.copy_from_slice(&ys);
+                }
+                self.y_stage = ys;
+                r?;
+                stats.evaluations += 1;
+            }
+            let mut err = 0.0;
+            for i in 0..n {
+                let mut e = 0.0;
+                for (j, ej) in E.iter().enumerate() {
+                    e += ej * self.k[j][i];
+                }
+                let sc = atol + rtol * y[i].abs().max(self.y_new[i].abs());
+                err += (h * e / sc).powi(2);
+            }
+            let err = (err / n as f64).sqrt();
+            if !err.is_finite() {
+                self.h = h * 0.1;
+                stats.rejected += 1;
+                continue;
+            }
+            let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
+            if err <= 1.0 {
+                y.copy_from_slice(&self.y_new);
+                self.k.swap(0, 6);
+                self.h = h * factor;
+                return Ok(t + h);
+            }
+            stats.rejected += 1;
+            self.h = h * factor.min(1.0);
+        }
+    }
+}

@@ -1,0 +1,317 @@
+//! Built-in models: the seed-002 sagittal arm and a 40-DOF human.
+
+use crate::model::{BodySpec, Coordinate, CoordinateKind, JointKind, JointSpec, Model, ModelBuilder};
+use crate::spatial::Pose;
+use nalgebra::{Matrix3, Vector3};
+
+/// Segment parameters of the two-segment arm, for closed-form checks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmParameters {
+    /// Upper-arm mass (kg).
+    pub m1: f64,
+    /// Forearm-and-hand mass (kg).
+    pub m2: f64,
+    /// Shoulder-to-elbow length (m).
+    pub l1: f64,
+    /// Elbow-to-hand length (m).
+    pub l2: f64,
+    /// Shoulder to upper-arm centre of mass (m).
+    pub d1: f64,
+    /// Elbow to forearm centre of mass (m).
+    pub d2: f64,
+    /// Upper-arm inertia about its centre of mass, sagittal axis (kg·m²).
+    pub i1: f64,
+    /// Forearm-and-hand inertia about its centre of mass, sagittal axis (kg·m²).
+    pub i2: f64,
+}
+
+impl ArmParameters {
+    /// Winter (2009, Biomechanics and Motor Control of Human Movement, table 4.1) for a body
+    /// of `mass` kg and `height` m: upper arm 0.028 M, length 0.186 H, centre of mass 0.436
+    /// from the shoulder, radius of gyration 0.322 L; forearm and hand 0.022 M, forearm
+    /// 0.146 H, centre of mass 0.682 of it from the elbow, radius of gyration 0.468 of it;
+    /// the hand point lies at the hand's centre of mass, 0.506 of the hand length 0.108 H
+    /// past the wrist.
+    pub fn winter(mass: f64, height: f64) -> Self {
+        let l1 = 0.186 * height;
+        let forearm = 0.146 * height;
+        let l2 = forearm + 0.506 * 0.108 * height;
+        let (m1, m2) = (0.028 * mass, 0.022 * mass);
+        Self {
+            m1,
+            m2,
+            l1,
+            l2,
+            d1: 0.436 * l1,
+            d2: 0.682 * forearm,
+            i1: m1 * (0.322 * l1).powi(2),
+            i2: m2 * (0.468 * forearm).powi(2),
+        }
+    }
+}
+
+fn revolute(name: &str, axis: Vector3<f64>, at: Vector3<f64>, coord: &str, range_deg: [f64; 2]) -> JointSpec {
+    let mut c = Coordinate::new(coord, CoordinateKind::Rotational);
+    c.range = [range_deg[0].to_radians(), range_deg[1].to_radians()];
+    JointSpec {
+        name: name.into(),
+        kind: JointKind::Revolute { axis },
+        placement: Pose::new(Matrix3::identity(), at),
+        coordinates: vec![c],
+    }
+}
+
+/// The seed-002 two-segment sagittal arm (70 kg, 1.70 m adult, Winter's ratios): shoulder and
+/// elbow flexion about `z`, angles from the downward vertical, gravity `(0, −9.81, 0)`, a
+/// marker `hand` at the end point. The axial (long-axis) inertia of each segment, absent from
+/// the planar model, is set to a tenth of the transverse one.
+pub fn arm2() -> Model {
+    arm2_with(&ArmParameters::winter(70.0, 1.70))
+}
+
+/// The two-segment arm with given parameters.
+pub fn arm2_with(p: &ArmParameters) -> Model {
+    let inertia = |i: f64| Matrix3::from_diagonal(&Vector3::new(i, 0.1 * i, i));
+    let mut b = ModelBuilder::new("arm2");
+    b.gravity = Vector3::new(0.0, -9.81, 0.0);
+    b.bodies.push(BodySpec {
+        name: "upper_arm".into(),
+        parent: "ground".into(),
+        mass: p.m1,
+        com: Vector3::new(0.0, -p.d1, 0.0),
+        inertia_com: inertia(p.i1),
+        massless: false,
+        joint: revolute("shoulder", Vector3::z(), Vector3::zeros(), "shoulder_flexion", [-90.0, 180.0]),
+    });
+    b.bodies.push(BodySpec {
+        name: "forearm".into(),
+        parent: "upper_arm".into(),
+        mass: p.m2,
+        com: Vector3::new(0.0, -p.d2, 0.0),
+        inertia_com: inertia(p.i2),
+        massless: false,
+        joint: revolute("elbow", Vector3::z(), Vector3::new(0.0, -p.l1, 0.0), "elbow_flexion", [0.0, 150.0]),
+    });
+    b.markers.push(("elbow".into(), "forearm".into(), Vector3::zeros()));
+    b.markers.push(("hand".into(), "forearm".into(), Vector3::new(0.0, -p.l2, 0.0)));
+    b.compile().expect("the built-in arm is valid")
+}
+
+/// One de Leva (1996, J. Biomech. 29(9), table 4, males; head from vertex to cervicale, upper
+/// trunk from suprasternale) segment: mass fraction, length (m, for
+/// a 1.741 m reference), centre of mass as a fraction of the length from the proximal end,
+/// radii of gyration (fractions of the length) about the sagittal (y), transverse (x) and
+/// longitudinal axes.
+struct Segment {
+    mass_fraction: f64,
+    length: f64,
+    com_fraction: f64,
+    r_sagittal: f64,
+    r_transverse: f64,
+    r_longitudinal: f64,
+}
+
+const HEAD: Segment = Segment { mass_fraction: 0.0694, length: 0.2429, com_fraction: 0.5002, r_sagittal: 0.303, r_transverse: 0.315, r_longitudinal: 0.261 };
+const UPPER_TRUNK: Segment = Segment { mass_fraction: 0.1596, length: 0.1707, com_fraction: 0.2999, r_sagittal: 0.716, r_transverse: 0.454, r_longitudinal: 0.659 };
+const MIDDLE_TRUNK: Segment = Segment { mass_fraction: 0.1633, length: 0.2155, com_fraction: 0.4502, r_sagittal: 0.482, r_transverse: 0.383, r_longitudinal: 0.468 };
+const LOWER_TRUNK: Segment = Segment { mass_fraction: 0.1117, length: 0.1457, com_fraction: 0.6115, r_sagittal: 0.615, r_transverse: 0.551, r_longitudinal: 0.587 };
+const UPPER_ARM: Segment = Segment { mass_fraction: 0.0271, length: 0.2817, com_fraction: 0.5772, r_sagittal: 0.285, r_transverse: 0.269, r_longitudinal: 0.158 };
+const FOREARM: Segment = Segment { mass_fraction: 0.0162, length: 0.2689, com_fraction: 0.4574, r_sagittal: 0.276, r_transverse: 0.265, r_longitudinal: 0.121 };
+const HAND: Segment = Segment { mass_fraction: 0.0061, length: 0.0862, com_fraction: 0.7900, r_sagittal: 0.628, r_transverse: 0.513, r_longitudinal: 0.401 };
+const THIGH: Segment = Segment { mass_fraction: 0.1416, length: 0.4222, com_fraction: 0.4095, r_sagittal: 0.329, r_transverse: 0.329, r_longitudinal: 0.149 };
+const SHANK: Segment = Segment { mass_fraction: 0.0433, length: 0.4340, com_fraction: 0.4459, r_sagittal: 0.255, r_transverse: 0.249, r_longitudinal: 0.103 };
+const FOOT: Segment = Segment { mass_fraction: 0.0137, length: 0.2581, com_fraction: 0.4415, r_sagittal: 0.257, r_transverse: 0.245, r_longitudinal: 0.124 };
+
+struct HumanBuilder {
+    b: ModelBuilder,
+    mass: f64,
+    scale: f64,
+}
+
+impl HumanBuilder {
+    fn length(&self, s: &Segment) -> f64 {
+        s.length * self.scale
+    }
+    /// Inertia of a segment whose long axis is `long` (0 = x, 2 = z).
+    fn inertia(&self, s: &Segment, long: usize) -> (f64, Matrix3<f64>) {
+        let m = s.mass_fraction * self.mass;
+        let l = self.length(s);
+        let i = |r: f64| m * (r * l).powi(2);
+        let diag = if long == 2 {
+            Vector3::new(i(s.r_transverse), i(s.r_sagittal), i(s.r_longitudinal))
+        } else {
+            Vector3::new(i(s.r_longitudinal), i(s.r_sagittal), i(s.r_transverse))
+        };
+        (m, Matrix3::from_diagonal(&diag))
+    }
+    /// A chain of revolute joints from `parent` (placement `at`) ending in body `name`, with
+    /// massless links between them.
+    fn chain(&mut self, parent: &str, name: &str, at: Vector3<f64>, axes: &[(&str, Vector3<f64>, [f64; 2])], mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) {
+        let mut prev = parent.to_string();
+        for (k, (coord, axis, range)) in axes.iter().enumerate() {
+            let last = k + 1 == axes.len();
+            let body = if last { name.to_string() } else { format!("{name}_link{}", k + 1) };
+            let offset = if k == 0 { at } else { Vector3::zeros() };
+            self.b.bodies.push(BodySpec {
+                name: body.clone(),
+                parent: prev.clone(),
+                mass: if last { mass } else { 0.0 },
+                com: if last { com } else { Vector3::zeros() },
+                inertia_com: if last { inertia } else { Matrix3::zeros() },
+                massless: !last,
+                joint: revolute(&format!("{coord}_joint"), *axis, offset, coord, *range),
+            });
+            prev = body;
+        }
+    }
+}
+
+/// A 40-DOF human (75 kg, 1.75 m): free-floating pelvis and 34 revolute joints (lumbar 3,
+/// thoracic 2, neck 3, each arm 7: shoulder 3, elbow, pronation, wrist 2; each leg 6: hip 3,
+/// knee, ankle 2). Segment masses, centres of mass and radii of gyration from de Leva (1996),
+/// lengths scaled by height from its 1.741 m reference. Standing posture; `z` up, `x`
+/// forward, `y` to the left; multi-axis joints are revolute chains through massless links.
+pub fn human40() -> Model {
+    let (x, y, z) = (Vector3::x(), Vector3::y(), Vector3::z());
+    let mut h = HumanBuilder { b: ModelBuilder::new("human40"), mass: 75.0, scale: 1.75 / 1.741 };
+    let lt = h.length(&LOWER_TRUNK);
+    let (m, i) = h.inertia(&LOWER_TRUNK, 2);
+    h.b.bodies.push(BodySpec {
+        name: "pelvis".into(),
+        parent: "ground".into(),
+        mass: m,
+        com: Vector3::new(0.0, 0.0, (1.0 - LOWER_TRUNK.com_fraction) * lt),
+        inertia_com: i,
+        massless: false,
+        joint: JointSpec { name: "pelvis_free".into(), kind: JointKind::Free, placement: Pose::identity(), coordinates: vec![] },
+    });
+    let mt = h.length(&MIDDLE_TRUNK);
+    let (m, i) = h.inertia(&MIDDLE_TRUNK, 2);
+    h.chain(
+        "pelvis",
+        "middle_trunk",
+        Vector3::new(0.0, 0.0, lt),
+        &[("lumbar_extension", y, [-90.0, 30.0]), ("lumbar_bending", x, [-30.0, 30.0]), ("lumbar_rotation", z, [-45.0, 45.0])],
+        m,
+        Vector3::new(0.0, 0.0, (1.0 - MIDDLE_TRUNK.com_fraction) * mt),
+        i,
+    );
+    let ut = h.length(&UPPER_TRUNK);
+    let (m, i) = h.inertia(&UPPER_TRUNK, 2);
+    h.chain(
+        "middle_trunk",
+        "upper_trunk",
+        Vector3::new(0.0, 0.0, mt),
+        &[("thorax_extension", y, [-30.0, 20.0]), ("thorax_bending", x, [-20.0, 20.0])],
+        m,
+        Vector3::new(0.0, 0.0, (1.0 - UPPER_TRUNK.com_fraction) * ut),
+        i,
+    );
+    let hd = h.length(&HEAD);
+    let (m, i) = h.inertia(&HEAD, 2);
+    h.chain(
+        "upper_trunk",
+        "head",
+        Vector3::new(0.0, 0.0, ut),
+        &[("neck_extension", y, [-60.0, 60.0]), ("neck_bending", x, [-45.0, 45.0]), ("neck_rotation", z, [-80.0, 80.0])],
+        m,
+        Vector3::new(0.0, 0.0, (1.0 - HEAD.com_fraction) * hd),
+        i,
+    );
+    for (side, s) in [("r", -1.0), ("l", 1.0)] {
+        let ua = h.length(&UPPER_ARM);
+        let (m, i) = h.inertia(&UPPER_ARM, 2);
+        h.chain(
+            "upper_trunk",
+            &format!("upper_arm_{side}"),
+            Vector3::new(0.0, s * 0.19 * h.scale, ut - 0.03 * h.scale),
+            &[
+                (&format!("shoulder_flexion_{side}"), -y, [-90.0, 180.0]),
+                (&format!("shoulder_adduction_{side}"), x * s, [-180.0, 45.0]),
+                (&format!("shoulder_rotation_{side}"), z * s, [-90.0, 90.0]),
+            ],
+            m,
+            Vector3::new(0.0, 0.0, -UPPER_ARM.com_fraction * ua),
+            i,
+        );
+        let fa = h.length(&FOREARM);
+        let (m, i) = h.inertia(&FOREARM, 2);
+        h.chain(
+            &format!("upper_arm_{side}"),
+            &format!("forearm_{side}"),
+            Vector3::new(0.0, 0.0, -ua),
+            &[(&format!("elbow_flexion_{side}"), -y, [0.0, 150.0]), (&format!("pronation_{side}"), z * s, [-90.0, 90.0])],
+            m,
+            Vector3::new(0.0, 0.0, -FOREARM.com_fraction * fa),
+            i,
+        );
+        let hl = h.length(&HAND);
+        let (m, i) = h.inertia(&HAND, 2);
+        h.chain(
+            &format!("forearm_{side}"),
+            &format!("hand_{side}"),
+            Vector3::new(0.0, 0.0, -fa),
+            &[(&format!("wrist_flexion_{side}"), y, [-70.0, 70.0]), (&format!("wrist_deviation_{side}"), x * s, [-25.0, 35.0])],
+            m,
+            Vector3::new(0.0, 0.0, -HAND.com_fraction * hl),
+            i,
+        );
+        let th = h.length(&THIGH);
+        let (m, i) = h.inertia(&THIGH, 2);
+        h.chain(
+            "pelvis",
+            &format!("thigh_{side}"),
+            Vector3::new(0.0, s * 0.085 * h.scale, 0.0),
+            &[
+                (&format!("hip_flexion_{side}"), -y, [-30.0, 120.0]),
+                (&format!("hip_adduction_{side}"), x * s, [-50.0, 30.0]),
+                (&format!("hip_rotation_{side}"), z * s, [-40.0, 40.0]),
+            ],
+            m,
+            Vector3::new(0.0, 0.0, -THIGH.com_fraction * th),
+            i,
+        );
+        let sh = h.length(&SHANK);
+        let (m, i) = h.inertia(&SHANK, 2);
+        h.chain(
+            &format!("thigh_{side}"),
+            &format!("shank_{side}"),
+            Vector3::new(0.0, 0.0, -th),
+            &[(&format!("knee_flexion_{side}"), y, [0.0, 140.0])],
+            m,
+            Vector3::new(0.0, 0.0, -SHANK.com_fraction * sh),
+            i,
+        );
+        let ft = h.length(&FOOT);
+        let (m, i) = h.inertia(&FOOT, 0);
+        h.chain(
+            &format!("shank_{side}"),
+            &format!("foot_{side}"),
+            Vector3::new(0.0, 0.0, -sh),
+            &[(&format!("ankle_dorsiflexion_{side}"), -y, [-40.0, 30.0]), (&format!("subtalar_inversion_{side}"), x * s, [-20.0, 20.0])],
+            m,
+            Vector3::new(-0.05 * h.scale + FOOT.com_fraction * ft, 0.0, -0.05 * h.scale),
+            i,
+        );
+        h.b.markers.push((format!("heel_{side}"), format!("foot_{side}"), Vector3::new(-0.05, 0.0, -0.07) * h.scale));
+        h.b.markers.push((format!("toe_{side}"), format!("foot_{side}"), Vector3::new(-0.05 * h.scale + ft, 0.0, -0.07 * h.scale)));
+        h.b.markers.push((format!("wrist_{side}"), format!("hand_{side}"), Vector3::zeros()));
+    }
+    h.b.markers.push(("head_top".into(), "head".into(), Vector3::new(0.0, 0.0, hd)));
+    h.b.compile().expect("the built-in human is valid")
+}
+
+/// Looks up a built-in model by name (`arm2`, `human40`).
+pub fn builtin(name: &str) -> Option<Model> {
+    match name {
+        "arm2" => Some(arm2()),
+        "human40" => Some(human40()),
+        _ => None,
+    }
+}
+
+/// Names of the built-in models with one-line descriptions.
+pub const BUILTIN: [(&str, &str); 2] = [
+    ("arm2", "seed-002 two-segment sagittal arm (shoulder and elbow flexion), Winter's ratios, 70 kg, 1.70 m"),
+    ("human40", "40-DOF human: free pelvis and 34 revolute joints, de Leva (1996) segments, 75 kg, 1.75 m"),
+];
