@@ -1,1 +1,49 @@
-fn main(){}
+//! The `motus` command-line tool.
+
+mod eval;
+mod info;
+mod simulate;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Motus: virtual experiments on human motion.
+///
+/// Models are given as a file (`.toml` Motus model, `.urdf`) or as `builtin:NAME`
+/// (`builtin:arm2`, `builtin:human40`). Units are SI throughout: metres, kilograms,
+/// seconds, radians, newtons.
+#[derive(Parser, Debug)]
+#[command(name = "motus", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Evaluate model quantities (mass matrix, inverse/forward dynamics, poses, ...) at given states.
+    Eval(eval::EvalArgs),
+    /// Simulate a model falling under gravity with optional joint damping; writes a .sto file.
+    Simulate(simulate::SimulateArgs),
+    /// Inspect and convert models.
+    Model {
+        #[command(subcommand)]
+        command: info::ModelCommand,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Eval(args) => eval::run(args),
+        Command::Simulate(args) => simulate::run(args),
+        Command::Model { command } => info::run(command),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

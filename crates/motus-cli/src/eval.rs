@@ -1,0 +1,253 @@
+//! `motus eval`: model quantities at given states, JSON in and out.
+
+use anyhow::{anyhow, bail, Context, Result};
+use clap::Args;
+use motus_core::{
+    aba, crba, forward_kinematics, generalized_gravity, kinetic_energy, marker_kinematics, nonlinear_effects,
+    potential_energy, rnea, center_of_mass, Data, Model,
+};
+use serde_json::{json, Map, Value};
+use std::path::PathBuf;
+
+const SCHEMA: &str = r#"INPUT (JSON):
+  {
+    "quantities": ["mass_matrix", "inverse_dynamics", ...],
+    "states": [
+      { "q":   {"coordinate": value, ...},   # rad or m; missing coordinates take their default
+        "v":   {"coordinate": value, ...},   # rad/s or m/s; missing entries are 0
+        "a":   {"coordinate": value, ...},   # rad/s² or m/s²; missing entries are 0
+        "tau": {"coordinate": value, ...} }  # N·m or N; missing entries are 0
+    ]
+  }
+  q, v, a and tau may also be arrays in model order (len nq for q, nv for the others).
+
+QUANTITIES:
+  mass_matrix        joint-space inertia matrix M(q), nv × nv, rows and columns in "coordinates" order
+  inverse_dynamics   τ = M(q) a + C(q, v) v + g(q)          {coordinate: N·m or N}
+  forward_dynamics   a = M(q)⁻¹ (τ − C(q, v) v − g(q))       {coordinate: rad/s² or m/s²}
+  nonlinear_effects  C(q, v) v + g(q)                        {coordinate: N·m or N}
+  gravity            g(q)                                    {coordinate: N·m or N}
+  body_poses         {body: {"position": [x, y, z] m, "rotation": 3×3 rows, world_from_body}}
+  marker_positions   {marker: [x, y, z] m, world frame}
+  com                centre of mass [x, y, z] m, world frame
+  energy             {"kinetic": J, "potential": J, "total": J} (potential relative to the world origin)
+
+OUTPUT (JSON):
+  { "coordinates": [velocity names in matrix order],
+    "results": [ {quantity: value, ...} one object per state ] }
+
+QUATERNION JOINTS:
+  A spherical joint J has q entries J_qw, J_qx, J_qy, J_qz (unit quaternion, w first; default
+  identity; normalized on input) and v entries J_wx, J_wy, J_wz (angular velocity in the child
+  frame). A free joint J adds J_tx, J_ty, J_tz to q (child origin in the parent frame, m) and
+  J_vx, J_vy, J_vz to v (velocity of the child origin in the child frame). Other joints use
+  their coordinate names for both q and v.
+
+EXAMPLE:
+  echo '{"quantities": ["inverse_dynamics"], "states": [{"q": {"shoulder_flexion": 0.5}}]}' > s.json
+  motus eval builtin:arm2 --input s.json"#;
+
+/// Arguments of `motus eval`.
+#[derive(Args, Debug)]
+#[command(after_long_help = SCHEMA)]
+pub struct EvalArgs {
+    /// Model: a .toml or .urdf file, or builtin:NAME.
+    model: String,
+    /// JSON file with the quantities and states (see --help for the schema); `-` for stdin.
+    #[arg(long, short)]
+    input: PathBuf,
+    /// Where to write the JSON results (written atomically); stdout when omitted.
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+const QUANTITIES: [&str; 9] =
+    ["mass_matrix", "inverse_dynamics", "forward_dynamics", "nonlinear_effects", "gravity", "body_poses", "marker_positions", "com", "energy"];
+
+struct State {
+    q: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    tau: Vec<f64>,
+}
+
+fn read_vector(model: &Model, value: Option<&Value>, names: &[String], defaults: Vec<f64>, what: &str, state: usize) -> Result<Vec<f64>> {
+    let mut out = defaults;
+    let Some(value) = value else { return Ok(out) };
+    let number = |x: &Value, key: &str| -> Result<f64> {
+        let f = x.as_f64().ok_or_else(|| anyhow!("states[{state}].{what}.{key}: expected a number, got {x}"))?;
+        if !f.is_finite() {
+            bail!("states[{state}].{what}.{key}: value must be finite");
+        }
+        Ok(f)
+    };
+    match value {
+        Value::Object(map) => {
+            for (key, x) in map {
+                let k = names.iter().position(|n| n == key).ok_or_else(|| {
+                    anyhow!(
+                        "states[{state}].{what}: '{key}' is not a {} entry of model '{}' (known: {})",
+                        what,
+                        model.name,
+                        names.join(", ")
+                    )
+                })?;
+                out[k] = number(x, key)?;
+            }
+        }
+        Value::Array(list) => {
+            if list.len() != out.len() {
+                bail!("states[{state}].{what}: {} values given, the model needs {}", list.len(), out.len());
+            }
+            for (k, x) in list.iter().enumerate() {
+                out[k] = number(x, &k.to_string())?;
+            }
+        }
+        other => bail!("states[{state}].{what}: expected an object {{name: value}} or an array, got {other}"),
+    }
+    Ok(out)
+}
+
+fn parse_states(model: &Model, input: &Value) -> Result<(Vec<String>, Vec<State>)> {
+    let obj = input.as_object().ok_or_else(|| anyhow!("the input must be a JSON object with \"quantities\" and \"states\""))?;
+    for key in obj.keys() {
+        if key != "quantities" && key != "states" {
+            bail!("unknown input key '{key}' (expected \"quantities\" and \"states\")");
+        }
+    }
+    let quantities: Vec<String> = obj
+        .get("quantities")
+        .and_then(Value::as_array)
+        .ok_or_else(|| anyhow!("\"quantities\" must be an array of names"))?
+        .iter()
+        .map(|q| {
+            let name = q.as_str().ok_or_else(|| anyhow!("quantities: expected names, got {q}"))?;
+            if !QUANTITIES.contains(&name) {
+                bail!("unknown quantity '{name}' (known: {})", QUANTITIES.join(", "));
+            }
+            Ok(name.to_string())
+        })
+        .collect::<Result<_>>()?;
+    let states = obj.get("states").and_then(Value::as_array).ok_or_else(|| anyhow!("\"states\" must be an array"))?;
+    let mut out = vec![];
+    for (k, s) in states.iter().enumerate() {
+        let s = s.as_object().ok_or_else(|| anyhow!("states[{k}]: expected an object with q, v, a, tau"))?;
+        for key in s.keys() {
+            if !["q", "v", "a", "tau"].contains(&key.as_str()) {
+                bail!("states[{k}]: unknown key '{key}' (expected q, v, a, tau)");
+            }
+        }
+        let mut q = read_vector(model, s.get("q"), &model.q_names, model.default_q(), "q", k)?;
+        for j in &model.joints {
+            if j.model.has_quaternion() {
+                let quat = &q[j.idx_q..j.idx_q + 4];
+                if quat.iter().map(|x| x * x).sum::<f64>() < 1e-24 {
+                    bail!("states[{k}].q: the quaternion of joint '{}' is zero", j.name);
+                }
+            }
+        }
+        model.normalize(&mut q);
+        let zeros = vec![0.0; model.nv];
+        out.push(State {
+            q,
+            v: read_vector(model, s.get("v"), &model.v_names, zeros.clone(), "v", k)?,
+            a: read_vector(model, s.get("a"), &model.v_names, zeros.clone(), "a", k)?,
+            tau: read_vector(model, s.get("tau"), &model.v_names, zeros, "tau", k)?,
+        });
+    }
+    Ok((quantities, out))
+}
+
+fn named(model: &Model, values: &[f64]) -> Value {
+    Value::Object(model.v_names.iter().zip(values).map(|(n, x)| (n.clone(), json!(x))).collect())
+}
+
+/// Evaluates the quantities for every state.
+pub fn evaluate(model: &Model, input: &Value) -> Result<Value> {
+    let (quantities, states) = parse_states(model, input)?;
+    let mut data = Data::<f64>::new(model);
+    let mut results = vec![];
+    for (k, s) in states.iter().enumerate() {
+        let mut r = Map::new();
+        forward_kinematics(model, &mut data, &s.q, &s.v, &s.a);
+        for quantity in &quantities {
+            let value = match quantity.as_str() {
+                "mass_matrix" => {
+                    let m = crba(model, &mut data, &s.q);
+                    json!((0..model.nv).map(|i| (0..model.nv).map(|j| m[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>())
+                }
+                "inverse_dynamics" => named(model, rnea(model, &mut data, &s.q, &s.v, &s.a, None).as_slice()),
+                "forward_dynamics" => {
+                    let ddq = aba(model, &mut data, &s.q, &s.v, &s.tau, None).with_context(|| format!("states[{k}]"))?;
+                    named(model, ddq.as_slice())
+                }
+                "nonlinear_effects" => named(model, nonlinear_effects(model, &mut data, &s.q, &s.v).as_slice()),
+                "gravity" => named(model, generalized_gravity(model, &mut data, &s.q).as_slice()),
+                "body_poses" => {
+                    forward_kinematics(model, &mut data, &s.q, &s.v, &s.a);
+                    Value::Object(
+                        model
+                            .bodies
+                            .iter()
+                            .zip(&data.world_from_body)
+                            .map(|(b, x)| {
+                                let r = &x.rotation;
+                                (
+                                    b.name.clone(),
+                                    json!({
+                                        "position": [x.translation.x, x.translation.y, x.translation.z],
+                                        "rotation": (0..3).map(|i| (0..3).map(|j| r[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                                    }),
+                                )
+                            })
+                            .collect(),
+                    )
+                }
+                "marker_positions" => {
+                    forward_kinematics(model, &mut data, &s.q, &s.v, &s.a);
+                    marker_kinematics(model, &mut data);
+                    Value::Object(
+                        model.markers.iter().zip(&data.marker_position).map(|(m, p)| (m.name.clone(), json!([p.x, p.y, p.z]))).collect(),
+                    )
+                }
+                "com" => {
+                    forward_kinematics(model, &mut data, &s.q, &s.v, &s.a);
+                    let c = center_of_mass(model, &mut data);
+                    json!([c.x, c.y, c.z])
+                }
+                "energy" => {
+                    forward_kinematics(model, &mut data, &s.q, &s.v, &s.a);
+                    let (ke, pe) = (kinetic_energy(model, &data), potential_energy(model, &data));
+                    json!({"kinetic": ke, "potential": pe, "total": ke + pe})
+                }
+                other => bail!("unknown quantity '{other}'"),
+            };
+            r.insert(quantity.clone(), value);
+        }
+        results.push(Value::Object(r));
+    }
+    Ok(json!({"coordinates": model.v_names, "results": results}))
+}
+
+/// Runs `motus eval`.
+pub fn run(args: EvalArgs) -> Result<()> {
+    let model = motus_io::load_model(&args.model)?;
+    let text = if args.input.as_os_str() == "-" {
+        std::io::read_to_string(std::io::stdin()).context("reading standard input")?
+    } else {
+        std::fs::read_to_string(&args.input).with_context(|| format!("{}: cannot read", args.input.display()))?
+    };
+    let input: Value = serde_json::from_str(&text)
+        .map_err(|e| anyhow!("{}:{}:{}: malformed JSON: {e}", args.input.display(), e.line(), e.column()))?;
+    let output = evaluate(&model, &input).with_context(|| format!("{}", args.input.display()))?;
+    let mut bytes = serde_json::to_vec_pretty(&output)?;
+    bytes.push(b'\n');
+    match args.output {
+        Some(path) => motus_io::atomic::write_atomic(&path, &bytes)?,
+        None => {
+            use std::io::Write;
+            std::io::stdout().write_all(&bytes)?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,413 @@
+//! The Motus model format (TOML). Reading and writing are lossless: `write(read(file))` reads
+//! back to an identical [`Model`].
+//!
+//! ```toml
+//! name = "arm2"
+//! gravity = [0.0, -9.81, 0.0]        # m/s², ground frame (default [0, 0, -9.81])
+//!
+//! [[bodies]]
+//! name = "upper_arm"
+//! parent = "ground"                  # a body listed anywhere in the file, or "ground"
+//! mass = 1.96                        # kg (> 0, or `massless = true` for a virtual link)
+//! com = [0.0, -0.138, 0.0]           # m, body frame
+//! inertia = [0.0196, 0.00196, 0.0196, 0.0, 0.0, 0.0]  # kg·m² about the COM: Ixx Iyy Izz Ixy Ixz Iyz
+//!
+//! [bodies.joint]
+//! name = "shoulder"
+//! type = "revolute"   # revolute prismatic universal spherical planar free weld custom
+//! axis = [0.0, 0.0, 1.0]             # revolute, prismatic; universal uses axis1, axis2
+//! translation = [0.0, 0.0, 0.0]      # m, joint frame origin in the parent body frame
+//! rotation = [0.0, 0.0, 0.0]         # rad, body-fixed X-Y-Z angles of the joint frame
+//!
+//! [[bodies.joint.coordinates]]       # one per degree of freedom (none for spherical, free, weld)
+//! name = "shoulder_flexion"
+//! default = 0.0                      # rad or m
+//! range = [-1.5708, 3.1416]          # rad or m
+//! locked = false
+//! kind = "rotational"                # rotational | translational
+//!
+//! [[markers]]
+//! name = "hand"
+//! body = "forearm"
+//! offset = [0.0, -0.33, 0.0]         # m, body frame
+//! ```
+//!
+//! A `custom` joint lists `[[bodies.joint.rotations]]` (at most 3, body-fixed in order) and
+//! `[[bodies.joint.translations]]` (at most 3, parent-frame axes), each with `axis`,
+//! `coordinate` (a name from the joint's coordinates, omitted for a constant) and
+//! `function`: `{ type = "constant", value }`, `{ type = "linear", slope, intercept }`,
+//! `{ type = "natural_cubic_spline", x, y }`, `{ type = "polynomial", coefficients }`
+//! (highest power first) or `{ type = "multiplier", scale, function }`.
+//!
+//! The joint frame's rotation may instead be given as `rotation_matrix` (rows); the writer
+//! uses it only when Euler angles would not reproduce the matrix bit for bit.
+
+use crate::atomic::write_atomic;
+use crate::IoError;
+use motus_core::spatial::{rotation_xyz_body, xyz_body_from_rotation};
+use motus_core::{
+    BodySpec, Coordinate, CoordinateKind, CustomJoint, Function, JointKind, JointSpec, Model, ModelBuilder,
+    NaturalCubicSpline, Pose, TransformAxis,
+};
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ModelFile {
+    name: String,
+    #[serde(default = "default_gravity")]
+    gravity: [f64; 3],
+    #[serde(default)]
+    bodies: Vec<BodyFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    markers: Vec<MarkerFile>,
+}
+
+fn default_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BodyFile {
+    name: String,
+    parent: String,
+    #[serde(default)]
+    mass: f64,
+    #[serde(default)]
+    com: [f64; 3],
+    #[serde(default)]
+    inertia: [f64; 6],
+    #[serde(default, skip_serializing_if = "is_false")]
+    massless: bool,
+    joint: JointFile,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointFile {
+    name: String,
+    #[serde(rename = "type")]
+    kind: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    axis: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    axis1: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    axis2: Option<[f64; 3]>,
+    #[serde(default)]
+    translation: [f64; 3],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    rotation: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    rotation_matrix: Option<[[f64; 3]; 3]>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    coordinates: Vec<CoordinateFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    rotations: Vec<AxisFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    translations: Vec<AxisFile>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CoordinateFile {
+    name: String,
+    #[serde(default)]
+    default: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    range: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "is_false")]
+    locked: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    kind: Option<String>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AxisFile {
+    axis: [f64; 3],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    coordinate: Option<String>,
+    function: FunctionFile,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+enum FunctionFile {
+    Constant { value: f64 },
+    Linear { slope: f64, intercept: f64 },
+    NaturalCubicSpline { x: Vec<f64>, y: Vec<f64> },
+    Polynomial { coefficients: Vec<f64> },
+    Multiplier { scale: f64, function: Box<FunctionFile> },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MarkerFile {
+    name: String,
+    body: String,
+    offset: [f64; 3],
+}
+
+/// Reads a model file.
+pub fn read_file(path: &Path) -> Result<Model, IoError> {
+    let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    read_str(&text, path)
+}
+
+/// Parses model text; `path` is used in error messages.
+pub fn read_str(text: &str, path: &Path) -> Result<Model, IoError> {
+    let file: ModelFile = toml::from_str(text).map_err(|e| IoError::Parse {
+        path: path.to_path_buf(),
+        line: e.span().map(|s| line_of_offset(text, s.start)),
+        message: e.message().trim().to_string(),
+    })?;
+    let builder = to_builder(&file).map_err(|(element, message)| IoError::Parse {
+        path: path.to_path_buf(),
+        line: line_of_element(text, &element),
+        message: format!("{element}: {message}"),
+    })?;
+    builder.compile().map_err(|source| IoError::Model {
+        path: path.to_path_buf(),
+        line: line_of_element(text, &source.to_string()),
+        source,
+    })
+}
+
+/// Writes `model` to `path` atomically.
+pub fn write_file(model: &Model, path: &Path) -> Result<(), IoError> {
+    write_atomic(path, to_string(model).as_bytes())
+}
+
+/// The model as Motus TOML text.
+pub fn to_string(model: &Model) -> String {
+    let file = from_model(model);
+    let body = toml::to_string(&file).unwrap_or_else(|e| format!("# serialization failed: {e}\n"));
+    format!("# Motus model (format: see `motus model --help`). Units: m, kg, kg·m², rad, s.\n{body}")
+}
+
+fn line_of_offset(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// Finds the line of the element named in brackets in `element` (e.g. `body[forearm]`), by
+/// looking for `name = "forearm"`.
+fn line_of_element(text: &str, element: &str) -> Option<usize> {
+    let mut last = None;
+    let mut rest = element;
+    while let Some(open) = rest.find('[') {
+        let close = rest[open..].find(']')? + open;
+        last = Some(&rest[open + 1..close]);
+        rest = &rest[close + 1..];
+    }
+    let name = last?;
+    text.lines().position(|l| {
+        let t = l.trim_start();
+        t.starts_with("name") && t.contains(&format!("\"{name}\""))
+    })
+    .map(|k| k + 1)
+}
+
+type Located<T> = Result<T, (String, String)>;
+
+fn v3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+fn function_from(f: &FunctionFile, element: &str) -> Located<Function> {
+    Ok(match f {
+        FunctionFile::Constant { value } => Function::Constant(*value),
+        FunctionFile::Linear { slope, intercept } => Function::Linear { slope: *slope, intercept: *intercept },
+        FunctionFile::NaturalCubicSpline { x, y } => Function::NaturalCubicSpline(
+            NaturalCubicSpline::new(x.clone(), y.clone()).map_err(|e| (element.to_string(), e.to_string()))?,
+        ),
+        FunctionFile::Polynomial { coefficients } => Function::Polynomial(coefficients.clone()),
+        FunctionFile::Multiplier { scale, function } => {
+            Function::Multiplier { scale: *scale, function: Box::new(function_from(function, element)?) }
+        }
+    })
+}
+
+fn function_to(f: &Function) -> FunctionFile {
+    match f {
+        Function::Constant(value) => FunctionFile::Constant { value: *value },
+        Function::Linear { slope, intercept } => FunctionFile::Linear { slope: *slope, intercept: *intercept },
+        Function::NaturalCubicSpline(s) => FunctionFile::NaturalCubicSpline { x: s.x().to_vec(), y: s.y().to_vec() },
+        Function::Polynomial(c) => FunctionFile::Polynomial { coefficients: c.clone() },
+        Function::Multiplier { scale, function } => {
+            FunctionFile::Multiplier { scale: *scale, function: Box::new(function_to(function)) }
+        }
+    }
+}
+
+fn to_builder(file: &ModelFile) -> Located<ModelBuilder> {
+    let mut b = ModelBuilder::new(file.name.clone());
+    b.gravity = v3(file.gravity);
+    for body in &file.bodies {
+        let el = format!("body[{}]", body.name);
+        let j = &body.joint;
+        let jel = format!("{el}.joint[{}]", j.name);
+        let need = |a: Option<[f64; 3]>, key: &str| a.map(v3).ok_or_else(|| (jel.clone(), format!("a {} joint needs `{key}`", j.kind)));
+        let coords: Vec<Coordinate> = j
+            .coordinates
+            .iter()
+            .map(|c| {
+                let kind = match c.kind.as_deref() {
+                    None => if j.kind == "prismatic" { CoordinateKind::Translational } else { CoordinateKind::Rotational },
+                    Some("rotational") => CoordinateKind::Rotational,
+                    Some("translational") => CoordinateKind::Translational,
+                    Some(other) => {
+                        return Err((format!("{jel}.coordinate[{}]", c.name), format!("kind '{other}' is not rotational or translational")))
+                    }
+                };
+                Ok(Coordinate {
+                    name: c.name.clone(),
+                    default: c.default,
+                    range: c.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]),
+                    locked: c.locked,
+                    kind,
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        let axes = |list: &[AxisFile]| -> Located<Vec<TransformAxis>> {
+            list.iter()
+                .enumerate()
+                .map(|(k, a)| {
+                    let ael = format!("{jel}.axis[{k}]");
+                    let coordinate = match &a.coordinate {
+                        None => None,
+                        Some(name) => Some(coords.iter().position(|c| &c.name == name).ok_or_else(|| {
+                            (ael.clone(), format!("coordinate '{name}' is not one of this joint's coordinates"))
+                        })?),
+                    };
+                    Ok(TransformAxis { axis: v3(a.axis), coordinate, function: function_from(&a.function, &ael)? })
+                })
+                .collect()
+        };
+        let kind = match j.kind.as_str() {
+            "revolute" => JointKind::Revolute { axis: need(j.axis, "axis")? },
+            "prismatic" => JointKind::Prismatic { axis: need(j.axis, "axis")? },
+            "universal" => JointKind::Universal { axis1: need(j.axis1, "axis1")?, axis2: need(j.axis2, "axis2")? },
+            "spherical" => JointKind::Spherical,
+            "planar" => JointKind::Planar,
+            "free" => JointKind::Free,
+            "weld" => JointKind::Weld,
+            "custom" => JointKind::Custom(CustomJoint { rotations: axes(&j.rotations)?, translations: axes(&j.translations)? }),
+            other => {
+                return Err((
+                    jel,
+                    format!("unknown joint type '{other}'; expected revolute, prismatic, universal, spherical, planar, free, weld or custom"),
+                ))
+            }
+        };
+        let rotation = match (j.rotation, j.rotation_matrix) {
+            (Some(_), Some(_)) => return Err((jel, "give `rotation` or `rotation_matrix`, not both".into())),
+            (Some(r), None) => rotation_xyz_body(&r),
+            (None, Some(m)) => Matrix3::from_fn(|r, c| m[r][c]),
+            (None, None) => Matrix3::identity(),
+        };
+        let [ixx, iyy, izz, ixy, ixz, iyz] = body.inertia;
+        b.bodies.push(BodySpec {
+            name: body.name.clone(),
+            parent: body.parent.clone(),
+            mass: body.mass,
+            com: v3(body.com),
+            inertia_com: Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz),
+            massless: body.massless,
+            joint: JointSpec { name: j.name.clone(), kind, placement: Pose::new(rotation, v3(j.translation)), coordinates: coords },
+        });
+    }
+    for m in &file.markers {
+        b.markers.push((m.name.clone(), m.body.clone(), v3(m.offset)));
+    }
+    Ok(b)
+}
+
+fn from_model(model: &Model) -> ModelFile {
+    let arr = |v: &Vector3<f64>| [v.x, v.y, v.z];
+    let bodies = model
+        .bodies
+        .iter()
+        .zip(&model.joints)
+        .map(|(b, j)| {
+            let r = &j.placement.rotation;
+            let angles = xyz_body_from_rotation(r);
+            let (rotation, rotation_matrix) = if r == &Matrix3::identity() {
+                (None, None)
+            } else if &rotation_xyz_body(&angles) == r {
+                (Some(angles), None)
+            } else {
+                (None, Some([[r[(0, 0)], r[(0, 1)], r[(0, 2)]], [r[(1, 0)], r[(1, 1)], r[(1, 2)]], [r[(2, 0)], r[(2, 1)], r[(2, 2)]]]))
+            };
+            let coord_name = |c: Option<usize>| c.map(|k| j.coordinates[k].name.clone());
+            let axes = |list: &[TransformAxis]| {
+                list.iter().map(|a| AxisFile { axis: arr(&a.axis), coordinate: coord_name(a.coordinate), function: function_to(&a.function) }).collect()
+            };
+            let (mut axis, mut axis1, mut axis2, mut rotations, mut translations) = (None, None, None, vec![], vec![]);
+            match &j.kind {
+                JointKind::Revolute { axis: a } | JointKind::Prismatic { axis: a } => axis = Some(arr(a)),
+                JointKind::Universal { axis1: a, axis2: b } => {
+                    axis1 = Some(arr(a));
+                    axis2 = Some(arr(b));
+                }
+                JointKind::Custom(c) => {
+                    rotations = axes(&c.rotations);
+                    translations = axes(&c.translations);
+                }
+                _ => {}
+            }
+            let i = &b.inertia_com;
+            BodyFile {
+                name: b.name.clone(),
+                parent: b.parent.map_or_else(|| "ground".to_string(), |p| model.bodies[p].name.clone()),
+                mass: b.mass,
+                com: arr(&b.com),
+                inertia: [i[(0, 0)], i[(1, 1)], i[(2, 2)], i[(0, 1)], i[(0, 2)], i[(1, 2)]],
+                massless: b.massless,
+                joint: JointFile {
+                    name: j.name.clone(),
+                    kind: j.kind.type_name().into(),
+                    axis,
+                    axis1,
+                    axis2,
+                    translation: arr(&j.placement.translation),
+                    rotation,
+                    rotation_matrix,
+                    coordinates: j
+                        .coordinates
+                        .iter()
+                        .map(|c| CoordinateFile {
+                            name: c.name.clone(),
+                            default: c.default,
+                            range: (c.range[0].is_finite() || c.range[1].is_finite()).then_some(c.range),
+                            locked: c.locked,
+                            kind: Some(match c.kind {
+                                CoordinateKind::Translational => "translational".into(),
+                                _ => "rotational".into(),
+                            }),
+                        })
+                        .collect(),
+                    rotations,
+                    translations,
+                },
+            }
+        })
+        .collect();
+    let markers = model
+        .markers
+        .iter()
+        .map(|m| MarkerFile {
+            name: m.name.clone(),
+            body: m.body.map_or_else(|| "ground".to_string(), |b| model.bodies[b].name.clone()),
+            offset: arr(&m.offset),
+        })
+        .collect();
+    ModelFile { name: model.name.clone(), gravity: arr(&model.gravity), bodies, markers }
+}
