@@ -51,7 +51,8 @@ pub fn read_str(text: &str, path: &Path) -> Result<Model, IoError> {
             i.inertia.ixx, i.inertia.ixy, i.inertia.ixz, i.inertia.ixy, i.inertia.iyy, i.inertia.iyz, i.inertia.ixz,
             i.inertia.iyz, i.inertia.izz,
         );
-        let inertia = r * ic * r.transpose();
+        let rotated = r * ic * r.transpose();
+        let inertia = Matrix3::from_fn(|i, j| rotated[(i.min(j), i.max(j))]);
         let massless = i.mass.value == 0.0 && inertia.abs().max() == 0.0;
         (i.mass.value, Vector3::from(i.origin.xyz.0), inertia, massless)
     };

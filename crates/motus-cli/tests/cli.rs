@@ -1,0 +1,136 @@
+//! The `motus` binary end to end: `eval` against the library, bad input never panics, exits
+//! non-zero with a clear message, and leaves no output file behind.
+
+use serde_json::{json, Value};
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn motus(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_motus")).args(args).current_dir(dir).output().expect("motus runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn eval_returns_every_quantity_in_the_documented_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = json!({
+        "quantities": ["mass_matrix", "inverse_dynamics", "forward_dynamics", "nonlinear_effects", "gravity",
+                       "body_poses", "marker_positions", "com", "energy"],
+        "states": [
+            {"q": {"shoulder_flexion": 0.4, "elbow_flexion": 0.9}, "v": {"shoulder_flexion": 1.0}, "a": {"elbow_flexion": 2.0}, "tau": {"shoulder_flexion": 3.0}},
+            {"q": [0.1, 0.2]}
+        ]
+    });
+    std::fs::write(dir.path().join("in.json"), input.to_string()).unwrap();
+    let o = motus(&["eval", "builtin:arm2", "--input", "in.json", "--output", "out.json"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out: Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("out.json")).unwrap()).unwrap();
+    assert_eq!(out["coordinates"], json!(["shoulder_flexion", "elbow_flexion"]));
+    let r = &out["results"][0];
+    let model = motus_core::models::arm2();
+    let mut data = motus_core::Data::<f64>::new(&model);
+    let tau = motus_core::rnea(&model, &mut data, &[0.4, 0.9], &[1.0, 0.0], &[0.0, 2.0], None).clone();
+    assert!((r["inverse_dynamics"]["shoulder_flexion"].as_f64().unwrap() - tau[0]).abs() < 1e-12);
+    assert!((r["inverse_dynamics"]["elbow_flexion"].as_f64().unwrap() - tau[1]).abs() < 1e-12);
+    let ddq = motus_core::aba(&model, &mut data, &[0.4, 0.9], &[1.0, 0.0], &[3.0, 0.0], None).unwrap().clone();
+    assert!((r["forward_dynamics"]["elbow_flexion"].as_f64().unwrap() - ddq[1]).abs() < 1e-12);
+    assert_eq!(r["mass_matrix"].as_array().unwrap().len(), 2);
+    assert!(r["body_poses"]["forearm"]["rotation"][2][2].as_f64().unwrap() == 1.0);
+    assert!(r["marker_positions"]["hand"].as_array().unwrap().len() == 3);
+    let e = &r["energy"];
+    assert!((e["total"].as_f64().unwrap() - e["kinetic"].as_f64().unwrap() - e["potential"].as_f64().unwrap()).abs() < 1e-12);
+    assert_eq!(out["results"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn eval_names_quaternion_entries_and_normalizes_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = json!({"quantities": ["body_poses"], "states": [{"q": {"pelvis_free_qw": 2.0, "pelvis_free_tz": 0.9}, "v": {"pelvis_free_wx": 0.1}}]});
+    std::fs::write(dir.path().join("in.json"), input.to_string()).unwrap();
+    let o = motus(&["eval", "builtin:human40", "-i", "in.json"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(out["results"][0]["body_poses"]["pelvis"]["position"], json!([0.0, 0.0, 0.9]));
+    assert_eq!(out["results"][0]["body_poses"]["pelvis"]["rotation"][0][0], json!(1.0));
+    let help = motus(&["eval", "--help"], dir.path());
+    let text = String::from_utf8_lossy(&help.stdout);
+    for needle in ["J_qw", "J_wx", "J_tx", "mass_matrix", "energy", "coordinates"] {
+        assert!(text.contains(needle), "--help must document {needle}");
+    }
+}
+
+#[test]
+fn bad_input_fails_cleanly_without_partial_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    std::fs::write(p.join("cycle.toml"), "name = \"c\"\n[[bodies]]\nname = \"a\"\nparent = \"b\"\nmass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"ja\"\ntype = \"weld\"\n[[bodies]]\nname = \"b\"\nparent = \"a\"\nmass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\"\ntype = \"weld\"\n").unwrap();
+    let good = json!({"quantities": ["inverse_dynamics"], "states": [{}]}).to_string();
+    std::fs::write(p.join("good.json"), &good).unwrap();
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        ("builtin:arm2", "{\"quantities\": [\"mass_matrix\"], \"states\": [".into(), vec!["malformed JSON", "in.json:1"]),
+        ("builtin:arm2", json!({"quantities": ["inertia"], "states": []}).to_string(), vec!["unknown quantity 'inertia'", "mass_matrix"]),
+        ("builtin:arm2", json!({"quantities": ["gravity"], "states": [{"q": {"knee": 1.0}}]}).to_string(), vec!["states[0].q", "'knee'", "shoulder_flexion"]),
+        ("builtin:arm2", json!({"quantities": ["gravity"], "states": [{"q": [1.0, 2.0, 3.0]}]}).to_string(), vec!["states[0].q", "3 values given", "needs 2"]),
+        ("builtin:arm2", json!({"quantities": ["gravity"], "states": [{"v": {"elbow_flexion": "fast"}}]}).to_string(), vec!["states[0].v.elbow_flexion", "expected a number"]),
+        ("builtin:arm2", "{\"quantities\": [\"gravity\"], \"states\": [{\"q\": [NaN, 0]}]}".into(), vec!["malformed JSON"]),
+        ("builtin:arm2", "{\"quantities\": [\"gravity\"], \"states\": [{\"q\": [1e999, 0]}]}".into(), vec!["malformed JSON"]),
+        ("builtin:human40", json!({"quantities": ["gravity"], "states": [{"q": {"pelvis_free_qw": 0.0}}]}).to_string(), vec!["quaternion of joint 'pelvis_free' is zero"]),
+        ("builtin:arm2", json!({"quantities": ["gravity"], "states": [{"qq": {}}]}).to_string(), vec!["unknown key 'qq'"]),
+        ("cycle.toml", good.clone(), vec!["cycle.toml", "cycle"]),
+        ("missing.toml", good.clone(), vec!["missing.toml", "cannot read"]),
+        ("builtin:nope", good.clone(), vec!["no built-in model 'nope'"]),
+    ];
+    for (model, input, needles) in cases {
+        std::fs::write(p.join("in.json"), &input).unwrap();
+        let o = motus(&["eval", model, "--input", "in.json", "--output", "out.json"], p);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{model} {input}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        for n in needles {
+            assert!(err.contains(n), "expected {n:?} in: {err}");
+        }
+        assert!(!p.join("out.json").exists(), "no output may be left behind: {input}");
+    }
+}
+
+#[test]
+fn simulate_writes_a_sto_with_conserved_energy() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = motus(&["simulate", "--duration", "1", "--output", "arm.sto"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.path().join("arm.sto")).unwrap();
+    let header_end = text.lines().position(|l| l == "endheader").unwrap();
+    let columns: Vec<&str> = text.lines().nth(header_end + 1).unwrap().split('\t').collect();
+    assert_eq!(columns[0], "time");
+    assert_eq!(*columns.last().unwrap(), "total_energy_J");
+    let rows: Vec<Vec<f64>> = text.lines().skip(header_end + 2).map(|l| l.split('\t').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 101);
+    let e0 = rows[0][columns.len() - 1];
+    for r in &rows {
+        assert!((r[columns.len() - 1] - e0).abs() < 1e-6 * e0.abs().max(1.0));
+    }
+    assert!((rows[0][1] - 45f64.to_radians()).abs() < 1e-9);
+    let o = motus(&["simulate", "--duration", "-1"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    let o = motus(&["simulate", "--set", "knee=3"], dir.path());
+    assert!(stderr(&o).contains("'knee' is not a coordinate"));
+}
+
+#[test]
+fn model_info_and_convert_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = motus(&["model", "info", "builtin:human40"], dir.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("nv = 40") && text.contains("knee_flexion_r") && text.contains("deg"), "{text}");
+    let o = motus(&["model", "convert", "builtin:human40", "h.toml"], dir.path());
+    assert!(o.status.success());
+    let input = json!({"quantities": ["inverse_dynamics", "mass_matrix"], "states": [{"q": {"knee_flexion_r": 0.5, "pelvis_free_qx": 0.3}, "v": {"hip_flexion_l": 1.0}}]}).to_string();
+    std::fs::write(dir.path().join("in.json"), input).unwrap();
+    let a = motus(&["eval", "builtin:human40", "-i", "in.json"], dir.path());
+    let b = motus(&["eval", "h.toml", "-i", "in.json"], dir.path());
+    assert!(a.status.success() && b.status.success());
+    assert_eq!(a.stdout, b.stdout, "the converted model evaluates identically");
+}

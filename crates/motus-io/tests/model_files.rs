@@ -1,0 +1,155 @@
+//! The Motus TOML format round-trips losslessly; bad model files give located, clear errors.
+
+use motus_core::models;
+use motus_io::{load_model, model_toml, urdf, IoError};
+use std::path::Path;
+
+fn root() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn toml_round_trip_is_lossless() {
+    let tree = load_model(root().join("tests/models/tree30.toml").to_str().unwrap()).unwrap();
+    let arm7 = load_model(root().join("tests/models/arm7.urdf").to_str().unwrap()).unwrap();
+    for model in [models::arm2(), models::human40(), tree, arm7] {
+        let text = model_toml::to_string(&model);
+        let back = model_toml::read_str(&text, Path::new("roundtrip.toml")).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert_eq!(back, model, "{} changed through the TOML format", model.name);
+        assert_eq!(model_toml::to_string(&back), text, "writing is not idempotent");
+    }
+}
+
+#[test]
+fn write_file_is_atomic_and_readable() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("arm.toml");
+    model_toml::write_file(&models::arm2(), &path).unwrap();
+    assert_eq!(load_model(path.to_str().unwrap()).unwrap(), models::arm2());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left behind");
+    let bad = dir.path().join("missing_dir/arm.toml");
+    assert!(matches!(model_toml::write_file(&models::arm2(), &bad), Err(IoError::Write { .. })));
+}
+
+const BASE: &str = r#"name = "bad"
+[[bodies]]
+name = "a"
+parent = "ground"
+mass = 1.0
+inertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]
+[bodies.joint]
+name = "ja"
+type = "revolute"
+axis = [0.0, 0.0, 1.0]
+[[bodies.joint.coordinates]]
+name = "qa"
+
+[[bodies]]
+name = "b"
+parent = "a"
+mass = 1.0
+inertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]
+[bodies.joint]
+name = "jb"
+type = "revolute"
+axis = [1.0, 0.0, 0.0]
+[[bodies.joint.coordinates]]
+name = "qb"
+"#;
+
+fn error_of(text: &str) -> String {
+    let err = model_toml::read_str(text, Path::new("bad.toml")).expect_err("the file must be rejected");
+    err.to_string()
+}
+
+#[test]
+fn the_base_file_is_valid() {
+    let m = model_toml::read_str(BASE, Path::new("ok.toml")).unwrap();
+    assert_eq!(m.nv, 2);
+}
+
+#[test]
+fn bad_model_files_are_reported_with_file_line_and_element() {
+    let cases: Vec<(String, &[&str])> = vec![
+        (BASE.replace("mass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\"", "mass = -2.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\""), &["bad.toml:15", "body[b]", "mass must be positive", "-2"]),
+        (BASE.replace("parent = \"a\"", "parent = \"nowhere\""), &["bad.toml:15", "body[b]", "parent body 'nowhere' does not exist"]),
+        (BASE.replace("parent = \"ground\"", "parent = \"b\""), &["cycle", "\"a\"", "\"b\""]),
+        (BASE.replacen("inertia = [0.1, 0.1, 0.1,", "inertia = [0.1, 0.1, 0.5,", 1), &["bad.toml:3", "body[a]", "triangle inequality"]),
+        (BASE.replacen("inertia = [0.1, 0.1, 0.1,", "inertia = [0.1, -0.1, 0.1,", 1), &["body[a]", "not positive definite"]),
+        (BASE.replace("type = \"revolute\"\naxis = [1.0", "type = \"hinge\"\naxis = [1.0"), &["bad.toml", "joint[jb]", "unknown joint type 'hinge'", "revolute"]),
+        (BASE.replace("axis = [1.0, 0.0, 0.0]", "axis = [0.0, 0.0, 0.0]"), &["joint[jb]", "axis must be a non-zero"]),
+        (BASE.replace("name = \"qb\"", "name = \"qa\""), &["qa", "used twice"]),
+        (BASE.replace("mass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\"", "mass = 0.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\""), &["body[b]", "mass must be positive", "massless = true"]),
+        (BASE.replace("[[bodies.joint.coordinates]]\nname = \"qb\"\n", ""), &["joint[jb]", "needs 1 coordinate", "got 0"]),
+        (BASE.replace("mass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\"", "mass = 0.0\nmassless = true\n[bodies.joint]\nname = \"jb\""), &["body[b]", "massless body must carry"]),
+        (BASE.replace("name = \"bad\"", "name = \"bad\"\ncolour = 3"), &["bad.toml:2", "unknown field `colour`"]),
+        (BASE.replace("mass = 1.0", "mass = \"heavy\""), &["bad.toml:5", "invalid type"]),
+        (BASE.replace("axis = [1.0, 0.0, 0.0]", "axis = [1.0, 0.0]"), &["bad.toml:22"]),
+        ("name = \"x\"\n[[bodies]\n".to_string(), &["bad.toml:2"]),
+        (BASE.replace("mass = 1.0", "mass = nan"), &["mass must be positive and finite"]),
+    ];
+    for (text, needles) in cases {
+        let msg = error_of(&text);
+        for n in needles {
+            assert!(msg.contains(n), "expected {n:?} in the error message: {msg}");
+        }
+    }
+}
+
+#[test]
+fn custom_joint_errors_name_the_axis() {
+    let text = r#"name = "c"
+[[bodies]]
+name = "shank"
+parent = "ground"
+mass = 3.0
+inertia = [0.05, 0.01, 0.05, 0.0, 0.0, 0.0]
+[bodies.joint]
+name = "knee"
+type = "custom"
+[[bodies.joint.coordinates]]
+name = "knee_angle"
+[[bodies.joint.rotations]]
+axis = [0.0, 0.0, 1.0]
+coordinate = "knee_angle"
+function = { type = "linear", slope = 1.0, intercept = 0.0 }
+[[bodies.joint.translations]]
+axis = [1.0, 0.0, 0.0]
+coordinate = "knee_angle"
+function = { type = "natural_cubic_spline", x = [0.0, 1.0, 0.5], y = [0.0, 0.1, 0.2] }
+"#;
+    let msg = error_of(text);
+    assert!(msg.contains("knee") && msg.contains("strictly increasing"), "{msg}");
+    let msg = error_of(&text.replace("x = [0.0, 1.0, 0.5], y = [0.0, 0.1, 0.2]", "x = [0.0], y = [0.0]"));
+    assert!(msg.contains("at least 2 points"), "{msg}");
+    let msg = error_of(&text.replace("coordinate = \"knee_angle\"\nfunction = { type = \"natural", "coordinate = \"hip\"\nfunction = { type = \"natural"));
+    assert!(msg.contains("coordinate 'hip' is not one of this joint's coordinates"), "{msg}");
+    let ok = text.replace("x = [0.0, 1.0, 0.5], y = [0.0, 0.1, 0.2]", "x = [0.0, 0.5, 1.0], y = [0.0, 0.1, 0.2]");
+    let model = model_toml::read_str(&ok, Path::new("c.toml")).unwrap();
+    assert_eq!(model.nv, 1);
+}
+
+#[test]
+fn bad_urdf_and_unknown_formats() {
+    let msg = urdf::read_str("<robot name='r'><link name='a'>", Path::new("r.urdf")).unwrap_err().to_string();
+    assert!(msg.contains("r.urdf") && msg.contains("not a valid URDF"), "{msg}");
+    let two_roots = "<robot name='r'><link name='a'/><link name='b'/></robot>";
+    let msg = urdf::read_str(two_roots, Path::new("r.urdf")).unwrap_err().to_string();
+    assert!(msg.contains("exactly one root link"), "{msg}");
+    let msg = load_model("model.xyz").unwrap_err().to_string();
+    assert!(msg.contains("unknown model format"), "{msg}");
+    let msg = load_model("builtin:octopus").unwrap_err().to_string();
+    assert!(msg.contains("arm2") && msg.contains("human40"), "{msg}");
+    let msg = load_model("/nonexistent/model.toml").unwrap_err().to_string();
+    assert!(msg.contains("/nonexistent/model.toml") && msg.contains("cannot read"), "{msg}");
+}
+
+#[test]
+fn urdf_gravity_and_structure() {
+    let arm7 = load_model(root().join("tests/models/arm7.urdf").to_str().unwrap()).unwrap();
+    assert_eq!(arm7.gravity, nalgebra::Vector3::new(0.0, 0.0, -9.81));
+    assert_eq!(arm7.nv, 7);
+    assert_eq!(arm7.nbodies(), 9);
+    let j1 = arm7.coordinates().next().unwrap();
+    assert_eq!(j1.range, [-2.9, 2.9]);
+}
