@@ -1,0 +1,86 @@
+//! Hot paths allocate nothing: a counting global allocator watches every algorithm after
+//! `Data` is built.
+#![allow(unsafe_code)]
+
+mod common;
+use common::{random_q, Rng};
+use motus_core::{
+    aba, body_jacobian, com_jacobian, crba, forward_kinematics, forward_kinematics_position, generalized_gravity,
+    marker_kinematics, models, nonlinear_effects, rnea, Data, DynamicsDerivatives, Force, Integrator, ReferenceFrame,
+    Simulator,
+};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count<R>(f: impl FnOnce() -> R) -> usize {
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    ARMED.with(|a| a.set(true));
+    let r = f();
+    ARMED.with(|a| a.set(false));
+    std::hint::black_box(r);
+    ALLOCATIONS.load(Ordering::Relaxed) - before
+}
+
+#[test]
+fn algorithms_do_not_allocate_after_setup() {
+    let model = models::human40();
+    let mut rng = Rng(3);
+    let q = random_q(&model, &mut rng);
+    let v = rng.vec(model.nv, -1.0, 1.0);
+    let a = rng.vec(model.nv, -1.0, 1.0);
+    let fext = vec![Force::<f64>::zero(); model.nbodies()];
+    let mut data = Data::<f64>::new(&model);
+    let mut deriv = DynamicsDerivatives::new(&model);
+    let mut sim = Simulator::new(&model, Integrator::DormandPrince { rtol: 1e-8, atol: 1e-8, max_step: 0.01 });
+    let mut rk4 = Simulator::new(&model, Integrator::Rk4 { step: 1e-3 });
+    let mut y: Vec<f64> = q.iter().chain(v.iter()).copied().collect();
+    let mut y2 = y.clone();
+    let checks: Vec<(&str, usize)> = vec![
+        ("forward_kinematics_position", count(|| forward_kinematics_position(&model, &mut data, &q))),
+        ("forward_kinematics", count(|| forward_kinematics(&model, &mut data, &q, &v, &a))),
+        ("marker_kinematics", count(|| marker_kinematics(&model, &mut data))),
+        ("rnea", count(|| rnea(&model, &mut data, &q, &v, &a, Some(&fext)).len())),
+        ("nonlinear_effects", count(|| nonlinear_effects(&model, &mut data, &q, &v).len())),
+        ("generalized_gravity", count(|| generalized_gravity(&model, &mut data, &q).len())),
+        ("crba", count(|| crba(&model, &mut data, &q).len())),
+        ("aba", count(|| aba(&model, &mut data, &q, &v, &a, None).map(|x| x.len()).ok())),
+        ("body_jacobian", count(|| body_jacobian(&model, &mut data, 20, ReferenceFrame::World).len())),
+        ("com_jacobian", count(|| com_jacobian(&model, &mut data).len())),
+        ("rnea_derivatives", count(|| deriv.rnea_derivatives(&model, &q, &v, &a))),
+        ("aba_derivatives", count(|| deriv.aba_derivatives(&model, &q, &v, &a).ok())),
+        ("simulate (Dormand-Prince)", count(|| sim.simulate(&model, 0.0, 0.05, &mut y, |_, _, _, _| {}, |_, _| {}).ok())),
+        ("simulate (RK4)", count(|| rk4.simulate(&model, 0.0, 0.01, &mut y2, |_, _, _, _| {}, |_, _| {}).ok())),
+    ];
+    assert_eq!(count(|| vec![1u8; 4]), 1, "the counting allocator must see allocations");
+    let offenders: Vec<_> = checks.iter().filter(|(_, n)| *n > 0).collect();
+    assert!(offenders.is_empty(), "allocations per call: {offenders:?}");
+    eprintln!("Data<f64> for human40: {} heap bytes", data.heap_bytes());
+}
