@@ -1,7 +1,8 @@
 //! Criterion benchmarks of the core algorithms on the 40-DOF human (`cargo bench -p motus-core`).
 #![allow(missing_docs)]
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
 use motus_core::{aba, crba, forward_kinematics, models, rnea, Data, DynamicsDerivatives};
 
 fn states(model: &motus_core::Model) -> (Vec<f64>, Vec<f64>, Vec<f64>) {

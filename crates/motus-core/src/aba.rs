@@ -43,9 +43,14 @@ pub fn aba<'d, T: Real>(
         };
         let vi = x.inv_act_motion(&vp) + data.v_joint[i];
         data.c_joint[i] = data.c_joint[i] + vi.cross_motion(&data.v_joint[i]);
-        let inertia = Inertia::<T>::cast_from(&model.bodies[i].inertia);
-        data.ia[i] = ArticulatedInertia::from_inertia(&inertia);
-        let mut pa = vi.cross_force(&inertia.mul_motion(&vi));
+        let mut pa = if model.bodies[i].massless {
+            data.ia[i] = ArticulatedInertia::zero();
+            Force::zero()
+        } else {
+            let inertia = Inertia::<T>::cast_from(&model.bodies[i].inertia);
+            data.ia[i] = ArticulatedInertia::from_inertia(&inertia);
+            vi.cross_force(&inertia.mul_motion(&vi))
+        };
         if let Some(fe) = f_ext {
             pa -= fe[i];
         }

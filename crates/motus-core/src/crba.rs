@@ -1,5 +1,7 @@
 //! Composite rigid-body algorithm (Featherstone 2008, table 6.2) for the joint-space inertia
-//! matrix `M(q)`.
+//! matrix `M(q)`, computed in the world frame: with world-frame motion subspaces `sₖ` and
+//! composite inertias `Iᶜⱼ = Σ_{b ∈ subtree(j)} I_b`, `M_lk = s_lᵀ Iᶜ_{j(k)} s_k` for every
+//! dof `l` on the path from `k` to ground, so no transform is applied along the path.
 
 use crate::data::Data;
 use crate::kinematics::forward_kinematics_position;
@@ -13,32 +15,33 @@ pub fn crba<'d, T: Real>(model: &Model, data: &'d mut Data<T>, q: &[T]) -> &'d D
     forward_kinematics_position(model, data, q);
     let n = model.nbodies();
     for i in 0..n {
-        data.composite[i] = Inertia::cast_from(&model.bodies[i].inertia);
+        data.composite[i] = if model.bodies[i].massless {
+            Inertia::zero()
+        } else {
+            Inertia::<T>::cast_from(&model.bodies[i].inertia).transformed(&data.world_from_body[i])
+        };
     }
     for i in (0..n).rev() {
-        let ji = &model.joints[i];
-        for k in 0..ji.nv {
-            let col = ji.idx_v + k;
-            let mut f = data.composite[i].mul_motion(&data.s[col]);
-            for l in 0..ji.nv {
-                data.mass_matrix[(ji.idx_v + l, col)] = data.s[ji.idx_v + l].dot(&f);
-            }
-            let mut b = i;
-            while let Some(p) = model.bodies[b].parent {
-                f = data.parent_from_body[b].act_force(&f);
-                b = p;
-                let jp = &model.joints[b];
-                for l in 0..jp.nv {
-                    let row = jp.idx_v + l;
-                    let m = data.s[row].dot(&f);
-                    data.mass_matrix[(row, col)] = m;
-                    data.mass_matrix[(col, row)] = m;
-                }
-            }
+        let j = &model.joints[i];
+        let x = data.world_from_body[i];
+        for k in j.idx_v..j.idx_v + j.nv {
+            let s = x.act_motion(&data.s[k]);
+            data.s_world[k] = s;
+            data.f_crb[k] = data.composite[i].mul_motion(&s);
         }
         if let Some(p) = model.bodies[i].parent {
-            let c = data.composite[i].transformed(&data.parent_from_body[i]);
+            let c = data.composite[i];
             data.composite[p] += c;
+        }
+    }
+    for k in 0..model.nv {
+        let f = data.f_crb[k];
+        let mut l = Some(k);
+        while let Some(r) = l {
+            let m = data.s_world[r].dot(&f);
+            data.mass_matrix[(r, k)] = m;
+            data.mass_matrix[(k, r)] = m;
+            l = model.dof_parent[r];
         }
     }
     &data.mass_matrix

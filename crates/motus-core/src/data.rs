@@ -45,8 +45,13 @@ pub struct Data<T: Real> {
     /// Joint-space inertia matrix, nv × nv, both triangles; written by
     /// [`crba`](crate::crba::crba).
     pub mass_matrix: DMatrix<T>,
-    /// Composite rigid-body inertias in the body frame, len nbodies; written by CRBA.
+    /// Composite rigid-body inertias in the world frame, len nbodies; written by CRBA.
     pub composite: Vec<Inertia<T>>,
+    /// Motion subspace columns in the world frame (at the world origin), len nv; written by
+    /// CRBA and the analytic derivatives.
+    pub s_world: Vec<Motion<T>>,
+    /// `Iᶜ S` per degree of freedom in the world frame, len nv; written by CRBA.
+    pub f_crb: Vec<Force<T>>,
     /// Articulated-body inertias, len nbodies; written by ABA.
     pub ia: Vec<ArticulatedInertia<T>>,
     /// Articulated bias forces, len nbodies; written by ABA.
@@ -101,6 +106,8 @@ impl<T: Real> Data<T> {
             ddq: DVector::zeros(nv),
             mass_matrix: DMatrix::zeros(nv, nv),
             composite: vec![Inertia::zero(); nb],
+            s_world: vec![Motion::zero(); nv],
+            f_crb: vec![Force::zero(); nv],
             ia: vec![ArticulatedInertia::zero(); nb],
             pa: vec![Force::zero(); nb],
             u_cols: vec![Force::zero(); nv],
@@ -131,7 +138,7 @@ impl<T: Real> Data<T> {
             + size_of::<[T; 36]>()
             + size_of::<T>()
             + size_of::<Vector3<T>>())
-            + nv * (size_of::<Motion<T>>() + size_of::<Force<T>>() + 6 * size_of::<T>())
+            + nv * (2 * size_of::<Motion<T>>() + 2 * size_of::<Force<T>>() + 6 * size_of::<T>())
             + (nv * nv + 9 * nv) * size_of::<T>()
             + nm * 3 * size_of::<Vector3<T>>()
     }

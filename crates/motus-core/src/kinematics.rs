@@ -16,7 +16,11 @@ pub(crate) fn joint_step<T: Real>(model: &Model, data: &mut Data<T>, i: usize, q
     let pose = j.model.pose(qj);
     let (vjoint, cjoint) = j.model.motion(qj, vj, &mut data.s[j.idx_v..j.idx_v + j.nv]);
     data.joint_pose[i] = pose;
-    data.parent_from_body[i] = Pose::<T>::cast_from(&j.placement).compose(&pose);
+    data.parent_from_body[i] = if j.placement_rotation_is_identity {
+        Pose::new(pose.rotation, pose.translation + crate::spatial::cast3::<T>(&j.placement.translation))
+    } else {
+        Pose::<T>::cast_from(&j.placement).compose(&pose)
+    };
     data.v_joint[i] = vjoint;
     data.c_joint[i] = cjoint;
 }

@@ -30,6 +30,8 @@
 //! assert!(tau[0] > 0.0); // holding the arm forward against gravity
 //! ```
 
+#![warn(clippy::unwrap_used)]
+
 pub mod aba;
 pub mod com;
 pub mod crba;

@@ -102,3 +102,96 @@ pub fn cholesky_solve_in_place<T: Real>(l: &DMatrix<T>, b: &mut DVector<T>) {
         b[i] = s / l[(i, i)];
     }
 }
+
+/// Sparse `M = Lᵀ D L` factorization of a joint-space inertia matrix (Featherstone 2008,
+/// table 6.3): `L` is unit lower triangular with the branch-induced sparsity of `M`, so no
+/// fill-in occurs. `parent[k]` is the previous dof of `k` on its path to ground
+/// ([`Model::dof_parent`](crate::Model::dof_parent)). On return the lower triangle holds `L`
+/// below the diagonal and `D` on it. Returns the failing dof when a pivot is not positive.
+pub fn ltdl_in_place<T: Real>(h: &mut DMatrix<T>, parent: &[Option<usize>]) -> Result<(), usize> {
+    let n = h.nrows();
+    for k in (0..n).rev() {
+        let hkk = h[(k, k)];
+        if hkk.value() <= 0.0 || !hkk.value().is_finite() {
+            return Err(k);
+        }
+        let mut i = parent[k];
+        while let Some(ii) = i {
+            let a = h[(k, ii)] / hkk;
+            let mut j = Some(ii);
+            while let Some(jj) = j {
+                let v = h[(k, jj)];
+                h[(ii, jj)] -= a * v;
+                j = parent[jj];
+            }
+            h[(k, ii)] = a;
+            i = parent[ii];
+        }
+    }
+    Ok(())
+}
+
+/// Solves `M x = b` in place with the factor from [`ltdl_in_place`], in O(n·depth).
+pub fn ltdl_solve_in_place<T: Real>(h: &DMatrix<T>, parent: &[Option<usize>], b: &mut [T]) {
+    let n = h.nrows();
+    for k in (0..n).rev() {
+        let yk = b[k];
+        let mut i = parent[k];
+        while let Some(ii) = i {
+            b[ii] -= h[(k, ii)] * yk;
+            i = parent[ii];
+        }
+    }
+    for k in 0..n {
+        b[k] /= h[(k, k)];
+    }
+    for k in 0..n {
+        let mut x = b[k];
+        let mut i = parent[k];
+        while let Some(ii) = i {
+            x -= h[(k, ii)] * b[ii];
+            i = parent[ii];
+        }
+        b[k] = x;
+    }
+}
+
+/// Solves `M X = B` in place for a block of right-hand sides with the factor from
+/// [`ltdl_in_place`]. `b` is row-major, `nrows = nv` rows of `ncols` entries, so each
+/// elimination step is one contiguous, vectorizable row update.
+pub fn ltdl_solve_rows_in_place(h: &DMatrix<f64>, parent: &[Option<usize>], b: &mut [f64], ncols: usize) {
+    let n = h.nrows();
+    debug_assert_eq!(b.len(), n * ncols);
+    let axpy = |b: &mut [f64], dst: usize, src: usize, alpha: f64| {
+        let (d, s) = if dst < src {
+            let (lo, hi) = b.split_at_mut(src * ncols);
+            (&mut lo[dst * ncols..(dst + 1) * ncols], &hi[..ncols])
+        } else {
+            let (lo, hi) = b.split_at_mut(dst * ncols);
+            (&mut hi[..ncols], &lo[src * ncols..(src + 1) * ncols])
+        };
+        for (x, y) in d.iter_mut().zip(s) {
+            *x -= alpha * y;
+        }
+    };
+    for k in (0..n).rev() {
+        let mut i = parent[k];
+        while let Some(ii) = i {
+            axpy(b, ii, k, h[(k, ii)]);
+            i = parent[ii];
+        }
+    }
+    for k in 0..n {
+        let d = 1.0 / h[(k, k)];
+        for x in &mut b[k * ncols..(k + 1) * ncols] {
+            *x *= d;
+        }
+    }
+    for k in 0..n {
+        let mut i = parent[k];
+        while let Some(ii) = i {
+            axpy(b, k, ii, h[(k, ii)]);
+            i = parent[ii];
+        }
+    }
+}

@@ -102,6 +102,8 @@ pub struct Joint {
     pub model: JointModel,
     /// Pose of the joint frame in the parent body frame (`parent_from_joint`).
     pub placement: Pose<f64>,
+    /// Whether `placement.rotation` is exactly the identity (a cheaper compose).
+    pub placement_rotation_is_identity: bool,
     /// Coordinates of this joint (one per velocity entry when `nq == nv`; none for
     /// quaternion joints, whose entries are named by [`Model::q_names`]).
     pub coordinates: Vec<Coordinate>,
@@ -173,6 +175,9 @@ pub struct Model {
     /// Index of the first degree of freedom of each body's subtree that is not in it:
     /// the subtree of body `i` owns velocity entries `joints[i].idx_v .. subtree_v_end[i]`.
     pub subtree_v_end: Vec<usize>,
+    /// For each degree of freedom, the previous one on the path to ground (the preceding dof
+    /// of the same joint, else the last dof of the nearest moving ancestor), len nv.
+    pub dof_parent: Vec<Option<usize>>,
 }
 
 impl Model {
@@ -544,6 +549,7 @@ impl ModelBuilder {
                 kind: spec.joint.kind.clone(),
                 model,
                 placement: spec.joint.placement,
+                placement_rotation_is_identity: spec.joint.placement.rotation == Matrix3::identity(),
                 coordinates: coords,
                 idx_q: nq,
                 idx_v: nv,
@@ -584,6 +590,22 @@ impl ModelBuilder {
                 return Err(ModelError::MasslessLeaf { element: format!("body[{}]", bodies[i].name) });
             }
         }
+        let mut dof_parent = vec![None; nv];
+        for i in 0..n {
+            let j = &joints[i];
+            let mut above = None;
+            let mut b = bodies[i].parent;
+            while let Some(p) = b {
+                if joints[p].nv > 0 {
+                    above = Some(joints[p].idx_v + joints[p].nv - 1);
+                    break;
+                }
+                b = bodies[p].parent;
+            }
+            for k in 0..j.nv {
+                dof_parent[j.idx_v + k] = if k == 0 { above } else { Some(j.idx_v + k - 1) };
+            }
+        }
         let mut markers = vec![];
         let mut marker_names = HashMap::new();
         for (name, body, offset) in &self.markers {
@@ -612,6 +634,7 @@ impl ModelBuilder {
             dof_body,
             children,
             subtree_v_end,
+            dof_parent,
         })
     }
 

@@ -146,6 +146,7 @@ impl HumanBuilder {
     }
     /// A chain of revolute joints from `parent` (placement `at`) ending in body `name`, with
     /// massless links between them.
+    #[allow(clippy::too_many_arguments)]
     fn chain(&mut self, parent: &str, name: &str, at: Vector3<f64>, axes: &[(&str, Vector3<f64>, [f64; 2])], mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) {
         let mut prev = parent.to_string();
         for (k, (coord, axis, range)) in axes.iter().enumerate() {

@@ -36,9 +36,13 @@ pub fn rnea<'d, T: Real>(
         for k in 0..j.nv {
             ai.add_scaled(&data.s[j.idx_v + k], a[j.idx_v + k]);
         }
-        let inertia = crate::spatial::Inertia::<T>::cast_from(&model.bodies[i].inertia);
-        let h = inertia.mul_motion(&vi);
-        let mut fi = inertia.mul_motion(&ai) + vi.cross_force(&h);
+        let mut fi = if model.bodies[i].massless {
+            Force::zero()
+        } else {
+            let inertia = crate::spatial::Inertia::<T>::cast_from(&model.bodies[i].inertia);
+            let h = inertia.mul_motion(&vi);
+            inertia.mul_motion(&ai) + vi.cross_force(&h)
+        };
         if let Some(fe) = f_ext {
             fi -= fe[i];
         }

@@ -373,7 +373,7 @@ impl<T: Real> std::ops::AddAssign for ArticulatedInertia<T> {
 /// Rotation by `angle` about the unit vector `axis` (Rodrigues' formula).
 #[inline(always)]
 pub fn axis_angle<T: Real>(axis: &Vector3<f64>, angle: T) -> Matrix3<T> {
-    let (s, c) = (angle.sin(), angle.cos());
+    let (s, c) = angle.sin_cos();
     let t = T::one() - c;
     let (x, y, z) = (axis.x, axis.y, axis.z);
     Matrix3::new(

@@ -3,6 +3,8 @@
 //! finite differences of its kinematics (M = Σ Jᵢᵀ Iᵢ Jᵢ with Jᵢ from pose differences;
 //! C q̇ from the Christoffel symbols of M; g from the gradient of the potential energy).
 
+#![allow(clippy::approx_constant)] // the knots are the knee spline of OpenSim's gait models
+
 mod common;
 use common::Rng;
 use motus_core::{

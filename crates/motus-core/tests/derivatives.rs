@@ -64,3 +64,48 @@ fn rnea_and_aba_derivatives_match_finite_differences() {
         }
     }
 }
+
+/// The analytic derivatives equal the automatic-differentiation ones on models with every
+/// supported joint type.
+#[test]
+fn analytic_rnea_derivatives_equal_automatic_differentiation() {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/models");
+    let _ = root;
+    let mut rng = Rng(41);
+    let mut free_sphere = motus_core::ModelBuilder::new("free_sphere");
+    let inertia = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(0.1, 0.2, 0.15));
+    for (k, kind) in [motus_core::JointKind::Free, motus_core::JointKind::Spherical, motus_core::JointKind::Prismatic { axis: nalgebra::Vector3::new(0.2, 1.0, 0.3) }, motus_core::JointKind::Weld, motus_core::JointKind::Spherical].into_iter().enumerate() {
+        let coordinates = if matches!(kind, motus_core::JointKind::Prismatic { .. }) { vec![motus_core::Coordinate::new("p", motus_core::CoordinateKind::Translational)] } else { vec![] };
+        free_sphere.bodies.push(motus_core::BodySpec {
+            name: format!("b{k}"),
+            parent: if k == 4 { "b1".into() } else if k == 0 { "ground".into() } else { format!("b{}", k - 1) },
+            mass: 1.0 + k as f64,
+            com: nalgebra::Vector3::new(0.1, 0.05 * k as f64, -0.2),
+            inertia_com: inertia,
+            massless: false,
+            joint: motus_core::JointSpec {
+                name: format!("j{k}"),
+                kind,
+                placement: motus_core::Pose::new(motus_core::spatial::rotation_xyz_body(&[0.3, -0.2, 0.1 * k as f64]), nalgebra::Vector3::new(0.1, -0.3, 0.2)),
+                coordinates,
+            },
+        });
+    }
+    let free_sphere = free_sphere.compile().unwrap();
+    for model in [models::arm2(), models::human40(), free_sphere] {
+        assert!(DynamicsDerivatives::analytic_applies(&model));
+        let mut analytic = DynamicsDerivatives::new(&model);
+        let mut ad = DynamicsDerivatives::new(&model);
+        for _ in 0..5 {
+            let q = random_q(&model, &mut rng);
+            let v = rng.vec(model.nv, -2.0, 2.0);
+            let a = rng.vec(model.nv, -2.0, 2.0);
+            analytic.rnea_derivatives(&model, &q, &v, &a);
+            ad.rnea_derivatives_ad(&model, &q, &v, &a);
+            let scale = 1.0 + ad.dtau_dq.abs().max().max(ad.dtau_dv.abs().max());
+            let eq = (&analytic.dtau_dq - &ad.dtau_dq).abs().max();
+            let ev = (&analytic.dtau_dv - &ad.dtau_dv).abs().max();
+            assert!(eq < 1e-11 * scale && ev < 1e-11 * scale, "{}: ∂τ/∂q {eq:e}, ∂τ/∂v {ev:e}", model.name);
+        }
+    }
+}

@@ -11,6 +11,8 @@
 //! [`load_model`] picks the reader from the file extension, or a built-in model for
 //! `builtin:NAME`.
 
+#![warn(clippy::unwrap_used)]
+
 pub mod atomic;
 pub mod error;
 pub mod model_toml;
