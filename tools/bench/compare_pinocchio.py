@@ -60,6 +60,10 @@ def main():
     ap.add_argument("model", nargs="?", default=os.path.join(ROOT, "tests", "models", "human40.toml"))
     ap.add_argument("--reps", type=int, default=20000)
     ap.add_argument("--states", type=int, default=16)
+    ap.add_argument("--rounds", type=int, default=5, help="alternate runs of each program; medians are reported")
+    ap.add_argument("--native", action="store_true",
+                    help="build Motus with -C target-cpu=native (default: the baseline x86-64 target; "
+                         "Pinocchio is always built with -march=native, its best case)")
     args = ap.parse_args()
 
     model, joints = pin_from_toml(args.model)
@@ -85,16 +89,26 @@ def main():
                  "-DBOOST_FUSION_INVOKE_MAX_ARITY=12", "-I/usr/include/eigen3", "-I" + pinocchio_include()]
         print("building the Pinocchio timing program (g++ -O3 -march=native)...", file=sys.stderr)
         subprocess.run(["g++", *flags, os.path.join(ROOT, "tools", "bench", "pinocchio_timing.cpp"), "-o", exe], check=True)
-        print("building Motus (cargo --release)...", file=sys.stderr)
-        subprocess.run(["cargo", "build", "--release", "-q", "-p", "motus-io", "--example", "time_dynamics"], cwd=ROOT, check=True)
-        motus_exe = os.path.join(ROOT, "target", "release", "examples", "time_dynamics")
-        pin_t = json.loads(subprocess.run([exe, spec, str(args.reps)], capture_output=True, text=True, check=True).stdout)
-        mot_t = json.loads(subprocess.run([motus_exe, args.model, states, str(args.reps)], capture_output=True, text=True, check=True).stdout)
-    print(f"model {os.path.relpath(args.model, ROOT)}: nq = {model.nq}, nv = {model.nv}, {args.states} states x {args.reps} repetitions")
+        env = dict(os.environ)
+        target_dir = os.path.join(ROOT, "target", "bench-native" if args.native else "bench-portable")
+        if args.native:
+            env["RUSTFLAGS"] = (env.get("RUSTFLAGS", "") + " -C target-cpu=native").strip()
+        print(f"building Motus (cargo --release, RUSTFLAGS={env.get('RUSTFLAGS', '')!r})...", file=sys.stderr)
+        subprocess.run(["cargo", "build", "--release", "-q", "-p", "motus-io", "--example", "time_dynamics", "--target-dir", target_dir],
+                       cwd=ROOT, check=True, env=env)
+        motus_exe = os.path.join(target_dir, "release", "examples", "time_dynamics")
+        pin_runs, mot_runs = [], []
+        for _ in range(args.rounds):
+            pin_runs.append(json.loads(subprocess.run([exe, spec, str(args.reps)], capture_output=True, text=True, check=True).stdout))
+            mot_runs.append(json.loads(subprocess.run([motus_exe, args.model, states, str(args.reps)], capture_output=True, text=True, check=True).stdout))
+        pin_t = {k: float(np.median([r[k] for r in pin_runs])) for k in pin_runs[0]}
+        mot_t = {k: float(np.median([r[k] for r in mot_runs])) for k in mot_runs[0]}
+    print(f"model {os.path.relpath(args.model, ROOT)}: nq = {model.nq}, nv = {model.nv}, {args.states} states x {args.reps} repetitions, median of {args.rounds} alternating rounds")
+    print(f"Pinocchio {pin.__version__}: g++ -O3 -march=native, header-only; Motus: {'target-cpu=native' if args.native else 'baseline x86-64 (no target-cpu flags)'}")
     print(f"{'algorithm':<20} {'Motus (us)':>11} {'Pinocchio (us)':>15} {'Motus/Pinocchio':>16}")
     for k in ["forward_kinematics", "rnea", "crba", "aba", "rnea_derivatives", "aba_derivatives"]:
         print(f"{k:<20} {mot_t[k] / 1e3:>11.3f} {pin_t[k] / 1e3:>15.3f} {mot_t[k] / pin_t[k]:>16.2f}")
-    print(f"Motus Data<f64> heap size: {mot_t['data_heap_bytes']} bytes")
+    print(f"Motus Data<f64> heap size: {int(mot_t['data_heap_bytes'])} bytes")
 
 
 if __name__ == "__main__":

@@ -40,7 +40,7 @@ pub struct DynamicsDerivatives {
     tangent: Vec<Dual64>,
     data: Data<f64>,
     factor: DMatrix<f64>,
-    /// Row-major right-hand side for `M⁻¹`, nv × nv.
+    /// Row-major right-hand sides `[−∂τ/∂q | −∂τ/∂v | I]`, nv × 3nv.
     rows: Vec<f64>,
     /// `∂τ/∂q` (nv × nv, tangent directions); written by both functions.
     pub dtau_dq: DMatrix<f64>,
@@ -102,7 +102,7 @@ impl DynamicsDerivatives {
             tangent: vec![z; nv],
             data: Data::new(model),
             factor: DMatrix::zeros(nv, nv),
-            rows: vec![0.0; nv * nv],
+            rows: vec![0.0; 3 * nv * nv],
             dtau_dq: DMatrix::zeros(nv, nv),
             dtau_dv: DMatrix::zeros(nv, nv),
             dddq_dq: DMatrix::zeros(nv, nv),
@@ -260,7 +260,7 @@ impl DynamicsDerivatives {
 
     /// Derivatives of forward dynamics at `(q, v, τ)`: `∂a/∂q`, `∂a/∂v`, `∂a/∂τ`, and the
     /// acceleration itself in [`ddq`](Self::ddq). `M` is factored once as `Lᵀ D L` (sparse,
-    /// no fill-in), `M⁻¹` is solved from it, and `−M⁻¹ ∂τ/∂x` are dense products.
+    /// no fill-in) and `[−∂τ/∂q | −∂τ/∂v | I]` is solved as one row-major block.
     pub fn aba_derivatives(&mut self, model: &Model, q: &[f64], v: &[f64], tau: &[f64]) -> Result<(), DynamicsError> {
         let nv = model.nv;
         self.factor.copy_from(crba(model, &mut self.data, q));
@@ -275,40 +275,26 @@ impl DynamicsDerivatives {
         let ddq = std::mem::replace(&mut self.ddq, DVector::zeros(0));
         self.rnea_derivatives(model, q, v, ddq.as_slice());
         self.ddq = ddq;
+        let w = 3 * nv;
         let rows = &mut self.rows;
         for r in 0..nv {
+            let row = &mut rows[r * w..(r + 1) * w];
             for c in 0..nv {
-                rows[r * nv + c] = if r == c { 1.0 } else { 0.0 };
+                row[c] = -self.dtau_dq[(r, c)];
+                row[nv + c] = -self.dtau_dv[(r, c)];
+                row[2 * nv + c] = 0.0;
             }
+            row[2 * nv + r] = 1.0;
         }
-        ltdl_solve_rows_in_place(&self.factor, &model.dof_parent, rows, nv);
+        ltdl_solve_rows_in_place(&self.factor, &model.dof_parent, rows, w);
         for r in 0..nv {
+            let row = &rows[r * w..(r + 1) * w];
             for c in 0..nv {
-                self.dddq_dtau[(r, c)] = rows[r * nv + c];
+                self.dddq_dq[(r, c)] = row[c];
+                self.dddq_dv[(r, c)] = row[nv + c];
+                self.dddq_dtau[(r, c)] = row[2 * nv + c];
             }
         }
-        neg_product_skipping_zeros(&self.dddq_dtau, &self.dtau_dq, &mut self.dddq_dq);
-        neg_product_skipping_zeros(&self.dddq_dtau, &self.dtau_dv, &mut self.dddq_dv);
         Ok(())
-    }
-}
-
-/// `out = −a · b`, skipping the structural zeros of `b` (a tree's `∂τ/∂x` couples only
-/// related joints), column by column without allocation.
-fn neg_product_skipping_zeros(a: &DMatrix<f64>, b: &DMatrix<f64>, out: &mut DMatrix<f64>) {
-    let n = a.nrows();
-    for m in 0..b.ncols() {
-        let mut col = out.column_mut(m);
-        col.fill(0.0);
-        let dst = col.as_mut_slice();
-        for k in 0..b.nrows() {
-            let x = b[(k, m)];
-            if x != 0.0 {
-                let src = &a.as_slice()[k * n..(k + 1) * n];
-                for (d, s) in dst.iter_mut().zip(src) {
-                    *d -= x * s;
-                }
-            }
-        }
     }
 }
