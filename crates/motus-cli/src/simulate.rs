@@ -56,7 +56,8 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     if !(args.duration > 0.0 && args.duration.is_finite()) {
         bail!("--duration must be a positive number of seconds, got {}", args.duration);
     }
-    if !(args.sample > 0.0) || !(args.step > 0.0) || !(args.tolerance > 0.0) {
+    let positive = |x: f64| x > 0.0 && x.is_finite();
+    if !(positive(args.sample) && positive(args.step) && positive(args.tolerance)) {
         bail!("--sample, --step and --tolerance must be positive");
     }
     let model = motus_io::load_model(&args.model)?;

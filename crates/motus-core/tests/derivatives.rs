@@ -6,7 +6,9 @@ use common::{random_q, Rng};
 use motus_core::{aba, models, rnea, Data, DynamicsDerivatives, Model};
 use nalgebra::DMatrix;
 
-fn fd_columns(model: &Model, n_out: usize, f: &mut dyn FnMut(&[f64], &[f64], &[f64]) -> Vec<f64>, q: &[f64], v: &[f64], u: &[f64]) -> [DMatrix<f64>; 3] {
+type Evaluate<'a> = dyn FnMut(&[f64], &[f64], &[f64]) -> Vec<f64> + 'a;
+
+fn fd_columns(model: &Model, n_out: usize, f: &mut Evaluate, q: &[f64], v: &[f64], u: &[f64]) -> [DMatrix<f64>; 3] {
     let h = 1e-6;
     let nv = model.nv;
     let mut out = [DMatrix::zeros(n_out, nv), DMatrix::zeros(n_out, nv), DMatrix::zeros(n_out, nv)];

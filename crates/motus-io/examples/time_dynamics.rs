@@ -9,6 +9,9 @@
 use motus_core::{aba, crba, forward_kinematics, rnea, Data, DynamicsDerivatives, Model};
 use std::time::Instant;
 
+/// One state: q, v, a, tau.
+type State = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     if args.len() != 4 {
@@ -35,7 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut data = Data::<f64>::new(&model);
     let mut deriv = DynamicsDerivatives::new(&model);
     let mut sink = 0.0;
-    let mut time = |name: &str, reps: usize, f: &mut dyn FnMut(&(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)) -> f64| {
+    let mut time = |name: &str, reps: usize, f: &mut dyn FnMut(&State) -> f64| {
         for s in &qs {
             sink += f(s);
         }
