@@ -89,28 +89,6 @@ impl<T: Real> Motion<T> {
     }
 }
 
-impl<T: Real> std::ops::Add for Motion<T> {
-    type Output = Motion<T>;
-    #[inline(always)]
-    fn add(self, o: Motion<T>) -> Motion<T> {
-        Motion { angular: self.angular + o.angular, linear: self.linear + o.linear }
-    }
-}
-impl<T: Real> std::ops::Sub for Motion<T> {
-    type Output = Motion<T>;
-    #[inline(always)]
-    fn sub(self, o: Motion<T>) -> Motion<T> {
-        Motion { angular: self.angular - o.angular, linear: self.linear - o.linear }
-    }
-}
-impl<T: Real> std::ops::AddAssign for Motion<T> {
-    #[inline(always)]
-    fn add_assign(&mut self, o: Motion<T>) {
-        self.angular += o.angular;
-        self.linear += o.linear;
-    }
-}
-
 impl<T: Real> Force<T> {
     /// The zero force.
     #[inline(always)]
@@ -129,34 +107,41 @@ impl<T: Real> Force<T> {
     }
 }
 
-impl<T: Real> std::ops::Add for Force<T> {
-    type Output = Force<T>;
-    #[inline(always)]
-    fn add(self, o: Force<T>) -> Force<T> {
-        Force { angular: self.angular + o.angular, linear: self.linear + o.linear }
-    }
+/// `+`, `-`, `+=` and `-=` for a six-dimensional vector type with `angular` and `linear` parts.
+macro_rules! impl_vector_ops {
+    ($t:ident) => {
+        impl<T: Real> std::ops::Add for $t<T> {
+            type Output = $t<T>;
+            #[inline(always)]
+            fn add(self, o: $t<T>) -> $t<T> {
+                $t { angular: self.angular + o.angular, linear: self.linear + o.linear }
+            }
+        }
+        impl<T: Real> std::ops::Sub for $t<T> {
+            type Output = $t<T>;
+            #[inline(always)]
+            fn sub(self, o: $t<T>) -> $t<T> {
+                $t { angular: self.angular - o.angular, linear: self.linear - o.linear }
+            }
+        }
+        impl<T: Real> std::ops::AddAssign for $t<T> {
+            #[inline(always)]
+            fn add_assign(&mut self, o: $t<T>) {
+                self.angular += o.angular;
+                self.linear += o.linear;
+            }
+        }
+        impl<T: Real> std::ops::SubAssign for $t<T> {
+            #[inline(always)]
+            fn sub_assign(&mut self, o: $t<T>) {
+                self.angular -= o.angular;
+                self.linear -= o.linear;
+            }
+        }
+    };
 }
-impl<T: Real> std::ops::Sub for Force<T> {
-    type Output = Force<T>;
-    #[inline(always)]
-    fn sub(self, o: Force<T>) -> Force<T> {
-        Force { angular: self.angular - o.angular, linear: self.linear - o.linear }
-    }
-}
-impl<T: Real> std::ops::AddAssign for Force<T> {
-    #[inline(always)]
-    fn add_assign(&mut self, o: Force<T>) {
-        self.angular += o.angular;
-        self.linear += o.linear;
-    }
-}
-impl<T: Real> std::ops::SubAssign for Force<T> {
-    #[inline(always)]
-    fn sub_assign(&mut self, o: Force<T>) {
-        self.angular -= o.angular;
-        self.linear -= o.linear;
-    }
-}
+impl_vector_ops!(Motion);
+impl_vector_ops!(Force);
 
 /// A rigid transform `a_from_b`: `x_a = rotation · x_b + translation`.
 ///
