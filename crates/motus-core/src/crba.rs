@@ -1,7 +1,8 @@
 //! Composite rigid-body algorithm (Featherstone 2008, table 6.2) for the joint-space inertia
 //! matrix `M(q)`, computed in the world frame: with world-frame motion subspaces `sₖ` and
-//! composite inertias `Iᶜⱼ = Σ_{b ∈ subtree(j)} I_b`, `M_lk = s_lᵀ Iᶜ_{j(k)} s_k` for every
-//! dof `l` on the path from `k` to ground, so no transform is applied along the path.
+//! composite inertias `Iᶜⱼ = Σ_{b ∈ subtree(j)} I_b`, `M_rk = s_rᵀ Iᶜ_{j(k)} s_k` for every
+//! dof `k` in the subtree of `r` (a contiguous range, bodies being stored depth first), so no
+//! transform is applied along the path.
 
 use crate::data::Data;
 use crate::kinematics::forward_kinematics_position;
@@ -18,7 +19,8 @@ pub fn crba<'d, T: Real>(model: &Model, data: &'d mut Data<T>, q: &[T]) -> &'d D
         data.composite[i] = if model.bodies[i].massless {
             Inertia::zero()
         } else {
-            Inertia::<T>::cast_from(&model.bodies[i].inertia).transformed(&data.world_from_body[i])
+            let b = &model.bodies[i];
+            Inertia::from_com_transformed(b.mass, &b.com, &b.inertia_com, &data.world_from_body[i])
         };
     }
     for i in (0..n).rev() {
@@ -34,14 +36,13 @@ pub fn crba<'d, T: Real>(model: &Model, data: &'d mut Data<T>, q: &[T]) -> &'d D
             data.composite[p] += c;
         }
     }
-    for k in 0..model.nv {
-        let f = data.f_crb[k];
-        let mut l = Some(k);
-        while let Some(r) = l {
-            let m = data.s_world[r].dot(&f);
-            data.mass_matrix[(r, k)] = m;
+    for r in 0..model.nv {
+        let s = data.s_world[r];
+        let end = model.subtree_v_end[model.dof_body[r]];
+        for k in r..end {
+            let m = s.dot(&data.f_crb[k]);
             data.mass_matrix[(k, r)] = m;
-            l = model.dof_parent[r];
+            data.mass_matrix[(r, k)] = m;
         }
     }
     &data.mass_matrix

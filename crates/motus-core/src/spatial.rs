@@ -246,6 +246,24 @@ impl<T: Real> Inertia<T> {
         let cx = skew(&com);
         Self { mass, first_moment: com * mass, rotational: inertia_com - cx * cx * mass }
     }
+    /// The inertia of a body with `mass`, centre of mass `com` and centroidal inertia
+    /// `inertia_com` (both in frame `b`), expressed in frame `a` (`a_from_b` = `pose`):
+    /// `c' = R c + p`, `I_O = R I_c Rᵀ + m (|c'|² 1 − c' c'ᵀ)`.
+    #[inline(always)]
+    pub fn from_com_transformed(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>, pose: &Pose<T>) -> Self {
+        let r = &pose.rotation;
+        let c = r * cast3::<T>(com) + pose.translation;
+        let ri = r * cast33::<T>(inertia_com);
+        let mut rot = ri * r.transpose();
+        let cc = c.dot(&c);
+        for i in 0..3 {
+            for j in 0..3 {
+                let d = if i == j { cc } else { T::zero() };
+                rot[(i, j)] += (d - c[i] * c[j]) * mass;
+            }
+        }
+        Self { mass: T::c(mass), first_moment: c * T::c(mass), rotational: rot }
+    }
     /// Converts an `f64` inertia into this scalar type.
     #[inline(always)]
     pub fn cast_from(i: &Inertia<f64>) -> Self {
