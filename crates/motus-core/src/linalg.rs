@@ -158,11 +158,35 @@ pub fn ltdl_solve_in_place<T: Real>(h: &DMatrix<T>, parent: &[Option<usize>], b:
 
 /// Solves `M X = B` in place for a block of right-hand sides with the factor from
 /// [`ltdl_in_place`]. `b` is row-major, `nrows = nv` rows of `ncols` entries, so each
-/// elimination step is one contiguous, vectorizable row update.
+/// elimination step is one contiguous, vectorizable row update. On x86-64 processors with
+/// AVX2 and FMA (detected at run time) the same loops are compiled for those instructions.
 pub fn ltdl_solve_rows_in_place(h: &DMatrix<f64>, parent: &[Option<usize>], b: &mut [f64], ncols: usize) {
+    debug_assert_eq!(b.len(), h.nrows() * ncols);
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            #[allow(unsafe_code)]
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+            unsafe {
+                solve_rows_avx2(h, parent, b, ncols)
+            };
+            return;
+        }
+    }
+    solve_rows(h, parent, b, ncols);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn solve_rows_avx2(h: &DMatrix<f64>, parent: &[Option<usize>], b: &mut [f64], ncols: usize) {
+    solve_rows(h, parent, b, ncols);
+}
+
+#[inline(always)]
+fn solve_rows(h: &DMatrix<f64>, parent: &[Option<usize>], b: &mut [f64], ncols: usize) {
     let n = h.nrows();
-    debug_assert_eq!(b.len(), n * ncols);
-    let axpy = |b: &mut [f64], dst: usize, src: usize, alpha: f64| {
+    #[inline(always)]
+    fn axpy(b: &mut [f64], ncols: usize, dst: usize, src: usize, alpha: f64) {
         let (d, s) = if dst < src {
             let (lo, hi) = b.split_at_mut(src * ncols);
             (&mut lo[dst * ncols..(dst + 1) * ncols], &hi[..ncols])
@@ -173,11 +197,11 @@ pub fn ltdl_solve_rows_in_place(h: &DMatrix<f64>, parent: &[Option<usize>], b: &
         for (x, y) in d.iter_mut().zip(s) {
             *x -= alpha * y;
         }
-    };
+    }
     for k in (0..n).rev() {
         let mut i = parent[k];
         while let Some(ii) = i {
-            axpy(b, ii, k, h[(k, ii)]);
+            axpy(b, ncols, ii, k, h[(k, ii)]);
             i = parent[ii];
         }
     }
@@ -190,7 +214,7 @@ pub fn ltdl_solve_rows_in_place(h: &DMatrix<f64>, parent: &[Option<usize>], b: &
     for k in 0..n {
         let mut i = parent[k];
         while let Some(ii) = i {
-            axpy(b, k, ii, h[(k, ii)]);
+            axpy(b, ncols, k, ii, h[(k, ii)]);
             i = parent[ii];
         }
     }
