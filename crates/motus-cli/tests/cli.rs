@@ -134,3 +134,41 @@ fn model_info_and_convert_round_trip() {
     assert!(a.status.success() && b.status.success());
     assert_eq!(a.stdout, b.stdout, "the converted model evaluates identically");
 }
+
+/// Mutated `eval` inputs never crash the binary: it exits 0 or 2, never with a panic.
+#[test]
+fn mutated_eval_inputs_never_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let seed = json!({
+        "quantities": ["mass_matrix", "inverse_dynamics", "forward_dynamics", "body_poses", "energy"],
+        "states": [{"q": {"pelvis_free_qw": 1.0, "knee_flexion_r": 0.5}, "v": {"hip_flexion_l": 1e300}, "tau": [0.0]}]
+    })
+    .to_string();
+    let pieces = ["0", "-", "1e308", "\"", "[", "]", "{", "}", ",", ":", "null", "true", "\"q\"", "-1e-320"];
+    let mut state = 0x2545F4914F6CDD1Du64;
+    let mut next = |n: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % n as u64) as usize
+    };
+    for _ in 0..60 {
+        let mut s: Vec<char> = seed.chars().collect();
+        for _ in 0..1 + next(3) {
+            let at = next(s.len());
+            if next(2) == 0 {
+                let end = (at + 1 + next(6)).min(s.len());
+                s.drain(at..end);
+            } else {
+                for (k, c) in pieces[next(pieces.len())].chars().enumerate() {
+                    s.insert(at + k, c);
+                }
+            }
+        }
+        let text: String = s.into_iter().collect();
+        std::fs::write(dir.path().join("in.json"), &text).unwrap();
+        let o = motus(&["eval", "builtin:human40", "-i", "in.json"], dir.path());
+        let err = stderr(&o);
+        assert!(matches!(o.status.code(), Some(0) | Some(2)) && !err.contains("panicked"), "input {text}\n{err}");
+    }
+}

@@ -103,6 +103,9 @@ impl NaturalCubicSpline {
     pub fn eval<T: Real>(&self, t: T) -> (T, T, T) {
         let n = self.x.len();
         let tv = t.value();
+        if tv.is_nan() {
+            return (t, t, t);
+        }
         if tv <= self.x[0] || tv >= self.x[n - 1] {
             let (i, j) = if tv <= self.x[0] { (0, 1) } else { (n - 2, n - 1) };
             let xe = if tv <= self.x[0] { self.x[0] } else { self.x[n - 1] };
