@@ -9,17 +9,18 @@ use nalgebra::{DMatrix, DVector, Vector3};
 /// Workspace for one model, generic over the scalar (`f64` or a dual number).
 #[derive(Debug, Clone)]
 pub struct Data<T: Real> {
-    /// Joint transforms `joint_frame_from_child`, len nbodies; written by every kinematic pass.
+    /// Joint transforms `joint_frame_from_body` (the joint's motion composed with the inverse
+    /// child placement), len nbodies; written by every kinematic pass.
     pub joint_pose: Vec<Pose<T>>,
     /// `parent_from_body` = placement · joint transform, len nbodies; written by every pass.
     pub parent_from_body: Vec<Pose<T>>,
     /// `world_from_body`, len nbodies; written by forward kinematics, CRBA and Jacobians.
     pub world_from_body: Vec<Pose<T>>,
-    /// Motion subspace columns in the child frame, len nv; written by every pass.
+    /// Motion subspace columns in the body frame, len nv; written by every pass.
     pub s: Vec<Motion<T>>,
-    /// Joint velocity `S q̇` in the child frame, len nbodies.
+    /// Joint velocity `S q̇` in the body frame, len nbodies.
     pub v_joint: Vec<Motion<T>>,
-    /// Joint bias `Ṡ q̇` in the child frame, len nbodies (ABA stores `c_J + v × v_J` here).
+    /// Joint bias `Ṡ q̇` in the body frame, len nbodies (ABA stores `c_J + v × v_J` here).
     pub c_joint: Vec<Motion<T>>,
     /// Body spatial velocities in the body frame, len nbodies; written by forward kinematics,
     /// RNEA and ABA.

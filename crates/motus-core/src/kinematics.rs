@@ -13,8 +13,17 @@ pub(crate) fn joint_step<T: Real>(model: &Model, data: &mut Data<T>, i: usize, q
     let j = &model.joints[i];
     let qj = &q[j.idx_q..j.idx_q + j.nq];
     let vj = &v[j.idx_v..j.idx_v + j.nv];
-    let pose = j.model.pose(qj);
-    let (vjoint, cjoint) = j.model.motion(qj, vj, &mut data.s[j.idx_v..j.idx_v + j.nv]);
+    let mut pose = j.model.pose(qj);
+    let (mut vjoint, mut cjoint) = j.model.motion(qj, vj, &mut data.s[j.idx_v..j.idx_v + j.nv]);
+    if !j.child_is_identity {
+        let body_from_child = Pose::<T>::cast_from(&j.child_placement);
+        pose = pose.compose(&body_from_child.inverse());
+        for s in &mut data.s[j.idx_v..j.idx_v + j.nv] {
+            *s = body_from_child.act_motion(s);
+        }
+        vjoint = body_from_child.act_motion(&vjoint);
+        cjoint = body_from_child.act_motion(&cjoint);
+    }
     data.joint_pose[i] = pose;
     data.parent_from_body[i] = if j.placement_rotation_is_identity {
         Pose::new(pose.rotation, pose.translation + crate::spatial::cast3::<T>(&j.placement.translation))

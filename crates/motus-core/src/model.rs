@@ -104,6 +104,10 @@ pub struct Joint {
     pub placement: Pose<f64>,
     /// Whether `placement.rotation` is exactly the identity (a cheaper compose).
     pub placement_rotation_is_identity: bool,
+    /// `body_from_joint_child` (see [`JointSpec::child_placement`]).
+    pub child_placement: Pose<f64>,
+    /// Whether `child_placement` is exactly the identity (the common case, no extra work).
+    pub child_is_identity: bool,
     /// Coordinates of this joint (one per velocity entry when `nq == nv`; none for
     /// quaternion joints, whose entries are named by [`Model::q_names`]).
     pub coordinates: Vec<Coordinate>,
@@ -384,6 +388,9 @@ pub struct JointSpec {
     pub kind: JointKind,
     /// `parent_from_joint` placement.
     pub placement: Pose<f64>,
+    /// `body_from_joint_child`: where the joint's child frame sits on the body (OpenSim's
+    /// child offset frame); identity when the body frame is the joint frame.
+    pub child_placement: Pose<f64>,
     /// Coordinates in the joint's order.
     pub coordinates: Vec<Coordinate>,
 }
@@ -504,6 +511,10 @@ impl ModelBuilder {
             let jel = format!("{el}.joint[{}]", spec.joint.name);
             let (model, coords) = compile_joint(&jel, &spec.joint)?;
             check_finite3(&jel, "placement translation", &spec.joint.placement.translation)?;
+            check_finite3(&jel, "child placement translation", &spec.joint.child_placement.translation)?;
+            if spec.joint.child_placement.rotation.iter().any(|x| !x.is_finite()) {
+                return Err(ModelError::NotFinite { element: jel, field: "child placement rotation".into() });
+            }
             if spec.joint.placement.rotation.iter().any(|x| !x.is_finite()) {
                 return Err(ModelError::NotFinite { element: jel, field: "placement rotation".into() });
             }
@@ -550,6 +561,8 @@ impl ModelBuilder {
                 model,
                 placement: spec.joint.placement,
                 placement_rotation_is_identity: spec.joint.placement.rotation == Matrix3::identity(),
+                child_placement: spec.joint.child_placement,
+                child_is_identity: spec.joint.child_placement == Pose::identity(),
                 coordinates: coords,
                 idx_q: nq,
                 idx_v: nv,

@@ -57,6 +57,7 @@ fn revolute(name: &str, axis: Vector3<f64>, at: Vector3<f64>, coord: &str, range
         name: name.into(),
         kind: JointKind::Revolute { axis },
         placement: Pose::new(Matrix3::identity(), at),
+        child_placement: Pose::identity(),
         coordinates: vec![c],
     }
 }
@@ -184,7 +185,7 @@ pub fn human40() -> Model {
         com: Vector3::new(0.0, 0.0, (1.0 - LOWER_TRUNK.com_fraction) * lt),
         inertia_com: i,
         massless: false,
-        joint: JointSpec { name: "pelvis_free".into(), kind: JointKind::Free, placement: Pose::identity(), coordinates: vec![] },
+        joint: JointSpec { name: "pelvis_free".into(), kind: JointKind::Free, placement: Pose::identity(), child_placement: Pose::identity(), coordinates: vec![] },
     });
     let mt = h.length(&MIDDLE_TRUNK);
     let (m, i) = h.inertia(&MIDDLE_TRUNK, 2);

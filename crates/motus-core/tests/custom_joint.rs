@@ -30,6 +30,7 @@ fn knee_model() -> Model {
             name: "hip".into(),
             kind: JointKind::Revolute { axis: Vector3::z() },
             placement: Pose::identity(),
+            child_placement: Pose::identity(),
             coordinates: vec![rot("hip_flexion")],
         },
     });
@@ -53,6 +54,7 @@ fn knee_model() -> Model {
                 ],
             }),
             placement: Pose::identity(),
+            child_placement: Pose::identity(),
             coordinates: vec![rot("knee_angle")],
         },
     });

@@ -89,6 +89,11 @@ fn analytic_rnea_derivatives_equal_automatic_differentiation() {
                 name: format!("j{k}"),
                 kind,
                 placement: motus_core::Pose::new(motus_core::spatial::rotation_xyz_body(&[0.3, -0.2, 0.1 * k as f64]), nalgebra::Vector3::new(0.1, -0.3, 0.2)),
+                child_placement: if k == 2 {
+                    motus_core::Pose::new(motus_core::spatial::rotation_xyz_body(&[0.5, 0.2, -0.3]), nalgebra::Vector3::new(0.02, 0.05, -0.01))
+                } else {
+                    motus_core::Pose::identity()
+                },
                 coordinates,
             },
         });

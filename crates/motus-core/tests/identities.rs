@@ -55,6 +55,11 @@ pub fn every_joint_model() -> Model {
                 name: format!("j{k}"),
                 kind,
                 placement: Pose::new(motus_core::spatial::rotation_xyz_body(&[0.1 * k as f64, -0.2, 0.3]), Vector3::new(0.0, -0.3, 0.05 * k as f64)),
+                child_placement: if k == 5 {
+                    Pose::new(motus_core::spatial::rotation_xyz_body(&[0.4, 0.1, -0.7]), Vector3::new(0.02, 0.1, -0.05))
+                } else {
+                    Pose::identity()
+                },
                 coordinates,
             },
         });

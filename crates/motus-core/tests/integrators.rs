@@ -22,6 +22,7 @@ fn pendulum(links: usize) -> Model {
                 name: format!("j{k}"),
                 kind: JointKind::Revolute { axis: if k % 3 == 2 { Vector3::x() } else { Vector3::y() } },
                 placement: Pose::new(Matrix3::identity(), Vector3::new(0.0, 0.0, if k == 0 { 0.0 } else { -0.3 })),
+                child_placement: Pose::identity(),
                 coordinates: vec![Coordinate::new(format!("q{k}"), CoordinateKind::Rotational)],
             },
         });

@@ -18,6 +18,8 @@
 //! axis = [0.0, 0.0, 1.0]             # revolute, prismatic; universal uses axis1, axis2
 //! translation = [0.0, 0.0, 0.0]      # m, joint frame origin in the parent body frame
 //! rotation = [0.0, 0.0, 0.0]         # rad, body-fixed X-Y-Z angles of the joint frame
+//! child_translation = [0.0, 0.0, 0.0] # m, joint child frame in the body frame (optional)
+//! child_rotation = [0.0, 0.0, 0.0]   # rad, its orientation on the body (optional)
 //!
 //! [[bodies.joint.coordinates]]       # one per degree of freedom (none for spherical, free, weld)
 //! name = "shoulder_flexion"
@@ -39,8 +41,9 @@
 //! `{ type = "natural_cubic_spline", x, y }`, `{ type = "polynomial", coefficients }`
 //! (highest power first) or `{ type = "multiplier", scale, function }`.
 //!
-//! The joint frame's rotation may instead be given as `rotation_matrix` (rows); the writer
-//! uses it only when Euler angles would not reproduce the matrix bit for bit.
+//! The joint frames' rotations may instead be given as `rotation_matrix` /
+//! `child_rotation_matrix` (rows); the writer uses them only when Euler angles would not
+//! reproduce the matrix bit for bit.
 
 use crate::atomic::write_atomic;
 use crate::IoError;
@@ -107,6 +110,12 @@ struct JointFile {
     rotation: Option<[f64; 3]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     rotation_matrix: Option<[[f64; 3]; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    child_translation: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    child_rotation: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    child_rotation_matrix: Option<[[f64; 3]; 3]>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     coordinates: Vec<CoordinateFile>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -247,6 +256,28 @@ fn function_to(f: &Function) -> FunctionFile {
     }
 }
 
+fn rotation_from(angles: Option<[f64; 3]>, matrix: Option<[[f64; 3]; 3]>, prefix: &str, element: &str) -> Located<Matrix3<f64>> {
+    match (angles, matrix) {
+        (Some(_), Some(_)) => Err((element.to_string(), format!("give `{prefix}rotation` or `{prefix}rotation_matrix`, not both"))),
+        (Some(r), None) => Ok(rotation_xyz_body(&r)),
+        (None, Some(m)) => Ok(Matrix3::from_fn(|r, c| m[r][c])),
+        (None, None) => Ok(Matrix3::identity()),
+    }
+}
+
+/// The file form of a rotation: none for the identity, Euler angles when they reproduce the
+/// matrix exactly, else the matrix rows.
+fn rotation_to(r: &Matrix3<f64>) -> (Option<[f64; 3]>, Option<[[f64; 3]; 3]>) {
+    let angles = xyz_body_from_rotation(r);
+    if r == &Matrix3::identity() {
+        (None, None)
+    } else if &rotation_xyz_body(&angles) == r {
+        (Some(angles), None)
+    } else {
+        (None, Some([[r[(0, 0)], r[(0, 1)], r[(0, 2)]], [r[(1, 0)], r[(1, 1)], r[(1, 2)]], [r[(2, 0)], r[(2, 1)], r[(2, 2)]]]))
+    }
+}
+
 fn to_builder(file: &ModelFile) -> Located<ModelBuilder> {
     let mut b = ModelBuilder::new(file.name.clone());
     b.gravity = v3(file.gravity);
@@ -307,12 +338,9 @@ fn to_builder(file: &ModelFile) -> Located<ModelBuilder> {
                 ))
             }
         };
-        let rotation = match (j.rotation, j.rotation_matrix) {
-            (Some(_), Some(_)) => return Err((jel, "give `rotation` or `rotation_matrix`, not both".into())),
-            (Some(r), None) => rotation_xyz_body(&r),
-            (None, Some(m)) => Matrix3::from_fn(|r, c| m[r][c]),
-            (None, None) => Matrix3::identity(),
-        };
+        let rotation = rotation_from(j.rotation, j.rotation_matrix, "", &jel)?;
+        let child_rotation = rotation_from(j.child_rotation, j.child_rotation_matrix, "child_", &jel)?;
+        let child_placement = Pose::new(child_rotation, v3(j.child_translation.unwrap_or_default()));
         let [ixx, iyy, izz, ixy, ixz, iyz] = body.inertia;
         b.bodies.push(BodySpec {
             name: body.name.clone(),
@@ -321,7 +349,13 @@ fn to_builder(file: &ModelFile) -> Located<ModelBuilder> {
             com: v3(body.com),
             inertia_com: Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz),
             massless: body.massless,
-            joint: JointSpec { name: j.name.clone(), kind, placement: Pose::new(rotation, v3(j.translation)), coordinates: coords },
+            joint: JointSpec {
+                name: j.name.clone(),
+                kind,
+                placement: Pose::new(rotation, v3(j.translation)),
+                child_placement,
+                coordinates: coords,
+            },
         });
     }
     for m in &file.markers {
@@ -337,15 +371,10 @@ fn from_model(model: &Model) -> ModelFile {
         .iter()
         .zip(&model.joints)
         .map(|(b, j)| {
-            let r = &j.placement.rotation;
-            let angles = xyz_body_from_rotation(r);
-            let (rotation, rotation_matrix) = if r == &Matrix3::identity() {
-                (None, None)
-            } else if &rotation_xyz_body(&angles) == r {
-                (Some(angles), None)
-            } else {
-                (None, Some([[r[(0, 0)], r[(0, 1)], r[(0, 2)]], [r[(1, 0)], r[(1, 1)], r[(1, 2)]], [r[(2, 0)], r[(2, 1)], r[(2, 2)]]]))
-            };
+            let (rotation, rotation_matrix) = rotation_to(&j.placement.rotation);
+            let (child_rotation, child_rotation_matrix) = rotation_to(&j.child_placement.rotation);
+            let ct = j.child_placement.translation;
+            let child_translation = (ct != Vector3::zeros()).then(|| arr(&ct));
             let coord_name = |c: Option<usize>| c.map(|k| j.coordinates[k].name.clone());
             let axes = |list: &[TransformAxis]| {
                 list.iter().map(|a| AxisFile { axis: arr(&a.axis), coordinate: coord_name(a.coordinate), function: function_to(&a.function) }).collect()
@@ -380,6 +409,9 @@ fn from_model(model: &Model) -> ModelFile {
                     translation: arr(&j.placement.translation),
                     rotation,
                     rotation_matrix,
+                    child_translation,
+                    child_rotation,
+                    child_rotation_matrix,
                     coordinates: j
                         .coordinates
                         .iter()

@@ -65,7 +65,7 @@ pub fn read_str(text: &str, path: &Path) -> Result<Model, IoError> {
         com,
         inertia_com,
         massless,
-        joint: JointSpec { name: format!("{}_ground", root.name), kind: JointKind::Weld, placement: Pose::identity(), coordinates: vec![] },
+        joint: JointSpec { name: format!("{}_ground", root.name), kind: JointKind::Weld, placement: Pose::identity(), child_placement: Pose::identity(), coordinates: vec![] },
     });
     for j in &robot.joints {
         let el = format!("/robot/joint[name={}]", j.name);
@@ -117,6 +117,7 @@ pub fn read_str(text: &str, path: &Path) -> Result<Model, IoError> {
                 name: j.name.clone(),
                 kind,
                 placement: Pose::new(rpy_to_matrix(j.origin.rpy.0), Vector3::from(j.origin.xyz.0)),
+                child_placement: Pose::identity(),
                 coordinates,
             },
         });

@@ -21,6 +21,19 @@ fn toml_round_trip_is_lossless() {
 }
 
 #[test]
+fn child_offsets_round_trip() {
+    let text = BASE.replace(
+        "type = \"revolute\"\naxis = [1.0, 0.0, 0.0]",
+        "type = \"revolute\"\naxis = [1.0, 0.0, 0.0]\nchild_translation = [0.0, 0.1, 0.02]\nchild_rotation = [0.3, -0.1, 0.2]",
+    );
+    let model = model_toml::read_str(&text, Path::new("child.toml")).unwrap();
+    assert!(!model.joints[1].child_is_identity);
+    let written = model_toml::to_string(&model);
+    assert!(written.contains("child_translation") && written.contains("child_rotation"), "{written}");
+    assert_eq!(model_toml::read_str(&written, Path::new("again.toml")).unwrap(), model);
+}
+
+#[test]
 fn write_file_is_atomic_and_readable() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("arm.toml");
