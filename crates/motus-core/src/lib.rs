@@ -12,9 +12,9 @@
 //! | 1. poses | [`forward_kinematics_position`] | `data.world_from_body` |
 //! | 2. velocities, accelerations | [`forward_kinematics`], [`marker_kinematics`] | `data.v`, `data.a`, `data.marker_*` |
 //! | 3. Jacobians | [`body_jacobian`], [`com_jacobian`] | `data.jacobian`, `data.com_jacobian` |
-//! | 4. inverse dynamics | [`rnea`], [`nonlinear_effects`], [`generalized_gravity`] | `data.tau`, `data.nle`, `data.g` |
-//! | 5. mass matrix | [`crba`] | `data.mass_matrix` |
-//! | 6. forward dynamics | [`aba`] | `data.ddq` |
+//! | 4. inverse dynamics | [`rnea()`], [`nonlinear_effects`], [`generalized_gravity`] | `data.tau`, `data.nle`, `data.g` |
+//! | 5. mass matrix | [`crba()`] | `data.mass_matrix` |
+//! | 6. forward dynamics | [`aba()`] | `data.ddq` |
 //! | 7. derivatives | [`DynamicsDerivatives`] | `∂τ/∂q`, `∂τ/∂v`, `∂a/∂q`, `∂a/∂v`, `∂a/∂τ` |
 //! | 8. time integration | [`Simulator`] | the state `[q; v]` |
 //!
