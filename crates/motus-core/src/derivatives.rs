@@ -21,7 +21,7 @@
 use crate::aba::DynamicsError;
 use crate::crba::crba;
 use crate::data::Data;
-use crate::linalg::{ltdl_in_place, ltdl_solve_in_place, ltdl_solve_rows_in_place};
+use crate::linalg::{ltdl_in_place, ltdl_inverse_rows, ltdl_solve_in_place, ltdl_solve_rows_in_place};
 use crate::model::Model;
 use crate::joint::JointModel;
 use crate::rnea::{nonlinear_effects, rnea};
@@ -40,8 +40,12 @@ pub struct DynamicsDerivatives {
     tangent: Vec<Dual64>,
     data: Data<f64>,
     factor: DMatrix<f64>,
-    /// Row-major right-hand sides `[−∂τ/∂q | −∂τ/∂v | I]`, nv × 3nv.
+    /// Row-major right-hand sides `[−∂τ/∂q | −∂τ/∂v]`, nv × 2nv.
     rows: Vec<f64>,
+    /// Row-major `M⁻¹`, nv × nv.
+    inverse: Vec<f64>,
+    /// End of each dof's subtree range, len nv.
+    dof_subtree_end: Vec<usize>,
     /// `∂τ/∂q` (nv × nv, tangent directions); written by both functions.
     pub dtau_dq: DMatrix<f64>,
     /// `∂τ/∂v` (nv × nv); written by both functions.
@@ -102,7 +106,9 @@ impl DynamicsDerivatives {
             tangent: vec![z; nv],
             data: Data::new(model),
             factor: DMatrix::zeros(nv, nv),
-            rows: vec![0.0; 3 * nv * nv],
+            rows: vec![0.0; 2 * nv * nv],
+            inverse: vec![0.0; nv * nv],
+            dof_subtree_end: (0..nv).map(|k| model.subtree_v_end[model.dof_body[k]]).collect(),
             dtau_dq: DMatrix::zeros(nv, nv),
             dtau_dv: DMatrix::zeros(nv, nv),
             dddq_dq: DMatrix::zeros(nv, nv),
@@ -260,7 +266,8 @@ impl DynamicsDerivatives {
 
     /// Derivatives of forward dynamics at `(q, v, τ)`: `∂a/∂q`, `∂a/∂v`, `∂a/∂τ`, and the
     /// acceleration itself in [`ddq`](Self::ddq). `M` is factored once as `Lᵀ D L` (sparse,
-    /// no fill-in) and `[−∂τ/∂q | −∂τ/∂v | I]` is solved as one row-major block.
+    /// no fill-in), `[−∂τ/∂q | −∂τ/∂v]` is solved as one row-major block and `M⁻¹` by a solve that
+    /// skips the structural zeros of its first half.
     pub fn aba_derivatives(&mut self, model: &Model, q: &[f64], v: &[f64], tau: &[f64]) -> Result<(), DynamicsError> {
         let nv = model.nv;
         self.factor.copy_from(crba(model, &mut self.data, q));
@@ -275,24 +282,23 @@ impl DynamicsDerivatives {
         let ddq = std::mem::replace(&mut self.ddq, DVector::zeros(0));
         self.rnea_derivatives(model, q, v, ddq.as_slice());
         self.ddq = ddq;
-        let w = 3 * nv;
+        let w = 2 * nv;
         let rows = &mut self.rows;
         for r in 0..nv {
             let row = &mut rows[r * w..(r + 1) * w];
             for c in 0..nv {
                 row[c] = -self.dtau_dq[(r, c)];
                 row[nv + c] = -self.dtau_dv[(r, c)];
-                row[2 * nv + c] = 0.0;
             }
-            row[2 * nv + r] = 1.0;
         }
         ltdl_solve_rows_in_place(&self.factor, &model.dof_parent, rows, w);
+        ltdl_inverse_rows(&self.factor, &model.dof_parent, &self.dof_subtree_end, &mut self.inverse);
         for r in 0..nv {
             let row = &rows[r * w..(r + 1) * w];
             for c in 0..nv {
                 self.dddq_dq[(r, c)] = row[c];
                 self.dddq_dv[(r, c)] = row[nv + c];
-                self.dddq_dtau[(r, c)] = row[2 * nv + c];
+                self.dddq_dtau[(r, c)] = self.inverse[r * nv + c];
             }
         }
         Ok(())

@@ -219,3 +219,48 @@ fn solve_rows(h: &DMatrix<f64>, parent: &[Option<usize>], b: &mut [f64], ncols: 
         }
     }
 }
+
+/// `M⁻¹` (row-major, `nv × nv`, written to `out`) from the factor of [`ltdl_in_place`].
+/// The first, backward half of the solve of `M X = I` keeps row `k` nonzero only in the
+/// columns of `k`'s subtree (`k .. subtree_end[k]`, contiguous for depth-first dof order), so
+/// it runs on those columns only.
+pub fn ltdl_inverse_rows(h: &DMatrix<f64>, parent: &[Option<usize>], subtree_end: &[usize], out: &mut [f64]) {
+    let n = h.nrows();
+    debug_assert_eq!(out.len(), n * n);
+    out.fill(0.0);
+    for k in 0..n {
+        out[k * n + k] = 1.0;
+    }
+    for k in (0..n).rev() {
+        let (lo, hi) = (k, subtree_end[k]);
+        let mut i = parent[k];
+        while let Some(ii) = i {
+            let l = h[(k, ii)];
+            let (top, bottom) = out.split_at_mut(k * n);
+            let src = &bottom[lo..hi];
+            let dst = &mut top[ii * n + lo..ii * n + hi];
+            for (x, y) in dst.iter_mut().zip(src) {
+                *x -= l * y;
+            }
+            i = parent[ii];
+        }
+    }
+    for k in 0..n {
+        let d = 1.0 / h[(k, k)];
+        for x in &mut out[k * n..(k + 1) * n] {
+            *x *= d;
+        }
+    }
+    for k in 0..n {
+        let mut i = parent[k];
+        while let Some(ii) = i {
+            let l = h[(k, ii)];
+            let (top, bottom) = out.split_at_mut(k * n);
+            let src = &top[ii * n..(ii + 1) * n];
+            for (x, y) in bottom[..n].iter_mut().zip(src) {
+                *x -= l * y;
+            }
+            i = parent[ii];
+        }
+    }
+}

@@ -257,3 +257,33 @@ fn custom_joint_bias_matches_finite_differences() {
     let _ = Pose::<f64>::identity();
     let _ = DMatrix::<f64>::zeros(1, 1);
 }
+
+/// The sparse LTDL factorization: its solves and inverse reproduce M exactly (to rounding).
+#[test]
+fn ltdl_solves_and_inverse_match_the_mass_matrix() {
+    use motus_core::linalg::{ltdl_in_place, ltdl_inverse_rows, ltdl_solve_in_place, ltdl_solve_rows_in_place};
+    let mut rng = Rng(19);
+    for model in models_under_test() {
+        let mut data = Data::<f64>::new(&model);
+        let q = random_q(&model, &mut rng);
+        let m = crba(&model, &mut data, &q).clone();
+        let mut f = m.clone();
+        ltdl_in_place(&mut f, &model.dof_parent).unwrap();
+        let n = model.nv;
+        let b = rng.vec(n, -1.0, 1.0);
+        let mut x = b.clone();
+        ltdl_solve_in_place(&f, &model.dof_parent, &mut x);
+        let r = &m * DVector::from_vec(x) - DVector::from_vec(b);
+        assert!(r.abs().max() < 1e-10, "{}: solve residual {:e}", model.name, r.abs().max());
+        let ends: Vec<usize> = (0..n).map(|k| model.subtree_v_end[model.dof_body[k]]).collect();
+        let mut inv = vec![0.0; n * n];
+        ltdl_inverse_rows(&f, &model.dof_parent, &ends, &mut inv);
+        let inv = DMatrix::from_row_slice(n, n, &inv);
+        let err = (&inv * &m - DMatrix::identity(n, n)).abs().max();
+        assert!(err < 1e-10, "{}: M⁻¹ M − I = {err:e}", model.name);
+        let mut rows = DMatrix::<f64>::identity(n, n).as_slice().to_vec();
+        ltdl_solve_rows_in_place(&f, &model.dof_parent, &mut rows, n);
+        let block = DMatrix::from_row_slice(n, n, &rows);
+        assert!((&block - &inv).abs().max() < 1e-10, "{}: block solve differs from the inverse", model.name);
+    }
+}
