@@ -54,7 +54,7 @@ pub use com::{center_of_mass, centroidal_angular_momentum, com_jacobian, kinetic
 pub use crba::crba;
 pub use data::Data;
 pub use derivatives::DynamicsDerivatives;
-pub use function::{Function, FunctionError, NaturalCubicSpline};
+pub use function::{FmmSpline, Function, FunctionError, NaturalCubicSpline};
 pub use integrate::{Integrator, SimulationError, SimulationStats, Simulator};
 pub use jacobian::{body_jacobian, jacobian_time_variation_times_v, ReferenceFrame};
 pub use joint::{CustomJoint, JointModel, TransformAxis};

@@ -38,7 +38,8 @@
 //! `[[bodies.joint.translations]]` (at most 3, parent-frame axes), each with `axis`,
 //! `coordinate` (a name from the joint's coordinates, omitted for a constant) and
 //! `function`: `{ type = "constant", value }`, `{ type = "linear", slope, intercept }`,
-//! `{ type = "natural_cubic_spline", x, y }`, `{ type = "polynomial", coefficients }`
+//! `{ type = "natural_cubic_spline", x, y }`, `{ type = "fmm_spline", x, y }` (OpenSim's
+//! `SimmSpline`), `{ type = "polynomial", coefficients }`
 //! (highest power first) or `{ type = "multiplier", scale, function }`.
 //!
 //! The joint frames' rotations may instead be given as `rotation_matrix` /
@@ -153,6 +154,7 @@ enum FunctionFile {
     Constant { value: f64 },
     Linear { slope: f64, intercept: f64 },
     NaturalCubicSpline { x: Vec<f64>, y: Vec<f64> },
+    FmmSpline { x: Vec<f64>, y: Vec<f64> },
     Polynomial { coefficients: Vec<f64> },
     Multiplier { scale: f64, function: Box<FunctionFile> },
 }
@@ -237,6 +239,9 @@ fn function_from(f: &FunctionFile, element: &str) -> Located<Function> {
         FunctionFile::NaturalCubicSpline { x, y } => Function::NaturalCubicSpline(
             NaturalCubicSpline::new(x.clone(), y.clone()).map_err(|e| (element.to_string(), e.to_string()))?,
         ),
+        FunctionFile::FmmSpline { x, y } => Function::FmmSpline(
+            motus_core::FmmSpline::new(x.clone(), y.clone()).map_err(|e| (element.to_string(), e.to_string()))?,
+        ),
         FunctionFile::Polynomial { coefficients } => Function::Polynomial(coefficients.clone()),
         FunctionFile::Multiplier { scale, function } => {
             Function::Multiplier { scale: *scale, function: Box::new(function_from(function, element)?) }
@@ -249,6 +254,7 @@ fn function_to(f: &Function) -> FunctionFile {
         Function::Constant(value) => FunctionFile::Constant { value: *value },
         Function::Linear { slope, intercept } => FunctionFile::Linear { slope: *slope, intercept: *intercept },
         Function::NaturalCubicSpline(s) => FunctionFile::NaturalCubicSpline { x: s.x().to_vec(), y: s.y().to_vec() },
+        Function::FmmSpline(s) => FunctionFile::FmmSpline { x: s.x().to_vec(), y: s.y().to_vec() },
         Function::Polynomial(c) => FunctionFile::Polynomial { coefficients: c.clone() },
         Function::Multiplier { scale, function } => {
             FunctionFile::Multiplier { scale: *scale, function: Box::new(function_to(function)) }

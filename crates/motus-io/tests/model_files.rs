@@ -12,7 +12,8 @@ fn root() -> std::path::PathBuf {
 fn toml_round_trip_is_lossless() {
     let tree = load_model(root().join("tests/models/tree30.toml").to_str().unwrap()).unwrap();
     let arm7 = load_model(root().join("tests/models/arm7.urdf").to_str().unwrap()).unwrap();
-    for model in [models::arm2(), models::human40(), tree, arm7] {
+    let knee = load_model(root().join("tests/models/custom_knee.toml").to_str().unwrap()).unwrap();
+    for model in [models::arm2(), models::human40(), tree, arm7, knee] {
         let text = model_toml::to_string(&model);
         let back = model_toml::read_str(&text, Path::new("roundtrip.toml")).unwrap_or_else(|e| panic!("{e}\n{text}"));
         assert_eq!(back, model, "{} changed through the TOML format", model.name);
