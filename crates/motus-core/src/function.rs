@@ -36,94 +36,94 @@ pub enum FunctionError {
     EmptyPolynomial,
 }
 
-/// A natural cubic spline through `(x_i, y_i)`: second derivative zero at both ends,
-/// extrapolated linearly beyond the knots.
+/// A piecewise cubic `s = yₖ + t(bₖ + t(cₖ + t dₖ))`, `t = x − xₖ` on `[xₖ, xₖ₊₁]`, continued
+/// linearly beyond the knots with the end slopes `b₀` and `bₙ₋₁`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct NaturalCubicSpline {
+struct PiecewiseCubic {
     x: Vec<f64>,
     y: Vec<f64>,
-    /// Second derivatives at the knots (the spline moments).
-    m: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
 }
 
-impl NaturalCubicSpline {
-    /// Fits the spline, solving the tridiagonal system for the moments (Thomas algorithm).
-    pub fn new(x: Vec<f64>, y: Vec<f64>) -> Result<Self, FunctionError> {
-        check_knots(&x, &y)?;
-        let n = x.len();
-        let mut m = vec![0.0; n];
-        if n > 2 {
-            let k = n - 2;
-            let mut diag = vec![0.0; k];
-            let mut rhs = vec![0.0; k];
-            let mut upper = vec![0.0; k];
-            for j in 0..k {
-                let i = j + 1;
-                let h0 = x[i] - x[i - 1];
-                let h1 = x[i + 1] - x[i];
-                diag[j] = 2.0 * (h0 + h1);
-                upper[j] = h1;
-                rhs[j] = 6.0 * ((y[i + 1] - y[i]) / h1 - (y[i] - y[i - 1]) / h0);
-            }
-            for j in 1..k {
-                let lower = x[j + 1] - x[j];
-                let w = lower / diag[j - 1];
-                diag[j] -= w * upper[j - 1];
-                rhs[j] -= w * rhs[j - 1];
-            }
-            m[k] = rhs[k - 1] / diag[k - 1];
-            for j in (0..k - 1).rev() {
-                m[j + 1] = (rhs[j] - upper[j] * m[j + 2]) / diag[j];
-            }
-        }
-        Ok(Self { x, y, m })
-    }
-    /// Knot abscissae.
-    pub fn x(&self) -> &[f64] {
-        &self.x
-    }
-    /// Knot ordinates.
-    pub fn y(&self) -> &[f64] {
-        &self.y
-    }
-    /// Value and first two derivatives at `t`.
-    pub fn eval<T: Real>(&self, t: T) -> (T, T, T) {
+impl PiecewiseCubic {
+    fn eval<T: Real>(&self, t: T) -> (T, T, T) {
         let n = self.x.len();
         let tv = t.value();
         if tv.is_nan() {
             return (t, t, t);
         }
-        if tv <= self.x[0] || tv >= self.x[n - 1] {
-            let (i, j) = if tv <= self.x[0] { (0, 1) } else { (n - 2, n - 1) };
-            let xe = if tv <= self.x[0] { self.x[0] } else { self.x[n - 1] };
-            let ye = if tv <= self.x[0] { self.y[0] } else { self.y[n - 1] };
-            let slope = self.slope_at_end(i, j, tv <= self.x[0]);
-            return (T::c(ye) + (t - T::c(xe)) * slope, T::c(slope), T::zero());
+        if tv < self.x[0] {
+            return (T::c(self.y[0]) + (t - T::c(self.x[0])) * self.b[0], T::c(self.b[0]), T::zero());
         }
-        let i = match self.x.binary_search_by(|v| v.total_cmp(&tv)) {
+        if tv > self.x[n - 1] {
+            return (T::c(self.y[n - 1]) + (t - T::c(self.x[n - 1])) * self.b[n - 1], T::c(self.b[n - 1]), T::zero());
+        }
+        let k = match self.x.binary_search_by(|v| v.total_cmp(&tv)) {
             Ok(k) => k.min(n - 2),
             Err(k) => k - 1,
         };
-        let h = self.x[i + 1] - self.x[i];
-        let a = (T::c(self.x[i + 1]) - t) / h;
-        let b = (t - T::c(self.x[i])) / h;
-        let (m0, m1) = (self.m[i], self.m[i + 1]);
-        let value = a * self.y[i]
-            + b * self.y[i + 1]
-            + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h / 6.0);
-        let d1 = T::c((self.y[i + 1] - self.y[i]) / h)
-            + (-(a * a * 3.0 - 1.0) * m0 + (b * b * 3.0 - 1.0) * m1) * (h / 6.0);
-        let d2 = a * m0 + b * m1;
+        let dx = t - T::c(self.x[k]);
+        let (b, c, d) = (self.b[k], self.c[k], self.d[k]);
+        let value = dx * (dx * (dx * d + c) + b) + self.y[k];
+        let d1 = dx * (dx * (3.0 * d) + 2.0 * c) + b;
+        let d2 = dx * (6.0 * d) + 2.0 * c;
         (value, d1, d2)
     }
-    fn slope_at_end(&self, i: usize, j: usize, start: bool) -> f64 {
-        let h = self.x[j] - self.x[i];
-        let s = (self.y[j] - self.y[i]) / h;
-        if start {
-            s - h * (2.0 * self.m[i] + self.m[j]) / 6.0
-        } else {
-            s + h * (self.m[i] + 2.0 * self.m[j]) / 6.0
+}
+
+/// A natural cubic spline through `(x_i, y_i)`: second derivative zero at both ends,
+/// extrapolated linearly beyond the knots.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NaturalCubicSpline(PiecewiseCubic);
+
+impl NaturalCubicSpline {
+    /// Fits the spline: the knot second derivatives `mᵢ` solve the tridiagonal system
+    /// `hᵢ₋₁mᵢ₋₁ + 2(hᵢ₋₁ + hᵢ)mᵢ + hᵢmᵢ₊₁ = 6(δᵢ − δᵢ₋₁)` with `m₀ = mₙ₋₁ = 0` (Thomas
+    /// algorithm); then `bₖ = δₖ − hₖ(2mₖ + mₖ₊₁)/6`, `cₖ = mₖ/2`, `dₖ = (mₖ₊₁ − mₖ)/(6hₖ)`.
+    pub fn new(x: Vec<f64>, y: Vec<f64>) -> Result<Self, FunctionError> {
+        check_knots(&x, &y)?;
+        let n = x.len();
+        let h: Vec<f64> = (0..n - 1).map(|i| x[i + 1] - x[i]).collect();
+        let delta: Vec<f64> = (0..n - 1).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
+        let mut m = vec![0.0; n];
+        if n > 2 {
+            let k = n - 2;
+            let mut diag: Vec<f64> = (1..n - 1).map(|i| 2.0 * (h[i - 1] + h[i])).collect();
+            let mut rhs: Vec<f64> = (1..n - 1).map(|i| 6.0 * (delta[i] - delta[i - 1])).collect();
+            for j in 1..k {
+                let w = h[j] / diag[j - 1];
+                diag[j] -= w * h[j];
+                rhs[j] -= w * rhs[j - 1];
+            }
+            m[k] = rhs[k - 1] / diag[k - 1];
+            for j in (0..k - 1).rev() {
+                m[j + 1] = (rhs[j] - h[j + 1] * m[j + 2]) / diag[j];
+            }
         }
+        let mut b = vec![0.0; n];
+        let mut c = vec![0.0; n];
+        let mut d = vec![0.0; n];
+        for i in 0..n - 1 {
+            b[i] = delta[i] - h[i] * (2.0 * m[i] + m[i + 1]) / 6.0;
+            c[i] = m[i] / 2.0;
+            d[i] = (m[i + 1] - m[i]) / (6.0 * h[i]);
+        }
+        b[n - 1] = delta[n - 2] + h[n - 2] * (m[n - 2] + 2.0 * m[n - 1]) / 6.0;
+        Ok(Self(PiecewiseCubic { x, y, b, c, d }))
+    }
+    /// Knot abscissae.
+    pub fn x(&self) -> &[f64] {
+        &self.0.x
+    }
+    /// Knot ordinates.
+    pub fn y(&self) -> &[f64] {
+        &self.0.y
+    }
+    /// Value and first two derivatives at `t`.
+    pub fn eval<T: Real>(&self, t: T) -> (T, T, T) {
+        self.0.eval(t)
     }
 }
 
@@ -139,13 +139,7 @@ impl NaturalCubicSpline {
 /// `s = yₖ + t(bₖ + t(cₖ + t dₖ))`, `t = x − xₖ`, with `bₖ = δₖ − hₖ(σₖ₊₁ + 2σₖ)`, `cₖ = 3σₖ`,
 /// `dₖ = (σₖ₊₁ − σₖ)/hₖ`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FmmSpline {
-    x: Vec<f64>,
-    y: Vec<f64>,
-    b: Vec<f64>,
-    c: Vec<f64>,
-    d: Vec<f64>,
-}
+pub struct FmmSpline(PiecewiseCubic);
 
 impl FmmSpline {
     /// Fits the spline.
@@ -155,7 +149,7 @@ impl FmmSpline {
         let h: Vec<f64> = (0..n - 1).map(|i| x[i + 1] - x[i]).collect();
         let delta: Vec<f64> = (0..n - 1).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
         if n == 2 {
-            return Ok(Self { b: vec![delta[0]; 2], c: vec![0.0; 2], d: vec![0.0; 2], x, y });
+            return Ok(Self(PiecewiseCubic { b: vec![delta[0]; 2], c: vec![0.0; 2], d: vec![0.0; 2], x, y }));
         }
         let mut diag = vec![0.0; n];
         let mut rhs = vec![0.0; n];
@@ -192,39 +186,19 @@ impl FmmSpline {
         b[n - 1] = delta[n - 2] + h[n - 2] * (sigma[n - 2] + 2.0 * sigma[n - 1]);
         c[n - 1] = 3.0 * sigma[n - 1];
         d[n - 1] = d[n - 2];
-        Ok(Self { x, y, b, c, d })
+        Ok(Self(PiecewiseCubic { x, y, b, c, d }))
     }
     /// Knot abscissae.
     pub fn x(&self) -> &[f64] {
-        &self.x
+        &self.0.x
     }
     /// Knot ordinates.
     pub fn y(&self) -> &[f64] {
-        &self.y
+        &self.0.y
     }
     /// Value and first two derivatives at `t`.
     pub fn eval<T: Real>(&self, t: T) -> (T, T, T) {
-        let n = self.x.len();
-        let tv = t.value();
-        if tv.is_nan() {
-            return (t, t, t);
-        }
-        if tv < self.x[0] {
-            return (T::c(self.y[0]) + (t - T::c(self.x[0])) * self.b[0], T::c(self.b[0]), T::zero());
-        }
-        if tv > self.x[n - 1] {
-            return (T::c(self.y[n - 1]) + (t - T::c(self.x[n - 1])) * self.b[n - 1], T::c(self.b[n - 1]), T::zero());
-        }
-        let k = match self.x.binary_search_by(|v| v.total_cmp(&tv)) {
-            Ok(k) => k.min(n - 2),
-            Err(k) => k - 1,
-        };
-        let dx = t - T::c(self.x[k]);
-        let (b, c, d) = (self.b[k], self.c[k], self.d[k]);
-        let value = dx * (dx * (dx * d + c) + b) + self.y[k];
-        let d1 = dx * (dx * (3.0 * d) + 2.0 * c) + b;
-        let d2 = dx * (6.0 * d) + 2.0 * c;
-        (value, d1, d2)
+        self.0.eval(t)
     }
 }
 
