@@ -113,19 +113,29 @@ impl NaturalCubicSpline {
         b[n - 1] = delta[n - 2] + h[n - 2] * (m[n - 2] + 2.0 * m[n - 1]) / 6.0;
         Ok(Self(PiecewiseCubic { x, y, b, c, d }))
     }
-    /// Knot abscissae.
-    pub fn x(&self) -> &[f64] {
-        &self.0.x
-    }
-    /// Knot ordinates.
-    pub fn y(&self) -> &[f64] {
-        &self.0.y
-    }
-    /// Value and first two derivatives at `t`.
-    pub fn eval<T: Real>(&self, t: T) -> (T, T, T) {
-        self.0.eval(t)
-    }
 }
+
+/// Knot accessors and evaluation shared by the spline types wrapping a [`PiecewiseCubic`].
+macro_rules! impl_spline_access {
+    ($t:ident) => {
+        impl $t {
+            /// Knot abscissae.
+            pub fn x(&self) -> &[f64] {
+                &self.0.x
+            }
+            /// Knot ordinates.
+            pub fn y(&self) -> &[f64] {
+                &self.0.y
+            }
+            /// Value and first two derivatives at `t`.
+            pub fn eval<T: Real>(&self, t: T) -> (T, T, T) {
+                self.0.eval(t)
+            }
+        }
+    };
+}
+impl_spline_access!(NaturalCubicSpline);
+impl_spline_access!(FmmSpline);
 
 /// The cubic spline of Forsythe, Malcolm & Moler (*Computer Methods for Mathematical
 /// Computations*, 1977, routine SPLINE), which OpenSim calls `SimmSpline`: the end conditions
@@ -187,18 +197,6 @@ impl FmmSpline {
         c[n - 1] = 3.0 * sigma[n - 1];
         d[n - 1] = d[n - 2];
         Ok(Self(PiecewiseCubic { x, y, b, c, d }))
-    }
-    /// Knot abscissae.
-    pub fn x(&self) -> &[f64] {
-        &self.0.x
-    }
-    /// Knot ordinates.
-    pub fn y(&self) -> &[f64] {
-        &self.0.y
-    }
-    /// Value and first two derivatives at `t`.
-    pub fn eval<T: Real>(&self, t: T) -> (T, T, T) {
-        self.0.eval(t)
     }
 }
 

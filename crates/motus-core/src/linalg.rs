@@ -118,62 +118,7 @@ pub fn ltdl_solve_in_place<T: Real>(h: &DMatrix<T>, parent: &[Option<usize>], b:
 /// AVX2 and FMA (detected at run time) the same loops are compiled for those instructions.
 pub fn ltdl_solve_rows_in_place(h: &DMatrix<f64>, parent: &[Option<usize>], b: &mut [f64], ncols: usize) {
     debug_assert_eq!(b.len(), h.nrows() * ncols);
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            #[allow(unsafe_code)]
-            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-            unsafe {
-                solve_rows_avx2(h, parent, b, ncols)
-            };
-            return;
-        }
-    }
-    solve_rows(h, parent, b, ncols);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn solve_rows_avx2(h: &DMatrix<f64>, parent: &[Option<usize>], b: &mut [f64], ncols: usize) {
-    solve_rows(h, parent, b, ncols);
-}
-
-#[inline(always)]
-fn solve_rows(h: &DMatrix<f64>, parent: &[Option<usize>], b: &mut [f64], ncols: usize) {
-    let n = h.nrows();
-    #[inline(always)]
-    fn axpy(b: &mut [f64], ncols: usize, dst: usize, src: usize, alpha: f64) {
-        let (d, s) = if dst < src {
-            let (lo, hi) = b.split_at_mut(src * ncols);
-            (&mut lo[dst * ncols..(dst + 1) * ncols], &hi[..ncols])
-        } else {
-            let (lo, hi) = b.split_at_mut(dst * ncols);
-            (&mut hi[..ncols], &lo[src * ncols..(src + 1) * ncols])
-        };
-        for (x, y) in d.iter_mut().zip(s) {
-            *x -= alpha * y;
-        }
-    }
-    for k in (0..n).rev() {
-        let mut i = parent[k];
-        while let Some(ii) = i {
-            axpy(b, ncols, ii, k, h[(k, ii)]);
-            i = parent[ii];
-        }
-    }
-    for k in 0..n {
-        let d = 1.0 / h[(k, k)];
-        for x in &mut b[k * ncols..(k + 1) * ncols] {
-            *x *= d;
-        }
-    }
-    for k in 0..n {
-        let mut i = parent[k];
-        while let Some(ii) = i {
-            axpy(b, ncols, k, ii, h[(k, ii)]);
-            i = parent[ii];
-        }
-    }
+    solve_rows_dispatch(h, parent, b, ncols, &|_| 0..ncols);
 }
 
 /// `M⁻¹` (row-major, `nv × nv`, written to `out`) from the factor of [`ltdl_in_place`].
@@ -187,35 +132,69 @@ pub fn ltdl_inverse_rows(h: &DMatrix<f64>, parent: &[Option<usize>], subtree_end
     for k in 0..n {
         out[k * n + k] = 1.0;
     }
+    solve_rows_dispatch(h, parent, out, n, &|k| k..subtree_end[k]);
+}
+
+/// Columns of row `k` that can be nonzero during the backward half of a solve.
+type BackwardColumns<'a> = dyn Fn(usize) -> std::ops::Range<usize> + 'a;
+
+fn solve_rows_dispatch(h: &DMatrix<f64>, parent: &[Option<usize>], b: &mut [f64], ncols: usize, backward: &BackwardColumns) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            #[allow(unsafe_code)]
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+            unsafe {
+                solve_rows_avx2(h, parent, b, ncols, backward)
+            };
+            return;
+        }
+    }
+    solve_rows(h, parent, b, ncols, backward);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn solve_rows_avx2(h: &DMatrix<f64>, parent: &[Option<usize>], b: &mut [f64], ncols: usize, backward: &BackwardColumns) {
+    solve_rows(h, parent, b, ncols, backward);
+}
+
+/// `row[dst][cols] −= alpha · row[src][cols]` on a row-major block.
+#[inline(always)]
+fn row_axpy(b: &mut [f64], ncols: usize, dst: usize, src: usize, cols: std::ops::Range<usize>, alpha: f64) {
+    let (d, s) = if dst < src {
+        let (lo, hi) = b.split_at_mut(src * ncols);
+        (&mut lo[dst * ncols..(dst + 1) * ncols], &hi[..ncols])
+    } else {
+        let (lo, hi) = b.split_at_mut(dst * ncols);
+        (&mut hi[..ncols], &lo[src * ncols..(src + 1) * ncols])
+    };
+    for (x, y) in d[cols.clone()].iter_mut().zip(&s[cols]) {
+        *x -= alpha * y;
+    }
+}
+
+#[inline(always)]
+fn solve_rows(h: &DMatrix<f64>, parent: &[Option<usize>], b: &mut [f64], ncols: usize, backward: &BackwardColumns) {
+    let n = h.nrows();
     for k in (0..n).rev() {
-        let (lo, hi) = (k, subtree_end[k]);
+        let cols = backward(k);
         let mut i = parent[k];
         while let Some(ii) = i {
-            let l = h[(k, ii)];
-            let (top, bottom) = out.split_at_mut(k * n);
-            let src = &bottom[lo..hi];
-            let dst = &mut top[ii * n + lo..ii * n + hi];
-            for (x, y) in dst.iter_mut().zip(src) {
-                *x -= l * y;
-            }
+            row_axpy(b, ncols, ii, k, cols.clone(), h[(k, ii)]);
             i = parent[ii];
         }
     }
     for k in 0..n {
         let d = 1.0 / h[(k, k)];
-        for x in &mut out[k * n..(k + 1) * n] {
+        for x in &mut b[k * ncols..(k + 1) * ncols] {
             *x *= d;
         }
     }
     for k in 0..n {
         let mut i = parent[k];
         while let Some(ii) = i {
-            let l = h[(k, ii)];
-            let (top, bottom) = out.split_at_mut(k * n);
-            let src = &top[ii * n..(ii + 1) * n];
-            for (x, y) in bottom[..n].iter_mut().zip(src) {
-                *x -= l * y;
-            }
+            row_axpy(b, ncols, k, ii, 0..ncols, h[(k, ii)]);
             i = parent[ii];
         }
     }
