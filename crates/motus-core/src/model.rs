@@ -32,6 +32,8 @@ pub struct Coordinate {
     pub range: [f64; 2],
     /// Whether the coordinate is held at its value.
     pub locked: bool,
+    /// Whether solvers must keep the value within `range`.
+    pub clamped: bool,
     /// Rotational or translational.
     pub kind: CoordinateKind,
 }
@@ -39,7 +41,7 @@ pub struct Coordinate {
 impl Coordinate {
     /// A free coordinate with default 0 and an unbounded range.
     pub fn new(name: impl Into<String>, kind: CoordinateKind) -> Self {
-        Self { name: name.into(), default: 0.0, range: [f64::NEG_INFINITY, f64::INFINITY], locked: false, kind }
+        Self { name: name.into(), default: 0.0, range: [f64::NEG_INFINITY, f64::INFINITY], locked: false, clamped: false, kind }
     }
 }
 

@@ -16,6 +16,7 @@
 pub mod atomic;
 pub mod error;
 pub mod model_toml;
+pub mod osim;
 pub mod urdf;
 
 pub use error::IoError;

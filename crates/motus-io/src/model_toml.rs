@@ -135,6 +135,8 @@ struct CoordinateFile {
     range: Option<[f64; 2]>,
     #[serde(default, skip_serializing_if = "is_false")]
     locked: bool,
+    #[serde(default, skip_serializing_if = "is_false")]
+    clamped: bool,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     kind: Option<String>,
 }
@@ -309,6 +311,7 @@ fn to_builder(file: &ModelFile) -> Located<ModelBuilder> {
                     default: c.default,
                     range: c.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]),
                     locked: c.locked,
+                    clamped: c.clamped,
                     kind,
                 })
             })
@@ -426,6 +429,7 @@ fn from_model(model: &Model) -> ModelFile {
                             default: c.default,
                             range: (c.range[0].is_finite() || c.range[1].is_finite()).then_some(c.range),
                             locked: c.locked,
+                            clamped: c.clamped,
                             kind: Some(match c.kind {
                                 CoordinateKind::Translational => "translational".into(),
                                 _ => "rotational".into(),

@@ -1,0 +1,17 @@
+//! # motus-muscle
+//!
+//! Musculoskeletal geometry on top of a [`motus_core::Model`]: muscle paths made of points
+//! on bodies (fixed, conditional, moving), wrap surfaces, muscle-tendon lengths, lengthening
+//! speeds and moment arms `r = −∂l/∂q` by forward-mode automatic differentiation.
+
+#![warn(clippy::unwrap_used)]
+
+pub mod muscle;
+pub mod musculoskeletal;
+pub mod path;
+pub mod wrap;
+
+pub use muscle::{Muscle, MuscleKind};
+pub use musculoskeletal::{CoordinateActuator, CoordinateCoupler, Musculoskeletal};
+pub use path::{GeometryPath, PathPoint, PointKind};
+pub use wrap::{PathWrap, Quadrant, WrapMethod, WrapObject, WrapShape};

@@ -1,0 +1,81 @@
+//! A multibody model with its muscles, wrap surfaces, coordinate couplers and coordinate
+//! actuators: what an OpenSim `.osim` file describes.
+
+use crate::muscle::Muscle;
+use crate::wrap::WrapObject;
+use motus_core::{Function, Model};
+
+/// `q[dependent] = scale · f(q[independent])` (OpenSim's `CoordinateCouplerConstraint`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoordinateCoupler {
+    /// Name of the constraint.
+    pub name: String,
+    /// Index in `q` of the driven coordinate.
+    pub dependent: usize,
+    /// Index in `q` of the driving coordinate.
+    pub independent: usize,
+    /// The coupling function.
+    pub function: Function,
+    /// Scale applied to the function value.
+    pub scale: f64,
+    /// Whether the constraint is enforced.
+    pub enforced: bool,
+}
+
+impl CoordinateCoupler {
+    /// The dependent coordinate's value implied by `q`.
+    pub fn dependent_value(&self, q: &[f64]) -> f64 {
+        self.scale * self.function.eval(q[self.independent]).0
+    }
+}
+
+/// An ideal generalized force on one coordinate: `τ = optimal_force · control`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoordinateActuator {
+    /// Name.
+    pub name: String,
+    /// Index in `v` of the coordinate it drives.
+    pub coordinate: usize,
+    /// Force (N) or torque (N·m) per unit control.
+    pub optimal_force: f64,
+    /// Control bounds.
+    pub control_range: [f64; 2],
+}
+
+/// A multibody model with muscles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Musculoskeletal {
+    /// Bodies, joints, coordinates, markers.
+    pub model: Model,
+    /// Muscles in file order.
+    pub muscles: Vec<Muscle>,
+    /// Wrap surfaces referenced by [`crate::PathWrap::wrap`].
+    pub wrap_objects: Vec<WrapObject>,
+    /// Coordinate couplers.
+    pub couplers: Vec<CoordinateCoupler>,
+    /// Coordinate actuators.
+    pub actuators: Vec<CoordinateActuator>,
+    /// Velocity indices in the source file's coordinate order (the model orders them depth
+    /// first through the tree, which can differ).
+    pub coordinate_order: Vec<usize>,
+}
+
+impl Musculoskeletal {
+    /// A model without muscles.
+    pub fn from_model(model: Model) -> Self {
+        let coordinate_order = (0..model.nv).collect();
+        Self { model, muscles: vec![], wrap_objects: vec![], couplers: vec![], actuators: vec![], coordinate_order }
+    }
+
+    /// Index of the muscle called `name`.
+    pub fn muscle_index(&self, name: &str) -> Option<usize> {
+        self.muscles.iter().position(|m| m.name == name)
+    }
+
+    /// Sets every enforced coupler's dependent coordinate from its independent one.
+    pub fn apply_couplers(&self, q: &mut [f64]) {
+        for c in self.couplers.iter().filter(|c| c.enforced) {
+            q[c.dependent] = c.dependent_value(q);
+        }
+    }
+}
