@@ -6,10 +6,11 @@ ranges, coupled coordinates set from their CoordinateCouplerConstraint):
   - the pose itself, read back from OpenSim (locked coordinates keep their default),
   - body origins and rotations in ground,
   - marker positions in ground,
-  - muscle-tendon lengths,
+  - muscle-tendon lengths (`getLength`) and the lengths of the same paths measured with
+    fresh tangent points (see `path_length`; they differ only on multi-surface wraps),
   - moment arms about every coordinate that moves the path: OpenSim's own central finite
-    difference -(l(q+h) - l(q-h)) / 2h and its MomentArmSolver (`computeMomentArm`); entries
-    with |fd| and |solver| below 1e-9 m are left out,
+    difference -(l(q+h) - l(q-h)) / 2h, its MomentArmSolver (`computeMomentArm`), and the
+    finite difference of the fresh-point length; entries below 1e-9 m are left out,
   - the mass matrix and the gravity-only inverse dynamics (all forces disabled, u = 0,
     udot = 0), both in the model's coordinate order.
 
@@ -97,6 +98,34 @@ def set_pose(model, state, q):
     model.realizePosition(state)
 
 
+def path_length(muscle, state):
+    """The length of the muscle's current path recomputed from fresh tangent points.
+
+    OpenSim 4.6 sums the straight segments of a wrapped path with Point::getLocationInGround,
+    which caches a point's ground location once per realization; PathWrapPoint::setLocation
+    does not invalidate that cache, so on paths with several wrap surfaces (iterated up to
+    8 times) the straight segments use tangent points from an earlier iteration while the
+    surface lengths are current. This function returns the length of the path OpenSim
+    actually computed: the same tangent points, measured consistently."""
+    path = muscle.getGeometryPath().getCurrentPath(state)
+    total = 0.0
+    prev = None
+    for i in range(path.getSize()):
+        pt = path.get(i)
+        wp = osim.PathWrapPoint.safeDownCast(pt)
+        loc = pt.getLocation(state)
+        g = pt.getParentFrame().getTransformInGround(state).shiftFrameStationToBase(loc)
+        g = np.array([g.get(k) for k in range(3)])
+        if prev is not None:
+            pwp, pg = prev
+            if wp is not None and pwp is not None and wp.getWrapObject().getName() == pwp.getWrapObject().getName():
+                total += wp.getWrapLength(state)
+            else:
+                total += float(np.linalg.norm(g - pg))
+        prev = (wp, g)
+    return total
+
+
 def main():
     osim.Logger.removeFileSink()
     os.makedirs(GOLDEN, exist_ok=True)
@@ -131,6 +160,7 @@ def main():
                 p = m.getLocationInGround(state)
                 marker_pos[m.getName()] = [p.get(k) for k in range(3)]
             lengths = {m.getName(): m.getLength(state) for m in muscles}
+            consistent = {m.getName(): path_length(m, state) for m in muscles}
             moment_arms = {}
             for k, c in enumerate(coords):
                 if c.getLocked(state):
@@ -139,16 +169,18 @@ def main():
                 up[c.getName()] += H
                 down[c.getName()] -= H
                 set_pose(model, state, up)
-                lu = {m.getName(): m.getLength(state) for m in muscles}
+                lu = {m.getName(): (m.getLength(state), path_length(m, state)) for m in muscles}
                 set_pose(model, state, down)
-                ld = {m.getName(): m.getLength(state) for m in muscles}
+                ld = {m.getName(): (m.getLength(state), path_length(m, state)) for m in muscles}
                 set_pose(model, state, q)
                 for m in muscles:
-                    fd = -(lu[m.getName()] - ld[m.getName()]) / (2 * H)
-                    if abs(fd) < 1e-9:
+                    n = m.getName()
+                    fd = -(lu[n][0] - ld[n][0]) / (2 * H)
+                    fd_path = -(lu[n][1] - ld[n][1]) / (2 * H)
+                    if abs(fd) < 1e-9 and abs(fd_path) < 1e-9:
                         continue
                     solver = m.computeMomentArm(state, c)
-                    moment_arms.setdefault(m.getName(), {})[c.getName()] = [fd, solver]
+                    moment_arms.setdefault(n, {})[c.getName()] = [fd, solver, fd_path]
             set_pose(gmodel, gstate, q)
             mm = osim.Matrix()
             gmodel.getMatterSubsystem().calcM(gstate, mm)
@@ -157,7 +189,7 @@ def main():
             gmodel.realizeAcceleration(gstate)
             tau = osim.InverseDynamicsSolver(gmodel).solve(gstate, osim.Vector(gstate.getNU(), 0.0))
             gravity = [tau.get(uidx[i]) for i in range(len(coords))]
-            poses.append({"q": q, "bodies": bodies, "markers": marker_pos, "muscle_lengths": lengths,
+            poses.append({"q": q, "bodies": bodies, "markers": marker_pos, "muscle_lengths": lengths, "path_lengths": consistent,
                           "moment_arms": moment_arms, "mass_matrix": mass, "gravity": gravity})
         out = {"source": f"OpenSim {osim.__version__}, tools/oracle/opensim_models.py",
                "model": file, "marker_set": markers, "coordinates": names, "fd_step": H, "poses": poses}

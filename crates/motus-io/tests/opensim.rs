@@ -110,3 +110,74 @@ fn gait10dof18musc_kinematics_and_dynamics_match_opensim() {
 fn rajagopal2016_kinematics_and_dynamics_match_opensim() {
     check_dynamics("rajagopal2016");
 }
+
+/// Muscle-tendon lengths against OpenSim's paths (same tangent points, measured from fresh
+/// positions: OpenSim 4.6's `getLength` reuses stale tangent points on multi-surface wraps,
+/// see tools/oracle/opensim_models.py), and AD moment arms against central differences of
+/// those lengths (h = 1e-6).
+fn check_muscles(name: &str, length_tol: f64, arm_tol: f64) {
+    use motus_muscle::{MomentArms, PathError};
+    let golden = golden(name);
+    let m = load(&golden);
+    let system = &m.system;
+    let model = &system.model;
+    let mut ws = MomentArms::new(system);
+    let mut lengths = vec![0.0; system.muscles.len()];
+    let mut arms = nalgebra::DMatrix::zeros(system.muscles.len(), model.nv);
+    let (mut l_err, mut fd_err, mut solver_gap, mut stale_gap) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut worst = String::new();
+    let mut pairs = 0;
+    for pose in golden["poses"].as_array().unwrap() {
+        let mut q = model.default_q();
+        for (c, x) in pose["q"].as_object().unwrap() {
+            q[model.q_index(c).unwrap()] = f(x);
+        }
+        match ws.lengths(system, &q, &mut lengths) {
+            Ok(()) => {}
+            Err(e @ PathError::UnsupportedWrap { .. }) => panic!("{name}: {e}"),
+            Err(e) => panic!("{name}: {e}"),
+        }
+        ws.moment_arms(system, &q, &mut arms).unwrap();
+        for (k, muscle) in system.muscles.iter().enumerate() {
+            let g = f(&pose["path_lengths"][&muscle.name]);
+            l_err = l_err.max((lengths[k] - g).abs());
+            stale_gap = stale_gap.max((f(&pose["muscle_lengths"][&muscle.name]) - g).abs());
+            for c in 0..model.nv {
+                let cname = &model.v_names[c];
+                let golden_pair = &pose["moment_arms"][&muscle.name][cname];
+                let (fd, solver) = if golden_pair.is_null() { (0.0, 0.0) } else { (f(&golden_pair[2]), f(&golden_pair[1])) };
+                if model.joints[model.dof_body[c]].coordinates.iter().any(|x| x.name == *cname && x.locked) {
+                    continue;
+                }
+                pairs += 1;
+                let e = (arms[(k, c)] - fd).abs();
+                if e > fd_err {
+                    fd_err = e;
+                    worst = format!("{} about {cname}: {} vs {fd}", muscle.name, arms[(k, c)]);
+                }
+                solver_gap = solver_gap.max((fd - solver).abs());
+            }
+        }
+    }
+    eprintln!(
+        "{name}: lengths {l_err:.2e} m (OpenSim's getLength differs from its own path by up to {stale_gap:.2e} m), \
+         moment arms vs FD {fd_err:.2e} m ({pairs} pairs; worst {worst}), FD vs OpenSim's MomentArmSolver up to {solver_gap:.2e} m"
+    );
+    assert!(l_err < length_tol, "{name}: lengths differ by {l_err:e} m");
+    assert!(fd_err < arm_tol, "{name}: moment arms differ by {fd_err:e} m ({worst})");
+}
+
+#[test]
+fn gait2354_muscle_paths_match_opensim() {
+    check_muscles("gait2354", 1e-9, 1e-6);
+}
+
+#[test]
+fn gait10dof18musc_muscle_paths_match_opensim() {
+    check_muscles("gait10dof18musc", 1e-9, 1e-6);
+}
+
+#[test]
+fn rajagopal2016_muscle_paths_with_cylinders_match_opensim() {
+    check_muscles("rajagopal2016", 1e-6, 1e-5);
+}

@@ -6,6 +6,9 @@
 
 #![warn(clippy::unwrap_used)]
 
+pub mod cylinder;
+mod geom;
+pub mod length;
 pub mod muscle;
 pub mod musculoskeletal;
 pub mod path;
@@ -14,4 +17,5 @@ pub mod wrap;
 pub use muscle::{Muscle, MuscleKind};
 pub use musculoskeletal::{CoordinateActuator, CoordinateCoupler, Musculoskeletal};
 pub use path::{GeometryPath, PathPoint, PointKind};
-pub use wrap::{PathWrap, Quadrant, WrapMethod, WrapObject, WrapShape};
+pub use length::{MomentArms, PathError};
+pub use wrap::{PathWrap, Quadrant, WrapCode, WrapMethod, WrapObject, WrapShape, WrapSolution};

@@ -98,3 +98,28 @@ pub struct PathWrap {
     /// the ends of the path.
     pub range: [Option<usize>; 2],
 }
+
+/// The outcome of wrapping one path segment over one surface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WrapCode {
+    /// The segment misses the surface (or only its forbidden side).
+    NoWrap,
+    /// An end point lies inside the surface; the segment is left straight.
+    InsideRadius,
+    /// The segment wraps; other segments may wrap with a smaller length change.
+    Wrapped,
+    /// The straight segment would cut through the surface: this segment must wrap.
+    Mandatory,
+}
+
+/// Tangent points `r1`, `r2` (in the surface frame) and the length of the path on the
+/// surface between them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WrapSolution<T: motus_core::Real> {
+    /// Where the path leaves the straight segment from the first point.
+    pub r1: nalgebra::Vector3<T>,
+    /// Where the path rejoins the straight segment to the second point.
+    pub r2: nalgebra::Vector3<T>,
+    /// Length on the surface (m).
+    pub length: T,
+}
