@@ -6,6 +6,8 @@ use motus_core::{
     aba, crba, forward_kinematics, generalized_gravity, kinetic_energy, marker_kinematics, nonlinear_effects,
     potential_energy, rnea, center_of_mass, Data, Model,
 };
+use motus_muscle::{MomentArms, Musculoskeletal};
+use nalgebra::DMatrix;
 use serde_json::{json, Map, Value};
 use std::path::PathBuf;
 
@@ -31,9 +33,13 @@ QUANTITIES:
   marker_positions   {marker: [x, y, z] m, world frame}
   com                centre of mass [x, y, z] m, world frame
   energy             {"kinetic": J, "potential": J, "total": J} (potential relative to the world origin)
+  muscle_lengths     {muscle: m} muscle-tendon length along its path (via points and wrapping)
+  muscle_speeds      {muscle: m/s} lengthening speed dl/dt at (q, v)
+  moment_arms        {muscle: {coordinate: m}} r = -dl/dq (exact, by automatic differentiation);
+                     coordinates that cannot change the muscle's length are left out
 
 OUTPUT (JSON):
-  { "coordinates": [velocity names in matrix order],
+  { "coordinates": [velocity names in matrix order; for .osim models, OpenSim's coordinate order],
     "results": [ {quantity: value, ...} one object per state ] }
 
 QUATERNION JOINTS:
@@ -51,7 +57,7 @@ EXAMPLE:
 #[derive(Args, Debug)]
 #[command(after_long_help = SCHEMA)]
 pub struct EvalArgs {
-    /// Model: a .toml or .urdf file, or builtin:NAME.
+    /// Model: a .osim, .toml or .urdf file, or builtin:NAME.
     model: String,
     /// JSON file with the quantities and states (see --help for the schema); `-` for stdin.
     #[arg(long, short)]
@@ -61,8 +67,20 @@ pub struct EvalArgs {
     output: Option<PathBuf>,
 }
 
-const QUANTITIES: [&str; 9] =
-    ["mass_matrix", "inverse_dynamics", "forward_dynamics", "nonlinear_effects", "gravity", "body_poses", "marker_positions", "com", "energy"];
+const QUANTITIES: [&str; 12] = [
+    "mass_matrix",
+    "inverse_dynamics",
+    "forward_dynamics",
+    "nonlinear_effects",
+    "gravity",
+    "body_poses",
+    "marker_positions",
+    "com",
+    "energy",
+    "muscle_lengths",
+    "muscle_speeds",
+    "moment_arms",
+];
 
 struct State {
     q: Vec<f64>,
@@ -158,14 +176,24 @@ fn parse_states(model: &Model, input: &Value) -> Result<(Vec<String>, Vec<State>
     Ok((quantities, out))
 }
 
-fn named(model: &Model, values: &[f64]) -> Value {
-    Value::Object(model.v_names.iter().zip(values).map(|(n, x)| (n.clone(), json!(x))).collect())
+fn named(system: &Musculoskeletal, values: &[f64]) -> Value {
+    let names = &system.model.v_names;
+    Value::Object(system.coordinate_order.iter().map(|&k| (names[k].clone(), json!(values[k]))).collect())
+}
+
+fn per_muscle(system: &Musculoskeletal, values: &[f64]) -> Value {
+    Value::Object(system.muscles.iter().zip(values).map(|(m, x)| (m.name.clone(), json!(x))).collect())
 }
 
 /// Evaluates the quantities for every state.
-pub fn evaluate(model: &Model, input: &Value) -> Result<Value> {
+pub fn evaluate(system: &Musculoskeletal, input: &Value) -> Result<Value> {
+    let model = &system.model;
     let (quantities, states) = parse_states(model, input)?;
     let mut data = Data::<f64>::new(model);
+    let mut geometry = MomentArms::new(system);
+    let mut per = vec![0.0; system.muscles.len()];
+    let mut arms = DMatrix::zeros(system.muscles.len(), model.nv);
+    let order = &system.coordinate_order;
     let mut results = vec![];
     for (k, s) in states.iter().enumerate() {
         let mut r = Map::new();
@@ -174,15 +202,15 @@ pub fn evaluate(model: &Model, input: &Value) -> Result<Value> {
             let value = match quantity.as_str() {
                 "mass_matrix" => {
                     let m = crba(model, &mut data, &s.q);
-                    json!((0..model.nv).map(|i| (0..model.nv).map(|j| m[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>())
+                    json!(order.iter().map(|&i| order.iter().map(|&j| m[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>())
                 }
-                "inverse_dynamics" => named(model, rnea(model, &mut data, &s.q, &s.v, &s.a, None).as_slice()),
+                "inverse_dynamics" => named(system, rnea(model, &mut data, &s.q, &s.v, &s.a, None).as_slice()),
                 "forward_dynamics" => {
                     let ddq = aba(model, &mut data, &s.q, &s.v, &s.tau, None).with_context(|| format!("states[{k}]"))?;
-                    named(model, ddq.as_slice())
+                    named(system, ddq.as_slice())
                 }
-                "nonlinear_effects" => named(model, nonlinear_effects(model, &mut data, &s.q, &s.v).as_slice()),
-                "gravity" => named(model, generalized_gravity(model, &mut data, &s.q).as_slice()),
+                "nonlinear_effects" => named(system, nonlinear_effects(model, &mut data, &s.q, &s.v).as_slice()),
+                "gravity" => named(system, generalized_gravity(model, &mut data, &s.q).as_slice()),
                 "body_poses" => {
                     forward_kinematics(model, &mut data, &s.q, &s.v, &s.a);
                     Value::Object(
@@ -220,18 +248,48 @@ pub fn evaluate(model: &Model, input: &Value) -> Result<Value> {
                     let (ke, pe) = (kinetic_energy(model, &data), potential_energy(model, &data));
                     json!({"kinetic": ke, "potential": pe, "total": ke + pe})
                 }
+                "muscle_lengths" => {
+                    geometry.lengths(system, &s.q, &mut per).with_context(|| format!("states[{k}]"))?;
+                    per_muscle(system, &per)
+                }
+                "muscle_speeds" => {
+                    geometry.speeds(system, &s.q, &s.v, &mut per).with_context(|| format!("states[{k}]"))?;
+                    per_muscle(system, &per)
+                }
+                "moment_arms" => {
+                    geometry.moment_arms(system, &s.q, &mut arms).with_context(|| format!("states[{k}]"))?;
+                    Value::Object(
+                        system
+                            .muscles
+                            .iter()
+                            .enumerate()
+                            .map(|(m, muscle)| {
+                                let row: Map<String, Value> = order
+                                    .iter()
+                                    .filter(|&&c| arms[(m, c)] != 0.0)
+                                    .map(|&c| (model.v_names[c].clone(), json!(arms[(m, c)])))
+                                    .collect();
+                                (muscle.name.clone(), Value::Object(row))
+                            })
+                            .collect(),
+                    )
+                }
                 other => bail!("unknown quantity '{other}'"),
             };
             r.insert(quantity.clone(), value);
         }
         results.push(Value::Object(r));
     }
-    Ok(json!({"coordinates": model.v_names, "results": results}))
+    let names: Vec<&String> = order.iter().map(|&k| &model.v_names[k]).collect();
+    Ok(json!({"coordinates": names, "results": results}))
 }
 
 /// Runs `motus eval`.
 pub fn run(args: EvalArgs) -> Result<()> {
-    let model = motus_io::load_model(&args.model)?;
+    let loaded = motus_io::load_system(&args.model)?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {w}");
+    }
     let text = if args.input.as_os_str() == "-" {
         std::io::read_to_string(std::io::stdin()).context("reading standard input")?
     } else {
@@ -239,7 +297,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
     };
     let input: Value = serde_json::from_str(&text)
         .map_err(|e| anyhow!("{}:{}:{}: malformed JSON: {e}", args.input.display(), e.line(), e.column()))?;
-    let output = evaluate(&model, &input).with_context(|| format!("{}", args.input.display()))?;
+    let output = evaluate(&loaded.system, &input).with_context(|| format!("{}", args.input.display()))?;
     let mut bytes = serde_json::to_vec_pretty(&output)?;
     bytes.push(b'\n');
     match args.output {

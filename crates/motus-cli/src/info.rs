@@ -3,19 +3,22 @@
 use anyhow::Result;
 use clap::Subcommand;
 use motus_core::{CoordinateKind, Model};
+use motus_io::Loaded;
+use motus_muscle::{Quadrant, WrapShape};
 use std::path::PathBuf;
 
 /// Model subcommands.
 #[derive(Subcommand, Debug)]
 pub enum ModelCommand {
-    /// Print a readable summary: bodies, joints, coordinates with ranges and units, markers.
+    /// Print a readable summary: bodies, joints, coordinates with ranges and units, markers,
+    /// muscles, wrap surfaces, and what was not supported.
     Info {
-        /// Model: a .toml or .urdf file, or builtin:NAME.
+        /// Model: a .osim, .toml or .urdf file, or builtin:NAME.
         model: String,
     },
     /// Convert a model to the Motus TOML format (written atomically).
     Convert {
-        /// Model: a .toml or .urdf file, or builtin:NAME.
+        /// Model: a .osim, .toml or .urdf file, or builtin:NAME.
         model: String,
         /// Output .toml file.
         output: PathBuf,
@@ -30,11 +33,85 @@ fn range_text(c: &motus_core::Coordinate) -> String {
         _ => ("m", 1.0),
     };
     let fmt = |x: f64| if x.is_finite() { format!("{:.1}", x * f) } else if x > 0.0 { "+inf".into() } else { "-inf".into() };
-    format!("[{}, {}] {unit}, default {} {unit}{}", fmt(c.range[0]), fmt(c.range[1]), fmt(c.default), if c.locked { ", locked" } else { "" })
+    format!(
+        "[{}, {}] {unit}, default {} {unit}{}{}",
+        fmt(c.range[0]),
+        fmt(c.range[1]),
+        fmt(c.default),
+        if c.clamped { ", clamped" } else { "" },
+        if c.locked { ", locked" } else { "" }
+    )
 }
 
-/// A readable summary of a model.
-pub fn summary(model: &Model) -> String {
+/// A readable summary of a model with its muscles, wrap surfaces, couplers, actuators and
+/// what the reader could not represent.
+pub fn summary(loaded: &Loaded) -> String {
+    use std::fmt::Write;
+    let system = &loaded.system;
+    let mut s = skeleton_summary(&system.model);
+    let model = &system.model;
+    let body = |b: Option<usize>| b.map_or("ground", |b| model.bodies[b].name.as_str()).to_string();
+    if !system.muscles.is_empty() {
+        let _ = writeln!(s, "\nmuscles ({}): model, max isometric force, optimal fiber length, tendon slack length, path", system.muscles.len());
+        for m in &system.muscles {
+            let mapped = if m.source_type != m.kind.type_name() { format!(" (from {})", m.source_type) } else { String::new() };
+            let wraps: Vec<&str> = m.path.wraps.iter().map(|w| system.wrap_objects[w.wrap].name.as_str()).collect();
+            let _ = writeln!(
+                s,
+                "  {:<16} {}{mapped}  F0 {:.1} N  l0 {:.4} m  lts {:.4} m  {} points {} → {}{}",
+                m.name,
+                m.kind.type_name(),
+                m.max_isometric_force,
+                m.optimal_fiber_length,
+                m.tendon_slack_length,
+                m.path.points.len(),
+                body(m.path.points[0].body),
+                body(m.path.points[m.path.points.len() - 1].body),
+                if wraps.is_empty() { String::new() } else { format!(", wraps over {}", wraps.join(", ")) }
+            );
+        }
+    }
+    if !system.wrap_objects.is_empty() {
+        let _ = writeln!(s, "\nwrap surfaces:");
+        for w in &system.wrap_objects {
+            let shape = match w.shape {
+                WrapShape::Cylinder { radius, length } => format!("cylinder r {radius:.4} m, length {length:.4} m"),
+                WrapShape::Sphere { radius } => format!("sphere r {radius:.4} m"),
+                WrapShape::Ellipsoid { radii } => format!("ellipsoid [{:.4}, {:.4}, {:.4}] m", radii[0], radii[1], radii[2]),
+                WrapShape::Torus { inner_radius, outer_radius } => format!("torus {inner_radius:.4} / {outer_radius:.4} m"),
+            };
+            let quadrant = match w.quadrant {
+                Quadrant::All => "all sides".to_string(),
+                Quadrant::Half { axis, sign } => format!("{}{} side only", if sign < 0 { "-" } else { "+" }, ["x", "y", "z"][axis]),
+            };
+            let _ = writeln!(s, "  {:<24} on {:<16} {shape}, {quadrant}{}", w.name, body(w.body), if w.active { "" } else { ", inactive" });
+        }
+    }
+    for c in &system.couplers {
+        let _ = writeln!(s, "\ncoupler {}: {} = {} · f({})", c.name, model.q_names[c.dependent], c.scale, model.q_names[c.independent]);
+    }
+    if !system.actuators.is_empty() {
+        let _ = writeln!(s, "\ncoordinate actuators:");
+        for a in &system.actuators {
+            let _ = writeln!(s, "  {:<20} on {:<20} optimal force {}", a.name, model.v_names[a.coordinate], a.optimal_force);
+        }
+    }
+    if !loaded.warnings.is_empty() {
+        let _ = writeln!(s, "\nread approximately:");
+        for w in &loaded.warnings {
+            let _ = writeln!(s, "  {w}");
+        }
+    }
+    if !loaded.unsupported.is_empty() {
+        let _ = writeln!(s, "\nnot supported, ignored ({}):", loaded.unsupported.len());
+        for u in &loaded.unsupported {
+            let _ = writeln!(s, "  {u}");
+        }
+    }
+    s
+}
+
+fn skeleton_summary(model: &Model) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let _ = writeln!(s, "model {}: {} bodies, nq = {}, nv = {}, total mass {:.3} kg", model.name, model.nbodies(), model.nq, model.nv, model.total_mass());
@@ -68,9 +145,17 @@ pub fn summary(model: &Model) -> String {
 /// Runs a model subcommand.
 pub fn run(command: ModelCommand) -> Result<()> {
     match command {
-        ModelCommand::Info { model } => print!("{}", summary(&motus_io::load_model(&model)?)),
+        ModelCommand::Info { model } => print!("{}", summary(&motus_io::load_system(&model)?)),
         ModelCommand::Convert { model, output } => {
-            let m = motus_io::load_model(&model)?;
+            let loaded = motus_io::load_system(&model)?;
+            if !loaded.system.muscles.is_empty() {
+                eprintln!(
+                    "warning: the Motus TOML format does not hold muscles yet; {} muscles and {} wrap surfaces are not written",
+                    loaded.system.muscles.len(),
+                    loaded.system.wrap_objects.len()
+                );
+            }
+            let m = loaded.system.model;
             motus_io::model_toml::write_file(&m, &output)?;
             println!("wrote {} ({} bodies, nv = {})", output.display(), m.nbodies(), m.nv);
         }

@@ -172,3 +172,42 @@ fn mutated_eval_inputs_never_panic() {
         assert!(matches!(o.status.code(), Some(0) | Some(2)) && !err.contains("panicked"), "input {text}\n{err}");
     }
 }
+
+#[test]
+fn eval_reads_osim_models_and_reports_muscle_geometry_in_opensim_order() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let golden: Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("tests/golden/opensim_rajagopal2016.json")).unwrap()).unwrap();
+    let pose = &golden["poses"][3];
+    let dir = tempfile::tempdir().unwrap();
+    let input = json!({
+        "quantities": ["mass_matrix", "gravity", "muscle_lengths", "muscle_speeds", "moment_arms"],
+        "states": [{"q": pose["q"], "v": {"knee_angle_r": 1.0}}]
+    });
+    std::fs::write(dir.path().join("in.json"), input.to_string()).unwrap();
+    let model = root.join("tests/models/opensim/Rajagopal2016.osim");
+    let o = motus(&["eval", model.to_str().unwrap(), "--input", "in.json", "--output", "out.json"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out: Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("out.json")).unwrap()).unwrap();
+    assert_eq!(out["coordinates"], golden["coordinates"], "OpenSim's coordinate order");
+    let r = &out["results"][0];
+    let n = golden["coordinates"].as_array().unwrap().len();
+    for i in 0..n {
+        let g = pose["gravity"][i].as_f64().unwrap();
+        let name = golden["coordinates"][i].as_str().unwrap();
+        assert!((r["gravity"][name].as_f64().unwrap() - g).abs() < 1e-9 * g.abs().max(1.0));
+        for j in 0..n {
+            let m = pose["mass_matrix"][i][j].as_f64().unwrap();
+            assert!((r["mass_matrix"][i][j].as_f64().unwrap() - m).abs() < 1e-9 * m.abs().max(1.0));
+        }
+    }
+    for (muscle, l) in pose["path_lengths"].as_object().unwrap() {
+        assert!((r["muscle_lengths"][muscle].as_f64().unwrap() - l.as_f64().unwrap()).abs() < 1e-6, "{muscle}");
+    }
+    let arm = r["moment_arms"]["bflh_r"]["knee_angle_r"].as_f64().unwrap();
+    let fd = pose["moment_arms"]["bflh_r"]["knee_angle_r"][2].as_f64().unwrap();
+    assert!((arm - fd).abs() < 1e-6, "{arm} vs {fd}");
+    let speed = r["muscle_speeds"]["bflh_r"].as_f64().unwrap();
+    assert!((speed + arm).abs() < 1e-12, "a knee speed of 1 rad/s lengthens at -r: {speed} vs {arm}");
+    assert!(r["moment_arms"]["bflh_r"].get("pelvis_tx").is_none(), "pelvis translation moves the hamstring rigidly");
+}

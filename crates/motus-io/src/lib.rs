@@ -6,6 +6,7 @@
 //!
 //! - [`model_toml`]: the Motus model format (read and written losslessly),
 //! - [`urdf`]: URDF import,
+//! - [`osim`]: OpenSim 4 model and marker-set import (with muscles),
 //! - [`atomic`]: writes that never leave a partial file behind.
 //!
 //! [`load_model`] picks the reader from the file extension, or a built-in model for
@@ -22,9 +23,32 @@ pub mod urdf;
 pub use error::IoError;
 
 use motus_core::Model;
+use motus_muscle::Musculoskeletal;
 use std::path::Path;
 
-/// Loads a model from a `.toml` or `.urdf` file, or a built-in model named `builtin:NAME`.
+/// A model with its muscles and what the reader could not represent.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// The model and its muscles (none for URDF and Motus TOML files).
+    pub system: Musculoskeletal,
+    /// Elements that were ignored, by path in the file.
+    pub unsupported: Vec<String>,
+    /// Elements read approximately.
+    pub warnings: Vec<String>,
+}
+
+/// Loads a model with its muscles: an OpenSim `.osim` file, or anything [`load_model`] reads.
+pub fn load_system(spec: &str) -> Result<Loaded, IoError> {
+    let path = Path::new(spec);
+    if path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("osim")) {
+        let m = osim::read_file(path)?;
+        return Ok(Loaded { system: m.system, unsupported: m.unsupported, warnings: m.warnings });
+    }
+    Ok(Loaded { system: Musculoskeletal::from_model(load_model(spec)?), unsupported: vec![], warnings: vec![] })
+}
+
+/// Loads a model from a `.osim`, `.toml` or `.urdf` file, or a built-in model named
+/// `builtin:NAME` (muscles are dropped; see [`load_system`]).
 pub fn load_model(spec: &str) -> Result<Model, IoError> {
     if let Some(name) = spec.strip_prefix("builtin:") {
         return motus_core::models::builtin(name).ok_or_else(|| IoError::UnknownBuiltin {
@@ -37,6 +61,7 @@ pub fn load_model(spec: &str) -> Result<Model, IoError> {
     match ext.as_deref() {
         Some("toml") => model_toml::read_file(path),
         Some("urdf") => urdf::read_file(path),
-        _ => Err(IoError::UnknownFormat { path: path.to_path_buf(), expected: ".toml (Motus model), .urdf, or builtin:NAME" }),
+        Some("osim") => Ok(osim::read_file(path)?.system.model),
+        _ => Err(IoError::UnknownFormat { path: path.to_path_buf(), expected: ".osim (OpenSim 4), .toml (Motus model), .urdf, or builtin:NAME" }),
     }
 }

@@ -181,3 +181,68 @@ fn gait10dof18musc_muscle_paths_match_opensim() {
 fn rajagopal2016_muscle_paths_with_cylinders_match_opensim() {
     check_muscles("rajagopal2016", 1e-6, 1e-5);
 }
+
+fn arm26_text() -> String {
+    std::fs::read_to_string(root().join("tests/models/opensim/arm26.osim")).unwrap()
+}
+
+fn parse_error(text: &str) -> String {
+    match osim::parse(text, std::path::Path::new("bad.osim")) {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_osim_files_name_the_line_and_the_element() {
+    let good = arm26_text();
+    let e = parse_error(&good.replacen("</Body>", "</Bdy>", 1));
+    assert!(e.starts_with("bad.osim:") && e.contains("malformed XML"), "{e}");
+    let e = parse_error(&good.replacen("<socket_parent_frame>base_offset</socket_parent_frame>", "<socket_parent_frame>nowhere</socket_parent_frame>", 1));
+    assert!(e.contains("frame 'nowhere' does not exist") && e.contains("CustomJoint[name=r_shoulder]"), "{e}");
+    let e = parse_error(&good.replacen("<socket_parent>/bodyset/r_humerus</socket_parent>", "<socket_parent>/bodyset/femur</socket_parent>", 1));
+    assert!(e.contains("/bodyset/femur"), "{e}");
+    let e = parse_error(&good.replacen("<optimal_fiber_length>0.13400000000000001</optimal_fiber_length>", "<optimal_fiber_length>-0.134</optimal_fiber_length>", 1));
+    assert!(e.contains("Thelen2003Muscle[name=TRIlong]") && e.contains("optimal_fiber_length> must be positive"), "{e}");
+    let e = parse_error(&good.replacen("<wrap_object>TRI</wrap_object>", "<wrap_object>TRX</wrap_object>", 1));
+    assert!(e.contains("wrap object 'TRX' does not exist"), "{e}");
+    let e = parse_error(&good.replacen("<mass>1.8645719999999999</mass>", "<mass>-1</mass>", 1));
+    assert!(e.contains("body[r_humerus]") && e.contains("mass"), "{e}");
+    let gait = std::fs::read_to_string(root().join("tests/models/opensim/gait2354_simbody.osim")).unwrap();
+    let e = parse_error(&gait.replacen("<x> -2.0944 -1.74533", "<x> -1.74533 -2.0944", 1));
+    assert!(e.contains("SimmSpline") && e.contains("strictly increasing"), "{e}");
+    let e = parse_error(&gait.replacen("<coordinates>knee_angle_r</coordinates>", "<coordinates>knee_angle_q</coordinates>", 1));
+    assert!(e.contains("coordinate 'knee_angle_q' is not one of this joint's coordinates"), "{e}");
+    let e = parse_error(r#"<?xml version="1.0"?><OpenSimDocument Version="30000"><Model name="old"/></OpenSimDocument>"#);
+    assert!(e.contains("only 4.x model files"), "{e}");
+}
+
+#[test]
+fn unsupported_elements_are_listed_by_xml_path() {
+    let m = osim::read_file(&root().join("tests/models/opensim/Rajagopal2016.osim")).unwrap();
+    assert!(m.unsupported.is_empty(), "{:?}", m.unsupported);
+    assert_eq!((m.system.couplers.len(), m.system.actuators.len(), m.system.muscles.len()), (2, 17, 80));
+    let text = arm26_text().replacen(
+        "<ForceSet name=\"forceset\">\n\t\t\t<objects>",
+        "<ForceSet name=\"forceset\">\n\t\t\t<objects><PointActuator name=\"push\"><body>r_humerus</body></PointActuator>",
+        1,
+    );
+    let m = osim::parse(&text, std::path::Path::new("a.osim")).unwrap();
+    assert_eq!(m.unsupported, vec!["/OpenSimDocument/Model[name=arm26]/ForceSet[name=forceset]/objects/PointActuator[name=push]".to_string()]);
+}
+
+#[test]
+fn truncated_and_mutated_osim_files_never_panic() {
+    let good = arm26_text();
+    let lines: Vec<&str> = good.lines().collect();
+    let mut failures = 0;
+    for cut in (0..good.len()).step_by(good.len() / 97) {
+        let cut = (0..=cut).rev().find(|&c| good.is_char_boundary(c)).unwrap();
+        failures += osim::parse(&good[..cut], std::path::Path::new("t.osim")).is_err() as usize;
+    }
+    assert!(failures > 90, "truncated files are rejected");
+    for skip in (0..lines.len()).step_by(7) {
+        let text: String = lines.iter().enumerate().filter(|(k, _)| *k != skip).map(|(_, l)| format!("{l}\n")).collect();
+        let _ = osim::parse(&text, std::path::Path::new("m.osim"));
+    }
+}
