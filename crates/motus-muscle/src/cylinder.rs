@@ -152,8 +152,8 @@ pub fn wrap_cylinder<T: Real>(
     let (plane, _) = normalize_or_zero(&u.cross(&v));
     let d = -p1.dot(&plane);
     let reach = dn * T::c(10.0);
-    // The projection onto the line through one axis point "along" the other axis point
-    // reproduces OpenSim's test exactly (it passes a point where a direction is expected).
+    // Both tests project onto the line through p11 "along" the vector p22, reproducing
+    // OpenSim's test exactly (it passes a point where a direction is expected).
     if let Some(r1p) = intersect_segment_plane(&(r1 - reach), &(r1 + reach), &plane, d) {
         let c = closest_on_line(&r1p, &p11, &p22);
         if distance_sq(&c, &p22).value() < distance_sq(&p11, &p22).value() {
@@ -161,7 +161,7 @@ pub fn wrap_cylinder<T: Real>(
         }
     }
     if let Some(r2p) = intersect_segment_plane(&(r2 - reach), &(r2 + reach), &plane, d) {
-        let c = closest_on_line(&r2p, &p22, &p11);
+        let c = closest_on_line(&r2p, &p11, &p22);
         if distance_sq(&c, &p11).value() < distance_sq(&p22, &p11).value() {
             r2 = r2p;
         }

@@ -1,0 +1,121 @@
+//! Cylinder wrapping against analytic geodesics: in a plane normal to the axis the path is
+//! tangent line + arc + tangent line; with an axial offset the cylinder unrolls to a plane
+//! where the geodesic is a straight line. Also the no-contact, inside and quadrant cases.
+//!
+//! OpenSim's construction (tangent points slid to the plane through both end points and the
+//! wrap apex) is exact in the plane and slightly longer than the geodesic when the path
+//! climbs along the axis; Motus reproduces it to agree with OpenSim models, and the test
+//! bounds the excess.
+
+use motus_muscle::cylinder::wrap_cylinder;
+use motus_muscle::{Quadrant, WrapCode};
+use nalgebra::Vector3;
+use std::f64::consts::PI;
+
+const R: f64 = 1.0;
+
+fn total(p1: &Vector3<f64>, p2: &Vector3<f64>, quadrant: Quadrant, single: bool) -> (WrapCode, Option<(f64, Vector3<f64>, Vector3<f64>)>) {
+    let (code, s) = wrap_cylinder(R, 10.0, quadrant, p1, p2, single);
+    (code, s.map(|s| ((s.r1 - p1).norm() + s.length + (p2 - s.r2).norm(), s.r1, s.r2)))
+}
+
+/// Tangent length, and angles of the two tangent points, from a point in the plane.
+fn tangents(p: &Vector3<f64>) -> (f64, f64, f64) {
+    let d = (p.x * p.x + p.y * p.y).sqrt();
+    let theta = p.y.atan2(p.x);
+    let half = (R / d).acos();
+    ((d * d - R * R).sqrt(), theta - half, theta + half)
+}
+
+#[test]
+fn planar_wrap_is_tangent_arc_tangent() {
+    let p1 = Vector3::new(-2.0, 0.5, 0.0);
+    let p2 = Vector3::new(2.0, 0.3, 0.0);
+    let (t1, a1, _) = tangents(&p1);
+    let (t2, _, b2) = tangents(&p2);
+    let over_top = t1 + t2 + R * (a1 - b2);
+    let (code, s) = total(&p1, &p2, Quadrant::All, true);
+    assert_eq!(code, WrapCode::Mandatory);
+    let (l, r1, r2) = s.unwrap();
+    assert!((l - over_top).abs() < 1e-12, "{l} vs {over_top}");
+    assert!((r1.xy().norm() - R).abs() < 1e-12 && (r2.xy().norm() - R).abs() < 1e-12);
+    assert!(r1.y > 0.0 && r2.y > 0.0, "the short way, over the top");
+}
+
+#[test]
+fn quadrant_forces_the_long_way_round() {
+    let p1 = Vector3::new(-2.0, 0.5, 0.0);
+    let p2 = Vector3::new(2.0, 0.3, 0.0);
+    let (t1, _, a1) = tangents(&p1);
+    let (t2, b2, _) = tangents(&p2);
+    let under = t1 + t2 + R * (b2 + 2.0 * PI - a1);
+    let (code, s) = total(&p1, &p2, Quadrant::Half { axis: 1, sign: -1 }, true);
+    assert_eq!(code, WrapCode::Wrapped);
+    let (l, r1, r2) = s.unwrap();
+    assert!((l - under).abs() < 1e-12, "{l} vs {under}");
+    assert!(r1.y < 0.0 && r2.y < 0.0, "the path is pushed to the -y side");
+    let (code, s) = total(&p1, &p2, Quadrant::Half { axis: 1, sign: 1 }, true);
+    assert_eq!(code, WrapCode::Mandatory);
+    assert!(s.unwrap().1.y > 0.0);
+}
+
+#[test]
+fn misses_and_inside_points_do_not_wrap() {
+    let above = (Vector3::new(-2.0, 1.5, 0.0), Vector3::new(2.0, 1.2, 0.0));
+    assert_eq!(total(&above.0, &above.1, Quadrant::All, true).0, WrapCode::NoWrap);
+    assert_eq!(total(&above.0, &above.1, Quadrant::Half { axis: 1, sign: 1 }, true).0, WrapCode::NoWrap);
+    let inside = Vector3::new(0.5, 0.0, 0.0);
+    assert_eq!(total(&inside, &above.1, Quadrant::All, true).0, WrapCode::InsideRadius);
+    let beyond_ends = (Vector3::new(-2.0, 0.5, 6.0), Vector3::new(2.0, 0.3, 6.5));
+    assert_eq!(total(&beyond_ends.0, &beyond_ends.1, Quadrant::Half { axis: 1, sign: 1 }, true).0, WrapCode::NoWrap);
+}
+
+#[test]
+fn helical_wrap_unrolls_to_a_straight_line() {
+    for dz in [0.3, 1.0, 2.5] {
+        let p1 = Vector3::new(-2.0, 0.5, 0.0);
+        let p2 = Vector3::new(2.0, 0.3, dz);
+        let (t1, a1, _) = tangents(&p1);
+        let (t2, _, b2) = tangents(&p2);
+        let unrolled = (t1 + t2 + R * (a1 - b2)).hypot(dz);
+        let (_, single) = total(&p1, &p2, Quadrant::All, true);
+        let (_, refined) = total(&p1, &p2, Quadrant::All, false);
+        let (single, refined) = (single.unwrap().0, refined.unwrap().0);
+        eprintln!("dz {dz}: geodesic {unrolled:.9}, single-wrap {:.3e} m longer, refined {:.3e} m", single - unrolled, refined - unrolled);
+        assert!(single >= unrolled - 1e-12, "no path is shorter than the geodesic");
+        assert!(refined >= unrolled - 1e-12 && refined <= single + 1e-12, "refinement shortens the path");
+        assert!(single - unrolled < 1e-2 * unrolled, "single {single} vs {unrolled}");
+    }
+}
+
+/// The straight-line length when the segment does not wrap.
+fn wrapped_or_straight(p1: &Vector3<f64>, p2: &Vector3<f64>, quadrant: Quadrant, single: bool) -> f64 {
+    match total(p1, p2, quadrant, single) {
+        (WrapCode::Wrapped | WrapCode::Mandatory, Some((l, ..))) => l,
+        _ => (p2 - p1).norm(),
+    }
+}
+
+#[test]
+fn two_point_paths_match_opensim() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/opensim_wrap_cylinder.json");
+    let golden: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let v = |x: &serde_json::Value| Vector3::new(x[0].as_f64().unwrap(), x[1].as_f64().unwrap(), x[2].as_f64().unwrap());
+    let mut worst = 0.0f64;
+    let mut wrapped = 0;
+    for case in golden["cases"].as_array().unwrap() {
+        let (p1, p2) = (v(&case["p1"]), v(&case["p2"]));
+        let quadrant = match case["quadrant"].as_str().unwrap() {
+            "all" => Quadrant::All,
+            q => Quadrant::Half { axis: if q.ends_with('x') { 0 } else { 1 }, sign: if q.starts_with('-') { -1 } else { 1 } },
+        };
+        let refine = case["refine"].as_bool().unwrap();
+        let l = wrapped_or_straight(&p1, &p2, quadrant, !refine);
+        let g = case["length"].as_f64().unwrap();
+        wrapped += ((g - (p2 - p1).norm()).abs() > 1e-9) as usize;
+        worst = worst.max((l - g).abs());
+    }
+    eprintln!("{} cases ({wrapped} wrapped): worst difference {worst:.2e} m", golden["cases"].as_array().unwrap().len());
+    assert!(wrapped > 50);
+    assert!(worst < 1e-9, "{worst}");
+}

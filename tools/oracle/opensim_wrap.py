@@ -1,0 +1,71 @@
+#!/usr/bin/env python3
+"""Goldens for cylinder wrapping: OpenSim 4.6 path lengths of a two-point path over a
+ground-fixed WrapCylinder (radius 1 m, length 10 m), for hand-picked and seeded random end
+points, every quadrant setting, with one wrap (OpenSim skips its tangency refinement) and with
+a second, far-away wrap surface (refinement on).
+
+Run from the repository root (needs `pip install opensim numpy`):
+    python3 tools/oracle/opensim_wrap.py
+Writes tests/golden/opensim_wrap_cylinder.json.
+"""
+import json
+import os
+
+import numpy as np
+import opensim as osim
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+QUADRANTS = ["all", "+x", "-x", "+y", "-y"]
+
+
+def length(p1, p2, quadrant, refine):
+    m = osim.Model()
+    g = m.getGround()
+    c = osim.WrapCylinder()
+    c.setName("cyl")
+    c.set_radius(1.0)
+    c.set_length(10.0)
+    c.set_quadrant(quadrant)
+    g.addWrapObject(c)
+    spring = osim.PathSpring("spring", 1.0, 1.0, 0.0)
+    path = spring.updGeometryPath()
+    path.appendNewPathPoint("p1", g, osim.Vec3(*p1))
+    path.appendNewPathPoint("p2", g, osim.Vec3(*p2))
+    path.addPathWrap(c)
+    if refine:
+        far = osim.WrapCylinder()
+        far.setName("far")
+        far.set_radius(0.1)
+        far.set_length(0.1)
+        far.set_translation(osim.Vec3(50, 50, 50))
+        g.addWrapObject(far)
+        path.addPathWrap(far)
+    m.addForce(spring)
+    state = m.initSystem()
+    m.realizePosition(state)
+    return spring.getLength(state)
+
+
+def main():
+    osim.Logger.removeFileSink()
+    osim.Logger.setLevelString("error")
+    rng = np.random.default_rng(11)
+    ends = [([-2.0, 0.5, 0.0], [2.0, 0.3, dz]) for dz in (0.0, 0.3, 1.0, 2.5, -1.5)]
+    for _ in range(20):
+        a, b = rng.uniform(0, 2 * np.pi, 2)
+        ra, rb = rng.uniform(1.2, 3.0, 2)
+        ends.append(([ra * np.cos(a), ra * np.sin(a), rng.uniform(-2, 2)], [rb * np.cos(b), rb * np.sin(b), rng.uniform(-2, 2)]))
+    cases = []
+    for p1, p2 in ends:
+        for q in QUADRANTS:
+            for refine in (False, True):
+                cases.append({"p1": p1, "p2": p2, "quadrant": q, "refine": refine, "length": length(p1, p2, q, refine)})
+    out = {"source": f"OpenSim {osim.__version__}, tools/oracle/opensim_wrap.py", "radius": 1.0, "cylinder_length": 10.0, "cases": cases}
+    dest = os.path.join(ROOT, "tests", "golden", "opensim_wrap_cylinder.json")
+    with open(dest, "w") as f:
+        json.dump(out, f, indent=1)
+    print(f"{dest}: {len(cases)} cases")
+
+
+if __name__ == "__main__":
+    main()
