@@ -14,7 +14,10 @@ use std::f64::consts::PI;
 
 const R: f64 = 1.0;
 
-fn total(p1: &Vector3<f64>, p2: &Vector3<f64>, quadrant: Quadrant, single: bool) -> (WrapCode, Option<(f64, Vector3<f64>, Vector3<f64>)>) {
+/// Total path length with the tangent points.
+type Wrapped = (f64, Vector3<f64>, Vector3<f64>);
+
+fn total(p1: &Vector3<f64>, p2: &Vector3<f64>, quadrant: Quadrant, single: bool) -> (WrapCode, Option<Wrapped>) {
     let (code, s) = wrap_cylinder(R, 10.0, quadrant, p1, p2, single);
     (code, s.map(|s| ((s.r1 - p1).norm() + s.length + (p2 - s.r2).norm(), s.r1, s.r2)))
 }
