@@ -6,6 +6,7 @@ a second, far-away wrap surface (refinement on).
 
 Run from the repository root (needs `pip install opensim numpy`):
     python3 tools/oracle/opensim_wrap.py
+Also WrapSphere (radius 1 m) on seeded random end points and every quadrant.
 Writes tests/golden/opensim_wrap_cylinder.json.
 """
 import json
@@ -18,13 +19,16 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 QUADRANTS = ["all", "+x", "-x", "+y", "-y"]
 
 
-def length(p1, p2, quadrant, refine):
+def length(p1, p2, quadrant, refine, shape="cylinder"):
     m = osim.Model()
     g = m.getGround()
-    c = osim.WrapCylinder()
+    if shape == "cylinder":
+        c = osim.WrapCylinder()
+        c.set_length(10.0)
+    else:
+        c = osim.WrapSphere()
     c.setName("cyl")
     c.set_radius(1.0)
-    c.set_length(10.0)
     c.set_quadrant(quadrant)
     g.addWrapObject(c)
     spring = osim.PathSpring("spring", 1.0, 1.0, 0.0)
@@ -60,11 +64,19 @@ def main():
         for q in QUADRANTS:
             for refine in (False, True):
                 cases.append({"p1": p1, "p2": p2, "quadrant": q, "refine": refine, "length": length(p1, p2, q, refine)})
-    out = {"source": f"OpenSim {osim.__version__}, tools/oracle/opensim_wrap.py", "radius": 1.0, "cylinder_length": 10.0, "cases": cases}
+    spheres = []
+    for _ in range(40):
+        d1, d2 = rng.normal(size=3), rng.normal(size=3)
+        p1 = list(d1 / np.linalg.norm(d1) * rng.uniform(1.2, 3.0))
+        p2 = list(d2 / np.linalg.norm(d2) * rng.uniform(1.2, 3.0))
+        for q in QUADRANTS:
+            spheres.append({"p1": p1, "p2": p2, "quadrant": q, "length": length(p1, p2, q, False, "sphere")})
+    out = {"source": f"OpenSim {osim.__version__}, tools/oracle/opensim_wrap.py", "radius": 1.0, "cylinder_length": 10.0,
+           "cases": cases, "sphere_cases": spheres}
     dest = os.path.join(ROOT, "tests", "golden", "opensim_wrap_cylinder.json")
     with open(dest, "w") as f:
         json.dump(out, f, indent=1)
-    print(f"{dest}: {len(cases)} cases")
+    print(f"{dest}: {len(cases)} cylinder cases, {len(spheres)} sphere cases")
 
 
 if __name__ == "__main__":

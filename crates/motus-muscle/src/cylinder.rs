@@ -13,7 +13,7 @@
 //!    more than one wrap, the tangent points are moved until the straight segments meet the
 //!    helix within 0.1° (at most 100 times), as OpenSim does.
 
-use crate::geom::{closest_on_line, distance_sq, intersect_lines, intersect_segment_plane, normalize_or_zero, sign};
+use crate::geom::{closest_on_line, distance_sq, intersect_lines, intersect_segment_plane, most_aligned_pair, normalize_or_zero, sign};
 use crate::wrap::{Quadrant, WrapCode, WrapSolution};
 use motus_core::Real;
 use nalgebra::Vector3;
@@ -71,17 +71,12 @@ pub fn wrap_cylinder<T: Real>(
             }
             code = WrapCode::Mandatory;
             let u = |a: &Vector3<T>, o: &Vector3<T>| normalize_or_zero(&(a - o)).0;
-            let (u1a, u1b, u2a, u2b) = (u(&r1a, &p11), u(&r1b, &p11), u(&r2a, &p22), u(&r2b, &p22));
-            let dots = [u1a.dot(&u2a).value(), u1a.dot(&u2b).value(), u1b.dot(&u2a).value(), u1b.dot(&u2b).value()];
-            (r1, r2) = if dots[0] > dots[1] && dots[0] > dots[2] && dots[0] > dots[3] {
-                (r1a, r2a)
-            } else if dots[1] > dots[2] && dots[1] > dots[3] {
-                (r1a, r2b)
-            } else if dots[2] > dots[3] {
-                (r1b, r2a)
-            } else {
-                (r1b, r2b)
-            };
+            (r1, r2) = most_aligned_pair(
+                [r1a, r1b],
+                [r2a, r2b],
+                [u(&r1a, &p11), u(&r1b, &p11)],
+                [u(&r2a, &p22), u(&r2b, &p22)],
+            );
         }
         Quadrant::Half { axis, sign: s } => {
             let on = |v: &Vector3<T>| sign(v[axis]) == s;

@@ -75,3 +75,18 @@ pub fn sign<T: Real>(x: T) -> i8 {
         -1
     }
 }
+
+/// Of the tangent-point pairs `(r1[i], r2[j])`, the one whose unit radii `u1[i]`, `u2[j]` are
+/// most aligned (the short way round), ties resolved in the order (a, a), (a, b), (b, a), (b, b).
+pub fn most_aligned_pair<T: Real>(r1: [Vector3<T>; 2], r2: [Vector3<T>; 2], u1: [Vector3<T>; 2], u2: [Vector3<T>; 2]) -> (Vector3<T>, Vector3<T>) {
+    let d = [u1[0].dot(&u2[0]).value(), u1[0].dot(&u2[1]).value(), u1[1].dot(&u2[0]).value(), u1[1].dot(&u2[1]).value()];
+    if d[0] > d[1] && d[0] > d[2] && d[0] > d[3] {
+        (r1[0], r2[0])
+    } else if d[1] > d[2] && d[1] > d[3] {
+        (r1[0], r2[1])
+    } else if d[2] > d[3] {
+        (r1[1], r2[0])
+    } else {
+        (r1[1], r2[1])
+    }
+}

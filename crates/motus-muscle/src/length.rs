@@ -16,6 +16,7 @@
 //! are skipped.
 
 use crate::cylinder::wrap_cylinder;
+use crate::sphere::wrap_sphere;
 use crate::geom::norm;
 use crate::musculoskeletal::Musculoskeletal;
 use crate::path::GeometryPath;
@@ -143,6 +144,7 @@ pub fn path_length<T: Real>(
                     let p2 = to_surface.transform_point(&b.world);
                     let (c, solution) = match object.shape {
                         WrapShape::Cylinder { radius, length } => wrap_cylinder(radius, length, object.quadrant, &p1, &p2, single),
+                        WrapShape::Sphere { radius } => wrap_sphere(radius, object.quadrant, &p1, &p2),
                         other => {
                             return Err(PathError::UnsupportedWrap {
                                 muscle: muscle.into(),

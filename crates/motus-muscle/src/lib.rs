@@ -12,6 +12,7 @@ pub mod length;
 pub mod muscle;
 pub mod musculoskeletal;
 pub mod path;
+pub mod sphere;
 pub mod wrap;
 
 pub use muscle::{Muscle, MuscleKind};

@@ -91,6 +91,13 @@ fn helical_wrap_unrolls_to_a_straight_line() {
     }
 }
 
+fn quadrant_of(name: &serde_json::Value) -> Quadrant {
+    match name.as_str().unwrap() {
+        "all" => Quadrant::All,
+        q => Quadrant::Half { axis: if q.ends_with('x') { 0 } else { 1 }, sign: if q.starts_with('-') { -1 } else { 1 } },
+    }
+}
+
 /// The straight-line length when the segment does not wrap.
 fn wrapped_or_straight(p1: &Vector3<f64>, p2: &Vector3<f64>, quadrant: Quadrant, single: bool) -> f64 {
     match total(p1, p2, quadrant, single) {
@@ -108,10 +115,7 @@ fn two_point_paths_match_opensim() {
     let mut wrapped = 0;
     for case in golden["cases"].as_array().unwrap() {
         let (p1, p2) = (v(&case["p1"]), v(&case["p2"]));
-        let quadrant = match case["quadrant"].as_str().unwrap() {
-            "all" => Quadrant::All,
-            q => Quadrant::Half { axis: if q.ends_with('x') { 0 } else { 1 }, sign: if q.starts_with('-') { -1 } else { 1 } },
-        };
+        let quadrant = quadrant_of(&case["quadrant"]);
         let refine = case["refine"].as_bool().unwrap();
         let l = wrapped_or_straight(&p1, &p2, quadrant, !refine);
         let g = case["length"].as_f64().unwrap();
@@ -121,4 +125,46 @@ fn two_point_paths_match_opensim() {
     eprintln!("{} cases ({wrapped} wrapped): worst difference {worst:.2e} m", golden["cases"].as_array().unwrap().len());
     assert!(wrapped > 50);
     assert!(worst < 1e-9, "{worst}");
+}
+
+#[test]
+fn sphere_wrap_is_a_great_circle_and_matches_opensim() {
+    use motus_muscle::sphere::wrap_sphere;
+    let p1: Vector3<f64> = Vector3::new(-2.0, 0.4, 0.3);
+    let p2: Vector3<f64> = Vector3::new(1.5, 0.2, -0.4);
+    let (code, s) = wrap_sphere(R, Quadrant::All, &p1, &p2);
+    assert_eq!(code, WrapCode::Wrapped);
+    let s = s.unwrap();
+    let (d1, d2) = (p1.norm(), p2.norm());
+    let great_circle = (p1.angle(&p2) - (R / d1).acos() - (R / d2).acos()) * R;
+    assert!((s.length - great_circle).abs() < 1e-12, "{} vs {great_circle}", s.length);
+    assert!(((s.r1 - p1).norm() - (d1 * d1 - R * R).sqrt()).abs() < 1e-12);
+    assert!((s.r1.norm() - R).abs() < 1e-12 && (s.r2.norm() - R).abs() < 1e-12);
+    assert!(s.r1.dot(&p1.cross(&p2)).abs() < 1e-12, "the path stays in the plane of the centre and both points");
+    let miss = Vector3::new(-2.0, 3.0, 0.0);
+    assert_eq!(wrap_sphere(R, Quadrant::All, &p1, &miss).0, WrapCode::NoWrap);
+    assert_eq!(wrap_sphere(R, Quadrant::All, &Vector3::new(0.5, 0.0, 0.0), &p2).0, WrapCode::InsideRadius);
+
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/opensim_wrap_cylinder.json");
+    let golden: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let v = |x: &serde_json::Value| Vector3::new(x[0].as_f64().unwrap(), x[1].as_f64().unwrap(), x[2].as_f64().unwrap());
+    let (mut same, mut long_way, mut worst) = (0, 0, 0.0f64);
+    for case in golden["sphere_cases"].as_array().unwrap() {
+        let (p1, p2) = (v(&case["p1"]), v(&case["p2"]));
+        let quadrant = quadrant_of(&case["quadrant"]);
+        let g = case["length"].as_f64().unwrap();
+        let (l, arc) = match wrap_sphere(R, quadrant, &p1, &p2) {
+            (WrapCode::Wrapped | WrapCode::Mandatory, Some(s)) => ((s.r1 - p1).norm() + s.length + (p2 - s.r2).norm(), s.length),
+            _ => ((p2 - p1).norm(), 0.0),
+        };
+        if (l - g).abs() < 1e-9 {
+            same += 1;
+            worst = worst.max((l - g).abs());
+        } else {
+            assert!((l - 2.0 * arc - g).abs() < 1e-9 && arc > PI * R, "only the long way round differs (OpenSim's negative arc): {l} vs {g}");
+            long_way += 1;
+        }
+    }
+    eprintln!("sphere: {same} cases equal to OpenSim within {worst:.1e} m, {long_way} long-way cases differ by OpenSim's sign of the arc");
+    assert!(same > 100);
 }
