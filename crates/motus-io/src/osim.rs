@@ -28,7 +28,7 @@ use motus_core::{
     NaturalCubicSpline, Pose, TransformAxis,
 };
 use motus_muscle::{
-    CoordinateActuator, CoordinateCoupler, GeometryPath, Muscle, MuscleKind, Musculoskeletal, PathPoint, PathWrap,
+    CoordinateActuator, CoordinateCoupler, GeometryPath, Muscle, MuscleCurves, MuscleKind, Musculoskeletal, PathPoint, PathWrap,
     PointKind, Quadrant, WrapMethod, WrapObject, WrapShape,
 };
 use nalgebra::{Matrix3, Vector3};
@@ -787,6 +787,50 @@ impl<'a, 'input> Reader<'a, 'input> {
             Ok(v)
         };
         let pennation = cx.scalar_or(f, "pennation_angle_at_optimal", 0.0)?;
+        let curves = match kind {
+            MuscleKind::Thelen2003 => MuscleCurves::Thelen2003 {
+                kshape_active: positive("KshapeActive", Some(0.45))?,
+                kshape_passive: positive("KshapePassive", Some(5.0))?,
+                fmax_muscle_strain: positive("FmaxMuscleStrain", Some(0.6))?,
+                fmax_tendon_strain: positive("FmaxTendonStrain", Some(0.04))?,
+                af: positive("Af", Some(0.25))?,
+                flen: positive("Flen", Some(1.4))?,
+            },
+            MuscleKind::DeGroote2016 => MuscleCurves::DeGroote2016 {
+                active_force_width_scale: positive("active_force_width_scale", Some(1.0))?,
+                passive_strain: positive("passive_fiber_strain_at_one_norm_force", Some(0.6))?,
+                tendon_strain: positive("tendon_strain_at_one_norm_force", Some(0.049))?,
+                fiber_damping: cx.scalar_or(f, "fiber_damping", 0.0)?,
+            },
+            MuscleKind::Millard2012 => {
+                let strain = |curve: &str, default: f64| -> Result<f64, IoError> {
+                    match cx.child(f, curve) {
+                        Some(c) => {
+                            let v = cx.scalar_or(c, "strain_at_one_norm_force", default)?;
+                            if v <= 0.0 {
+                                return Err(cx.err(c, &format!("<strain_at_one_norm_force> must be positive, got {v}")));
+                            }
+                            Ok(v)
+                        }
+                        None => Ok(default),
+                    }
+                };
+                self.warnings.push(format!(
+                    "{}: forces use De Groote 2016 curves with this muscle's fiber and tendon strains (Millard's Bezier curves are not implemented)",
+                    xml_path(f)
+                ));
+                MuscleCurves::DeGroote2016 {
+                    active_force_width_scale: 1.0,
+                    passive_strain: strain("FiberForceLengthCurve", 0.7)?,
+                    tendon_strain: strain("TendonForceLengthCurve", 0.049)?,
+                    fiber_damping: cx.scalar_or(f, "fiber_damping", 0.1)?,
+                }
+            }
+        };
+        let minimum_activation = cx.scalar_or(f, "minimum_activation", if kind == MuscleKind::Thelen2003 { 0.01 } else { 0.0 })?;
+        if !(0.0..1.0).contains(&minimum_activation) {
+            return Err(cx.err(f, &format!("<minimum_activation> must be in [0, 1), got {minimum_activation}")));
+        }
         if !(0.0..std::f64::consts::FRAC_PI_2).contains(&pennation) {
             return Err(cx.err(f, &format!("<pennation_angle_at_optimal> must be in [0, π/2), got {pennation}")));
         }
@@ -802,6 +846,9 @@ impl<'a, 'input> Reader<'a, 'input> {
             max_contraction_velocity: positive("max_contraction_velocity", Some(10.0))?,
             activation_time_constant: positive("activation_time_constant", Some(0.01))?,
             deactivation_time_constant: positive("deactivation_time_constant", Some(0.04))?,
+            minimum_activation,
+            rigid_tendon: cx.flag(f, "ignore_tendon_compliance", false)?,
+            curves,
         })
     }
 

@@ -7,6 +7,7 @@
 #![warn(clippy::unwrap_used)]
 
 pub mod cylinder;
+pub mod force;
 mod geom;
 pub mod length;
 pub mod muscle;
@@ -15,7 +16,8 @@ pub mod path;
 pub mod sphere;
 pub mod wrap;
 
-pub use muscle::{Muscle, MuscleKind};
+pub use force::{activation_rate, FiberState, MuscleError};
+pub use muscle::{Muscle, MuscleCurves, MuscleKind};
 pub use musculoskeletal::{CoordinateActuator, CoordinateCoupler, Musculoskeletal};
 pub use path::{GeometryPath, PathPoint, PointKind};
 pub use length::{MomentArms, PathError};

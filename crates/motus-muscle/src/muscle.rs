@@ -24,13 +24,62 @@ impl MuscleKind {
     }
 }
 
+/// The normalized curves of a muscle's force model and their parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MuscleCurves {
+    /// Thelen (2003) curves (OpenSim property names in brackets).
+    Thelen2003 {
+        /// Active force-length width γ (`KshapeActive`).
+        kshape_active: f64,
+        /// Passive exponential shape k_PE (`KshapePassive`).
+        kshape_passive: f64,
+        /// Passive fiber strain at one normalized force ε₀ᴹ (`FmaxMuscleStrain`).
+        fmax_muscle_strain: f64,
+        /// Tendon strain at one normalized force ε₀ᵀ (`FmaxTendonStrain`).
+        fmax_tendon_strain: f64,
+        /// Force-velocity shape factor (`Af`).
+        af: f64,
+        /// Maximum normalized lengthening force (`Flen`).
+        flen: f64,
+    },
+    /// De Groote et al. (2016) curves.
+    DeGroote2016 {
+        /// Horizontal scale of the active force-length curve (`active_force_width_scale`).
+        active_force_width_scale: f64,
+        /// Passive fiber strain at one normalized force (`passive_fiber_strain_at_one_norm_force`).
+        passive_strain: f64,
+        /// Tendon strain at one normalized force (`tendon_strain_at_one_norm_force`).
+        tendon_strain: f64,
+        /// Normalized fiber damping (`fiber_damping`).
+        fiber_damping: f64,
+    },
+}
+
+impl MuscleCurves {
+    /// OpenSim's default Thelen 2003 parameters.
+    pub const THELEN_DEFAULT: MuscleCurves = MuscleCurves::Thelen2003 {
+        kshape_active: 0.45,
+        kshape_passive: 5.0,
+        fmax_muscle_strain: 0.6,
+        fmax_tendon_strain: 0.04,
+        af: 0.25,
+        flen: 1.4,
+    };
+    /// OpenSim's default De Groote 2016 parameters.
+    pub const DEGROOTE_DEFAULT: MuscleCurves =
+        MuscleCurves::DeGroote2016 { active_force_width_scale: 1.0, passive_strain: 0.6, tendon_strain: 0.049, fiber_damping: 0.0 };
+}
+
 /// A muscle-tendon unit: its path and the parameters common to Hill-type models.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Muscle {
     /// Name, unique in the model.
     pub name: String,
-    /// Force model.
+    /// Force model family.
     pub kind: MuscleKind,
+    /// The curves used for forces (Millard 2012 muscles use De Groote 2016 curves with their
+    /// strains, as OpenSim Moco's muscle replacement does).
+    pub curves: MuscleCurves,
     /// The element type in the source file (differs from `kind` when mapped to the closest
     /// supported model).
     pub source_type: String,
@@ -50,4 +99,8 @@ pub struct Muscle {
     pub activation_time_constant: f64,
     /// Deactivation time constant (s).
     pub deactivation_time_constant: f64,
+    /// Lower bound of activation.
+    pub minimum_activation: f64,
+    /// Whether the tendon is treated as rigid (OpenSim's `ignore_tendon_compliance`).
+    pub rigid_tendon: bool,
 }

@@ -1,0 +1,256 @@
+//! Hill-type muscle-tendon force: normalized curves, the fixed-width pennation model, rigid
+//! tendons, elastic tendons at static equilibrium, and first-order activation dynamics.
+//!
+//! Lengths are normalized by the optimal fiber length `l₀ᴹ` (fiber) or the tendon slack
+//! length `lₛᵀ` (tendon), fiber velocities by `v_max · l₀ᴹ`, forces by `F₀`. The fiber
+//! pennation follows a constant-width (constant-volume) model: `lᴹ sin α = l₀ᴹ sin α₀`, so
+//! `lᴹ cos α = lᴹᵀ − lᵀ`.
+//!
+//! Curves:
+//! - **Thelen 2003** (J Biomech Eng 125:70-77), as in OpenSim's `Thelen2003Muscle`: active
+//!   force-length `exp(−(l̃−1)²/γ)`; passive `(exp(k_PE (l̃−1)/ε₀) − 1)/(exp(k_PE) − 1)` for
+//!   `l̃ > 1`, else 0; tendon exponential toe to `F_toe = 0.33` then linear, continuous in
+//!   slope; force-velocity from the paper's eq. 6 solved for the multiplier, with the maximum
+//!   shortening velocity scaled by `0.25 + 0.75 a`.
+//! - **De Groote et al. 2016** (Ann Biomed Eng 44:2922-2936, supplement), with OpenSim 4's
+//!   corrected constants (`b₁₁`, `c₂ = c₃ = 0.2`, `d₁`, `d₄` chosen so the curves pass through
+//!   (1, 1), (1, 0) and (0, 1)): three Gaussian-like active terms, an exponential passive
+//!   curve that is zero at `l̃ = 0.2`, tendon `c₁ exp(k_T (l̃ᵀ − c₂)) − c₃`, and
+//!   `f_v = d₁ ln(d₂ ṽ + d₃ + √((d₂ ṽ + d₃)² + 1)) + d₄`; optional fiber damping.
+
+use crate::muscle::{Muscle, MuscleCurves};
+
+/// The fiber and tendon state and forces of one muscle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FiberState {
+    /// Fiber length (m).
+    pub fiber_length: f64,
+    /// Pennation angle (rad).
+    pub pennation_angle: f64,
+    /// Tendon length (m).
+    pub tendon_length: f64,
+    /// Fiber lengthening velocity (m/s).
+    pub fiber_velocity: f64,
+    /// Active force-length multiplier.
+    pub active_force_length: f64,
+    /// Passive force-length multiplier.
+    pub passive_force_length: f64,
+    /// Force-velocity multiplier.
+    pub force_velocity: f64,
+    /// Force along the fiber (N).
+    pub fiber_force: f64,
+    /// Tendon force = muscle-tendon force (N).
+    pub tendon_force: f64,
+}
+
+/// Why a fiber state cannot be found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MuscleError {
+    /// The muscle-tendon unit is shorter than its tendon slack length plus the fiber width
+    /// allows for a rigid tendon.
+    #[error("muscle '{muscle}': muscle-tendon length {length} m is shorter than the tendon slack length {slack} m")]
+    TooShort {
+        /// Muscle.
+        muscle: String,
+        /// Length (m).
+        length: f64,
+        /// Tendon slack length (m).
+        slack: f64,
+    },
+    /// An input is not finite or activation is outside [0, 1].
+    #[error("muscle '{muscle}': {what}")]
+    BadInput {
+        /// Muscle.
+        muscle: String,
+        /// What is wrong.
+        what: String,
+    },
+}
+
+const DG_B: [[f64; 4]; 3] = [
+    [0.8150671134243542, 1.055033428970575, 0.162384573599574, 0.063303448465465],
+    [0.433004984392647, 0.716775413397760, -0.029947116970696, 0.200356847296188],
+    [0.1, 1.0, 0.353553390593274, 0.0],
+];
+const DG_KPE: f64 = 4.0;
+const DG_MIN_FIBER: f64 = 0.2;
+const DG_C: [f64; 3] = [0.2, 1.0, 0.2];
+const DG_D: [f64; 4] = [-0.3211346127989808, -8.149, -0.374, 0.8825327733249912];
+
+impl MuscleCurves {
+    /// Active force-length multiplier at normalized fiber length `l`.
+    pub fn active_force_length(&self, l: f64) -> f64 {
+        match *self {
+            MuscleCurves::Thelen2003 { kshape_active, .. } => (-(l - 1.0).powi(2) / kshape_active).exp(),
+            MuscleCurves::DeGroote2016 { active_force_width_scale, .. } => {
+                let x = (l - 1.0) / active_force_width_scale + 1.0;
+                DG_B.iter().map(|b| b[0] * (-0.5 * (x - b[1]).powi(2) / (b[2] + b[3] * x).powi(2)).exp()).sum()
+            }
+        }
+    }
+
+    /// Passive force-length multiplier at normalized fiber length `l`.
+    pub fn passive_force_length(&self, l: f64) -> f64 {
+        match *self {
+            MuscleCurves::Thelen2003 { kshape_passive, fmax_muscle_strain, .. } => {
+                if l > 1.0 {
+                    ((kshape_passive * (l - 1.0) / fmax_muscle_strain).exp() - 1.0) / (kshape_passive.exp() - 1.0)
+                } else {
+                    0.0
+                }
+            }
+            MuscleCurves::DeGroote2016 { passive_strain, .. } => {
+                let offset = (DG_KPE * (DG_MIN_FIBER - 1.0) / passive_strain).exp();
+                ((DG_KPE * (l - 1.0) / passive_strain).exp() - offset) / (DG_KPE.exp() - offset)
+            }
+        }
+    }
+
+    /// Tendon force multiplier at normalized tendon length `l`.
+    pub fn tendon_force_length(&self, l: f64) -> f64 {
+        match *self {
+            MuscleCurves::Thelen2003 { fmax_tendon_strain: e0, .. } => {
+                let x = l - 1.0;
+                let (k_toe, f_toe): (f64, f64) = (3.0, 0.33);
+                let e3 = 3.0f64.exp();
+                let e_toe = 99.0 * e0 * e3 / (166.0 * e3 - 67.0);
+                let k_lin = 0.67 / (e0 - e_toe);
+                if x > e_toe {
+                    k_lin * (x - e_toe) + f_toe
+                } else if x > 0.0 {
+                    f_toe / (k_toe.exp() - 1.0) * ((k_toe * x / e_toe).exp() - 1.0)
+                } else {
+                    0.0
+                }
+            }
+            MuscleCurves::DeGroote2016 { tendon_strain, .. } => {
+                let kt = ((1.0 + DG_C[2]) / DG_C[0]).ln() / (1.0 + tendon_strain - DG_C[1]);
+                DG_C[0] * (kt * (l - DG_C[1])).exp() - DG_C[2]
+            }
+        }
+    }
+
+    /// Force-velocity multiplier at normalized fiber velocity `v` (lengthening positive,
+    /// in units of `v_max l₀ᴹ`) and activation `a`.
+    pub fn force_velocity(&self, v: f64, a: f64) -> f64 {
+        match *self {
+            MuscleCurves::Thelen2003 { af, flen, .. } => {
+                let v = v / (0.25 + 0.75 * a);
+                if v <= 0.0 {
+                    ((1.0 + v) / (1.0 - v / af)).max(0.0)
+                } else {
+                    let k = v * (2.0 + 2.0 / af);
+                    (k * flen + flen - 1.0) / (k + flen - 1.0)
+                }
+            }
+            MuscleCurves::DeGroote2016 { .. } => {
+                let t = DG_D[1] * v + DG_D[2];
+                DG_D[0] * (t + (t * t + 1.0).sqrt()).ln() + DG_D[3]
+            }
+        }
+    }
+
+    fn damping(&self) -> f64 {
+        match *self {
+            MuscleCurves::DeGroote2016 { fiber_damping, .. } => fiber_damping,
+            MuscleCurves::Thelen2003 { .. } => 0.0,
+        }
+    }
+}
+
+impl Muscle {
+    fn check(&self, activation: f64, length: f64, speed: f64) -> Result<(), MuscleError> {
+        let bad = |what: String| Err(MuscleError::BadInput { muscle: self.name.clone(), what });
+        if !(0.0..=1.0).contains(&activation) {
+            return bad(format!("activation {activation} is outside [0, 1]"));
+        }
+        if !length.is_finite() || !speed.is_finite() {
+            return bad("muscle-tendon length and speed must be finite".into());
+        }
+        Ok(())
+    }
+
+    fn fiber_width(&self) -> f64 {
+        self.optimal_fiber_length * self.pennation_angle_at_optimal.sin()
+    }
+
+    fn state_at(&self, activation: f64, fiber_length: f64, tendon_length: f64, fiber_velocity: f64) -> FiberState {
+        let l0 = self.optimal_fiber_length;
+        let w = self.fiber_width();
+        let sin = (w / fiber_length).min(1.0);
+        let cos = (1.0 - sin * sin).sqrt();
+        let v_norm = fiber_velocity / (self.max_contraction_velocity * l0);
+        let c = &self.curves;
+        let fal = c.active_force_length(fiber_length / l0);
+        let fpe = c.passive_force_length(fiber_length / l0);
+        let fv = c.force_velocity(v_norm, activation);
+        let fiber_force = self.max_isometric_force * (activation * fal * fv + fpe + c.damping() * v_norm);
+        FiberState {
+            fiber_length,
+            pennation_angle: sin.asin(),
+            tendon_length,
+            fiber_velocity,
+            active_force_length: fal,
+            passive_force_length: fpe,
+            force_velocity: fv,
+            fiber_force,
+            tendon_force: fiber_force * cos,
+        }
+    }
+
+    /// Fiber state and force with a rigid tendon (`lᵀ = lₛᵀ`) at muscle-tendon length
+    /// `length` (m) and lengthening speed `speed` (m/s).
+    pub fn rigid_tendon(&self, activation: f64, length: f64, speed: f64) -> Result<FiberState, MuscleError> {
+        self.check(activation, length, speed)?;
+        let along = length - self.tendon_slack_length;
+        if along <= 0.0 {
+            return Err(MuscleError::TooShort { muscle: self.name.clone(), length, slack: self.tendon_slack_length });
+        }
+        let w = self.fiber_width();
+        let fiber_length = (along * along + w * w).sqrt();
+        let fiber_velocity = speed * along / fiber_length;
+        Ok(self.state_at(activation, fiber_length, self.tendon_slack_length, fiber_velocity))
+    }
+
+    /// Fiber state and force with an elastic tendon at static equilibrium (fiber velocity
+    /// zero): the fiber length where `F₀ f_T(lᵀ/lₛᵀ) = F₀ (a f_L + f_PE) cos α`, found by
+    /// bisection on the fiber length (the residual increases with it).
+    pub fn static_equilibrium(&self, activation: f64, length: f64) -> Result<FiberState, MuscleError> {
+        self.check(activation, length, 0.0)?;
+        let w = self.fiber_width();
+        let tendon_of = |lm: f64| length - (lm * lm - w * w).max(0.0).sqrt();
+        let residual = |lm: f64| {
+            let s = self.state_at(activation, lm, tendon_of(lm), 0.0);
+            s.tendon_force - self.max_isometric_force * self.curves.tendon_force_length(s.tendon_length / self.tendon_slack_length)
+        };
+        let mut lo = w.max(1e-3 * self.optimal_fiber_length) * (1.0 + 1e-12);
+        let mut hi = (length * length + w * w).sqrt();
+        if residual(lo) > 0.0 {
+            hi = lo;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if residual(mid) > 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+            if hi - lo <= 1e-15 * hi {
+                break;
+            }
+        }
+        let lm = 0.5 * (lo + hi);
+        Ok(self.state_at(activation, lm, tendon_of(lm), 0.0))
+    }
+}
+
+/// First-order activation dynamics (Thelen 2003; OpenSim's
+/// `MuscleFirstOrderActivationDynamicModel`): `ȧ = (u − a)/τ` with
+/// `τ = τ_act (0.5 + 1.5 a)` when `u > a`, else `τ_deact / (0.5 + 1.5 a)`; `a` is first
+/// clamped to `[a_min, 1]` and `u` to `[0, 1]`.
+pub fn activation_rate(excitation: f64, activation: f64, tau_activation: f64, tau_deactivation: f64, minimum: f64) -> f64 {
+    let a = activation.clamp(minimum, 1.0);
+    let u = excitation.clamp(0.0, 1.0);
+    let tau = if u > a { tau_activation * (0.5 + 1.5 * a) } else { tau_deactivation / (0.5 + 1.5 * a) };
+    (u - a) / tau
+}
