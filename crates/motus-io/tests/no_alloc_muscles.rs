@@ -42,5 +42,6 @@ fn muscle_geometry_does_not_allocate_after_warm_up() {
         assert_eq!(count(|| ws.lengths(&system, q, &mut out).unwrap()), 0, "lengths");
         assert_eq!(count(|| ws.speeds(&system, q, &v, &mut out).unwrap()), 0, "speeds");
         assert_eq!(count(|| ws.moment_arms(&system, q, &mut arms).unwrap()), 0, "moment arms");
+        assert_eq!(count(|| ws.tension_moment_arms(&system, q, &mut arms).unwrap()), 0, "tension moment arms");
     }
 }

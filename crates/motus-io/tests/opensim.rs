@@ -246,3 +246,118 @@ fn truncated_and_mutated_osim_files_never_panic() {
         let _ = osim::parse(&text, std::path::Path::new("m.osim"));
     }
 }
+
+/// Seed 004's point forces: applied to the skeleton through the body Jacobians they give the
+/// generalized force `r · F` (virtual work), for every muscle whose points are fixed on their
+/// bodies and whose path does not wrap (wrapped paths: see the next test).
+fn check_point_forces(name: &str, tol: f64) {
+    use motus_core::{rnea, Force};
+    use motus_muscle::{MomentArms, PointKind};
+    let golden = golden(name);
+    let m = load(&golden);
+    let system = &m.system;
+    let model = &system.model;
+    let mut ws = MomentArms::new(system);
+    let mut data = Data::<f64>::new(model);
+    let mut arms = nalgebra::DMatrix::zeros(system.muscles.len(), model.nv);
+    let mut forces = vec![];
+    let mut fext = vec![Force::<f64>::zero(); model.nbodies()];
+    let zeros = vec![0.0; model.nv];
+    let (mut worst, mut checked) = (0.0f64, 0);
+    for pose in golden["poses"].as_array().unwrap().iter().take(10) {
+        let mut q = model.default_q();
+        for (c, x) in pose["q"].as_object().unwrap() {
+            q[model.q_index(c).unwrap()] = f(x);
+        }
+        ws.moment_arms(system, &q, &mut arms).unwrap();
+        let g = generalized_gravity(model, &mut data, &q).clone();
+        for (k, muscle) in system.muscles.iter().enumerate() {
+            if muscle.path.points.iter().any(|p| matches!(p.kind, PointKind::Moving { .. })) {
+                continue;
+            }
+            let tension = 100.0;
+            ws.point_forces(system, k, &q, tension, &mut forces).unwrap();
+            forward_kinematics_position(model, &mut data, &q);
+            fext.iter_mut().for_each(|w| *w = Force::zero());
+            for pf in &forces {
+                let Some(b) = pf.body else { continue };
+                let x = &data.world_from_body[b];
+                let f_body = x.rotation.transpose() * pf.force;
+                let p_body = x.rotation.transpose() * (pf.point - x.translation);
+                fext[b].linear += f_body;
+                fext[b].angular += p_body.cross(&f_body);
+            }
+            let tau = rnea(model, &mut data, &q, &zeros, &zeros, Some(&fext)).clone();
+            for c in 0..model.nv {
+                let generalized = g[c] - tau[c];
+                let e = (generalized - arms[(k, c)] * tension).abs();
+                worst = worst.max(e);
+            }
+            checked += 1;
+        }
+    }
+    eprintln!("{name}: point forces vs r·F over {checked} muscle poses: {worst:.2e} N·m at F = 100 N");
+    assert!(checked > 0 && worst < tol, "{worst}");
+}
+
+#[test]
+fn point_forces_do_the_virtual_work_of_the_tension_gait2354() {
+    check_point_forces("gait2354", 1e-9);
+}
+
+/// The generalized force per newton of tension (point forces through the Jacobians, plus the
+/// motion of moving points, with coordinate couplers applied) equals OpenSim's
+/// MomentArmSolver on every muscle and coordinate, wrapped paths included, except
+/// multi-surface wraps where OpenSim uses stale tangent points.
+fn check_tension_moment_arms(name: &str) {
+    use motus_muscle::MomentArms;
+    let golden = golden(name);
+    let m = load(&golden);
+    let system = &m.system;
+    let model = &system.model;
+    let mut ws = MomentArms::new(system);
+    let mut arms = nalgebra::DMatrix::zeros(system.muscles.len(), model.nv);
+    let mut partial = arms.clone();
+    let (mut worst, mut worst_ad, mut worst_multi, mut pairs) = (0.0f64, 0.0f64, 0.0f64, 0);
+    for pose in golden["poses"].as_array().unwrap() {
+        let mut q = model.default_q();
+        for (c, x) in pose["q"].as_object().unwrap() {
+            q[model.q_index(c).unwrap()] = f(x);
+        }
+        ws.tension_moment_arms(system, &q, &mut partial).unwrap();
+        arms.copy_from(&partial);
+        system.couple_moment_arms(&q, &mut arms);
+        for (k, muscle) in system.muscles.iter().enumerate() {
+            if muscle.path.wraps.len() > 1 {
+                // OpenSim's solver uses the stale tangent points of multi-surface wraps.
+                for (c, cname) in model.v_names.iter().enumerate() {
+                    let g = &pose["moment_arms"][&muscle.name][cname];
+                    if !g.is_null() {
+                        worst_multi = worst_multi.max((arms[(k, c)] - f(&g[1])).abs());
+                    }
+                }
+                continue;
+            }
+            for (c, cname) in model.v_names.iter().enumerate() {
+                let g = &pose["moment_arms"][&muscle.name][cname];
+                if g.is_null() {
+                    continue;
+                }
+                pairs += 1;
+                worst = worst.max((arms[(k, c)] - f(&g[1])).abs());
+                worst_ad = worst_ad.max((partial[(k, c)] - f(&g[2])).abs());
+            }
+        }
+    }
+    eprintln!(
+        "{name}: tension moment arms vs OpenSim's MomentArmSolver {worst:.2e} m ({pairs} pairs; multi-surface wraps {worst_multi:.2e} m); vs -dl/dq up to {worst_ad:.2e} m"
+    );
+    assert!(pairs > 100 && worst < 1e-9, "{worst}");
+}
+
+#[test]
+fn tension_moment_arms_match_opensim_moment_arm_solver() {
+    for name in ["gait2354", "gait10dof18musc", "rajagopal2016"] {
+        check_tension_moment_arms(name);
+    }
+}

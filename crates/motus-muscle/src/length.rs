@@ -19,9 +19,9 @@ use crate::cylinder::wrap_cylinder;
 use crate::sphere::wrap_sphere;
 use crate::geom::norm;
 use crate::musculoskeletal::Musculoskeletal;
-use crate::path::GeometryPath;
+use crate::path::{GeometryPath, PointKind};
 use crate::wrap::{WrapCode, WrapShape, WrapSolution};
-use motus_core::{forward_kinematics_position, BodyId, Data, Model, Pose, Real};
+use motus_core::{forward_kinematics_position, BodyId, Data, Force, Model, Motion, Pose, Real};
 use nalgebra::{DMatrix, Vector3};
 use num_dual::Dual64;
 
@@ -193,6 +193,19 @@ pub fn path_length<T: Real>(
     Ok(total_length(entries))
 }
 
+/// A force the muscle applies to a body at a point, both in ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointForce {
+    /// The body (ground when `None`).
+    pub body: Option<BodyId>,
+    /// Point of application in ground (m).
+    pub point: Vector3<f64>,
+    /// Force in ground (N).
+    pub force: Vector3<f64>,
+    /// Index in the muscle's `path.points` (`None` for wrap tangent points).
+    pub path_point: Option<usize>,
+}
+
 /// Whether body `b` is `a` or hangs below it.
 fn in_subtree(model: &Model, a: BodyId, b: Option<BodyId>) -> bool {
     let mut x = b;
@@ -218,6 +231,7 @@ pub struct MomentArms {
     entries_dual: Vec<Entry<Dual64>>,
     /// For each velocity index, the muscles whose length it can change.
     spanned: Vec<Vec<usize>>,
+    s_world: Vec<Motion<f64>>,
 }
 
 impl MomentArms {
@@ -248,6 +262,7 @@ impl MomentArms {
             entries: Vec::with_capacity(16),
             entries_dual: Vec::with_capacity(16),
             spanned,
+            s_world: vec![Motion::zero(); model.nv],
         }
     }
 
@@ -278,6 +293,125 @@ impl MomentArms {
             let l = path_length(system, &muscle.name, &muscle.path, &self.dual.world_from_body, &self.q_dual, &mut self.entries_dual)?;
             out[m] = l.eps;
         }
+        Ok(())
+    }
+
+    /// The forces a tension `tension` (N) in muscle `m` applies at `q`, as in seed 004 §2.1: at
+    /// every path point, the tension pulls toward each neighbouring point; where the path
+    /// runs over a wrap surface, the surface's body receives the tension along the straight
+    /// segments at the two tangent points (the resultant and moment of the contact pressure).
+    /// `out` is cleared and refilled. For points that do not move relative to their body,
+    /// the generalized force `Σ Jᵢᵀ fᵢ` equals `r · tension`.
+    pub fn point_forces(
+        &mut self,
+        system: &Musculoskeletal,
+        m: usize,
+        q: &[f64],
+        tension: f64,
+        out: &mut Vec<PointForce>,
+    ) -> Result<(), PathError> {
+        forward_kinematics_position(&system.model, &mut self.data, q);
+        out.clear();
+        self.each_point_force(system, m, q, tension, |pf| out.push(pf))
+    }
+
+    /// Calls `f` with every point force of muscle `m`; the poses in `self.data` must be those
+    /// at `q`.
+    fn each_point_force(
+        &mut self,
+        system: &Musculoskeletal,
+        m: usize,
+        q: &[f64],
+        tension: f64,
+        f: impl FnMut(PointForce),
+    ) -> Result<(), PathError> {
+        let poses = std::mem::take(&mut self.data.world_from_body);
+        let result = self.each_point_force_at(system, m, q, &poses, tension, f);
+        self.data.world_from_body = poses;
+        result
+    }
+
+    fn each_point_force_at(
+        &mut self,
+        system: &Musculoskeletal,
+        m: usize,
+        q: &[f64],
+        poses: &[Pose<f64>],
+        tension: f64,
+        mut f: impl FnMut(PointForce),
+    ) -> Result<(), PathError> {
+        let muscle = &system.muscles[m];
+        path_length(system, &muscle.name, &muscle.path, poses, q, &mut self.entries)?;
+        let e = &self.entries;
+        let on_surface = |a: &Entry<f64>, b: &Entry<f64>| matches!((a.wrap, b.wrap), (Some((x, 0)), Some((y, 1))) if x == y);
+        for i in 0..e.len() {
+            let mut force = Vector3::zeros();
+            if i > 0 && !on_surface(&e[i - 1], &e[i]) {
+                force += (e[i - 1].world - e[i].world).normalize() * tension;
+            }
+            if i + 1 < e.len() && !on_surface(&e[i], &e[i + 1]) {
+                force += (e[i + 1].world - e[i].world).normalize() * tension;
+            }
+            let body = match (e[i].point, e[i].wrap) {
+                (Some(k), _) => muscle.path.points[k].body,
+                (None, Some((w, _))) => system.wrap_objects[muscle.path.wraps[w].wrap].body,
+                (None, None) => None,
+            };
+            f(PointForce { body, point: e[i].world, force, path_point: e[i].point });
+        }
+        Ok(())
+    }
+
+    /// Moment arms as the generalized force per newton of tension, `Σᵢ Jᵢᵀ fᵢ` over the
+    /// [point forces](Self::point_forces), plus `fᵢ · ∂xᵢ/∂q` for moving points: the force a
+    /// muscle actually applies to the skeleton, and what OpenSim's `computeMomentArm`
+    /// (MomentArmSolver) reports. It equals
+    /// `−∂l/∂q` for paths whose points are fixed on bodies and whose wrap solutions are
+    /// length-stationary; OpenSim's cylinder construction is not exactly so (Rajagopal2016
+    /// hip muscles differ by up to 2.3 mm). `out` is muscles × nv.
+    pub fn tension_moment_arms(&mut self, system: &Musculoskeletal, q: &[f64], out: &mut DMatrix<f64>) -> Result<(), PathError> {
+        let model = &system.model;
+        forward_kinematics_position(model, &mut self.data, q);
+        for k in 0..model.nv {
+            self.s_world[k] = self.data.world_from_body[model.dof_body[k]].act_motion(&self.data.s[k]);
+        }
+        out.fill(0.0);
+        let s_world = std::mem::take(&mut self.s_world);
+        let poses = std::mem::take(&mut self.data.world_from_body);
+        for m in 0..system.muscles.len() {
+            let points = &system.muscles[m].path.points;
+            let result = self.each_point_force_at(system, m, q, &poses, 1.0, |pf| {
+                if let Some(PointKind::Moving { components }) = pf.path_point.map(|k| &points[k].kind) {
+                    let rotation = match pf.body {
+                        Some(b) => poses[b].rotation,
+                        None => nalgebra::Matrix3::identity(),
+                    };
+                    for (axis, c) in components.iter().enumerate() {
+                        if let Some((qi, function)) = c {
+                            if let Some(k) = model.v_index(&model.q_names[*qi]) {
+                                out[(m, k)] += rotation.column(axis).dot(&pf.force) * function.eval(q[*qi]).1;
+                            }
+                        }
+                    }
+                }
+                let w = Force { angular: pf.point.cross(&pf.force), linear: pf.force };
+                let mut b = pf.body;
+                while let Some(x) = b {
+                    let j = &model.joints[x];
+                    for k in j.idx_v..j.idx_v + j.nv {
+                        out[(m, k)] += s_world[k].dot(&w);
+                    }
+                    b = model.bodies[x].parent;
+                }
+            });
+            if let Err(e) = result {
+                self.s_world = s_world;
+                self.data.world_from_body = poses;
+                return Err(e);
+            }
+        }
+        self.s_world = s_world;
+        self.data.world_from_body = poses;
         Ok(())
     }
 

@@ -13,6 +13,7 @@ pub mod length;
 pub mod muscle;
 pub mod musculoskeletal;
 pub mod path;
+pub mod seed_models;
 pub mod sphere;
 pub mod wrap;
 
@@ -20,5 +21,5 @@ pub use force::{activation_rate, FiberState, MuscleError};
 pub use muscle::{Muscle, MuscleCurves, MuscleKind};
 pub use musculoskeletal::{CoordinateActuator, CoordinateCoupler, Musculoskeletal};
 pub use path::{GeometryPath, PathPoint, PointKind};
-pub use length::{MomentArms, PathError};
+pub use length::{MomentArms, PathError, PointForce};
 pub use wrap::{PathWrap, Quadrant, WrapCode, WrapMethod, WrapObject, WrapShape, WrapSolution};

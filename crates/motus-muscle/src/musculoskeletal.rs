@@ -72,6 +72,27 @@ impl Musculoskeletal {
         self.muscles.iter().position(|m| m.name == name)
     }
 
+    /// Turns partial moment arms (`arms`, muscles × nv, e.g. from
+    /// [`crate::MomentArms::moment_arms`]) into moment arms with the enforced couplers
+    /// applied, as OpenSim's MomentArmSolver reports them: the independent coordinate's
+    /// column gains `r_dep · scale · f′(q_ind)`, and the dependent coordinate's column takes
+    /// the same total.
+    pub fn couple_moment_arms(&self, q: &[f64], arms: &mut nalgebra::DMatrix<f64>) {
+        for c in self.couplers.iter().filter(|c| c.enforced) {
+            let (Some(ind), Some(dep)) =
+                (self.model.v_index(&self.model.q_names[c.independent]), self.model.v_index(&self.model.q_names[c.dependent]))
+            else {
+                continue;
+            };
+            let slope = c.scale * c.function.eval(q[c.independent]).1;
+            for m in 0..arms.nrows() {
+                let total = arms[(m, ind)] + arms[(m, dep)] * slope;
+                arms[(m, ind)] = total;
+                arms[(m, dep)] = total;
+            }
+        }
+    }
+
     /// Sets every enforced coupler's dependent coordinate from its independent one.
     pub fn apply_couplers(&self, q: &mut [f64]) {
         for c in self.couplers.iter().filter(|c| c.enforced) {

@@ -1,0 +1,41 @@
+//! The seed Hill laws: anchor points and limits that follow from their equations.
+
+use motus_muscle::seed_models::{PathHill, ViscoHill};
+
+#[test]
+fn seed002_law_reduces_to_its_limits() {
+    let m = ViscoHill { max_force: 1000.0, rest_length: 0.2, viscosity: 50.0 };
+    assert_eq!(m.force(0.4, 0.0), 400.0, "isometric: α f₀");
+    assert_eq!(m.p(0.0), 1.0);
+    let v_zero_active = 0.9 * 0.2 / 0.25;
+    let f = m.force(1.0, v_zero_active);
+    assert!((f + m.p(v_zero_active) * 50.0 * v_zero_active).abs() < 1e-9, "c v = 1 leaves only viscosity: {f}");
+    assert!(m.force(1.0, 0.05) < 1000.0, "shortening weakens");
+    assert!(m.force(1.0, -0.05) > 1000.0 && m.force(1.0, -0.05) < m.force(1.0, -0.1), "lengthening strengthens");
+    assert!((m.c(0.1) * 9.0 - m.c(-0.1)).abs() < 1e-12, "eq. 11: c is nine times larger when lengthening");
+    let (h, a) = (1e-7, 0.7);
+    let left = (m.force(a, 0.0) - m.force(a, -h)) / h;
+    let right = (m.force(a, h) - m.force(a, 0.0)) / h;
+    // d/dv at 0⁻: α f₀ (1 − 2.25)/(0.9 l₀) − c₀; at 0⁺: α f₀ (−1 − 0.25)/(0.9 l₀) − c₀: equal.
+    let slope = a * 1000.0 * (-1.25 / (0.9 * 0.2)) - 50.0;
+    assert!((left - slope).abs() < 1e-6 * slope.abs() && (right - slope).abs() < 1e-6 * slope.abs(), "smooth at v = 0: {left} {right} {slope}");
+}
+
+#[test]
+fn seed004_law_has_its_plotted_shape() {
+    let m = PathHill { max_force: 500.0, optimal_length: 0.3, minimum_length: 0.2, max_velocity: -1.5, stiffness: 2000.0 };
+    assert_eq!(m.force_length(0.3), 1.0);
+    assert_eq!(m.force_length(0.2), 0.0);
+    assert_eq!(m.force_length(0.45), 0.0);
+    assert_eq!(m.force_velocity(0.0), 1.0);
+    assert!(m.force_velocity(-1.5).abs() < 1e-12, "no force at the maximal contraction velocity");
+    assert!(m.force_velocity(1e6) < 1.8 && m.force_velocity(1e6) > 1.79);
+    assert!((m.force(0.5, 0.3, 0.0) - (250.0 + 2000.0 * 0.1)).abs() < 1e-9, "contractile plus parallel spring");
+    assert_eq!(m.force(0.0, 0.15, 0.0), 0.0, "slack: no force below the minimum length");
+    let mut last = 0.0;
+    for k in 0..60 {
+        let fv = m.force_velocity(-1.5 + 0.05 * k as f64);
+        assert!(fv >= last);
+        last = fv;
+    }
+}
