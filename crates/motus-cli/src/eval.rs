@@ -18,7 +18,8 @@ const SCHEMA: &str = r#"INPUT (JSON):
       { "q":   {"coordinate": value, ...},   # rad or m; missing coordinates take their default
         "v":   {"coordinate": value, ...},   # rad/s or m/s; missing entries are 0
         "a":   {"coordinate": value, ...},   # rad/s² or m/s²; missing entries are 0
-        "tau": {"coordinate": value, ...} }  # N·m or N; missing entries are 0
+        "tau": {"coordinate": value, ...},   # N·m or N; missing entries are 0
+        "activations": {"muscle": value} }   # 0..1; missing muscles take their minimum activation
     ]
   }
   q, v, a and tau may also be arrays in model order (len nq for q, nv for the others).
@@ -37,6 +38,14 @@ QUANTITIES:
   muscle_speeds      {muscle: m/s} lengthening speed dl/dt at (q, v)
   moment_arms        {muscle: {coordinate: m}} r = -dl/dq (exact, by automatic differentiation);
                      coordinates that cannot change the muscle's length are left out
+  tension_moment_arms {muscle: {coordinate: m}} generalized force per newton of tension with
+                     coordinate couplers applied: what OpenSim's computeMomentArm reports
+  muscle_forces      {muscle: N} tendon force at the state's activations: rigid tendons at the
+                     muscle's lengthening speed, elastic tendons at static equilibrium
+  muscle_fiber_states {muscle: {fiber_length, pennation_angle, tendon_length, fiber_velocity,
+                     active_force_length, passive_force_length, force_velocity, fiber_force,
+                     tendon_force}} (m, rad, m, m/s, -, -, -, N, N)
+  muscle_generalized_forces {coordinate: N·m or N} sum over muscles of tension × tension moment arm
 
 OUTPUT (JSON):
   { "coordinates": [velocity names in matrix order; for .osim models, OpenSim's coordinate order],
@@ -67,7 +76,7 @@ pub struct EvalArgs {
     output: Option<PathBuf>,
 }
 
-const QUANTITIES: [&str; 12] = [
+const QUANTITIES: [&str; 16] = [
     "mass_matrix",
     "inverse_dynamics",
     "forward_dynamics",
@@ -80,6 +89,10 @@ const QUANTITIES: [&str; 12] = [
     "muscle_lengths",
     "muscle_speeds",
     "moment_arms",
+    "tension_moment_arms",
+    "muscle_forces",
+    "muscle_fiber_states",
+    "muscle_generalized_forces",
 ];
 
 struct State {
@@ -87,6 +100,7 @@ struct State {
     v: Vec<f64>,
     a: Vec<f64>,
     tau: Vec<f64>,
+    activations: Vec<f64>,
 }
 
 fn read_vector(model: &Model, value: Option<&Value>, names: &[String], defaults: Vec<f64>, what: &str, state: usize) -> Result<Vec<f64>> {
@@ -126,7 +140,26 @@ fn read_vector(model: &Model, value: Option<&Value>, names: &[String], defaults:
     Ok(out)
 }
 
-fn parse_states(model: &Model, input: &Value) -> Result<(Vec<String>, Vec<State>)> {
+fn read_activations(system: &Musculoskeletal, value: Option<&Value>, state: usize) -> Result<Vec<f64>> {
+    let mut out: Vec<f64> = system.muscles.iter().map(|m| m.minimum_activation).collect();
+    let Some(value) = value else { return Ok(out) };
+    let map = value.as_object().ok_or_else(|| anyhow!("states[{state}].activations: expected an object {{muscle: activation}}"))?;
+    for (name, x) in map {
+        let k = system.muscle_index(name).ok_or_else(|| {
+            let known: Vec<&str> = system.muscles.iter().map(|m| m.name.as_str()).collect();
+            anyhow!("states[{state}].activations: '{name}' is not a muscle of this model (known: {})", known.join(", "))
+        })?;
+        let a = x.as_f64().ok_or_else(|| anyhow!("states[{state}].activations.{name}: expected a number, got {x}"))?;
+        if !(0.0..=1.0).contains(&a) {
+            bail!("states[{state}].activations.{name}: activation must be in [0, 1], got {a}");
+        }
+        out[k] = a.max(system.muscles[k].minimum_activation);
+    }
+    Ok(out)
+}
+
+fn parse_states(system: &Musculoskeletal, input: &Value) -> Result<(Vec<String>, Vec<State>)> {
+    let model = &system.model;
     let obj = input.as_object().ok_or_else(|| anyhow!("the input must be a JSON object with \"quantities\" and \"states\""))?;
     for key in obj.keys() {
         if key != "quantities" && key != "states" {
@@ -151,8 +184,8 @@ fn parse_states(model: &Model, input: &Value) -> Result<(Vec<String>, Vec<State>
     for (k, s) in states.iter().enumerate() {
         let s = s.as_object().ok_or_else(|| anyhow!("states[{k}]: expected an object with q, v, a, tau"))?;
         for key in s.keys() {
-            if !["q", "v", "a", "tau"].contains(&key.as_str()) {
-                bail!("states[{k}]: unknown key '{key}' (expected q, v, a, tau)");
+            if !["q", "v", "a", "tau", "activations"].contains(&key.as_str()) {
+                bail!("states[{k}]: unknown key '{key}' (expected q, v, a, tau, activations)");
             }
         }
         let mut q = read_vector(model, s.get("q"), &model.q_names, model.default_q(), "q", k)?;
@@ -171,6 +204,7 @@ fn parse_states(model: &Model, input: &Value) -> Result<(Vec<String>, Vec<State>
             v: read_vector(model, s.get("v"), &model.v_names, zeros.clone(), "v", k)?,
             a: read_vector(model, s.get("a"), &model.v_names, zeros.clone(), "a", k)?,
             tau: read_vector(model, s.get("tau"), &model.v_names, zeros, "tau", k)?,
+            activations: read_activations(system, s.get("activations"), k)?,
         });
     }
     Ok((quantities, out))
@@ -188,7 +222,8 @@ fn per_muscle(system: &Musculoskeletal, values: &[f64]) -> Value {
 /// Evaluates the quantities for every state.
 pub fn evaluate(system: &Musculoskeletal, input: &Value) -> Result<Value> {
     let model = &system.model;
-    let (quantities, states) = parse_states(model, input)?;
+    let (quantities, states) = parse_states(system, input)?;
+    let mut speeds = vec![0.0; system.muscles.len()];
     let mut data = Data::<f64>::new(model);
     let mut geometry = MomentArms::new(system);
     let mut per = vec![0.0; system.muscles.len()];
@@ -256,8 +291,54 @@ pub fn evaluate(system: &Musculoskeletal, input: &Value) -> Result<Value> {
                     geometry.speeds(system, &s.q, &s.v, &mut per).with_context(|| format!("states[{k}]"))?;
                     per_muscle(system, &per)
                 }
-                "moment_arms" => {
-                    geometry.moment_arms(system, &s.q, &mut arms).with_context(|| format!("states[{k}]"))?;
+                "muscle_forces" | "muscle_fiber_states" | "muscle_generalized_forces" => {
+                    geometry.lengths(system, &s.q, &mut per).with_context(|| format!("states[{k}]"))?;
+                    geometry.speeds(system, &s.q, &s.v, &mut speeds).with_context(|| format!("states[{k}]"))?;
+                    let mut fibers = Vec::with_capacity(system.muscles.len());
+                    for (m, muscle) in system.muscles.iter().enumerate() {
+                        let a = s.activations[m];
+                        let fiber = if muscle.rigid_tendon {
+                            muscle.rigid_tendon(a, per[m], speeds[m])
+                        } else {
+                            muscle.static_equilibrium(a, per[m])
+                        };
+                        fibers.push(fiber.with_context(|| format!("states[{k}]"))?);
+                    }
+                    match quantity.as_str() {
+                        "muscle_forces" => Value::Object(
+                            system.muscles.iter().zip(&fibers).map(|(m, f)| (m.name.clone(), json!(f.tendon_force))).collect(),
+                        ),
+                        "muscle_fiber_states" => Value::Object(
+                            system
+                                .muscles
+                                .iter()
+                                .zip(&fibers)
+                                .map(|(m, f)| {
+                                    (
+                                        m.name.clone(),
+                                        json!({"fiber_length": f.fiber_length, "pennation_angle": f.pennation_angle,
+                                               "tendon_length": f.tendon_length, "fiber_velocity": f.fiber_velocity,
+                                               "active_force_length": f.active_force_length, "passive_force_length": f.passive_force_length,
+                                               "force_velocity": f.force_velocity, "fiber_force": f.fiber_force, "tendon_force": f.tendon_force}),
+                                    )
+                                })
+                                .collect(),
+                        ),
+                        _ => {
+                            geometry.tension_moment_arms(system, &s.q, &mut arms).with_context(|| format!("states[{k}]"))?;
+                            let tau: Vec<f64> =
+                                (0..model.nv).map(|c| (0..system.muscles.len()).map(|m| arms[(m, c)] * fibers[m].tendon_force).sum()).collect();
+                            named(system, &tau)
+                        }
+                    }
+                }
+                "moment_arms" | "tension_moment_arms" => {
+                    if quantity == "moment_arms" {
+                        geometry.moment_arms(system, &s.q, &mut arms).with_context(|| format!("states[{k}]"))?;
+                    } else {
+                        geometry.tension_moment_arms(system, &s.q, &mut arms).with_context(|| format!("states[{k}]"))?;
+                        system.couple_moment_arms(&s.q, &mut arms);
+                    }
                     Value::Object(
                         system
                             .muscles

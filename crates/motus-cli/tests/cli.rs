@@ -211,3 +211,46 @@ fn eval_reads_osim_models_and_reports_muscle_geometry_in_opensim_order() {
     assert!((speed + arm).abs() < 1e-12, "a knee speed of 1 rad/s lengthens at -r: {speed} vs {arm}");
     assert!(r["moment_arms"]["bflh_r"].get("pelvis_tx").is_none(), "pelvis translation moves the hamstring rigidly");
 }
+
+#[test]
+fn eval_computes_muscle_forces_and_their_generalized_forces() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let golden: Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("tests/golden/opensim_gait2354.json")).unwrap()).unwrap();
+    let pose = &golden["poses"][5];
+    let dir = tempfile::tempdir().unwrap();
+    let input = json!({
+        "quantities": ["muscle_forces", "muscle_fiber_states", "tension_moment_arms", "muscle_generalized_forces"],
+        "states": [{"q": pose["q"], "activations": {"soleus_r": 0.8, "med_gas_r": 0.3}}]
+    });
+    std::fs::write(dir.path().join("in.json"), input.to_string()).unwrap();
+    let model = root.join("tests/models/opensim/gait2354_simbody.osim");
+    let o = motus(&["eval", model.to_str().unwrap(), "--input", "in.json"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let r = &out["results"][0];
+    let system = motus_io::osim::read_file(&model).unwrap().system;
+    let soleus = &system.muscles[system.muscle_index("soleus_r").unwrap()];
+    let expected = soleus.static_equilibrium(0.8, pose["path_lengths"]["soleus_r"].as_f64().unwrap()).unwrap();
+    let force = r["muscle_forces"]["soleus_r"].as_f64().unwrap();
+    assert!((force - expected.tendon_force).abs() < 1e-6, "{force} vs {}", expected.tendon_force);
+    assert!(force > 100.0, "an 80% active soleus pulls: {force} N");
+    let fiber = &r["muscle_fiber_states"]["soleus_r"];
+    assert!((fiber["tendon_force"].as_f64().unwrap() - force).abs() < 1e-12);
+    let ankle: f64 = system
+        .muscles
+        .iter()
+        .map(|m| {
+            let arm = r["tension_moment_arms"][&m.name]["ankle_angle_r"].as_f64().unwrap_or(0.0);
+            arm * r["muscle_forces"][&m.name].as_f64().unwrap()
+        })
+        .sum();
+    let total = r["muscle_generalized_forces"]["ankle_angle_r"].as_f64().unwrap();
+    assert!((total - ankle).abs() < 1e-9 * ankle.abs().max(1.0), "{total} vs {ankle}");
+    assert!(total < -5.0, "plantarflexion (negative ankle angle) dominates: {total} N·m");
+    let bad = json!({"quantities": ["muscle_forces"], "states": [{"activations": {"soleus_r": 1.5}}]});
+    std::fs::write(dir.path().join("bad.json"), bad.to_string()).unwrap();
+    let o = motus(&["eval", model.to_str().unwrap(), "--input", "bad.json"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("activation must be in [0, 1]"), "{}", stderr(&o));
+}
