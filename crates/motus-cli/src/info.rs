@@ -16,7 +16,7 @@ pub enum ModelCommand {
         /// Model: a .osim, .toml or .urdf file, or builtin:NAME.
         model: String,
     },
-    /// Convert a model to the Motus TOML format (written atomically).
+    /// Convert a model, with its muscles, to the Motus TOML format (written atomically).
     Convert {
         /// Model: a .osim, .toml or .urdf file, or builtin:NAME.
         model: String,
@@ -148,16 +148,22 @@ pub fn run(command: ModelCommand) -> Result<()> {
         ModelCommand::Info { model } => print!("{}", summary(&motus_io::load_system(&model)?)),
         ModelCommand::Convert { model, output } => {
             let loaded = motus_io::load_system(&model)?;
-            if !loaded.system.muscles.is_empty() {
-                eprintln!(
-                    "warning: the Motus TOML format does not hold muscles yet; {} muscles and {} wrap surfaces are not written",
-                    loaded.system.muscles.len(),
-                    loaded.system.wrap_objects.len()
-                );
+            for w in &loaded.warnings {
+                eprintln!("warning: {w}");
             }
-            let m = loaded.system.model;
-            motus_io::model_toml::write_file(&m, &output)?;
-            println!("wrote {} ({} bodies, nv = {})", output.display(), m.nbodies(), m.nv);
+            if !loaded.unsupported.is_empty() {
+                eprintln!("warning: {} unsupported elements are not written (see `motus model info`)", loaded.unsupported.len());
+            }
+            let s = &loaded.system;
+            motus_io::model_toml::write_system_file(s, &output)?;
+            println!(
+                "wrote {} ({} bodies, nv = {}, {} muscles, {} wrap surfaces)",
+                output.display(),
+                s.model.nbodies(),
+                s.model.nv,
+                s.muscles.len(),
+                s.wrap_objects.len()
+            );
         }
         ModelCommand::List => {
             for (name, about) in motus_core::models::BUILTIN {

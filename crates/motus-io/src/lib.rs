@@ -17,6 +17,7 @@
 pub mod atomic;
 pub mod error;
 pub mod model_toml;
+pub mod muscle_toml;
 pub mod osim;
 pub mod urdf;
 
@@ -43,6 +44,9 @@ pub fn load_system(spec: &str) -> Result<Loaded, IoError> {
     if path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("osim")) {
         let m = osim::read_file(path)?;
         return Ok(Loaded { system: m.system, unsupported: m.unsupported, warnings: m.warnings });
+    }
+    if path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
+        return Ok(Loaded { system: model_toml::read_system_file(path)?, unsupported: vec![], warnings: vec![] });
     }
     Ok(Loaded { system: Musculoskeletal::from_model(load_model(spec)?), unsupported: vec![], warnings: vec![] })
 }

@@ -42,11 +42,16 @@
 //! `SimmSpline`), `{ type = "polynomial", coefficients }`
 //! (highest power first) or `{ type = "multiplier", scale, function }`.
 //!
+//! Muscles, wrap surfaces, coordinate couplers and actuators have their own sections,
+//! documented in [`crate::muscle_toml`].
+//!
 //! The joint frames' rotations may instead be given as `rotation_matrix` /
 //! `child_rotation_matrix` (rows); the writer uses them only when Euler angles would not
 //! reproduce the matrix bit for bit.
 
 use crate::atomic::write_atomic;
+use crate::muscle_toml::{from_system, to_system, ActuatorFile, CouplerFile, MuscleFile, Sections, WrapObjectFile};
+use motus_muscle::Musculoskeletal;
 use crate::IoError;
 use motus_core::spatial::{rotation_xyz_body, xyz_body_from_rotation};
 use motus_core::{
@@ -63,10 +68,20 @@ struct ModelFile {
     name: String,
     #[serde(default = "default_gravity")]
     gravity: [f64; 3],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    coordinate_order: Option<Vec<String>>,
     #[serde(default)]
     bodies: Vec<BodyFile>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     markers: Vec<MarkerFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    wrap_objects: Vec<WrapObjectFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    couplers: Vec<CouplerFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    actuators: Vec<ActuatorFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    muscles: Vec<MuscleFile>,
 }
 
 fn default_gravity() -> [f64; 3] {
@@ -89,7 +104,7 @@ struct BodyFile {
     joint: JointFile,
 }
 
-fn is_false(b: &bool) -> bool {
+pub(crate) fn is_false(b: &bool) -> bool {
     !*b
 }
 
@@ -152,7 +167,7 @@ struct AxisFile {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-enum FunctionFile {
+pub(crate) enum FunctionFile {
     Constant { value: f64 },
     Linear { slope: f64, intercept: f64 },
     NaturalCubicSpline { x: Vec<f64>, y: Vec<f64> },
@@ -169,14 +184,24 @@ struct MarkerFile {
     offset: [f64; 3],
 }
 
-/// Reads a model file.
+/// Reads a model file (muscle sections are validated and dropped; see [`read_system_file`]).
 pub fn read_file(path: &Path) -> Result<Model, IoError> {
-    let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
-    read_str(&text, path)
+    Ok(read_system_file(path)?.model)
 }
 
 /// Parses model text; `path` is used in error messages.
 pub fn read_str(text: &str, path: &Path) -> Result<Model, IoError> {
+    Ok(read_system_str(text, path)?.model)
+}
+
+/// Reads a model file with its muscles, wrap surfaces, couplers and actuators.
+pub fn read_system_file(path: &Path) -> Result<Musculoskeletal, IoError> {
+    let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    read_system_str(&text, path)
+}
+
+/// Parses model text with its musculoskeletal sections.
+pub fn read_system_str(text: &str, path: &Path) -> Result<Musculoskeletal, IoError> {
     let file: ModelFile = toml::from_str(text).map_err(|e| IoError::Parse {
         path: path.to_path_buf(),
         line: e.span().map(|s| line_of_offset(text, s.start)),
@@ -187,10 +212,22 @@ pub fn read_str(text: &str, path: &Path) -> Result<Model, IoError> {
         line: line_of_element(text, &element),
         message: format!("{element}: {message}"),
     })?;
-    builder.compile().map_err(|source| IoError::Model {
+    let model = builder.compile().map_err(|source| IoError::Model {
         path: path.to_path_buf(),
         line: line_of_element(text, &source.to_string()),
         source,
+    })?;
+    let sections = Sections {
+        coordinate_order: file.coordinate_order.clone(),
+        wrap_objects: file.wrap_objects.clone(),
+        couplers: file.couplers.clone(),
+        actuators: file.actuators.clone(),
+        muscles: file.muscles.clone(),
+    };
+    to_system(model, &sections).map_err(|(element, message)| IoError::Parse {
+        path: path.to_path_buf(),
+        line: line_of_element(text, &element),
+        message: format!("{element}: {message}"),
     })
 }
 
@@ -199,10 +236,30 @@ pub fn write_file(model: &Model, path: &Path) -> Result<(), IoError> {
     write_atomic(path, to_string(model).as_bytes())
 }
 
+/// Writes `system` (model, muscles, wrap surfaces, couplers, actuators) to `path` atomically.
+pub fn write_system_file(system: &Musculoskeletal, path: &Path) -> Result<(), IoError> {
+    write_atomic(path, system_to_string(system).as_bytes())
+}
+
 /// The model as Motus TOML text.
 pub fn to_string(model: &Model) -> String {
-    let file = from_model(model);
-    let body = toml::to_string(&file).unwrap_or_else(|e| format!("# serialization failed: {e}\n"));
+    file_to_string(&from_model(model))
+}
+
+/// The model with its muscles as Motus TOML text.
+pub fn system_to_string(system: &Musculoskeletal) -> String {
+    let mut file = from_model(&system.model);
+    let s = from_system(system);
+    file.coordinate_order = s.coordinate_order;
+    file.wrap_objects = s.wrap_objects;
+    file.couplers = s.couplers;
+    file.actuators = s.actuators;
+    file.muscles = s.muscles;
+    file_to_string(&file)
+}
+
+fn file_to_string(file: &ModelFile) -> String {
+    let body = toml::to_string(file).unwrap_or_else(|e| format!("# serialization failed: {e}\n"));
     format!("# Motus model (format: see `motus model --help`). Units: m, kg, kg·m², rad, s.\n{body}")
 }
 
@@ -228,13 +285,14 @@ fn line_of_element(text: &str, element: &str) -> Option<usize> {
     .map(|k| k + 1)
 }
 
-type Located<T> = Result<T, (String, String)>;
+/// A result whose error names the element and what is wrong with it.
+pub(crate) type Located<T> = Result<T, (String, String)>;
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
 }
 
-fn function_from(f: &FunctionFile, element: &str) -> Located<Function> {
+pub(crate) fn function_from(f: &FunctionFile, element: &str) -> Located<Function> {
     Ok(match f {
         FunctionFile::Constant { value } => Function::Constant(*value),
         FunctionFile::Linear { slope, intercept } => Function::Linear { slope: *slope, intercept: *intercept },
@@ -251,7 +309,7 @@ fn function_from(f: &FunctionFile, element: &str) -> Located<Function> {
     })
 }
 
-fn function_to(f: &Function) -> FunctionFile {
+pub(crate) fn function_to(f: &Function) -> FunctionFile {
     match f {
         Function::Constant(value) => FunctionFile::Constant { value: *value },
         Function::Linear { slope, intercept } => FunctionFile::Linear { slope: *slope, intercept: *intercept },
@@ -264,7 +322,7 @@ fn function_to(f: &Function) -> FunctionFile {
     }
 }
 
-fn rotation_from(angles: Option<[f64; 3]>, matrix: Option<[[f64; 3]; 3]>, prefix: &str, element: &str) -> Located<Matrix3<f64>> {
+pub(crate) fn rotation_from(angles: Option<[f64; 3]>, matrix: Option<[[f64; 3]; 3]>, prefix: &str, element: &str) -> Located<Matrix3<f64>> {
     match (angles, matrix) {
         (Some(_), Some(_)) => Err((element.to_string(), format!("give `{prefix}rotation` or `{prefix}rotation_matrix`, not both"))),
         (Some(r), None) => Ok(rotation_xyz_body(&r)),
@@ -275,7 +333,7 @@ fn rotation_from(angles: Option<[f64; 3]>, matrix: Option<[[f64; 3]; 3]>, prefix
 
 /// The file form of a rotation: none for the identity, Euler angles when they reproduce the
 /// matrix exactly, else the matrix rows.
-fn rotation_to(r: &Matrix3<f64>) -> (Option<[f64; 3]>, Option<[[f64; 3]; 3]>) {
+pub(crate) fn rotation_to(r: &Matrix3<f64>) -> (Option<[f64; 3]>, Option<[[f64; 3]; 3]>) {
     let angles = xyz_body_from_rotation(r);
     if r == &Matrix3::identity() {
         (None, None)
@@ -451,5 +509,15 @@ fn from_model(model: &Model) -> ModelFile {
             offset: arr(&m.offset),
         })
         .collect();
-    ModelFile { name: model.name.clone(), gravity: arr(&model.gravity), bodies, markers }
+    ModelFile {
+        name: model.name.clone(),
+        gravity: arr(&model.gravity),
+        coordinate_order: None,
+        bodies,
+        markers,
+        wrap_objects: vec![],
+        couplers: vec![],
+        actuators: vec![],
+        muscles: vec![],
+    }
 }

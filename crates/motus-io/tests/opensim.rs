@@ -361,3 +361,14 @@ fn tension_moment_arms_match_opensim_moment_arm_solver() {
         check_tension_moment_arms(name);
     }
 }
+
+#[test]
+fn osim_models_round_trip_through_the_motus_format() {
+    for name in ["arm26", "gait2354", "gait10dof18musc", "rajagopal2016"] {
+        let m = load(&golden(name));
+        let text = motus_io::model_toml::system_to_string(&m.system);
+        let back = motus_io::model_toml::read_system_str(&text, std::path::Path::new("round.toml")).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(back, m.system, "{name}: write then read gives the same model, muscles and wraps");
+        assert_eq!(motus_io::model_toml::system_to_string(&back), text, "{name}: writing is idempotent");
+    }
+}
