@@ -372,3 +372,46 @@ fn osim_models_round_trip_through_the_motus_format() {
         assert_eq!(motus_io::model_toml::system_to_string(&back), text, "{name}: writing is idempotent");
     }
 }
+
+#[test]
+fn anatomy_matrix_equals_minus_dl_dq_on_straight_paths() {
+    use motus_muscle::{MomentArms, PointKind};
+    for name in ["gait2354", "gait10dof18musc"] {
+        let golden = golden(name);
+        let m = load(&golden);
+        let system = &m.system;
+        let model = &system.model;
+        let mut ws = MomentArms::new(system);
+        let mut a = nalgebra::DMatrix::zeros(system.muscles.len(), model.nv);
+        let mut r = a.clone();
+        let (mut worst, mut entries) = (0.0f64, 0);
+        for pose in golden["poses"].as_array().unwrap() {
+            let mut q = model.default_q();
+            for (c, x) in pose["q"].as_object().unwrap() {
+                q[model.q_index(c).unwrap()] = f(x);
+            }
+            ws.anatomy_matrix(system, &q, &mut a).unwrap();
+            ws.moment_arms(system, &q, &mut r).unwrap();
+            for (k, muscle) in system.muscles.iter().enumerate() {
+                if muscle.path.points.iter().any(|p| matches!(p.kind, PointKind::Moving { .. })) {
+                    continue;
+                }
+                for c in 0..model.nv {
+                    let pure_rotation = match &model.joints[model.dof_body[c]].kind {
+                        motus_core::JointKind::Revolute { .. } => true,
+                        motus_core::JointKind::Custom(j) => {
+                            j.translations.iter().all(|t| t.coordinate.is_none()) && !j.rotations.is_empty()
+                        }
+                        _ => false,
+                    };
+                    if pure_rotation {
+                        worst = worst.max((a[(k, c)] - r[(k, c)]).abs());
+                        entries += (r[(k, c)] != 0.0) as usize;
+                    }
+                }
+            }
+        }
+        eprintln!("{name}: anatomy matrix vs -dl/dq on rotational joints: {worst:.2e} m over {entries} non-zero entries");
+        assert!(entries > 100 && worst < 1e-12, "{worst}");
+    }
+}

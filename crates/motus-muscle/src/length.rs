@@ -415,6 +415,49 @@ impl MomentArms {
         Ok(())
     }
 
+    /// The anatomy matrix of seed 000 (appendix A, after Meek et al. 1990), as muscles × nv:
+    /// `A[k, j] = Σᵢ ((xᵢ − z_j) × l̂ᵢ) · u_j` over the points `xᵢ` of muscle `k` distal to
+    /// joint axis `j` (unit vector `u_j` through `z_j`), `l̂ᵢ` the unit lines of action toward
+    /// the neighbouring points. Defined for rotational degrees of freedom; columns of
+    /// translational or screw degrees of freedom are zero. On paths of fixed points and
+    /// straight segments it equals `−∂l/∂q`.
+    pub fn anatomy_matrix(&mut self, system: &Musculoskeletal, q: &[f64], out: &mut DMatrix<f64>) -> Result<(), PathError> {
+        let model = &system.model;
+        forward_kinematics_position(model, &mut self.data, q);
+        for k in 0..model.nv {
+            self.s_world[k] = self.data.world_from_body[model.dof_body[k]].act_motion(&self.data.s[k]);
+        }
+        out.fill(0.0);
+        let axes = std::mem::take(&mut self.s_world);
+        let poses = std::mem::take(&mut self.data.world_from_body);
+        let mut result = Ok(());
+        for m in 0..system.muscles.len() {
+            result = self.each_point_force_at(system, m, q, &poses, 1.0, |pf| {
+                let mut b = pf.body;
+                while let Some(x) = b {
+                    let j = &model.joints[x];
+                    for k in j.idx_v..j.idx_v + j.nv {
+                        let (w, v) = (axes[k].angular, axes[k].linear);
+                        let w2 = w.norm_squared();
+                        if w2 < 1e-24 || v.dot(&w).abs() > 1e-12 * w2.sqrt() * v.norm().max(1.0) {
+                            continue;
+                        }
+                        let u = w / w2.sqrt();
+                        let z = w.cross(&v) / w2;
+                        out[(m, k)] += (pf.point - z).cross(&pf.force).dot(&u) * w2.sqrt();
+                    }
+                    b = model.bodies[x].parent;
+                }
+            });
+            if result.is_err() {
+                break;
+            }
+        }
+        self.s_world = axes;
+        self.data.world_from_body = poses;
+        result
+    }
+
     /// Moment arms `r[m, k] = −∂lₘ/∂q_k` (m or dimensionless for translations) at `q`:
     /// `out` is muscles × nv.
     pub fn moment_arms(&mut self, system: &Musculoskeletal, q: &[f64], out: &mut DMatrix<f64>) -> Result<(), PathError> {
