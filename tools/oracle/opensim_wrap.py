@@ -6,7 +6,8 @@ a second, far-away wrap surface (refinement on).
 
 Run from the repository root (needs `pip install opensim numpy`):
     python3 tools/oracle/opensim_wrap.py
-Also WrapSphere (radius 1 m) on seeded random end points and every quadrant.
+Also WrapSphere (radius 1 m) and WrapEllipsoid (semi-axes 35, 20, 25 mm, the size of Arm26's)
+on seeded random end points, every quadrant and, for the ellipsoid, every method.
 Writes tests/golden/opensim_wrap_cylinder.json.
 """
 import json
@@ -17,18 +18,23 @@ import opensim as osim
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 QUADRANTS = ["all", "+x", "-x", "+y", "-y"]
+ELLIPSOID = (0.035, 0.02, 0.025)
 
 
-def length(p1, p2, quadrant, refine, shape="cylinder"):
+def length(p1, p2, quadrant, refine, shape="cylinder", method=None):
     m = osim.Model()
     g = m.getGround()
     if shape == "cylinder":
         c = osim.WrapCylinder()
         c.set_length(10.0)
-    else:
+        c.set_radius(1.0)
+    elif shape == "sphere":
         c = osim.WrapSphere()
+        c.set_radius(1.0)
+    else:
+        c = osim.WrapEllipsoid()
+        c.set_dimensions(osim.Vec3(*ELLIPSOID))
     c.setName("cyl")
-    c.set_radius(1.0)
     c.set_quadrant(quadrant)
     g.addWrapObject(c)
     spring = osim.PathSpring("spring", 1.0, 1.0, 0.0)
@@ -36,6 +42,9 @@ def length(p1, p2, quadrant, refine, shape="cylinder"):
     path.appendNewPathPoint("p1", g, osim.Vec3(*p1))
     path.appendNewPathPoint("p2", g, osim.Vec3(*p2))
     path.addPathWrap(c)
+    if method:
+        path.updWrapSet().get(0).setMethod({"hybrid": osim.PathWrap.hybrid, "axial": osim.PathWrap.axial,
+                                             "midpoint": osim.PathWrap.midpoint}[method])
     if refine:
         far = osim.WrapCylinder()
         far.setName("far")
@@ -71,8 +80,17 @@ def main():
         p2 = list(d2 / np.linalg.norm(d2) * rng.uniform(1.2, 3.0))
         for q in QUADRANTS:
             spheres.append({"p1": p1, "p2": p2, "quadrant": q, "length": length(p1, p2, q, False, "sphere")})
+    ellipsoids = []
+    for _ in range(60):
+        d1, d2 = rng.normal(size=3), rng.normal(size=3)
+        p1 = list(d1 / np.linalg.norm(d1) * rng.uniform(0.04, 0.09))
+        p2 = list(d2 / np.linalg.norm(d2) * rng.uniform(0.04, 0.09))
+        for q in QUADRANTS:
+            for method in ["hybrid", "axial", "midpoint"]:
+                ellipsoids.append({"p1": p1, "p2": p2, "quadrant": q, "method": method,
+                                   "length": length(p1, p2, q, False, "ellipsoid", method)})
     out = {"source": f"OpenSim {osim.__version__}, tools/oracle/opensim_wrap.py", "radius": 1.0, "cylinder_length": 10.0,
-           "cases": cases, "sphere_cases": spheres}
+           "cases": cases, "sphere_cases": spheres, "ellipsoid_radii": list(ELLIPSOID), "ellipsoid_cases": ellipsoids}
     dest = os.path.join(ROOT, "tests", "golden", "opensim_wrap_cylinder.json")
     with open(dest, "w") as f:
         json.dump(out, f, indent=1)

@@ -168,6 +168,11 @@ fn check_muscles(name: &str, length_tol: f64, arm_tol: f64) {
 }
 
 #[test]
+fn arm26_muscle_paths_with_ellipsoids_and_cylinders_match_opensim() {
+    check_muscles("arm26", 1e-9, 1e-4);
+}
+
+#[test]
 fn gait2354_muscle_paths_match_opensim() {
     check_muscles("gait2354", 1e-9, 1e-6);
 }
@@ -179,7 +184,7 @@ fn gait10dof18musc_muscle_paths_match_opensim() {
 
 #[test]
 fn rajagopal2016_muscle_paths_with_cylinders_match_opensim() {
-    check_muscles("rajagopal2016", 1e-6, 1e-5);
+    check_muscles("rajagopal2016", 1e-9, 1e-6);
 }
 
 fn arm26_text() -> String {
@@ -357,7 +362,7 @@ fn check_tension_moment_arms(name: &str) {
 
 #[test]
 fn tension_moment_arms_match_opensim_moment_arm_solver() {
-    for name in ["gait2354", "gait10dof18musc", "rajagopal2016"] {
+    for name in ["arm26", "gait2354", "gait10dof18musc", "rajagopal2016"] {
         check_tension_moment_arms(name);
     }
 }

@@ -16,6 +16,7 @@
 //! are skipped.
 
 use crate::cylinder::wrap_cylinder;
+use crate::ellipsoid::wrap_ellipsoid;
 use crate::sphere::wrap_sphere;
 use crate::geom::norm;
 use crate::musculoskeletal::Musculoskeletal;
@@ -76,6 +77,35 @@ fn total_length<T: Real>(entries: &[Entry<T>]) -> T {
     l
 }
 
+/// OpenSim caches a point's ground position the first time it is asked for in a
+/// realization, and moving a wrap tangent point does not refresh it. Its wrap iteration uses
+/// those positions to pick the segment to wrap and to decide when to stop, so Motus follows
+/// the same positions for those two decisions (and only for them) to reproduce OpenSim's
+/// paths; lengths are always measured from the current points.
+const CACHED_WRAPS: usize = 8;
+
+struct GroundCache<T: Real>([[Option<Vector3<T>>; 2]; CACHED_WRAPS]);
+
+impl<T: Real> GroundCache<T> {
+    fn position(&mut self, e: &Entry<T>) -> Vector3<T> {
+        match e.wrap {
+            Some((w, i)) if w < CACHED_WRAPS => *self.0[w][i as usize].get_or_insert(e.world),
+            _ => e.world,
+        }
+    }
+
+    fn total_length(&mut self, entries: &[Entry<T>]) -> T {
+        let mut l = T::zero();
+        for w in entries.windows(2) {
+            l += match (w[0].wrap, w[1].wrap) {
+                (Some((a, 0)), Some((b, 1))) if a == b => w[1].surface,
+                _ => norm(&(self.position(&w[1]) - self.position(&w[0]))),
+            };
+        }
+        l
+    }
+}
+
 /// Length of `path` at `q`, given the body poses `poses` (`data.world_from_body` after
 /// [`forward_kinematics_position`]); `entries` is scratch space that is reused.
 pub fn path_length<T: Real>(
@@ -106,6 +136,7 @@ pub fn path_length<T: Real>(
     let passes = if single { 1 } else { 8 };
     let mut last = f64::INFINITY;
     let mut codes = [WrapCode::NoWrap; 2];
+    let mut cache = GroundCache([[None; 2]; CACHED_WRAPS]);
     for pass in 0..passes {
         for i in 0..nw {
             let w = if i < 2 { order[i] } else { i };
@@ -145,6 +176,7 @@ pub fn path_length<T: Real>(
                     let (c, solution) = match object.shape {
                         WrapShape::Cylinder { radius, length } => wrap_cylinder(radius, length, object.quadrant, &p1, &p2, single),
                         WrapShape::Sphere { radius } => wrap_sphere(radius, object.quadrant, &p1, &p2),
+                        WrapShape::Ellipsoid { radii } => wrap_ellipsoid(radii, object.quadrant, pw.method, &p1, &p2),
                         other => {
                             return Err(PathError::UnsupportedWrap {
                                 muscle: muscle.into(),
@@ -160,7 +192,9 @@ pub fn path_length<T: Real>(
                         break;
                     }
                     if c == WrapCode::Wrapped {
-                        let change = (norm(&(solution.r1 - p1)) + solution.length + norm(&(p2 - solution.r2)) - norm(&(p2 - p1))).value();
+                        let (g1, g2) = (cache.position(&entries[pt1]), cache.position(&entries[pt1 + 1]));
+                        let (w1, w2) = (frame.transform_point(&solution.r1), frame.transform_point(&solution.r2));
+                        let change = (norm(&(w1 - g1)) + solution.length + norm(&(g2 - w2)) - norm(&(g2 - g1))).value();
                         if change < least {
                             least = change;
                             best = Some((pt1, solution));
@@ -178,7 +212,7 @@ pub fn path_length<T: Real>(
                 codes[i] = code;
             }
         }
-        let length = total_length(entries).value();
+        let length = cache.total_length(entries).value();
         if (length - last).abs() < 0.0005 {
             break;
         }

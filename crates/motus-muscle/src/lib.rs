@@ -7,6 +7,7 @@
 #![warn(clippy::unwrap_used)]
 
 pub mod cylinder;
+pub mod ellipsoid;
 pub mod force;
 mod geom;
 pub mod length;

@@ -168,3 +168,35 @@ fn sphere_wrap_is_a_great_circle_and_matches_opensim() {
     eprintln!("sphere: {same} cases equal to OpenSim within {worst:.1e} m, {long_way} long-way cases differ by OpenSim's sign of the arc");
     assert!(same > 100);
 }
+
+#[test]
+fn ellipsoid_two_point_paths_match_opensim() {
+    use motus_muscle::ellipsoid::wrap_ellipsoid;
+    use motus_muscle::WrapMethod;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/opensim_wrap_cylinder.json");
+    let golden: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let v = |x: &serde_json::Value| Vector3::new(x[0].as_f64().unwrap(), x[1].as_f64().unwrap(), x[2].as_f64().unwrap());
+    let r = v(&golden["ellipsoid_radii"]);
+    let (mut worst, mut wrapped, mut n) = (0.0f64, 0, 0);
+    for case in golden["ellipsoid_cases"].as_array().unwrap() {
+        let (p1, p2) = (v(&case["p1"]), v(&case["p2"]));
+        let method = match case["method"].as_str().unwrap() {
+            "hybrid" => WrapMethod::Hybrid,
+            "axial" => WrapMethod::Axial,
+            _ => WrapMethod::Midpoint,
+        };
+        let l = match wrap_ellipsoid([r.x, r.y, r.z], quadrant_of(&case["quadrant"]), method, &p1, &p2) {
+            (WrapCode::Wrapped | WrapCode::Mandatory, Some(s)) => (s.r1 - p1).norm() + s.length + (p2 - s.r2).norm(),
+            _ => (p2 - p1).norm(),
+        };
+        let g = case["length"].as_f64().unwrap();
+        wrapped += ((g - (p2 - p1).norm()).abs() > 1e-12) as usize;
+        n += 1;
+        if (l - g).abs() > 1e-9 {
+            eprintln!("ELL {} {} {l} {g} straight {}", case["quadrant"], case["method"], (p2 - p1).norm());
+        }
+        worst = worst.max((l - g).abs());
+    }
+    eprintln!("ellipsoid: {n} cases ({wrapped} wrapped), worst difference {worst:.2e} m");
+    assert!(wrapped > 50 && worst < 1e-9, "{worst}");
+}
