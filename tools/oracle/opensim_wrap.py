@@ -7,8 +7,9 @@ a second, far-away wrap surface (refinement on).
 Run from the repository root (needs `pip install opensim numpy`):
     python3 tools/oracle/opensim_wrap.py
 Also WrapSphere (radius 1 m) and WrapEllipsoid (semi-axes 35, 20, 25 mm, the size of Arm26's)
-on seeded random end points, every quadrant and, for the ellipsoid, every method.
-Writes tests/golden/opensim_wrap_cylinder.json.
+and WrapTorus (tube 0.3 m, ring 1 m, paths through the hole) on seeded random end points,
+every quadrant and, for the ellipsoid, every method.
+Writes tests/golden/opensim_wrap.json.
 """
 import json
 import os
@@ -19,6 +20,7 @@ import opensim as osim
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 QUADRANTS = ["all", "+x", "-x", "+y", "-y"]
 ELLIPSOID = (0.035, 0.02, 0.025)
+TORUS = (0.3, 1.0)
 
 
 def length(p1, p2, quadrant, refine, shape="cylinder", method=None):
@@ -31,9 +33,13 @@ def length(p1, p2, quadrant, refine, shape="cylinder", method=None):
     elif shape == "sphere":
         c = osim.WrapSphere()
         c.set_radius(1.0)
-    else:
+    elif shape == "ellipsoid":
         c = osim.WrapEllipsoid()
         c.set_dimensions(osim.Vec3(*ELLIPSOID))
+    else:
+        c = osim.WrapTorus()
+        c.set_inner_radius(TORUS[0])
+        c.set_outer_radius(TORUS[1])
     c.setName("cyl")
     c.set_quadrant(quadrant)
     g.addWrapObject(c)
@@ -89,9 +95,19 @@ def main():
             for method in ["hybrid", "axial", "midpoint"]:
                 ellipsoids.append({"p1": p1, "p2": p2, "quadrant": q, "method": method,
                                    "length": length(p1, p2, q, False, "ellipsoid", method)})
+    tori = []
+    for _ in range(40):
+        # through the hole: from above to below the ring, near the centre circle
+        a, b = rng.uniform(0, 2 * np.pi, 2)
+        r1, r2 = rng.uniform(0.2, 1.6, 2)
+        p1 = [r1 * np.cos(a), r1 * np.sin(a), float(rng.uniform(0.5, 2.0))]
+        p2 = [r2 * np.cos(b), r2 * np.sin(b), float(rng.uniform(-2.0, -0.5))]
+        for q in QUADRANTS:
+            tori.append({"p1": p1, "p2": p2, "quadrant": q, "length": length(p1, p2, q, False, "torus")})
     out = {"source": f"OpenSim {osim.__version__}, tools/oracle/opensim_wrap.py", "radius": 1.0, "cylinder_length": 10.0,
-           "cases": cases, "sphere_cases": spheres, "ellipsoid_radii": list(ELLIPSOID), "ellipsoid_cases": ellipsoids}
-    dest = os.path.join(ROOT, "tests", "golden", "opensim_wrap_cylinder.json")
+           "cases": cases, "sphere_cases": spheres, "ellipsoid_radii": list(ELLIPSOID), "ellipsoid_cases": ellipsoids,
+           "torus_radii": list(TORUS), "torus_cases": tori}
+    dest = os.path.join(ROOT, "tests", "golden", "opensim_wrap.json")
     with open(dest, "w") as f:
         json.dump(out, f, indent=1)
     print(f"{dest}: {len(cases)} cylinder cases, {len(spheres)} sphere cases")

@@ -18,6 +18,7 @@
 use crate::cylinder::wrap_cylinder;
 use crate::ellipsoid::wrap_ellipsoid;
 use crate::sphere::wrap_sphere;
+use crate::torus::wrap_torus;
 use crate::geom::norm;
 use crate::musculoskeletal::Musculoskeletal;
 use crate::path::{GeometryPath, PointKind};
@@ -177,12 +178,8 @@ pub fn path_length<T: Real>(
                         WrapShape::Cylinder { radius, length } => wrap_cylinder(radius, length, object.quadrant, &p1, &p2, single),
                         WrapShape::Sphere { radius } => wrap_sphere(radius, object.quadrant, &p1, &p2),
                         WrapShape::Ellipsoid { radii } => wrap_ellipsoid(radii, object.quadrant, pw.method, &p1, &p2),
-                        other => {
-                            return Err(PathError::UnsupportedWrap {
-                                muscle: muscle.into(),
-                                shape: other.type_name(),
-                                object: object.name.clone(),
-                            })
+                        WrapShape::Torus { inner_radius, outer_radius } => {
+                            wrap_torus(inner_radius, outer_radius, object.quadrant, &p1, &p2, single)
                         }
                     };
                     code = c;

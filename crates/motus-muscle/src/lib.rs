@@ -16,6 +16,7 @@ pub mod musculoskeletal;
 pub mod path;
 pub mod seed_models;
 pub mod sphere;
+pub mod torus;
 pub mod wrap;
 
 pub use force::{activation_rate, FiberState, MuscleError};

@@ -1,6 +1,8 @@
-//! Cylinder wrapping against analytic geodesics: in a plane normal to the axis the path is
-//! tangent line + arc + tangent line; with an axial offset the cylinder unrolls to a plane
-//! where the geodesic is a straight line. Also the no-contact, inside and quadrant cases.
+//! Wrap surfaces. Cylinder against analytic geodesics: in a plane normal to the axis the path
+//! is tangent line + arc + tangent line; with an axial offset the cylinder unrolls to a plane
+//! where the geodesic is a straight line; also the no-contact, inside and quadrant cases.
+//! Sphere against the great circle. Cylinder, sphere, ellipsoid and torus two-point paths
+//! against OpenSim 4.6 (tools/oracle/opensim_wrap.py).
 //!
 //! OpenSim's construction (tangent points slid to the plane through both end points and the
 //! wrap apex) is exact in the plane and slightly longer than the geodesic when the path
@@ -108,7 +110,7 @@ fn wrapped_or_straight(p1: &Vector3<f64>, p2: &Vector3<f64>, quadrant: Quadrant,
 
 #[test]
 fn two_point_paths_match_opensim() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/opensim_wrap_cylinder.json");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/opensim_wrap.json");
     let golden: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let v = |x: &serde_json::Value| Vector3::new(x[0].as_f64().unwrap(), x[1].as_f64().unwrap(), x[2].as_f64().unwrap());
     let mut worst = 0.0f64;
@@ -145,7 +147,7 @@ fn sphere_wrap_is_a_great_circle_and_matches_opensim() {
     assert_eq!(wrap_sphere(R, Quadrant::All, &p1, &miss).0, WrapCode::NoWrap);
     assert_eq!(wrap_sphere(R, Quadrant::All, &Vector3::new(0.5, 0.0, 0.0), &p2).0, WrapCode::InsideRadius);
 
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/opensim_wrap_cylinder.json");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/opensim_wrap.json");
     let golden: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let v = |x: &serde_json::Value| Vector3::new(x[0].as_f64().unwrap(), x[1].as_f64().unwrap(), x[2].as_f64().unwrap());
     let (mut same, mut long_way, mut worst) = (0, 0, 0.0f64);
@@ -173,7 +175,7 @@ fn sphere_wrap_is_a_great_circle_and_matches_opensim() {
 fn ellipsoid_two_point_paths_match_opensim() {
     use motus_muscle::ellipsoid::wrap_ellipsoid;
     use motus_muscle::WrapMethod;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/opensim_wrap_cylinder.json");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/opensim_wrap.json");
     let golden: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let v = |x: &serde_json::Value| Vector3::new(x[0].as_f64().unwrap(), x[1].as_f64().unwrap(), x[2].as_f64().unwrap());
     let r = v(&golden["ellipsoid_radii"]);
@@ -199,4 +201,28 @@ fn ellipsoid_two_point_paths_match_opensim() {
     }
     eprintln!("ellipsoid: {n} cases ({wrapped} wrapped), worst difference {worst:.2e} m");
     assert!(wrapped > 50 && worst < 1e-9, "{worst}");
+}
+
+#[test]
+fn torus_two_point_paths_match_opensim_to_its_solver_tolerance() {
+    use motus_muscle::torus::wrap_torus;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/opensim_wrap.json");
+    let golden: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let v = |x: &serde_json::Value| Vector3::new(x[0].as_f64().unwrap(), x[1].as_f64().unwrap(), x[2].as_f64().unwrap());
+    let radii = &golden["torus_radii"];
+    let (inner, outer) = (radii[0].as_f64().unwrap(), radii[1].as_f64().unwrap());
+    let (mut worst, mut wrapped, mut n) = (0.0f64, 0, 0);
+    for case in golden["torus_cases"].as_array().unwrap() {
+        let (p1, p2) = (v(&case["p1"]), v(&case["p2"]));
+        let l = match wrap_torus(inner, outer, quadrant_of(&case["quadrant"]), &p1, &p2, true) {
+            (WrapCode::Wrapped | WrapCode::Mandatory, Some(s)) => (s.r1 - p1).norm() + s.length + (p2 - s.r2).norm(),
+            _ => (p2 - p1).norm(),
+        };
+        let g = case["length"].as_f64().unwrap();
+        wrapped += ((g - (p2 - p1).norm()).abs() > 1e-12) as usize;
+        n += 1;
+        worst = worst.max((l - g).abs() / g);
+    }
+    eprintln!("torus: {n} cases ({wrapped} wrapped), worst relative difference {worst:.2e}");
+    assert!(wrapped > 20 && worst < 1e-4, "{worst}");
 }
