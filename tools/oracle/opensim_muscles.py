@@ -107,6 +107,26 @@ def main():
                         for v in (SPEEDS if rigid else [0.0]):
                             samples.append(sample(m, mus, state, coord, float(length), v, a))
                 out["cases"].append({"model": kind, "name": name, "rigid_tendon": rigid, "parameters": params, "samples": samples})
+    # Thelen 2003 with its fiber length as the state: fiber velocity from equilibrium.
+    velocity = []
+    for p in PARAMETERS:
+        name, f0, l0, lts, penn, vmax = p
+        m, mus, state = rig("Thelen2003", p, False)
+        coord = m.getCoordinateSet().get(0)
+        for a in [0.05, 0.5, 1.0]:
+            for s_mt in [0.9, 1.0, 1.1]:
+                length = lts * 1.02 + s_mt * l0 * np.cos(penn)
+                for s_f in [0.8, 0.95, 1.0, 1.05, 1.2]:
+                    lm = s_f * l0
+                    coord.setValue(state, float(length))
+                    coord.setSpeedValue(state, 0.0)
+                    mus.setActivation(state, a)
+                    mus.setFiberLength(state, float(lm))
+                    m.realizeVelocity(state)
+                    velocity.append({"name": name, "activation": a, "length": float(length), "fiber_length": float(lm),
+                                     "fiber_velocity": mus.getFiberVelocity(state), "tendon_force": mus.getTendonForce(state),
+                                     "force_velocity": mus.getForceVelocityMultiplier(state)})
+    out["thelen_fiber_velocity"] = velocity
     act = osim.MuscleFirstOrderActivationDynamicModel()
     out["activation_dynamics"] = {
         "activation_time_constant": act.get_activation_time_constant(),

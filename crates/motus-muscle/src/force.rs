@@ -244,6 +244,92 @@ impl Muscle {
     }
 }
 
+impl MuscleCurves {
+    /// Normalized fiber velocity at which the active fiber force `a f_L f_V` equals `force`
+    /// (normalized by `F₀`): the inverse of the force-velocity relation. Thelen 2003 uses the
+    /// paper's eq. 6 with OpenSim's linear extrapolation beyond `f_V ≤ 0` and
+    /// `f_V ≥ 0.95 F_len`; De Groote 2016 its closed-form inverse.
+    pub fn force_velocity_inverse(&self, force: f64, a: f64, fal: f64) -> f64 {
+        match *self {
+            MuscleCurves::Thelen2003 { af, flen, .. } => {
+                let afl = a * fal;
+                let scale = 0.25 + 0.75 * a;
+                let b_of = |fm: f64| if fm <= afl { (afl + fm / af, 1.0 / af) } else { ((2.0 + 2.0 / af) * (afl * flen - fm) / (flen - 1.0), -(2.0 + 2.0 / af) / (flen - 1.0)) };
+                let threshold = 0.95 * afl * flen;
+                if force > 0.0 && force < threshold {
+                    scale * (force - afl) / b_of(force).0
+                } else {
+                    let f0 = if force <= 0.0 { 0.0 } else { threshold };
+                    let (b, db) = b_of(f0);
+                    let v0 = scale * (f0 - afl) / b;
+                    let slope = scale / b - scale * (f0 - afl) / (b * b) * db;
+                    v0 + slope * (force - f0)
+                }
+            }
+            MuscleCurves::DeGroote2016 { .. } => {
+                let fv = force / (a * fal);
+                (((fv - DG_D[3]) / DG_D[0]).sinh() - DG_D[2]) / DG_D[1]
+            }
+        }
+    }
+}
+
+impl Muscle {
+    /// The fiber state of an equilibrium model whose state is the fiber length: at activation
+    /// `a`, fiber length `fiber_length` and muscle-tendon length `length`, the tendon force
+    /// `F₀ f_T(lᵀ/lₛᵀ)` fixes the fiber force, and the fiber velocity follows from the inverse
+    /// force-velocity relation (Thelen 2003 eqs. 6-7; De Groote's inverse, with fiber damping
+    /// solved by bisection). The returned forces are the tendon's, `F₀ f_T` and `F₀ f_T / cos α`
+    /// along the fiber, and `force_velocity` is the multiplier that balances them (beyond the
+    /// curve's asymptotes where the extrapolated velocity applies, as OpenSim reports it).
+    pub fn equilibrium_velocity(&self, activation: f64, fiber_length: f64, length: f64) -> Result<FiberState, MuscleError> {
+        self.check(activation, length, 0.0)?;
+        let w = self.fiber_width();
+        if !(fiber_length > w && fiber_length.is_finite()) {
+            return Err(MuscleError::BadInput {
+                muscle: self.name.clone(),
+                what: format!("fiber length {fiber_length} m must exceed the fiber width {w} m"),
+            });
+        }
+        let l0 = self.optimal_fiber_length;
+        let cos = (1.0 - (w / fiber_length).powi(2)).sqrt();
+        let tendon_length = length - fiber_length * cos;
+        let ft = self.curves.tendon_force_length(tendon_length / self.tendon_slack_length);
+        let fal = self.curves.active_force_length(fiber_length / l0);
+        let fpe = self.curves.passive_force_length(fiber_length / l0);
+        let active = ft / cos - fpe;
+        let a = activation.max(1e-6);
+        let damping = self.curves.damping();
+        let v_norm = if damping == 0.0 {
+            self.curves.force_velocity_inverse(active, a, fal)
+        } else {
+            let residual = |v: f64| a * fal * self.curves.force_velocity(v, a) + damping * v - active;
+            let (mut lo, mut hi) = (-1.0, 1.0);
+            while residual(lo) > 0.0 && lo > -1e6 {
+                lo *= 2.0;
+            }
+            while residual(hi) < 0.0 && hi < 1e6 {
+                hi *= 2.0;
+            }
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if residual(mid) > 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            0.5 * (lo + hi)
+        };
+        let fiber_velocity = v_norm * self.max_contraction_velocity * l0;
+        let mut state = self.state_at(activation, fiber_length, tendon_length, fiber_velocity);
+        state.force_velocity = (active - damping * v_norm) / (a * fal);
+        state.fiber_force = self.max_isometric_force * ft / cos;
+        state.tendon_force = self.max_isometric_force * ft;
+        Ok(state)
+    }
+}
+
 /// First-order activation dynamics (Thelen 2003; OpenSim's
 /// `MuscleFirstOrderActivationDynamicModel`): `ȧ = (u − a)/τ` with
 /// `τ = τ_act (0.5 + 1.5 a)` when `u > a`, else `τ_deact / (0.5 + 1.5 a)`; `a` is first

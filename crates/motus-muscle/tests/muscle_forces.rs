@@ -124,3 +124,39 @@ fn curves_have_the_papers_anchor_points() {
         }
     }
 }
+
+#[test]
+fn thelen_fiber_velocity_from_equilibrium_matches_opensim() {
+    let g = golden();
+    let cases = g["cases"].as_array().unwrap();
+    let (mut worst, mut n) = (0.0f64, 0);
+    for s in g["thelen_fiber_velocity"].as_array().unwrap() {
+        let case = cases.iter().find(|c| c["model"] == "Thelen2003" && c["name"] == s["name"]).unwrap();
+        let m = muscle(case);
+        let ours = m.equilibrium_velocity(f(&s["activation"]), f(&s["fiber_length"]), f(&s["length"])).unwrap();
+        let v = f(&s["fiber_velocity"]);
+        worst = worst.max((ours.fiber_velocity - v).abs() / (m.max_contraction_velocity * m.optimal_fiber_length));
+        assert!((ours.force_velocity - f(&s["force_velocity"])).abs() < 1e-9, "{s}: fv {}", ours.force_velocity);
+        n += 1;
+    }
+    eprintln!("Thelen equilibrium fiber velocity: {n} states, worst {worst:.2e} v_max l0");
+    assert!(n >= 45 && worst < 1e-9, "{worst}");
+}
+
+#[test]
+fn degroote_equilibrium_velocity_balances_tendon_and_fiber() {
+    for damping in [0.0, 0.1] {
+        let mut m = muscle(&golden()["cases"][3]);
+        if let MuscleCurves::DeGroote2016 { fiber_damping, .. } = &mut m.curves {
+            *fiber_damping = damping;
+        }
+        for (lm, stretch) in [(0.12, 1.01), (0.134, 1.02), (0.15, 1.03), (0.11, 1.015)] {
+            let w = m.optimal_fiber_length * m.pennation_angle_at_optimal.sin();
+            let lmt = m.tendon_slack_length * stretch + (lm * lm - w * w).sqrt();
+            let s = m.equilibrium_velocity(0.5, lm, lmt).unwrap();
+            let along_fiber = s.fiber_force * s.pennation_angle.cos();
+            assert!((along_fiber - s.tendon_force).abs() < 1e-9 * m.max_isometric_force, "damping {damping}: {s:?}");
+            assert!(s.fiber_velocity.abs() < m.max_contraction_velocity * m.optimal_fiber_length * 1.5);
+        }
+    }
+}
