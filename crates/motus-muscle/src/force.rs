@@ -223,23 +223,12 @@ impl Muscle {
             let s = self.state_at(activation, lm, tendon_of(lm), 0.0);
             s.tendon_force - self.max_isometric_force * self.curves.tendon_force_length(s.tendon_length / self.tendon_slack_length)
         };
-        let mut lo = w.max(1e-3 * self.optimal_fiber_length) * (1.0 + 1e-12);
+        let lo = w.max(1e-3 * self.optimal_fiber_length) * (1.0 + 1e-12);
         let mut hi = (length * length + w * w).sqrt();
         if residual(lo) > 0.0 {
             hi = lo;
         }
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if residual(mid) > 0.0 {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-            if hi - lo <= 1e-15 * hi {
-                break;
-            }
-        }
-        let lm = 0.5 * (lo + hi);
+        let lm = bisect(residual, lo, hi);
         Ok(self.state_at(activation, lm, tendon_of(lm), 0.0))
     }
 }
@@ -311,15 +300,7 @@ impl Muscle {
             while residual(hi) < 0.0 && hi < 1e6 {
                 hi *= 2.0;
             }
-            for _ in 0..200 {
-                let mid = 0.5 * (lo + hi);
-                if residual(mid) > 0.0 {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            0.5 * (lo + hi)
+            bisect(residual, lo, hi)
         };
         let fiber_velocity = v_norm * self.max_contraction_velocity * l0;
         let mut state = self.state_at(activation, fiber_length, tendon_length, fiber_velocity);
@@ -328,6 +309,22 @@ impl Muscle {
         state.tendon_force = self.max_isometric_force * ft;
         Ok(state)
     }
+}
+
+/// The root of an increasing `f` in `[lo, hi]`, by bisection to round-off.
+fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+        if hi - lo <= 1e-15 * hi.abs().max(1e-300) {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 /// First-order activation dynamics (Thelen 2003; OpenSim's
