@@ -44,6 +44,8 @@ def rig(kind, p, rigid):
     m.addJoint(j)
     if kind == "Thelen2003":
         mus = osim.Thelen2003Muscle(name, f0, l0, lts, penn)
+    elif kind == "Millard2012":
+        mus = osim.Millard2012EquilibriumMuscle(name, f0, l0, lts, penn)
     else:
         mus = osim.DeGrooteFregly2016Muscle()
         mus.setName(name)
@@ -81,7 +83,7 @@ def main():
     osim.Logger.removeFileSink()
     osim.Logger.setLevelString("error")
     out = {"source": f"OpenSim {osim.__version__}, tools/oracle/opensim_muscles.py", "cases": []}
-    for kind in ["Thelen2003", "DeGroote2016"]:
+    for kind in ["Thelen2003", "DeGroote2016", "Millard2012"]:
         for p in PARAMETERS:
             name, f0, l0, lts, penn, vmax = p
             params = {"max_isometric_force": f0, "optimal_fiber_length": l0, "tendon_slack_length": lts,
@@ -94,6 +96,8 @@ def main():
                     params.update({"FmaxTendonStrain": mus.get_FmaxTendonStrain(), "FmaxMuscleStrain": mus.get_FmaxMuscleStrain(),
                                    "KshapeActive": mus.get_KshapeActive(), "KshapePassive": mus.get_KshapePassive(),
                                    "Af": mus.get_Af(), "Flen": mus.get_Flen()})
+                elif kind == "Millard2012":
+                    params.update({"fiber_damping": mus.get_fiber_damping()})
                 else:
                     params.update({"active_force_width_scale": mus.get_active_force_width_scale(),
                                    "passive_fiber_strain_at_one_norm_force": mus.get_passive_fiber_strain_at_one_norm_force(),
@@ -107,6 +111,35 @@ def main():
                         for v in (SPEEDS if rigid else [0.0]):
                             samples.append(sample(m, mus, state, coord, float(length), v, a))
                 out["cases"].append({"model": kind, "name": name, "rigid_tendon": rigid, "parameters": params, "samples": samples})
+    # Millard 2012 curves: OpenSim's defaults and the Rajagopal2016 (addbrev_r) settings.
+    curves = []
+    grid = [float(x) for x in np.linspace(-0.2, 2.2, 97)]
+    for label, afl, fv, fpe, ft in [
+        ("default", osim.ActiveForceLengthCurve(), osim.ForceVelocityCurve(), osim.FiberForceLengthCurve(),
+         osim.TendonForceLengthCurve()),
+        ("rajagopal", osim.ActiveForceLengthCurve(0.25, 0.77, 1.9, 0.75, 0.0),
+         osim.ForceVelocityCurve(0.0, 0.25, 5.0, 0.0, 0.15, 1.4, 0.6, 0.9), osim.FiberForceLengthCurve(),
+         osim.TendonForceLengthCurve(0.049)),
+    ]:
+        entry = {"label": label}
+        for key, c, xs in [("active", afl, grid), ("velocity", fv, [float(x) for x in np.linspace(-1.3, 1.3, 105)]),
+                           ("passive", fpe, grid), ("tendon", ft, [float(x) for x in np.linspace(0.9, 1.2, 61)])]:
+            entry[key] = [[x, c.calcValue(x), c.calcDerivative(x, 1)] for x in xs]
+        entry["parameters"] = {
+            "active": [afl.get_min_norm_active_fiber_length(), afl.get_transition_norm_fiber_length(),
+                       afl.get_max_norm_active_fiber_length(), afl.get_shallow_ascending_slope(), afl.get_minimum_value()],
+            "velocity": [fv.get_concentric_slope_at_vmax(), fv.get_concentric_slope_near_vmax(), fv.get_isometric_slope(),
+                         fv.get_eccentric_slope_at_vmax(), fv.get_eccentric_slope_near_vmax(),
+                         fv.get_max_eccentric_velocity_force_multiplier(), fv.get_concentric_curviness(),
+                         fv.get_eccentric_curviness()],
+            "passive": [fpe.get_strain_at_zero_force(), fpe.get_strain_at_one_norm_force(), fpe.getStiffnessAtLowForceInUse(),
+                        fpe.getStiffnessAtOneNormForceInUse(), fpe.getCurvinessInUse()],
+            "tendon": [ft.get_strain_at_one_norm_force(), ft.getStiffnessAtOneNormForceInUse(), ft.getNormForceAtToeEndInUse(),
+                       ft.getCurvinessInUse()],
+        }
+        curves.append(entry)
+    out["millard_curves"] = curves
+
     # Thelen 2003 with its fiber length as the state: fiber velocity from equilibrium.
     velocity = []
     for p in PARAMETERS:

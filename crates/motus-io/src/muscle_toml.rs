@@ -45,6 +45,14 @@
 //! curves = { type = "thelen2003", kshape_active = 0.5, kshape_passive = 4.0,
 //!            fmax_muscle_strain = 0.6, fmax_tendon_strain = 0.033, af = 0.3, flen = 1.8 }
 //! # or { type = "degroote2016", active_force_width_scale, passive_strain, tendon_strain, fiber_damping }
+//! # or { type = "millard2012", fiber_damping, active = { min_norm_active_fiber_length,
+//! #      transition_norm_fiber_length, max_norm_active_fiber_length, shallow_ascending_slope,
+//! #      minimum_value }, velocity = { concentric_slope_at_vmax, concentric_slope_near_vmax,
+//! #      isometric_slope, eccentric_slope_at_vmax, eccentric_slope_near_vmax,
+//! #      max_eccentric_velocity_force_multiplier, concentric_curviness, eccentric_curviness },
+//! #      passive = { strain_at_zero_force, strain_at_one_norm_force, stiffness_at_low_force,
+//! #      stiffness_at_one_norm_force, curviness }, tendon = { strain_at_one_norm_force,
+//! #      stiffness_at_one_norm_force, norm_force_at_toe_end, curviness } }
 //!
 //! [[muscles.points]]
 //! name = "TRIlat-P1"
@@ -60,6 +68,7 @@
 //! last_point = "TRIlat-P5"            # ... to here may wrap (default: the whole path)
 //! ```
 
+use motus_muscle::millard::MillardCurves;
 use crate::model_toml::{function_from, function_to, is_false, rotation_from, rotation_to, FunctionFile, Located};
 use motus_core::{BodyId, Model, Pose};
 use motus_muscle::{
@@ -182,6 +191,7 @@ fn tau_deact() -> f64 {
 enum CurvesFile {
     Thelen2003 { kshape_active: f64, kshape_passive: f64, fmax_muscle_strain: f64, fmax_tendon_strain: f64, af: f64, flen: f64 },
     Degroote2016 { active_force_width_scale: f64, passive_strain: f64, tendon_strain: f64, fiber_damping: f64 },
+    Millard2012(MillardCurves),
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -378,6 +388,7 @@ pub(crate) fn to_system(model: Model, s: &Sections) -> Located<Musculoskeletal> 
             CurvesFile::Degroote2016 { active_force_width_scale, passive_strain, tendon_strain, fiber_damping } => {
                 MuscleCurves::DeGroote2016 { active_force_width_scale, passive_strain, tendon_strain, fiber_damping }
             }
+            CurvesFile::Millard2012(c) => MuscleCurves::Millard2012(c),
         };
         let mut path = GeometryPath::default();
         for p in &m.points {
@@ -561,6 +572,7 @@ pub(crate) fn from_system(system: &Musculoskeletal) -> Sections {
                     MuscleCurves::DeGroote2016 { active_force_width_scale, passive_strain, tendon_strain, fiber_damping } => {
                         CurvesFile::Degroote2016 { active_force_width_scale, passive_strain, tendon_strain, fiber_damping }
                     }
+                    MuscleCurves::Millard2012(c) => CurvesFile::Millard2012(c),
                 },
                 points,
                 wraps,

@@ -27,6 +27,7 @@ use motus_core::{
     BodySpec, Coordinate, CoordinateKind, CustomJoint, FmmSpline, Function, JointKind, JointSpec, ModelBuilder,
     NaturalCubicSpline, Pose, TransformAxis,
 };
+use motus_muscle::millard::{ActiveForceLength, FiberForceLength, ForceVelocity, MillardCurves, TendonForceLength};
 use motus_muscle::{
     CoordinateActuator, CoordinateCoupler, GeometryPath, Muscle, MuscleCurves, MuscleKind, Musculoskeletal, PathPoint, PathWrap,
     PointKind, Quadrant, WrapMethod, WrapObject, WrapShape,
@@ -802,30 +803,7 @@ impl<'a, 'input> Reader<'a, 'input> {
                 tendon_strain: positive("tendon_strain_at_one_norm_force", Some(0.049))?,
                 fiber_damping: cx.scalar_or(f, "fiber_damping", 0.0)?,
             },
-            MuscleKind::Millard2012 => {
-                let strain = |curve: &str, default: f64| -> Result<f64, IoError> {
-                    match cx.child(f, curve) {
-                        Some(c) => {
-                            let v = cx.scalar_or(c, "strain_at_one_norm_force", default)?;
-                            if v <= 0.0 {
-                                return Err(cx.err(c, &format!("<strain_at_one_norm_force> must be positive, got {v}")));
-                            }
-                            Ok(v)
-                        }
-                        None => Ok(default),
-                    }
-                };
-                self.warnings.push(format!(
-                    "{}: forces use De Groote 2016 curves with this muscle's fiber and tendon strains (Millard's Bezier curves are not implemented)",
-                    xml_path(f)
-                ));
-                MuscleCurves::DeGroote2016 {
-                    active_force_width_scale: 1.0,
-                    passive_strain: strain("FiberForceLengthCurve", 0.7)?,
-                    tendon_strain: strain("TendonForceLengthCurve", 0.049)?,
-                    fiber_damping: cx.scalar_or(f, "fiber_damping", 0.1)?,
-                }
-            }
+            MuscleKind::Millard2012 => MuscleCurves::Millard2012(self.millard_curves(f)?),
         };
         let minimum_activation = cx.scalar_or(f, "minimum_activation", if kind == MuscleKind::Thelen2003 { 0.01 } else { 0.0 })?;
         if !(0.0..1.0).contains(&minimum_activation) {
@@ -850,6 +828,90 @@ impl<'a, 'input> Reader<'a, 'input> {
             rigid_tendon: cx.flag(f, "ignore_tendon_compliance", false)?,
             curves,
         })
+    }
+
+    /// The four curves of a Millard 2012 muscle with OpenSim's defaults; the optional
+    /// stiffness and curviness properties of the fiber and tendon curves are given all
+    /// together or not at all (then OpenSim's fitted values apply).
+    fn millard_curves(&self, f: Node) -> Result<MillardCurves, IoError> {
+        let cx = self.cx;
+        let mut curves = MillardCurves { fiber_damping: cx.scalar_or(f, "fiber_damping", 0.1)?, ..MillardCurves::default() };
+        if let Some(c) = cx.child(f, "ActiveForceLengthCurve") {
+            let d = ActiveForceLength::default();
+            curves.active = ActiveForceLength {
+                min_norm_active_fiber_length: cx.scalar_or(c, "min_norm_active_fiber_length", d.min_norm_active_fiber_length)?,
+                transition_norm_fiber_length: cx.scalar_or(c, "transition_norm_fiber_length", d.transition_norm_fiber_length)?,
+                max_norm_active_fiber_length: cx.scalar_or(c, "max_norm_active_fiber_length", d.max_norm_active_fiber_length)?,
+                shallow_ascending_slope: cx.scalar_or(c, "shallow_ascending_slope", d.shallow_ascending_slope)?,
+                minimum_value: cx.scalar_or(c, "minimum_value", d.minimum_value)?,
+            };
+            let a = &curves.active;
+            if !(a.min_norm_active_fiber_length >= 0.0
+                && a.transition_norm_fiber_length > a.min_norm_active_fiber_length
+                && 1.0 > a.transition_norm_fiber_length
+                && a.max_norm_active_fiber_length > 1.0
+                && a.minimum_value >= 0.0)
+            {
+                return Err(cx.err(c, "needs 0 ≤ min_norm_active_fiber_length < transition_norm_fiber_length < 1 < max_norm_active_fiber_length and minimum_value ≥ 0"));
+            }
+        }
+        if let Some(c) = cx.child(f, "ForceVelocityCurve") {
+            let d = ForceVelocity::default();
+            curves.velocity = ForceVelocity {
+                concentric_slope_at_vmax: cx.scalar_or(c, "concentric_slope_at_vmax", d.concentric_slope_at_vmax)?,
+                concentric_slope_near_vmax: cx.scalar_or(c, "concentric_slope_near_vmax", d.concentric_slope_near_vmax)?,
+                isometric_slope: cx.scalar_or(c, "isometric_slope", d.isometric_slope)?,
+                eccentric_slope_at_vmax: cx.scalar_or(c, "eccentric_slope_at_vmax", d.eccentric_slope_at_vmax)?,
+                eccentric_slope_near_vmax: cx.scalar_or(c, "eccentric_slope_near_vmax", d.eccentric_slope_near_vmax)?,
+                max_eccentric_velocity_force_multiplier: cx.scalar_or(c, "max_eccentric_velocity_force_multiplier", d.max_eccentric_velocity_force_multiplier)?,
+                concentric_curviness: cx.scalar_or(c, "concentric_curviness", d.concentric_curviness)?,
+                eccentric_curviness: cx.scalar_or(c, "eccentric_curviness", d.eccentric_curviness)?,
+            };
+            if curves.velocity.max_eccentric_velocity_force_multiplier <= 1.0 {
+                return Err(cx.err(c, "max_eccentric_velocity_force_multiplier must exceed 1"));
+            }
+        }
+        let optional = |c: Node, names: [&str; 3]| -> Result<Option<[f64; 3]>, IoError> {
+            let v: Vec<Option<f64>> = names.iter().map(|n| cx.scalar(c, n)).collect::<Result<_, _>>()?;
+            match v.as_slice() {
+                [Some(a), Some(b), Some(d)] => Ok(Some([*a, *b, *d])),
+                [None, None, None] => Ok(None),
+                _ => Err(cx.err(c, &format!("give all of {} or none", names.join(", ")))),
+            }
+        };
+        if let Some(c) = cx.child(f, "FiberForceLengthCurve") {
+            let e0 = cx.scalar_or(c, "strain_at_zero_force", 0.0)?;
+            let e1 = cx.scalar_or(c, "strain_at_one_norm_force", 0.7)?;
+            if e1 <= e0 {
+                return Err(cx.err(c, "strain_at_one_norm_force must exceed strain_at_zero_force"));
+            }
+            curves.passive = match optional(c, ["stiffness_at_low_force", "stiffness_at_one_norm_force", "curviness"])? {
+                Some([k_low, k_iso, curviness]) => FiberForceLength {
+                    strain_at_zero_force: e0,
+                    strain_at_one_norm_force: e1,
+                    stiffness_at_low_force: k_low,
+                    stiffness_at_one_norm_force: k_iso,
+                    curviness,
+                },
+                None => FiberForceLength::fitted(e0, e1),
+            };
+        }
+        if let Some(c) = cx.child(f, "TendonForceLengthCurve") {
+            let e0 = cx.scalar_or(c, "strain_at_one_norm_force", 0.049)?;
+            if e0 <= 0.0 {
+                return Err(cx.err(c, "strain_at_one_norm_force must be positive"));
+            }
+            curves.tendon = match optional(c, ["stiffness_at_one_norm_force", "norm_force_at_toe_end", "curviness"])? {
+                Some([k_iso, f_toe, curviness]) => TendonForceLength {
+                    strain_at_one_norm_force: e0,
+                    stiffness_at_one_norm_force: k_iso,
+                    norm_force_at_toe_end: f_toe,
+                    curviness,
+                },
+                None => TendonForceLength::fitted(e0),
+            };
+        }
+        Ok(curves)
     }
 
     fn path_point(&self, system: &Musculoskeletal, p: Node) -> Result<PathPoint, IoError> {

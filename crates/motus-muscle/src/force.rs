@@ -12,6 +12,8 @@
 //!   `l̃ > 1`, else 0; tendon exponential toe to `F_toe = 0.33` then linear, continuous in
 //!   slope; force-velocity from the paper's eq. 6 solved for the multiplier, with the maximum
 //!   shortening velocity scaled by `0.25 + 0.75 a`.
+//! - **Millard et al. 2013** ([`crate::millard`]), as in OpenSim's
+//!   `Millard2012EquilibriumMuscle`, with fiber damping.
 //! - **De Groote et al. 2016** (Ann Biomed Eng 44:2922-2936, supplement), with OpenSim 4's
 //!   corrected constants (`b₁₁`, `c₂ = c₃ = 0.2`, `d₁`, `d₄` chosen so the curves pass through
 //!   (1, 1), (1, 0) and (0, 1)): three Gaussian-like active terms, an exponential passive
@@ -82,6 +84,7 @@ impl MuscleCurves {
     pub fn active_force_length(&self, l: f64) -> f64 {
         match *self {
             MuscleCurves::Thelen2003 { kshape_active, .. } => (-(l - 1.0).powi(2) / kshape_active).exp(),
+            MuscleCurves::Millard2012(m) => m.active.eval(l).0,
             MuscleCurves::DeGroote2016 { active_force_width_scale, .. } => {
                 let x = (l - 1.0) / active_force_width_scale + 1.0;
                 DG_B.iter().map(|b| b[0] * (-0.5 * (x - b[1]).powi(2) / (b[2] + b[3] * x).powi(2)).exp()).sum()
@@ -99,6 +102,7 @@ impl MuscleCurves {
                     0.0
                 }
             }
+            MuscleCurves::Millard2012(m) => m.passive.eval(l).0,
             MuscleCurves::DeGroote2016 { passive_strain, .. } => {
                 let offset = (DG_KPE * (DG_MIN_FIBER - 1.0) / passive_strain).exp();
                 ((DG_KPE * (l - 1.0) / passive_strain).exp() - offset) / (DG_KPE.exp() - offset)
@@ -123,6 +127,7 @@ impl MuscleCurves {
                     0.0
                 }
             }
+            MuscleCurves::Millard2012(m) => m.tendon.eval(l).0,
             MuscleCurves::DeGroote2016 { tendon_strain, .. } => {
                 let kt = ((1.0 + DG_C[2]) / DG_C[0]).ln() / (1.0 + tendon_strain - DG_C[1]);
                 DG_C[0] * (kt * (l - DG_C[1])).exp() - DG_C[2]
@@ -143,6 +148,7 @@ impl MuscleCurves {
                     (k * flen + flen - 1.0) / (k + flen - 1.0)
                 }
             }
+            MuscleCurves::Millard2012(m) => m.velocity.eval(v).0,
             MuscleCurves::DeGroote2016 { .. } => {
                 let t = DG_D[1] * v + DG_D[2];
                 DG_D[0] * (t + (t * t + 1.0).sqrt()).ln() + DG_D[3]
@@ -153,6 +159,7 @@ impl MuscleCurves {
     fn damping(&self) -> f64 {
         match *self {
             MuscleCurves::DeGroote2016 { fiber_damping, .. } => fiber_damping,
+            MuscleCurves::Millard2012(m) => m.fiber_damping,
             MuscleCurves::Thelen2003 { .. } => 0.0,
         }
     }
@@ -184,7 +191,11 @@ impl Muscle {
         let fal = c.active_force_length(fiber_length / l0);
         let fpe = c.passive_force_length(fiber_length / l0);
         let fv = c.force_velocity(v_norm, activation);
-        let fiber_force = self.max_isometric_force * (activation * fal * fv + fpe + c.damping() * v_norm);
+        let mut fiber_force = self.max_isometric_force * (activation * fal * fv + fpe + c.damping() * v_norm);
+        if matches!(c, MuscleCurves::Millard2012(_)) {
+            // Millard's fibers cannot push (OpenSim clamps the damped fiber force at zero).
+            fiber_force = fiber_force.max(0.0);
+        }
         FiberState {
             fiber_length,
             pennation_angle: sin.asin(),
@@ -237,7 +248,8 @@ impl MuscleCurves {
     /// Normalized fiber velocity at which the active fiber force `a f_L f_V` equals `force`
     /// (normalized by `F₀`): the inverse of the force-velocity relation. Thelen 2003 uses the
     /// paper's eq. 6 with OpenSim's linear extrapolation beyond `f_V ≤ 0` and
-    /// `f_V ≥ 0.95 F_len`; De Groote 2016 its closed-form inverse.
+    /// `f_V ≥ 0.95 F_len`; De Groote 2016 its closed-form inverse; Millard 2012 bisection on
+    /// its curve within `[−1, 1]`.
     pub fn force_velocity_inverse(&self, force: f64, a: f64, fal: f64) -> f64 {
         match *self {
             MuscleCurves::Thelen2003 { af, flen, .. } => {
@@ -258,6 +270,10 @@ impl MuscleCurves {
             MuscleCurves::DeGroote2016 { .. } => {
                 let fv = force / (a * fal);
                 (((fv - DG_D[3]) / DG_D[0]).sinh() - DG_D[2]) / DG_D[1]
+            }
+            MuscleCurves::Millard2012(m) => {
+                let fv = force / (a * fal);
+                bisect(|v| m.velocity.eval(v).0 - fv, -1.0, 1.0)
             }
         }
     }

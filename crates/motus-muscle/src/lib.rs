@@ -11,6 +11,7 @@ pub mod ellipsoid;
 pub mod force;
 mod geom;
 pub mod length;
+pub mod millard;
 pub mod muscle;
 pub mod musculoskeletal;
 pub mod path;

@@ -42,6 +42,8 @@ pub enum MuscleCurves {
         /// Maximum normalized lengthening force (`Flen`).
         flen: f64,
     },
+    /// Millard et al. (2013) quintic Bézier curves.
+    Millard2012(crate::millard::MillardCurves),
     /// De Groote et al. (2016) curves.
     DeGroote2016 {
         /// Horizontal scale of the active force-length curve (`active_force_width_scale`).
@@ -77,8 +79,7 @@ pub struct Muscle {
     pub name: String,
     /// Force model family.
     pub kind: MuscleKind,
-    /// The curves used for forces (Millard 2012 muscles use De Groote 2016 curves with their
-    /// strains, as OpenSim Moco's muscle replacement does).
+    /// The curves used for forces.
     pub curves: MuscleCurves,
     /// The element type in the source file (differs from `kind` when mapped to the closest
     /// supported model).

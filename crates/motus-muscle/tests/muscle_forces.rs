@@ -3,6 +3,7 @@
 //! at lengthening and shortening speeds; first-order activation dynamics; and the curves'
 //! defining properties from the papers.
 
+use motus_muscle::millard::{ActiveForceLength, FiberForceLength, ForceVelocity, MillardCurves, TendonForceLength};
 use motus_muscle::{activation_rate, GeometryPath, Muscle, MuscleCurves, MuscleKind};
 use serde_json::Value;
 
@@ -28,6 +29,10 @@ fn muscle(case: &Value) -> Muscle {
                 af: f(&p["Af"]),
                 flen: f(&p["Flen"]),
             },
+        ),
+        "Millard2012" => (
+            MuscleKind::Millard2012,
+            MuscleCurves::Millard2012(MillardCurves { fiber_damping: f(&p["fiber_damping"]), ..MillardCurves::default() }),
         ),
         _ => (
             MuscleKind::DeGroote2016,
@@ -100,7 +105,7 @@ fn activation_dynamics_match_opensim() {
 
 #[test]
 fn curves_have_the_papers_anchor_points() {
-    for c in [MuscleCurves::THELEN_DEFAULT, MuscleCurves::DEGROOTE_DEFAULT] {
+    for c in [MuscleCurves::THELEN_DEFAULT, MuscleCurves::DEGROOTE_DEFAULT, MuscleCurves::Millard2012(MillardCurves::default())] {
         assert!((c.active_force_length(1.0) - 1.0).abs() < 1e-12, "{c:?}: f_L(1) = 1");
         assert!((c.force_velocity(0.0, 1.0) - 1.0).abs() < 1e-12, "{c:?}: f_V(0) = 1");
         assert!(c.force_velocity(-1.0, 1.0).abs() < 1e-12, "{c:?}: f_V(-1) = 0");
@@ -108,11 +113,13 @@ fn curves_have_the_papers_anchor_points() {
         let strain = match c {
             MuscleCurves::Thelen2003 { fmax_tendon_strain, .. } => fmax_tendon_strain,
             MuscleCurves::DeGroote2016 { tendon_strain, .. } => tendon_strain,
+            MuscleCurves::Millard2012(m) => m.tendon.strain_at_one_norm_force,
         };
         assert!((c.tendon_force_length(1.0 + strain) - 1.0).abs() < 1e-9, "{c:?}: f_T(1 + ε₀) = 1");
         let passive = match c {
             MuscleCurves::Thelen2003 { fmax_muscle_strain, .. } => fmax_muscle_strain,
             MuscleCurves::DeGroote2016 { passive_strain, .. } => passive_strain,
+            MuscleCurves::Millard2012(m) => m.passive.strain_at_one_norm_force,
         };
         assert!((c.passive_force_length(1.0 + passive) - 1.0).abs() < 1e-9, "{c:?}: f_PE(1 + ε₀ᴹ) = 1");
         let mut last = -1.0;
@@ -158,5 +165,66 @@ fn degroote_equilibrium_velocity_balances_tendon_and_fiber() {
             assert!((along_fiber - s.tendon_force).abs() < 1e-9 * m.max_isometric_force, "damping {damping}: {s:?}");
             assert!(s.fiber_velocity.abs() < m.max_contraction_velocity * m.optimal_fiber_length * 1.5);
         }
+    }
+}
+
+#[test]
+fn millard_curves_match_opensim() {
+    let g = golden();
+    for entry in g["millard_curves"].as_array().unwrap() {
+        let p = &entry["parameters"];
+        let v = |k: &str, i: usize| f(&p[k][i]);
+        let active = ActiveForceLength {
+            min_norm_active_fiber_length: v("active", 0),
+            transition_norm_fiber_length: v("active", 1),
+            max_norm_active_fiber_length: v("active", 2),
+            shallow_ascending_slope: v("active", 3),
+            minimum_value: v("active", 4),
+        };
+        let velocity = ForceVelocity {
+            concentric_slope_at_vmax: v("velocity", 0),
+            concentric_slope_near_vmax: v("velocity", 1),
+            isometric_slope: v("velocity", 2),
+            eccentric_slope_at_vmax: v("velocity", 3),
+            eccentric_slope_near_vmax: v("velocity", 4),
+            max_eccentric_velocity_force_multiplier: v("velocity", 5),
+            concentric_curviness: v("velocity", 6),
+            eccentric_curviness: v("velocity", 7),
+        };
+        let passive = FiberForceLength {
+            strain_at_zero_force: v("passive", 0),
+            strain_at_one_norm_force: v("passive", 1),
+            stiffness_at_low_force: v("passive", 2),
+            stiffness_at_one_norm_force: v("passive", 3),
+            curviness: v("passive", 4),
+        };
+        let tendon = TendonForceLength {
+            strain_at_one_norm_force: v("tendon", 0),
+            stiffness_at_one_norm_force: v("tendon", 1),
+            norm_force_at_toe_end: v("tendon", 2),
+            curviness: v("tendon", 3),
+        };
+        if entry["label"] == "default" {
+            assert_eq!(active, ActiveForceLength::default());
+            assert_eq!(velocity, ForceVelocity::default());
+            assert!((passive.stiffness_at_one_norm_force - FiberForceLength::default().stiffness_at_one_norm_force).abs() < 1e-12);
+            assert!((tendon.stiffness_at_one_norm_force - TendonForceLength::default().stiffness_at_one_norm_force).abs() < 1e-12);
+        }
+        let mut worst = [0.0f64; 2];
+        for (key, eval) in [
+            ("active", &(|x: f64| active.eval(x)) as &dyn Fn(f64) -> (f64, f64)),
+            ("velocity", &|x: f64| velocity.eval(x)),
+            ("passive", &|x: f64| passive.eval(x)),
+            ("tendon", &|x: f64| tendon.eval(x)),
+        ] {
+            for s in entry[key].as_array().unwrap() {
+                let (y, dy) = eval(f(&s[0]));
+                worst[0] = worst[0].max((y - f(&s[1])).abs());
+                worst[1] = worst[1].max((dy - f(&s[2])).abs() / f(&s[2]).abs().max(1.0));
+                assert!((y - f(&s[1])).abs() < 1e-12, "{} {key} at {}: {y} vs {}", entry["label"], s[0], s[1]);
+                assert!((dy - f(&s[2])).abs() < 1e-9 * f(&s[2]).abs().max(1.0), "{} {key}' at {}: {dy} vs {}", entry["label"], s[0], s[2]);
+            }
+        }
+        eprintln!("Millard curves ({}): values {:.1e}, slopes {:.1e}", entry["label"], worst[0], worst[1]);
     }
 }
