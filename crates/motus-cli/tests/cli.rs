@@ -254,3 +254,26 @@ fn eval_computes_muscle_forces_and_their_generalized_forces() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("activation must be in [0, 1]"), "{}", stderr(&o));
 }
+
+#[test]
+fn converted_osim_models_give_identical_eval_results() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let golden: Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("tests/golden/opensim_arm26.json")).unwrap()).unwrap();
+    let input = json!({
+        "quantities": ["mass_matrix", "inverse_dynamics", "marker_positions", "muscle_lengths", "muscle_speeds", "moment_arms",
+                       "tension_moment_arms", "muscle_forces"],
+        "states": [{"q": golden["poses"][1]["q"], "v": {"r_elbow_flex": 0.7}, "a": {"r_shoulder_elev": 1.0},
+                    "activations": {"BIClong": 0.4}}]
+    });
+    std::fs::write(dir.path().join("in.json"), input.to_string()).unwrap();
+    let osim = root.join("tests/models/opensim/arm26.osim");
+    let o = motus(&["model", "convert", osim.to_str().unwrap(), "arm26.toml"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("6 muscles"), "{}", String::from_utf8_lossy(&o.stdout));
+    let a = motus(&["eval", osim.to_str().unwrap(), "--input", "in.json"], dir.path());
+    let b = motus(&["eval", "arm26.toml", "--input", "in.json"], dir.path());
+    assert!(a.status.success() && b.status.success(), "{} {}", stderr(&a), stderr(&b));
+    assert_eq!(a.stdout, b.stdout, "the .osim and its Motus TOML conversion give byte-identical results");
+}

@@ -226,3 +226,30 @@ fn torus_two_point_paths_match_opensim_to_its_solver_tolerance() {
     eprintln!("torus: {n} cases ({wrapped} wrapped), worst relative difference {worst:.2e}");
     assert!(wrapped > 20 && worst < 1e-4, "{worst}");
 }
+
+#[test]
+fn ellipsoid_with_equal_radii_follows_the_great_circle() {
+    use motus_muscle::ellipsoid::wrap_ellipsoid;
+    use motus_muscle::sphere::wrap_sphere;
+    use motus_muscle::WrapMethod;
+    let r = 0.03;
+    let cases = [
+        (Vector3::new(-0.06, 0.012, 0.009), Vector3::new(0.045, 0.006, -0.012)),
+        (Vector3::new(-0.05, -0.02, 0.01), Vector3::new(0.04, 0.03, 0.0)),
+    ];
+    for (p1, p2) in cases {
+        let (_, s) = wrap_sphere(r, Quadrant::All, &p1, &p2);
+        let s = s.unwrap();
+        for method in [WrapMethod::Hybrid, WrapMethod::Midpoint] {
+            let (code, e) = wrap_ellipsoid([r, r, r], Quadrant::All, method, &p1, &p2);
+            assert_eq!(code, WrapCode::Mandatory);
+            let e = e.unwrap();
+            let (ls, le) = ((s.r1 - p1).norm() + s.length + (p2 - s.r2).norm(), (e.r1 - p1).norm() + e.length + (p2 - e.r2).norm());
+            // the ellipsoid's surface path is a polyline with 1 mm chords: its shortfall is
+            // about L Δφ²/24 with Δφ = 1 mm / r
+            let chord_error = s.length * (0.001 / r).powi(2) / 24.0;
+            assert!((ls - le).abs() < 2.0 * chord_error + 1e-7, "{method:?}: sphere {ls} vs ellipsoid {le} (chord error {chord_error:.1e})");
+            assert!((e.r1 - s.r1).norm() < 1e-5 && (e.r2 - s.r2).norm() < 1e-5, "{method:?}: same tangent points");
+        }
+    }
+}
