@@ -1,5 +1,8 @@
-//! The two simple Hill laws of the seed studies.
+//! The simple muscle models of the seed studies.
 //!
+//! - [`Seed002Geometry`], seed 002 §2.6.1: the six muscle lengths of the sagittal arm as
+//!   closed-form functions of the shoulder and elbow angles (its eq. 1), `W = ∂l/∂θ` (eq. 4)
+//!   and the joint torques `T = −W F` (eq. 8).
 //! - [`ViscoHill`], seed 002 (wheelchair propulsion, §2.6.2, eqs. 9-12):
 //!   `f = p (1 − c v) α f₀ − p c₀ v` with `p = 0.9 l₀ / (0.9 l₀ + |v|)` and
 //!   `c = 0.25 / (0.9 l₀)` for `v ≥ 0`, `2.25 / (0.9 l₀)` for `v < 0`, where `v` is the
@@ -11,6 +14,55 @@
 //!   `(1 − l̇/v_max) / (1 + l̇/(κ v_max))` with `κ = 0.25` when shortening (`l̇ < 0`, zero at
 //!   `l̇ = v_max < 0`) and `1 + 0.8 l̇ / (l̇ + κ |v_max|)` when lengthening (tending to 1.8),
 //!   and the parallel spring acts only when stretched beyond `l₀`.
+
+/// The attachment parameters of seed 002's eq. 1 (m): for each of AD, PD, PM, LBB, LOTB and
+/// LATB the two distances `(x̌₁, x̌₂)` of its table 2, and the upper-arm length `L₁`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Seed002Geometry {
+    /// `(ǎ₁, ǎ₂)`, `(b̌₁, b̌₂)`, …, `(f̌₁, f̌₂)` in the order AD, PD, PM, LBB, LOTB, LATB.
+    pub attachments: [[f64; 2]; 6],
+    /// Upper-arm length L₁ (m).
+    pub upper_arm_length: f64,
+}
+
+impl Seed002Geometry {
+    /// Muscle names in equation order.
+    pub const MUSCLES: [&'static str; 6] = ["AD", "PD", "PM", "LBB", "LOTB", "LATB"];
+
+    /// Muscle lengths `l₁ … l₆` (m) at shoulder and elbow angles `θ = [θ₁, θ₂]` (rad), eq. 1.
+    pub fn lengths<T: Real>(&self, theta: [T; 2]) -> [T; 6] {
+        let [a, b, c, d, e, f] = self.attachments.map(|[x, y]| [T::c(x), T::c(y)]);
+        let l1 = T::c(self.upper_arm_length);
+        let two = T::c(2.0);
+        let (s1, c2, c12) = (theta[0].sin(), theta[1].cos(), (theta[0] + theta[1]).cos());
+        [
+            (a[0] * a[0] + a[1] * a[1] - two * a[0] * a[1] * s1).sqrt(),
+            (b[0] * b[0] + b[1] * b[1] + two * b[0] * b[1] * s1).sqrt(),
+            (c[0] * c[0] + c[1] * c[1] - two * c[0] * c[1] * s1).sqrt(),
+            (d[0] * d[0] + d[1] * d[1] + l1 * l1 - two * d[0] * l1 * s1 + two * d[1] * l1 * c2 + two * d[0] * d[1] * c12).sqrt(),
+            (e[0] * e[0] + e[1] * e[1] + l1 * l1 + two * e[0] * l1 * s1 - two * e[1] * l1 * c2 + two * e[0] * e[1] * c12).sqrt(),
+            (f[0] * f[0] + f[1] * f[1] - two * f[0] * f[1] * c2).sqrt(),
+        ]
+    }
+
+    /// `W[i][j] = ∂lⱼ/∂θᵢ` (eq. 4), by forward-mode automatic differentiation.
+    pub fn w(&self, theta: [f64; 2]) -> [[f64; 6]; 2] {
+        let mut w = [[0.0; 6]; 2];
+        for (i, row) in w.iter_mut().enumerate() {
+            let t = [0, 1].map(|k| num_dual::Dual64::new(theta[k], if k == i { 1.0 } else { 0.0 }));
+            for (j, l) in self.lengths(t).iter().enumerate() {
+                row[j] = l.eps;
+            }
+        }
+        w
+    }
+
+    /// Joint torques `T = −W F` (N·m) from the muscle tensions `F` (N), eq. 8.
+    pub fn torques(&self, theta: [f64; 2], forces: [f64; 6]) -> [f64; 2] {
+        let w = self.w(theta);
+        [0, 1].map(|i| -(0..6).map(|j| w[i][j] * forces[j]).sum::<f64>())
+    }
+}
 
 /// Seed 002's visco-elastic Hill law.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,6 +96,8 @@ impl ViscoHill {
         p * (1.0 - self.c(v) * v) * a * self.max_force - p * self.viscosity * v
     }
 }
+
+use motus_core::Real;
 
 const KAPPA: f64 = 0.25;
 

@@ -39,3 +39,40 @@ fn seed004_law_has_its_plotted_shape() {
         last = fv;
     }
 }
+
+#[test]
+fn seed002_geometry_derivatives_and_torques() {
+    use motus_muscle::seed_models::Seed002Geometry;
+    // Illustrative attachment distances (m), not the seed's table 2: the test checks the
+    // equations, not the anatomy.
+    let g = Seed002Geometry {
+        attachments: [[0.04, 0.12], [0.05, 0.11], [0.06, 0.10], [0.03, 0.04], [0.03, 0.025], [0.15, 0.03]],
+        upper_arm_length: 0.31,
+    };
+    let theta = [0.6, 1.1];
+    let w = g.w(theta);
+    let h = 1e-6;
+    for i in 0..2 {
+        let (mut up, mut down) = (theta, theta);
+        up[i] += h;
+        down[i] -= h;
+        let (lu, ld) = (g.lengths(up), g.lengths(down));
+        for j in 0..6 {
+            let fd = (lu[j] - ld[j]) / (2.0 * h);
+            assert!((w[i][j] - fd).abs() < 1e-8, "W[{i}][{j}] {} vs {fd}", w[i][j]);
+        }
+    }
+    assert_eq!(w[1][0], 0.0, "AD does not cross the elbow");
+    assert_eq!(w[0][5], 0.0, "LATB does not cross the shoulder");
+    let l = g.lengths(theta);
+    let expected_latb = (0.15f64 * 0.15 + 0.03 * 0.03 - 2.0 * 0.15 * 0.03 * 1.1f64.cos()).sqrt();
+    assert!((l[5] - expected_latb).abs() < 1e-15);
+    let f = [100.0, 0.0, 0.0, 0.0, 0.0, 50.0];
+    let t = g.torques(theta, f);
+    assert!((t[0] + w[0][0] * 100.0).abs() < 1e-12 && (t[1] + w[1][5] * 50.0).abs() < 1e-12, "T = −W F");
+    // virtual work: T·δθ + F·δl = 0 (eq. 5)
+    let dtheta = [1e-7, -2e-7];
+    let l2 = g.lengths([theta[0] + dtheta[0], theta[1] + dtheta[1]]);
+    let work = t[0] * dtheta[0] + t[1] * dtheta[1] + (0..6).map(|j| f[j] * (l2[j] - l[j])).sum::<f64>();
+    assert!(work.abs() < 1e-10, "{work}");
+}
