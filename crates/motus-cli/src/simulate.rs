@@ -3,7 +3,6 @@
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use motus_core::{forward_kinematics, kinetic_energy, potential_energy, Data, Integrator, Simulator};
-use std::fmt::Write;
 use std::path::PathBuf;
 
 /// Integration schemes.
@@ -112,22 +111,23 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         t = t1;
         rows.push((t, y.clone(), energy(&mut data, &y)));
     }
-    let mut sto = String::new();
-    let _ = writeln!(sto, "{}_simulation\nversion=1\nnRows={}\nnColumns={}\ninDegrees=no\nendheader", model.name, rows.len(), 1 + nq + nv + 1);
-    let header: Vec<String> = std::iter::once("time".to_string())
-        .chain(model.q_names.iter().cloned())
+    let labels: Vec<String> = model
+        .q_names
+        .iter()
+        .cloned()
         .chain(model.v_names.iter().map(|n| format!("{n}_speed")))
         .chain(std::iter::once("total_energy_J".to_string()))
         .collect();
-    let _ = writeln!(sto, "{}", header.join("\t"));
+    let mut table = motus_io::table::Table::new(format!("{}_simulation", model.name), labels);
+    table.in_degrees = Some(false);
+    let mut row = Vec::with_capacity(nq + nv + 1);
     for (t, y, e) in &rows {
-        let _ = write!(sto, "{t:.6}");
-        for x in y {
-            let _ = write!(sto, "\t{x:.10e}");
-        }
-        let _ = writeln!(sto, "\t{e:.10e}");
+        row.clear();
+        row.extend_from_slice(y);
+        row.push(*e);
+        table.push_row(*t, &row);
     }
-    motus_io::atomic::write_atomic(&args.output, sto.as_bytes())?;
+    motus_io::table::write_table(&table, &args.output)?;
     let (e0, e1) = (rows[0].2, rows[rows.len() - 1].2);
     println!("simulated {} for {:.3} s: {} steps ({} rejected), {} dynamics evaluations", model.name, t, stats.steps, stats.rejected, stats.evaluations);
     println!("total energy {e0:.6} J -> {e1:.6} J (change {:.3e} J)", e1 - e0);

@@ -7,6 +7,7 @@
 //! - [`model_toml`]: the Motus model format (read and written losslessly),
 //! - [`urdf`]: URDF import,
 //! - [`osim`]: OpenSim 4 model and marker-set import (with muscles),
+//! - [`table`]: `.sto`, `.mot`, `.trc` and CSV time series,
 //! - [`atomic`]: writes that never leave a partial file behind.
 //!
 //! [`load_model`] picks the reader from the file extension, or a built-in model for
@@ -19,6 +20,7 @@ pub mod error;
 pub mod model_toml;
 pub mod muscle_toml;
 pub mod osim;
+pub mod table;
 pub mod urdf;
 
 pub use error::IoError;
