@@ -1,5 +1,6 @@
 //! Time series tables: OpenSim `.sto` and `.mot` (OpenSim 3 and 4 headers, `inDegrees`),
-//! `.trc` marker files (units from the header, converted to metres), and CSV.
+//! `.trc` marker files (units from the header, converted to metres), `.anc` analog files
+//! (EMG), and CSV.
 //!
 //! A [`Table`] holds a time column and named scalar columns. Marker tables name their
 //! columns `MARKER.x`, `MARKER.y`, `MARKER.z` (m); missing marker samples are NaN.
@@ -97,8 +98,60 @@ pub fn read_table(path: &Path) -> Result<Table, IoError> {
         Some("sto") | Some("mot") => parse_storage(&text, path),
         Some("trc") => parse_trc(&text, path),
         Some("csv") => parse_csv(&text, path),
-        _ => Err(IoError::UnknownFormat { path: path.to_path_buf(), expected: ".sto, .mot, .trc or .csv" }),
+        Some("anc") => parse_anc(&text, path),
+        _ => Err(IoError::UnknownFormat { path: path.to_path_buf(), expected: ".sto, .mot, .trc, .anc or .csv" }),
     }
+}
+
+/// Parses a Motion Analysis `.anc` analog file (e.g. raw EMG): header `key:\tvalue` pairs,
+/// then `Name`, `Rate` and `Range` rows, then a time column and one column per channel.
+/// Values are the recorded A/D counts; `Range` (mV full scale) and `BitDepth` are kept in the
+/// metadata (`Range.CHANNEL`), and a millivolt value is `count · Range / 2^(BitDepth − 1)`.
+pub fn parse_anc(text: &str, path: &Path) -> Result<Table, IoError> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut metadata = vec![];
+    let mut k = 0;
+    while k < lines.len() && !lines[k].starts_with("Name") {
+        let fields: Vec<&str> = lines[k].split('\t').map(str::trim).filter(|f| !f.is_empty()).collect();
+        for pair in fields.chunks(2) {
+            if let [key, value] = pair {
+                metadata.push((key.trim_end_matches(':').to_string(), value.to_string()));
+            }
+        }
+        k += 1;
+    }
+    if k + 2 >= lines.len() || !lines[k + 1].starts_with("Rate") || !lines[k + 2].starts_with("Range") {
+        return Err(parse_err(path, (k + 1).min(lines.len()).max(1), "expected the 'Name', 'Rate' and 'Range' rows of an .anc file".into()));
+    }
+    let row = |line: &str| -> Vec<String> { line.split('\t').skip(1).map(str::trim).filter(|f| !f.is_empty()).map(str::to_string).collect() };
+    let names = row(lines[k]);
+    let rates = row(lines[k + 1]);
+    let ranges = row(lines[k + 2]);
+    if rates.len() != names.len() || ranges.len() != names.len() {
+        return Err(parse_err(path, k + 2, format!("{} channel names but {} rates and {} ranges", names.len(), rates.len(), ranges.len())));
+    }
+    if let Some(rate) = rates.first() {
+        metadata.push(("DataRate".into(), rate.clone()));
+    }
+    for (n, r) in names.iter().zip(&ranges) {
+        metadata.push((format!("Range.{n}"), r.clone()));
+    }
+    let mut table = Table { name: path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), labels: names, time: vec![], data: vec![], in_degrees: None, metadata };
+    let n = table.ncols();
+    for (j, line) in lines.iter().enumerate().skip(k + 3) {
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        if fields.is_empty() {
+            continue;
+        }
+        if fields.len() != n + 1 {
+            return Err(parse_err(path, j + 1, format!("expected {} values (time and {n} channels), got {}", n + 1, fields.len())));
+        }
+        table.time.push(number(path, j + 1, fields[0], "time")?);
+        for (c, f) in fields[1..].iter().enumerate() {
+            table.data.push(number(path, j + 1, f, &table.labels[c])?);
+        }
+    }
+    Ok(table)
 }
 
 /// Parses OpenSim storage text (`.sto`/`.mot`, OpenSim 3 or 4 header up to `endheader`).

@@ -97,3 +97,20 @@ fn malformed_tables_name_the_line() {
         let _ = parse_storage(&text[..cut], p);
     }
 }
+
+#[test]
+fn anc_emg_file_reads_with_its_channels_and_rate() {
+    let t = read_table(&root().join("tests/data/opensim/emg_walk_raw.anc")).unwrap();
+    assert_eq!(t.ncols(), 28);
+    assert_eq!(&t.labels[18..21], ["SOL", "GAS", "TA"]);
+    assert_eq!(t.meta("DataRate"), Some("2000"));
+    assert_eq!(t.meta("Range.GAS"), Some("2500"));
+    assert_eq!(t.meta("BitDepth"), Some("16"));
+    let duration: f64 = t.meta("Duration(Sec.)").unwrap().parse().unwrap();
+    assert!((t.time[t.nrows() - 1] - t.time[0] - duration).abs() < 1e-9, "rows span the header's duration");
+    let rate = (t.nrows() - 1) as f64 / (t.time[t.nrows() - 1] - t.time[0]);
+    assert!((rate - 2000.0).abs() < 1e-6);
+    assert_eq!(t.row(0)[18], -197.0);
+    let e = motus_io::table::parse_anc("File_Type:\tx\nName\tA\tB\nRate\t10\nRange\t1\t1\n", Path::new("bad.anc")).unwrap_err().to_string();
+    assert!(e.contains("bad.anc:3:") && e.contains("2 channel names but 1 rates"), "{e}");
+}
