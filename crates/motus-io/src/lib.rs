@@ -7,7 +7,8 @@
 //! - [`model_toml`]: the Motus model format (read and written losslessly),
 //! - [`urdf`]: URDF import,
 //! - [`osim`]: OpenSim 4 model and marker-set import (with muscles),
-//! - [`table`]: `.sto`, `.mot`, `.trc` and CSV time series,
+//! - [`table`]: `.sto`, `.mot`, `.trc`, `.anc` and CSV time series,
+//! - [`c3d`]: C3D markers, analogs and force platforms (through `c3dio`),
 //! - [`atomic`]: writes that never leave a partial file behind.
 //!
 //! [`load_model`] picks the reader from the file extension, or a built-in model for
@@ -16,6 +17,7 @@
 #![warn(clippy::unwrap_used)]
 
 pub mod atomic;
+pub mod c3d;
 pub mod error;
 pub mod model_toml;
 pub mod muscle_toml;

@@ -1,0 +1,158 @@
+//! C3D motion-capture files through the `c3dio` crate: marker trajectories (converted to
+//! metres from `POINT:UNITS`; samples flagged invalid by a negative residual become NaN),
+//! analog channels (offset and scale applied) and force-platform geometry.
+
+use crate::table::Table;
+use crate::IoError;
+use std::path::Path;
+
+/// One force platform's geometry, in the lab frame of the file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForcePlatform {
+    /// The four corners (m).
+    pub corners: [[f64; 3]; 4],
+    /// `FORCE_PLATFORM:ORIGIN`: the sensor origin relative to the plate's surface centre, in
+    /// the platform frame (m).
+    pub origin: [f64; 3],
+    /// The analog channels (1-based, as in the file) of Fx, Fy, Fz, Mx, My, Mz (and more for
+    /// some plate types).
+    pub channels: Vec<usize>,
+}
+
+/// The contents of a C3D file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct C3dData {
+    /// Markers as a table with columns `NAME.x`, `NAME.y`, `NAME.z` (m).
+    pub markers: Table,
+    /// Analog channels (their units as in `ANALOG:UNITS`), at the analog rate.
+    pub analogs: Table,
+    /// Force platforms.
+    pub force_platforms: Vec<ForcePlatform>,
+}
+
+fn unit_scale(units: &str) -> f64 {
+    match units.trim() {
+        "mm" => 1e-3,
+        "cm" => 1e-2,
+        _ => 1.0,
+    }
+}
+
+/// Unlinks parameters with an empty dimension (e.g. Vicon's `EVENT:LABELS` of size 32 × 0)
+/// from the parameter section: `c3dio` 0.8 rejects them, and they hold no data. Each record's
+/// offset field points to the next record, so skipping one only lengthens the previous
+/// offset; no bytes move.
+fn drop_empty_parameters(bytes: &mut [u8]) {
+    let Some(&start_block) = bytes.first() else { return };
+    let start = (start_block as usize).saturating_sub(1) * 512;
+    let Some(&blocks) = bytes.get(start + 2) else { return };
+    let end = (start + blocks as usize * 512).min(bytes.len());
+    let little = bytes.get(start + 3) != Some(&86); // 86 = MIPS (big-endian)
+    let read16 = |b: &[u8], i: usize| -> Option<i16> {
+        let pair = [*b.get(i)?, *b.get(i + 1)?];
+        Some(if little { i16::from_le_bytes(pair) } else { i16::from_be_bytes(pair) })
+    };
+    let mut i = start + 4;
+    let mut previous_offset_at: Option<usize> = None;
+    while i + 2 <= end {
+        let name_len = (bytes[i] as i8).unsigned_abs() as usize;
+        let group = bytes[i + 1] as i8;
+        if name_len == 0 {
+            break;
+        }
+        let offset_at = i + 2 + name_len;
+        let Some(offset) = read16(bytes, offset_at) else { break };
+        let next = offset_at as i64 + offset as i64;
+        if group > 0 {
+            let j = offset_at + 2;
+            let dims = bytes.get(j + 1).copied().unwrap_or(0) as usize;
+            let empty = (0..dims).any(|d| bytes.get(j + 2 + d) == Some(&0));
+            if empty {
+                if let Some(prev) = previous_offset_at {
+                    // The last record ends the chain with offset 0; skipping it makes the
+                    // previous record the last.
+                    let combined = if offset == 0 { 0 } else { (next - prev as i64) as i16 };
+                    let b = if little { combined.to_le_bytes() } else { combined.to_be_bytes() };
+                    bytes[prev] = b[0];
+                    bytes[prev + 1] = b[1];
+                    if offset == 0 {
+                        break;
+                    }
+                    i = next as usize;
+                    continue;
+                }
+            }
+        }
+        if offset == 0 || next <= i as i64 {
+            break;
+        }
+        previous_offset_at = Some(offset_at);
+        i = next as usize;
+    }
+}
+
+/// Reads a `.c3d` file.
+pub fn read_c3d(path: &Path) -> Result<C3dData, IoError> {
+    let mut bytes = std::fs::read(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    drop_empty_parameters(&mut bytes);
+    let bad = |message: String| IoError::Parse { path: path.to_path_buf(), line: None, message };
+    let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes)).map_err(|_| bad("cannot read C3D: the file is corrupt".into()))?;
+    let c3d = parsed.map_err(|e| bad(format!("cannot read C3D: {e:?}")))?;
+    let p = &c3d.points;
+    let units: String = p.units.iter().collect();
+    let scale = unit_scale(&units);
+    let labels: Vec<String> = p.labels.iter().map(|l| l.trim().to_string()).collect();
+    if labels.len() != p.points.cols() && p.points.rows() > 0 {
+        return Err(bad(format!("{} point labels for {} points", labels.len(), p.points.cols())));
+    }
+    if c3d.analog.labels.len() != c3d.analog.analog.cols() && c3d.analog.analog.rows() > 0 {
+        return Err(bad(format!("{} analog labels for {} channels", c3d.analog.labels.len(), c3d.analog.analog.cols())));
+    }
+    let mut markers = Table::new(
+        path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+        labels.iter().flat_map(|m| ["x", "y", "z"].map(|a| format!("{m}.{a}"))).collect(),
+    );
+    markers.metadata = vec![("DataRate".into(), p.frame_rate.to_string()), ("OrigUnits".into(), units.trim().into()), ("Units".into(), "m".into())];
+    let rate = f64::from(p.frame_rate);
+    let mut row = Vec::with_capacity(markers.ncols());
+    for frame in 0..p.points.rows() {
+        row.clear();
+        for m in 0..p.points.cols() {
+            let point = p.points[frame][m];
+            for k in 0..3 {
+                row.push(if point.residual < 0.0 { f64::NAN } else { f64::from(point.point[k]) * scale });
+            }
+        }
+        let t = if rate > 0.0 { frame as f64 / rate } else { frame as f64 };
+        markers.push_row(t, &row);
+    }
+    let a = &c3d.analog;
+    let mut analogs = Table::new(markers.name.clone(), a.labels.iter().map(|l| l.trim().to_string()).collect());
+    analogs.metadata = vec![("DataRate".into(), a.rate.to_string())];
+    for (label, unit) in a.labels.iter().zip(&a.units) {
+        analogs.metadata.push((format!("Units.{}", label.trim()), unit.trim().to_string()));
+    }
+    let arate = f64::from(a.rate);
+    for s in 0..a.analog.rows() {
+        row.clear();
+        row.extend((0..a.analog.cols()).map(|c| a.analog[s][c]));
+        analogs.push_row(if arate > 0.0 { s as f64 / arate } else { s as f64 }, &row);
+    }
+    let force_platforms = c3d
+        .forces
+        .iter()
+        .map(|fp| {
+            let c = |k: usize| {
+                let v = fp.corners[k];
+                [f64::from(v[0]) * scale, f64::from(v[1]) * scale, f64::from(v[2]) * scale]
+            };
+            let o = &fp.origin;
+            ForcePlatform {
+                corners: [c(0), c(1), c(2), c(3)],
+                origin: [f64::from(o[0]) * scale, f64::from(o[1]) * scale, f64::from(o[2]) * scale],
+                channels: fp.channels.iter().map(|&c| c as usize).collect(),
+            }
+        })
+        .collect();
+    Ok(C3dData { markers, analogs, force_platforms })
+}
