@@ -96,8 +96,9 @@ pub fn read_c3d(path: &Path) -> Result<C3dData, IoError> {
     let mut bytes = std::fs::read(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
     drop_empty_parameters(&mut bytes);
     let bad = |message: String| IoError::Parse { path: path.to_path_buf(), line: None, message };
-    let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes)).map_err(|_| bad("cannot read C3D: the file is corrupt".into()))?;
-    let c3d = parsed.map_err(|e| bad(format!("cannot read C3D: {e:?}")))?;
+    let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes).map_err(|e| format!("{e:?}")))
+        .map_err(|_| bad("cannot read C3D: the file is corrupt".into()))?;
+    let c3d = parsed.map_err(|e| bad(format!("cannot read C3D: {e}")))?;
     let p = &c3d.points;
     let units: String = p.units.iter().collect();
     let scale = unit_scale(&units);
