@@ -22,6 +22,7 @@ pub mod error;
 pub mod model_toml;
 pub mod muscle_toml;
 pub mod osim;
+pub mod setup;
 pub mod table;
 pub mod urdf;
 

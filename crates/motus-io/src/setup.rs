@@ -1,0 +1,124 @@
+//! OpenSim tool setup files, read unchanged: paths are resolved against the setup file's
+//! folder (and its `results_directory` / `input_directory` where given), as OpenSim does.
+
+use crate::IoError;
+use roxmltree::{Document, Node};
+use std::path::{Path, PathBuf};
+
+/// A marker task of an IK task set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkMarkerTask {
+    /// Marker name.
+    pub name: String,
+    /// Whether it is used.
+    pub apply: bool,
+    /// Weight.
+    pub weight: f64,
+}
+
+/// Where a coordinate task's target comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CoordinateValue {
+    /// The coordinate's default value.
+    Default,
+    /// A fixed value (rad or m; OpenSim files store degrees for rotations).
+    Manual(f64),
+    /// The coordinate file's column.
+    FromFile,
+}
+
+/// A coordinate task of an IK task set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkCoordinateTask {
+    /// Coordinate name.
+    pub name: String,
+    /// Whether it is used.
+    pub apply: bool,
+    /// Weight.
+    pub weight: f64,
+    /// Target.
+    pub value: CoordinateValue,
+}
+
+/// An `InverseKinematicsTool` setup.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkSetup {
+    /// Model file.
+    pub model_file: Option<PathBuf>,
+    /// Marker file (`.trc`).
+    pub marker_file: PathBuf,
+    /// Coordinate file, when given.
+    pub coordinate_file: Option<PathBuf>,
+    /// Time range (s).
+    pub time_range: [f64; 2],
+    /// Output motion file.
+    pub output_motion_file: PathBuf,
+    /// Solver accuracy.
+    pub accuracy: f64,
+    /// Marker tasks.
+    pub marker_tasks: Vec<IkMarkerTask>,
+    /// Coordinate tasks.
+    pub coordinate_tasks: Vec<IkCoordinateTask>,
+}
+
+fn text<'a>(n: Node<'a, '_>, tag: &str) -> Option<&'a str> {
+    n.children().find(|c| c.has_tag_name(tag)).and_then(|c| c.text()).map(str::trim).filter(|t| !t.is_empty() && *t != "Unassigned")
+}
+
+/// Reads an `InverseKinematicsTool` setup file.
+pub fn read_ik_setup(path: &Path) -> Result<IkSetup, IoError> {
+    let source = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    let doc = Document::parse(&source)
+        .map_err(|e| IoError::Parse { path: path.to_path_buf(), line: Some(e.pos().row as usize), message: format!("malformed XML: {e}") })?;
+    let err = |n: Node, message: String| IoError::Parse { path: path.to_path_buf(), line: Some(doc.text_pos_at(n.range().start).row as usize), message };
+    let Some(tool) = doc.descendants().find(|n| n.has_tag_name("InverseKinematicsTool")) else {
+        return Err(err(doc.root_element(), "expected an <InverseKinematicsTool>".into()));
+    };
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let input = text(tool, "input_directory").map(|d| dir.join(d)).unwrap_or_else(|| dir.clone());
+    let results = text(tool, "results_directory").map(|d| dir.join(d)).unwrap_or_else(|| dir.clone());
+    let number = |n: Node, tag: &str, default: f64| -> Result<f64, IoError> {
+        match text(n, tag) {
+            None => Ok(default),
+            Some(t) if t.eq_ignore_ascii_case("inf") => Ok(f64::INFINITY),
+            Some(t) => t.parse().map_err(|_| err(n, format!("<{tag}> '{t}' is not a number"))),
+        }
+    };
+    let flag = |n: Node, tag: &str| text(n, tag).is_none_or(|t| t == "true" || t == "1");
+    let marker_file = text(tool, "marker_file").ok_or_else(|| err(tool, "missing <marker_file>".into()))?;
+    let range = text(tool, "time_range").unwrap_or("0 inf");
+    let bounds: Vec<f64> = range
+        .split_whitespace()
+        .map(|v| if v.eq_ignore_ascii_case("inf") { Ok(f64::INFINITY) } else { v.parse::<f64>() })
+        .collect::<Result<_, _>>()
+        .map_err(|_| err(tool, format!("<time_range> '{range}' must be two numbers")))?;
+    let [t0, t1] = bounds.as_slice() else { return Err(err(tool, format!("<time_range> '{range}' must be two numbers"))) };
+    let mut marker_tasks = vec![];
+    let mut coordinate_tasks = vec![];
+    if let Some(set) = tool.descendants().find(|n| n.has_tag_name("IKTaskSet")) {
+        for t in set.descendants().filter(|n| n.has_tag_name("IKMarkerTask")) {
+            let name = t.attribute("name").ok_or_else(|| err(t, "IKMarkerTask without a name".into()))?.to_string();
+            marker_tasks.push(IkMarkerTask { name, apply: flag(t, "apply"), weight: number(t, "weight", 1.0)? });
+        }
+        for t in set.descendants().filter(|n| n.has_tag_name("IKCoordinateTask")) {
+            let name = t.attribute("name").ok_or_else(|| err(t, "IKCoordinateTask without a name".into()))?.to_string();
+            let value = match text(t, "value_type").unwrap_or("default_value") {
+                "default_value" => CoordinateValue::Default,
+                "manual_value" => CoordinateValue::Manual(number(t, "value", 0.0)?),
+                "from_file" => CoordinateValue::FromFile,
+                other => return Err(err(t, format!("value_type '{other}' must be default_value, manual_value or from_file"))),
+            };
+            coordinate_tasks.push(IkCoordinateTask { name, apply: flag(t, "apply"), weight: number(t, "weight", 1.0)?, value });
+        }
+    }
+    Ok(IkSetup {
+        model_file: text(tool, "model_file").map(|m| dir.join(m)),
+        marker_file: input.join(marker_file),
+        coordinate_file: text(tool, "coordinate_file").map(|c| input.join(c)),
+        time_range: [*t0, *t1],
+        output_motion_file: results.join(text(tool, "output_motion_file").unwrap_or("ik.mot")),
+        accuracy: number(tool, "accuracy", 1e-5)?,
+        marker_tasks,
+        coordinate_tasks,
+    })
+}
