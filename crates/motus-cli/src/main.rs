@@ -1,6 +1,7 @@
 //! The `motus` command-line tool.
 
 mod eval;
+mod ik;
 mod info;
 mod simulate;
 
@@ -9,7 +10,7 @@ use std::process::ExitCode;
 
 /// Motus: virtual experiments on human motion.
 ///
-/// Models are given as a file (`.toml` Motus model, `.urdf`) or as `builtin:NAME`
+/// Models are given as a file (`.osim` OpenSim model, `.toml` Motus model, `.urdf`) or as `builtin:NAME`
 /// (`builtin:arm2`, `builtin:human40`). Units are SI throughout: metres, kilograms,
 /// seconds, radians, newtons.
 #[derive(Parser, Debug)]
@@ -23,6 +24,8 @@ struct Cli {
 enum Command {
     /// Evaluate model quantities (mass matrix, inverse/forward dynamics, poses, ...) at given states.
     Eval(eval::EvalArgs),
+    /// Inverse kinematics from an OpenSim InverseKinematicsTool setup file (.mot and marker errors out).
+    Ik(ik::IkArgs),
     /// Simulate a model falling under gravity with optional joint damping; writes a .sto file.
     Simulate(simulate::SimulateArgs),
     /// Inspect and convert models.
@@ -37,6 +40,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Eval(args) => eval::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Ik(args) => ik::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

@@ -277,3 +277,29 @@ fn converted_osim_models_give_identical_eval_results() {
     assert!(a.status.success() && b.status.success(), "{} {}", stderr(&a), stderr(&b));
     assert_eq!(a.stdout, b.stdout, "the .osim and its Motus TOML conversion give byte-identical results");
 }
+
+#[test]
+fn ik_runs_an_opensim_setup_and_writes_opensim_files() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let setup = root.join("tests/data/opensim/gait10dof_Setup_IK.xml");
+    let model = root.join("tests/models/opensim/gait10dof18musc_subject01.osim");
+    let trc = root.join("tests/data/opensim/gait10dof_walk.trc");
+    let o = motus(
+        &["ik", setup.to_str().unwrap(), "--model", model.to_str().unwrap(), "--markers", trc.to_str().unwrap(), "--output", "walk_ik.mot"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let ours = motus_io::table::read_table(&dir.path().join("walk_ik.mot")).unwrap();
+    let golden = motus_io::table::read_table(&root.join("tests/golden/opensim_ik_gait10dof.mot")).unwrap();
+    assert_eq!(ours.labels, golden.labels, "OpenSim's columns, in its order");
+    assert_eq!(ours.nrows(), golden.nrows());
+    assert_eq!(ours.in_degrees, Some(true));
+    let worst = ours.data.iter().zip(&golden.data).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(worst < 0.2, "within 0.2 deg (or m) of OpenSim everywhere: {worst}");
+    let errors = motus_io::table::read_table(&dir.path().join("walk_ik_marker_errors.sto")).unwrap();
+    assert_eq!(errors.labels, ["total_squared_error", "marker_error_RMS", "marker_error_max"]);
+    let o = motus(&["ik", setup.to_str().unwrap()], dir.path());
+    assert_eq!(o.status.code(), Some(2), "the setup's own model path does not exist here");
+    assert!(stderr(&o).contains("subject01.osim"), "{}", stderr(&o));
+}

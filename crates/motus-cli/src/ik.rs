@@ -1,0 +1,127 @@
+//! `motus ik SETUP.xml`: OpenSim's inverse kinematics from its own setup file.
+
+use anyhow::{anyhow, bail, Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use motus_analysis::{CoordinateTask, InverseKinematics, MarkerTask};
+use motus_core::CoordinateKind;
+use motus_io::setup::{read_ik_setup, CoordinateValue};
+use motus_io::table::{read_table, write_table, Table};
+use nalgebra::Vector3;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `motus ik`.
+#[derive(Args, Debug)]
+#[command(after_long_help = "EXAMPLE:\n  motus ik subject01_Setup_IK.xml                      # as OpenSim would run it\n  motus ik setup.xml --model scaled.osim --output ik.mot\n\nOUTPUT:\n  the motion (.mot, OpenSim's layout: every coordinate in file order, rotations in degrees)\n  and NAME_marker_errors.sto (total_squared_error m², marker_error_RMS m, marker_error_max m)")]
+pub struct IkArgs {
+    /// An OpenSim InverseKinematicsTool setup file; its relative paths are resolved from its folder.
+    setup: PathBuf,
+    /// Use this model instead of the setup's model_file.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Use this marker file instead of the setup's marker_file.
+    #[arg(long)]
+    markers: Option<PathBuf>,
+    /// Write the motion here instead of the setup's output_motion_file.
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+/// Runs `motus ik`.
+pub fn run(args: IkArgs) -> Result<()> {
+    let start = Instant::now();
+    let setup = read_ik_setup(&args.setup)?;
+    let model_path = args.model.clone().or(setup.model_file.clone()).ok_or_else(|| anyhow!("{}: no model_file; give --model", args.setup.display()))?;
+    let loaded = motus_io::osim::read_file(&model_path).with_context(|| "loading the model")?;
+    let system = loaded.system;
+    let m = &system.model;
+    let marker_path = args.markers.clone().unwrap_or(setup.marker_file.clone());
+    let trial = read_table(&marker_path)?;
+    let mut markers = vec![];
+    let mut unused = vec![];
+    for t in setup.marker_tasks.iter().filter(|t| t.apply && t.weight > 0.0) {
+        match m.markers.iter().position(|mk| mk.name == t.name) {
+            Some(marker) if trial.column(&format!("{}.x", t.name)).is_some() => markers.push(MarkerTask { marker, weight: t.weight }),
+            _ => unused.push(t.name.clone()),
+        }
+    }
+    if markers.is_empty() {
+        bail!("{}: none of the setup's marker tasks match both the model's markers and {}", args.setup.display(), marker_path.display());
+    }
+    let mut coordinates = vec![];
+    for t in setup.coordinate_tasks.iter().filter(|t| t.apply && t.weight > 0.0) {
+        let (Some(v), Some(c)) = (m.v_index(&t.name), m.coordinates().find(|c| c.name == t.name)) else {
+            bail!("{}: coordinate task '{}' names no coordinate of the model", args.setup.display(), t.name);
+        };
+        let target = match t.value {
+            CoordinateValue::Default => c.default,
+            CoordinateValue::Manual(x) if c.kind == CoordinateKind::Rotational => x.to_radians(),
+            CoordinateValue::Manual(x) => x,
+            CoordinateValue::FromFile => bail!("coordinate task '{}': value_type from_file is not supported yet", t.name),
+        };
+        coordinates.push(CoordinateTask { coordinate: v, weight: t.weight, target });
+    }
+    let columns: Vec<Option<[usize; 3]>> = m
+        .markers
+        .iter()
+        .map(|mk| {
+            let c = ["x", "y", "z"].map(|a| trial.column(&format!("{}.{a}", mk.name)));
+            Some([c[0]?, c[1]?, c[2]?])
+        })
+        .collect();
+    let frames: Vec<usize> =
+        (0..trial.nrows()).filter(|&r| trial.time[r] >= setup.time_range[0] - 1e-9 && trial.time[r] <= setup.time_range[1] + 1e-9).collect();
+    if frames.is_empty() {
+        bail!("{}: no frames in the time range {:?} s", marker_path.display(), setup.time_range);
+    }
+    let order: Vec<usize> = system.coordinate_order.iter().map(|&v| m.q_index(&m.v_names[v]).unwrap_or(v)).collect();
+    let labels: Vec<String> = system.coordinate_order.iter().map(|&v| m.v_names[v].clone()).collect();
+    let rotational: Vec<bool> =
+        labels.iter().map(|l| m.coordinates().find(|c| &c.name == l).is_some_and(|c| c.kind == CoordinateKind::Rotational)).collect();
+    let mut motion = Table::new("Coordinates", labels);
+    motion.in_degrees = Some(true);
+    let mut errors = Table::new("Model Marker Errors from IK", vec!["total_squared_error".into(), "marker_error_RMS".into(), "marker_error_max".into()]);
+    errors.in_degrees = Some(false);
+    let mut ik = InverseKinematics::new(&system, markers, coordinates);
+    let mut q = m.default_q();
+    let bar = ProgressBar::new(frames.len() as u64);
+    bar.set_style(ProgressStyle::with_template("IK {bar:40} {pos}/{len} frames {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let (mut rms_sum, mut rms_max) = (0.0, 0.0f64);
+    let mut row = vec![0.0; order.len()];
+    for &r in &frames {
+        let observed: Vec<Vector3<f64>> = columns
+            .iter()
+            .map(|c| c.map_or(Vector3::repeat(f64::NAN), |c| Vector3::new(trial.row(r)[c[0]], trial.row(r)[c[1]], trial.row(r)[c[2]])))
+            .collect();
+        let res = ik.solve(&system, &mut q, &observed);
+        for (k, &qi) in order.iter().enumerate() {
+            row[k] = if rotational[k] { q[qi].to_degrees() } else { q[qi] };
+        }
+        motion.push_row(trial.time[r], &row);
+        errors.push_row(trial.time[r], &[res.total_squared_error, res.rms, res.max]);
+        rms_sum += res.rms;
+        rms_max = rms_max.max(res.max);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let out = args.output.clone().unwrap_or(setup.output_motion_file.clone());
+    let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ik".into());
+    let errors_path = out.with_file_name(format!("{stem}_marker_errors.sto"));
+    write_table(&motion, &out)?;
+    write_table(&errors, &errors_path)?;
+    println!(
+        "IK of {} on {}: {} frames in {:.2} s; marker RMS mean {:.2} mm, largest marker error {:.2} mm",
+        m.name,
+        marker_path.display(),
+        frames.len(),
+        start.elapsed().as_secs_f64(),
+        1e3 * rms_sum / frames.len() as f64,
+        1e3 * rms_max
+    );
+    if !unused.is_empty() {
+        println!("marker tasks without a model marker or data, not used: {}", unused.join(", "));
+    }
+    println!("wrote {} and {}", out.display(), errors_path.display());
+    Ok(())
+}
