@@ -122,3 +122,62 @@ pub fn read_ik_setup(path: &Path) -> Result<IkSetup, IoError> {
         coordinate_tasks,
     })
 }
+
+/// One `ExternalForce` of an `ExternalLoads` file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExternalForceSpec {
+    /// Name.
+    pub name: String,
+    /// Body it is applied to.
+    pub applied_to_body: String,
+    /// Frame of the force and torque columns (`ground` or a body).
+    pub force_expressed_in_body: String,
+    /// Frame of the point columns.
+    pub point_expressed_in_body: String,
+    /// Column prefix of the force (`PREFIXx`, `PREFIXy`, `PREFIXz`).
+    pub force_identifier: String,
+    /// Column prefix of the point, if any.
+    pub point_identifier: Option<String>,
+    /// Column prefix of the torque, if any.
+    pub torque_identifier: Option<String>,
+}
+
+/// An `ExternalLoads` file: its forces and data file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExternalLoadsSpec {
+    /// The forces, enabled ones only.
+    pub forces: Vec<ExternalForceSpec>,
+    /// The data file (`.mot`) with their columns.
+    pub datafile: PathBuf,
+}
+
+/// Reads an OpenSim `ExternalLoads` file; the data file is resolved from its folder.
+pub fn read_external_loads(path: &Path) -> Result<ExternalLoadsSpec, IoError> {
+    let source = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    let doc = Document::parse(&source)
+        .map_err(|e| IoError::Parse { path: path.to_path_buf(), line: Some(e.pos().row as usize), message: format!("malformed XML: {e}") })?;
+    let err = |n: Node, message: String| IoError::Parse { path: path.to_path_buf(), line: Some(doc.text_pos_at(n.range().start).row as usize), message };
+    let Some(loads) = doc.descendants().find(|n| n.has_tag_name("ExternalLoads")) else {
+        return Err(err(doc.root_element(), "expected <ExternalLoads>".into()));
+    };
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let datafile = text(loads, "datafile").ok_or_else(|| err(loads, "missing <datafile>".into()))?;
+    let mut forces = vec![];
+    for f in loads.descendants().filter(|n| n.has_tag_name("ExternalForce")) {
+        if text(f, "isDisabled") == Some("true") || text(f, "appliesForce") == Some("false") {
+            continue;
+        }
+        let name = f.attribute("name").unwrap_or("").to_string();
+        let need = |tag: &str| text(f, tag).map(str::to_string).ok_or_else(|| err(f, format!("ExternalForce '{name}': missing <{tag}>")));
+        forces.push(ExternalForceSpec {
+            applied_to_body: need("applied_to_body")?,
+            force_expressed_in_body: text(f, "force_expressed_in_body").unwrap_or("ground").to_string(),
+            point_expressed_in_body: text(f, "point_expressed_in_body").unwrap_or("ground").to_string(),
+            force_identifier: need("force_identifier")?,
+            point_identifier: text(f, "point_identifier").map(str::to_string),
+            torque_identifier: text(f, "torque_identifier").map(str::to_string),
+            name,
+        });
+    }
+    Ok(ExternalLoadsSpec { forces, datafile: dir.join(datafile) })
+}

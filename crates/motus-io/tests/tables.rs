@@ -114,3 +114,20 @@ fn anc_emg_file_reads_with_its_channels_and_rate() {
     let e = motus_io::table::parse_anc("File_Type:\tx\nName\tA\tB\nRate\t10\nRange\t1\t1\n", Path::new("bad.anc")).unwrap_err().to_string();
     assert!(e.contains("bad.anc:3:") && e.contains("2 channel names but 1 rates"), "{e}");
 }
+
+#[test]
+fn external_loads_file_names_the_force_columns() {
+    let spec = motus_io::setup::read_external_loads(&root().join("tests/data/opensim/subject01_walk1_grf.xml")).unwrap();
+    assert_eq!(spec.forces.len(), 2);
+    assert_eq!(spec.forces[0].applied_to_body, "calcn_r");
+    assert_eq!(spec.forces[1].force_identifier, "1_ground_force_v");
+    assert_eq!(spec.forces[1].point_identifier.as_deref(), Some("1_ground_force_p"));
+    let grf = read_table(&spec.datafile).unwrap();
+    for f in &spec.forces {
+        for a in ["x", "y", "z"] {
+            assert!(grf.column(&format!("{}{a}", f.force_identifier)).is_some(), "{}{a}", f.force_identifier);
+            assert!(grf.column(&format!("{}{a}", f.point_identifier.as_ref().unwrap())).is_some());
+            assert!(grf.column(&format!("{}{a}", f.torque_identifier.as_ref().unwrap())).is_some());
+        }
+    }
+}
