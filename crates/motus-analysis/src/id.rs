@@ -3,7 +3,7 @@
 //! external load is a force through a point plus a torque, each expressed in ground or in a
 //! body, applied to one body (OpenSim's `ExternalForce`).
 
-use motus_core::{forward_kinematics_position, rnea, BodyId, Data, Force, Model};
+use motus_core::{forward_kinematics_position, rnea, BodyId, Data, Force, FunctionError, Model, NaturalCubicSpline};
 use nalgebra::{DVector, Vector3};
 
 /// One external load at an instant.
@@ -56,5 +56,92 @@ impl InverseDynamics {
             self.wrenches[load.body].angular += p_b.cross(&f_b) + rt * torque_w;
         }
         rnea(model, &mut self.data, q, v, a, Some(&self.wrenches))
+    }
+}
+
+/// One sampled component: natural cubic spline from four rows, which is what OpenSim's
+/// `ExternalForce` fits to its data (`GCVSpline` of degree 3 at zero error variance); linear
+/// interpolation for two or three rows; a constant for one.
+#[derive(Debug, Clone)]
+enum Sampled {
+    Constant(f64),
+    Linear(Vec<f64>, Vec<f64>),
+    Cubic(NaturalCubicSpline),
+}
+
+impl Sampled {
+    fn new(times: &[f64], y: Vec<f64>) -> Result<Self, FunctionError> {
+        match times.len() {
+            0 => Err(FunctionError::TooFewPoints(0)),
+            1 => Ok(Self::Constant(y[0])),
+            2 | 3 => {
+                NaturalCubicSpline::new(times.to_vec(), y.clone())?;
+                Ok(Self::Linear(times.to_vec(), y))
+            }
+            _ => Ok(Self::Cubic(NaturalCubicSpline::new(times.to_vec(), y)?)),
+        }
+    }
+
+    fn at(&self, t: f64) -> f64 {
+        match self {
+            Self::Constant(c) => *c,
+            Self::Cubic(s) => s.eval(t).0,
+            Self::Linear(x, y) => {
+                let i = x.partition_point(|&v| v <= t).clamp(1, x.len() - 1);
+                y[i - 1] + (y[i] - y[i - 1]) * (t - x[i - 1]) / (x[i] - x[i - 1])
+            }
+        }
+    }
+}
+
+/// Three sampled components of a force, point or torque.
+#[derive(Debug, Clone)]
+pub struct SampledVector([Sampled; 3]);
+
+impl SampledVector {
+    /// Interpolants through `(times, x)`, `(times, y)`, `(times, z)`.
+    pub fn new(times: &[f64], xyz: [Vec<f64>; 3]) -> Result<Self, FunctionError> {
+        let [x, y, z] = xyz;
+        Ok(Self([Sampled::new(times, x)?, Sampled::new(times, y)?, Sampled::new(times, z)?]))
+    }
+
+    /// The vector at `t`.
+    pub fn at(&self, t: f64) -> Vector3<f64> {
+        Vector3::new(self.0[0].at(t), self.0[1].at(t), self.0[2].at(t))
+    }
+}
+
+/// An external load over time (OpenSim's `ExternalForce` with its data columns).
+#[derive(Debug, Clone)]
+pub struct ExternalLoadTrajectory {
+    /// Body the load acts on.
+    pub body: BodyId,
+    /// Frame of force and torque (ground when `None`).
+    pub force_frame: Option<BodyId>,
+    /// Frame of the point (ground when `None`).
+    pub point_frame: Option<BodyId>,
+    /// Force (N).
+    pub force: SampledVector,
+    /// Point of application (m); the body origin when absent.
+    pub point: Option<SampledVector>,
+    /// Torque (N·m).
+    pub torque: Option<SampledVector>,
+}
+
+impl ExternalLoadTrajectory {
+    /// The load at time `t`.
+    pub fn at(&self, t: f64) -> ExternalLoad {
+        let (point_frame, point) = match &self.point {
+            Some(p) => (self.point_frame, p.at(t)),
+            None => (Some(self.body), Vector3::zeros()),
+        };
+        ExternalLoad {
+            body: self.body,
+            force_frame: self.force_frame,
+            point_frame,
+            force: self.force.at(t),
+            point,
+            torque: self.torque.as_ref().map_or_else(Vector3::zeros, |m| m.at(t)),
+        }
     }
 }

@@ -1,14 +1,16 @@
 //! # motus-analysis
 //!
 //! Motion analysis on a [`motus_muscle::Musculoskeletal`] model: inverse kinematics from
-//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]), static optimization ([`so`]).
+//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]).
 
 #![warn(clippy::unwrap_used)]
 
 pub mod id;
 pub mod ik;
 pub mod so;
+pub mod trajectory;
 
-pub use id::{ExternalLoad, InverseDynamics};
+pub use id::{ExternalLoad, ExternalLoadTrajectory, InverseDynamics, SampledVector};
 pub use ik::{CoordinateTask, FrameResult, InverseKinematics, MarkerTask};
 pub use so::{allocate, Actuator, AllocationError};
+pub use trajectory::{CoordinateTrajectories, TrajectoryError};

@@ -1,6 +1,7 @@
 //! The `motus` command-line tool.
 
 mod eval;
+mod id;
 mod ik;
 mod info;
 mod simulate;
@@ -26,6 +27,8 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Inverse kinematics from an OpenSim InverseKinematicsTool setup file (.mot and marker errors out).
     Ik(ik::IkArgs),
+    /// Inverse dynamics from an OpenSim InverseDynamicsTool setup file (generalized forces .sto out).
+    Id(id::IdArgs),
     /// Simulate a model falling under gravity with optional joint damping; writes a .sto file.
     Simulate(simulate::SimulateArgs),
     /// Inspect and convert models.
@@ -41,6 +44,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => eval::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Ik(args) => ik::run(args),
+        Command::Id(args) => id::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

@@ -65,12 +65,36 @@ fn text<'a>(n: Node<'a, '_>, tag: &str) -> Option<&'a str> {
     n.children().find(|c| c.has_tag_name(tag)).and_then(|c| c.text()).map(str::trim).filter(|t| !t.is_empty() && *t != "Unassigned")
 }
 
+fn parse<'a>(path: &Path, source: &'a str) -> Result<Document<'a>, IoError> {
+    Document::parse(source).map_err(|e| IoError::Parse { path: path.to_path_buf(), line: Some(e.pos().row as usize), message: format!("malformed XML: {e}") })
+}
+
+fn node_error(path: &Path, doc: &Document, n: Node, message: String) -> IoError {
+    IoError::Parse { path: path.to_path_buf(), line: Some(doc.text_pos_at(n.range().start).row as usize), message }
+}
+
+fn time_range(tool: Node, err: &dyn Fn(Node, String) -> IoError) -> Result<[f64; 2], IoError> {
+    let range = text(tool, "time_range").unwrap_or("-inf inf");
+    let bounds: Vec<f64> = range
+        .split_whitespace()
+        .map(|v| match v.to_ascii_lowercase().as_str() {
+            "inf" => Ok(f64::INFINITY),
+            "-inf" => Ok(f64::NEG_INFINITY),
+            _ => v.parse::<f64>(),
+        })
+        .collect::<Result<_, _>>()
+        .map_err(|_| err(tool, format!("<time_range> '{range}' must be two numbers")))?;
+    match bounds.as_slice() {
+        [t0, t1] if t0 <= t1 => Ok([*t0, *t1]),
+        _ => Err(err(tool, format!("<time_range> '{range}' must be two increasing numbers"))),
+    }
+}
+
 /// Reads an `InverseKinematicsTool` setup file.
 pub fn read_ik_setup(path: &Path) -> Result<IkSetup, IoError> {
     let source = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
-    let doc = Document::parse(&source)
-        .map_err(|e| IoError::Parse { path: path.to_path_buf(), line: Some(e.pos().row as usize), message: format!("malformed XML: {e}") })?;
-    let err = |n: Node, message: String| IoError::Parse { path: path.to_path_buf(), line: Some(doc.text_pos_at(n.range().start).row as usize), message };
+    let doc = parse(path, &source)?;
+    let err = |n: Node, message: String| node_error(path, &doc, n, message);
     let Some(tool) = doc.descendants().find(|n| n.has_tag_name("InverseKinematicsTool")) else {
         return Err(err(doc.root_element(), "expected an <InverseKinematicsTool>".into()));
     };
@@ -86,13 +110,7 @@ pub fn read_ik_setup(path: &Path) -> Result<IkSetup, IoError> {
     };
     let flag = |n: Node, tag: &str| text(n, tag).is_none_or(|t| t == "true" || t == "1");
     let marker_file = text(tool, "marker_file").ok_or_else(|| err(tool, "missing <marker_file>".into()))?;
-    let range = text(tool, "time_range").unwrap_or("0 inf");
-    let bounds: Vec<f64> = range
-        .split_whitespace()
-        .map(|v| if v.eq_ignore_ascii_case("inf") { Ok(f64::INFINITY) } else { v.parse::<f64>() })
-        .collect::<Result<_, _>>()
-        .map_err(|_| err(tool, format!("<time_range> '{range}' must be two numbers")))?;
-    let [t0, t1] = bounds.as_slice() else { return Err(err(tool, format!("<time_range> '{range}' must be two numbers"))) };
+    let [t0, t1] = time_range(tool, &err)?;
     let mut marker_tasks = vec![];
     let mut coordinate_tasks = vec![];
     if let Some(set) = tool.descendants().find(|n| n.has_tag_name("IKTaskSet")) {
@@ -115,7 +133,7 @@ pub fn read_ik_setup(path: &Path) -> Result<IkSetup, IoError> {
         model_file: text(tool, "model_file").map(|m| dir.join(m)),
         marker_file: input.join(marker_file),
         coordinate_file: text(tool, "coordinate_file").map(|c| input.join(c)),
-        time_range: [*t0, *t1],
+        time_range: [t0, t1],
         output_motion_file: results.join(text(tool, "output_motion_file").unwrap_or("ik.mot")),
         accuracy: number(tool, "accuracy", 1e-5)?,
         marker_tasks,
@@ -154,9 +172,8 @@ pub struct ExternalLoadsSpec {
 /// Reads an OpenSim `ExternalLoads` file; the data file is resolved from its folder.
 pub fn read_external_loads(path: &Path) -> Result<ExternalLoadsSpec, IoError> {
     let source = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
-    let doc = Document::parse(&source)
-        .map_err(|e| IoError::Parse { path: path.to_path_buf(), line: Some(e.pos().row as usize), message: format!("malformed XML: {e}") })?;
-    let err = |n: Node, message: String| IoError::Parse { path: path.to_path_buf(), line: Some(doc.text_pos_at(n.range().start).row as usize), message };
+    let doc = parse(path, &source)?;
+    let err = |n: Node, message: String| node_error(path, &doc, n, message);
     let Some(loads) = doc.descendants().find(|n| n.has_tag_name("ExternalLoads")) else {
         return Err(err(doc.root_element(), "expected <ExternalLoads>".into()));
     };
@@ -180,4 +197,50 @@ pub fn read_external_loads(path: &Path) -> Result<ExternalLoadsSpec, IoError> {
         });
     }
     Ok(ExternalLoadsSpec { forces, datafile: dir.join(datafile) })
+}
+
+/// What an OpenSim `InverseDynamicsTool` setup file asks for; paths resolved from its folder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IdSetup {
+    /// The model (`model_file`), if named.
+    pub model_file: Option<PathBuf>,
+    /// Coordinates over time (`coordinates_file`, .mot or .sto).
+    pub coordinates_file: PathBuf,
+    /// The `ExternalLoads` file, if any.
+    pub external_loads_file: Option<PathBuf>,
+    /// Time range (s).
+    pub time_range: [f64; 2],
+    /// Low-pass cut-off for the coordinates (Hz); `None` when negative (no filtering).
+    pub lowpass_cutoff_hz: Option<f64>,
+    /// Forces and groups excluded from the dynamics (`forces_to_exclude`).
+    pub forces_to_exclude: Vec<String>,
+    /// Where the generalized forces go (`results_directory`/`output_gen_force_file`).
+    pub output_gen_force_file: PathBuf,
+}
+
+/// Reads an `InverseDynamicsTool` setup file.
+pub fn read_id_setup(path: &Path) -> Result<IdSetup, IoError> {
+    let source = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    let doc = parse(path, &source)?;
+    let err = |n: Node, message: String| node_error(path, &doc, n, message);
+    let Some(tool) = doc.descendants().find(|n| n.has_tag_name("InverseDynamicsTool")) else {
+        return Err(err(doc.root_element(), "expected an <InverseDynamicsTool>".into()));
+    };
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let input = text(tool, "input_directory").map(|d| dir.join(d)).unwrap_or_else(|| dir.clone());
+    let results = text(tool, "results_directory").map(|d| dir.join(d)).unwrap_or_else(|| dir.clone());
+    let coordinates = text(tool, "coordinates_file").ok_or_else(|| err(tool, "missing <coordinates_file> (states files are not supported)".into()))?;
+    let cutoff = match text(tool, "lowpass_cutoff_frequency_for_coordinates") {
+        None => -1.0,
+        Some(t) => t.parse::<f64>().map_err(|_| err(tool, format!("<lowpass_cutoff_frequency_for_coordinates> '{t}' is not a number")))?,
+    };
+    Ok(IdSetup {
+        model_file: text(tool, "model_file").map(|m| dir.join(m)),
+        coordinates_file: input.join(coordinates),
+        external_loads_file: text(tool, "external_loads_file").map(|f| dir.join(f)),
+        time_range: time_range(tool, &err)?,
+        lowpass_cutoff_hz: (cutoff > 0.0).then_some(cutoff),
+        forces_to_exclude: text(tool, "forces_to_exclude").map(|t| t.split_whitespace().map(str::to_string).collect()).unwrap_or_default(),
+        output_gen_force_file: results.join(text(tool, "output_gen_force_file").unwrap_or("inverse_dynamics.sto")),
+    })
 }
