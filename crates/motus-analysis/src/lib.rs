@@ -12,5 +12,5 @@ pub mod trajectory;
 
 pub use id::{ExternalLoad, ExternalLoadTrajectory, InverseDynamics, SampledVector};
 pub use ik::{CoordinateTask, FrameResult, InverseKinematics, MarkerTask};
-pub use so::{allocate, Actuator, AllocationError};
+pub use so::{allocate, Actuator, ActuatorKind, AllocationError, IdealActuator, StaticOptimization, StaticOptimizationFrame, StaticOptimizationOptions};
 pub use trajectory::{CoordinateTrajectories, TrajectoryError};

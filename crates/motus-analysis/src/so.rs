@@ -7,8 +7,13 @@
 //! For muscles the control is the activation and `cᵢ` the tension moment arms times the
 //! active force at unit activation, `F₀ f_L f_V cos α` (rigid tendon, fiber velocity from the
 //! path's lengthening speed); passive fiber forces move to the right-hand side.
+//! [`StaticOptimization`] runs it over a motion with ideal actuators (reserves, residuals) as
+//! OpenSim's AnalyzeTool does, optionally without passive forces as OpenSim does.
 
+use crate::id::{ExternalLoad, InverseDynamics};
 use clarabel::algebra::CscMatrix;
+use motus_core::{BodyId, Model};
+use nalgebra::Vector3;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
 /// Why an allocation has no solution.
@@ -123,4 +128,214 @@ pub fn muscle_actuators(
         });
     }
     Ok((actuators, passive))
+}
+
+/// How a non-muscle actuator acts on the model.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ActuatorKind {
+    /// A generalized force on one coordinate (velocity index).
+    Coordinate(usize),
+    /// A force along `direction` (unit; in ground if `force_in_ground`, else in the body)
+    /// at `point` (in ground if `point_in_ground`, else in the body).
+    Point {
+        /// Body.
+        body: BodyId,
+        /// Point of application (m).
+        point: Vector3<f64>,
+        /// Whether `point` is in ground.
+        point_in_ground: bool,
+        /// Unit direction.
+        direction: Vector3<f64>,
+        /// Whether `direction` is in ground.
+        force_in_ground: bool,
+    },
+    /// A torque about `axis` (unit; in ground if `in_ground`, else in `body_a`) on `body_a`
+    /// and its opposite on `body_b` (none for ground).
+    Torque {
+        /// Body receiving the torque.
+        body_a: BodyId,
+        /// Body receiving the opposite torque.
+        body_b: Option<BodyId>,
+        /// Unit axis.
+        axis: Vector3<f64>,
+        /// Whether `axis` is in ground.
+        in_ground: bool,
+    },
+}
+
+/// An ideal actuator (OpenSim's CoordinateActuator, PointActuator, TorqueActuator): force
+/// `optimal_force · control`, control in `control_range`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IdealActuator {
+    /// Name.
+    pub name: String,
+    /// How it acts.
+    pub kind: ActuatorKind,
+    /// N or N·m per unit control.
+    pub optimal_force: f64,
+    /// Control bounds.
+    pub control_range: [f64; 2],
+}
+
+impl IdealActuator {
+    /// Generalized forces (all velocity indices) per unit control at `q`: `Jᵀ f` of its force
+    /// or torque, from the difference of two inverse dynamics at rest.
+    pub fn unit_generalized_force(&self, model: &Model, id: &mut InverseDynamics, q: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|x| *x = 0.0);
+        let zero = vec![0.0; model.nv];
+        let loads: Vec<ExternalLoad> = match &self.kind {
+            ActuatorKind::Coordinate(v) => {
+                out[*v] = self.optimal_force;
+                return;
+            }
+            ActuatorKind::Point { body, point, point_in_ground, direction, force_in_ground } => vec![ExternalLoad {
+                body: *body,
+                force_frame: (!force_in_ground).then_some(*body),
+                point_frame: (!point_in_ground).then_some(*body),
+                force: direction * self.optimal_force,
+                point: *point,
+                torque: Vector3::zeros(),
+            }],
+            ActuatorKind::Torque { body_a, body_b, axis, in_ground } => {
+                let torque = axis * self.optimal_force;
+                let frame = (!in_ground).then_some(*body_a);
+                let on = |body: BodyId, t: Vector3<f64>| ExternalLoad { body, force_frame: frame, point_frame: None, force: Vector3::zeros(), point: Vector3::zeros(), torque: t };
+                let mut l = vec![on(*body_a, torque)];
+                l.extend(body_b.map(|b| on(b, -torque)));
+                l
+            }
+        };
+        let at_rest = id.solve(model, q, &zero, &zero, &[]).clone();
+        let loaded = id.solve(model, q, &zero, &zero, &loads);
+        for (o, (a, b)) in out.iter_mut().zip(at_rest.iter().zip(loaded.iter())) {
+            *o = a - b;
+        }
+    }
+}
+
+/// Options of [`StaticOptimization`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StaticOptimizationOptions {
+    /// Muscle force per unit activation from force-length-velocity (`true`) or `F₀`.
+    pub muscle_physiology: bool,
+    /// Whether passive fiber forces act (moved to the right-hand side). OpenSim's
+    /// StaticOptimization overrides the whole muscle force with `a · F_active`, i.e. leaves
+    /// them out; set `false` to reproduce it.
+    pub passive_forces: bool,
+    /// Reproduce OpenSim 4.6's active force per unit activation of
+    /// `Millard2012EquilibriumMuscle`, which evaluates the pennation angle at the
+    /// *normalized* fiber length (`calcActiveFiberForceAlongTendon` passes `l/l₀` to the
+    /// pennation model), so `cos φ ≈ 1` and pennate muscles are 5-10 % stronger than their
+    /// geometry gives. Off by default; on to compare with OpenSim's static optimization.
+    pub opensim_millard_pennation: bool,
+}
+
+/// One solved instant: controls (muscle activations, then ideal actuator controls) and the
+/// forces they give (muscle tendon forces N, actuator forces N or N·m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticOptimizationFrame {
+    /// Controls in `[lower, upper]`.
+    pub controls: Vec<f64>,
+    /// Forces.
+    pub forces: Vec<f64>,
+}
+
+/// Workspace for OpenSim-style static optimization over a motion: per frame, minimize
+/// `Σ xᵢ²` over muscle activations and ideal-actuator controls such that the actuators
+/// produce the inverse-dynamics generalized forces on every independent coordinate (enforced
+/// couplers fold dependent coordinates into their independent one, `τ_ind += f′ τ_dep`).
+#[derive(Debug, Clone)]
+pub struct StaticOptimization {
+    geometry: motus_muscle::MomentArms,
+    id: InverseDynamics,
+    lengths: Vec<f64>,
+    speeds: Vec<f64>,
+    arms: nalgebra::DMatrix<f64>,
+    unit: Vec<f64>,
+    rows: Vec<usize>,
+    options: StaticOptimizationOptions,
+}
+
+impl StaticOptimization {
+    /// A workspace for `system`.
+    pub fn new(system: &motus_muscle::Musculoskeletal, options: StaticOptimizationOptions) -> Self {
+        let m = &system.model;
+        let dependent: Vec<usize> = system.couplers.iter().filter(|c| c.enforced).filter_map(|c| m.v_index(&m.q_names[c.dependent])).collect();
+        Self {
+            geometry: motus_muscle::MomentArms::new(system),
+            id: InverseDynamics::new(m),
+            lengths: vec![0.0; system.muscles.len()],
+            speeds: vec![0.0; system.muscles.len()],
+            arms: nalgebra::DMatrix::zeros(system.muscles.len(), m.nv),
+            unit: vec![0.0; m.nv],
+            rows: (0..m.nv).filter(|v| !dependent.contains(v)).collect(),
+            options,
+        }
+    }
+
+    /// Adds each enforced coupler's dependent entry into its independent one, scaled by `f′`.
+    fn fold(system: &motus_muscle::Musculoskeletal, q: &[f64], x: &mut [f64]) {
+        let m = &system.model;
+        for c in system.couplers.iter().filter(|c| c.enforced) {
+            if let (Some(ind), Some(dep)) = (m.v_index(&m.q_names[c.independent]), m.v_index(&m.q_names[c.dependent])) {
+                x[ind] += c.scale * c.function.eval(q[c.independent]).1 * x[dep];
+            }
+        }
+    }
+
+    /// Solves one instant at `(q, v)` for the inverse-dynamics forces `tau` (all velocity
+    /// indices, e.g. from [`InverseDynamics::solve`] with the external loads).
+    pub fn solve(
+        &mut self,
+        system: &motus_muscle::Musculoskeletal,
+        actuators: &[IdealActuator],
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+    ) -> Result<StaticOptimizationFrame, AllocationError> {
+        let m = &system.model;
+        let bad = |e: String| AllocationError::BadInput(e);
+        self.geometry.lengths(system, q, &mut self.lengths).map_err(|e| bad(e.to_string()))?;
+        self.geometry.speeds(system, q, v, &mut self.speeds).map_err(|e| bad(e.to_string()))?;
+        self.geometry.tension_moment_arms(system, q, &mut self.arms).map_err(|e| bad(e.to_string()))?;
+        let mut rhs = tau.to_vec();
+        let mut columns = Vec::with_capacity(system.muscles.len() + actuators.len());
+        let mut per_unit = Vec::with_capacity(columns.capacity());
+        for (k, muscle) in system.muscles.iter().enumerate() {
+            let (active, passive) = if self.options.muscle_physiology {
+                let idle = muscle.rigid_tendon(0.0, self.lengths[k], self.speeds[k]).map_err(|e| bad(e.to_string()))?;
+                let full = muscle.rigid_tendon(1.0, self.lengths[k], self.speeds[k]).map_err(|e| bad(e.to_string()))?;
+                let mut active = muscle.max_isometric_force * full.active_force_length * full.force_velocity * full.pennation_angle.cos();
+                if self.options.opensim_millard_pennation && muscle.kind == motus_muscle::MuscleKind::Millard2012 {
+                    let width = muscle.optimal_fiber_length * muscle.pennation_angle_at_optimal.sin();
+                    let normalized = full.fiber_length / muscle.optimal_fiber_length;
+                    let quirk = (1.0 - (width / normalized).min(1.0).powi(2)).sqrt();
+                    active *= quirk / full.pennation_angle.cos();
+                }
+                (active, idle.tendon_force)
+            } else {
+                (muscle.max_isometric_force, 0.0)
+            };
+            let mut col: Vec<f64> = (0..m.nv).map(|c| self.arms[(k, c)] * active).collect();
+            Self::fold(system, q, &mut col);
+            if self.options.passive_forces {
+                for (r, x) in rhs.iter_mut().enumerate() {
+                    *x -= self.arms[(k, r)] * passive;
+                }
+            }
+            columns.push(Actuator { column: self.rows.iter().map(|&r| col[r]).collect(), weight: 1.0, bounds: [muscle.minimum_activation, 1.0] });
+            per_unit.push(active);
+        }
+        for a in actuators {
+            a.unit_generalized_force(m, &mut self.id, q, &mut self.unit);
+            Self::fold(system, q, &mut self.unit);
+            columns.push(Actuator { column: self.rows.iter().map(|&r| self.unit[r]).collect(), weight: 1.0, bounds: a.control_range });
+            per_unit.push(a.optimal_force);
+        }
+        Self::fold(system, q, &mut rhs);
+        let rhs: Vec<f64> = self.rows.iter().map(|&r| rhs[r]).collect();
+        let controls = allocate(&columns, &rhs)?;
+        let forces = controls.iter().zip(&per_unit).map(|(x, f)| x * f).collect();
+        Ok(StaticOptimizationFrame { controls, forces })
+    }
 }

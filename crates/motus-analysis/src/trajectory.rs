@@ -32,6 +32,8 @@ pub struct CoordinateTrajectories {
     times: Vec<f64>,
     /// Per model velocity index: the configuration index and the spline (or `None`).
     entries: Vec<(usize, Option<QuinticSpline>)>,
+    /// Per model velocity index, splines through the speeds at the sample times.
+    speed_splines: Option<Vec<Option<QuinticSpline>>>,
     missing: Vec<String>,
 }
 
@@ -66,7 +68,29 @@ impl CoordinateTrajectories {
         for (k, (&(v, q, _), y)) in used.iter().zip(&data).enumerate() {
             entries[v] = (q, Some(QuinticSpline::natural(&grid, y).map_err(spline_error(k))?));
         }
-        Ok(Self { times: grid, entries, missing })
+        Ok(Self { times: grid, entries, speed_splines: None, missing })
+    }
+
+    /// Takes accelerations from a second spline fitted to the speeds at the sample times, as
+    /// OpenSim's AnalyzeTool does (its states are coordinates and their spline derivatives;
+    /// its StaticOptimization differentiates the speed column again). Speeds and
+    /// coordinates are unchanged.
+    pub fn respline_speeds(&mut self) -> Result<(), TrajectoryError> {
+        let splines = self
+            .entries
+            .iter()
+            .map(|(_, s)| {
+                s.as_ref()
+                    .map(|s| {
+                        let speeds: Vec<f64> = self.times.iter().map(|&t| s.eval(t).1).collect();
+                        QuinticSpline::natural(&self.times, &speeds)
+                    })
+                    .transpose()
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|source| TrajectoryError::Spline { name: "speeds".into(), source })?;
+        self.speed_splines = Some(splines);
+        Ok(())
     }
 
     /// Sample times of the splines (s).
@@ -89,7 +113,10 @@ impl CoordinateTrajectories {
             };
             q[*qi] = x;
             v[k] = dx;
-            a[k] = ddx;
+            a[k] = match self.speed_splines.as_ref().and_then(|s| s[k].as_ref()) {
+                Some(s) => s.eval(t).1,
+                None => ddx,
+            };
         }
     }
 }

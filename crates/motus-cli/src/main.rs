@@ -5,6 +5,7 @@ mod id;
 mod ik;
 mod info;
 mod simulate;
+mod so;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -29,6 +30,8 @@ enum Command {
     Ik(ik::IkArgs),
     /// Inverse dynamics from an OpenSim InverseDynamicsTool setup file (generalized forces .sto out).
     Id(id::IdArgs),
+    /// Static optimization from an OpenSim AnalyzeTool setup file (activations and forces .sto out).
+    So(so::SoArgs),
     /// Simulate a model falling under gravity with optional joint damping; writes a .sto file.
     Simulate(simulate::SimulateArgs),
     /// Inspect and convert models.
@@ -45,6 +48,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Ik(args) => ik::run(args),
         Command::Id(args) => id::run(args),
+        Command::So(args) => so::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

@@ -805,7 +805,7 @@ impl<'a, 'input> Reader<'a, 'input> {
             },
             MuscleKind::Millard2012 => MuscleCurves::Millard2012(self.millard_curves(f)?),
         };
-        let minimum_activation = cx.scalar_or(f, "minimum_activation", if kind == MuscleKind::Thelen2003 { 0.01 } else { 0.0 })?;
+        let minimum_activation = cx.scalar_or(f, "minimum_activation", if kind == MuscleKind::DeGroote2016 { 0.0 } else { 0.01 })?;
         if !(0.0..1.0).contains(&minimum_activation) {
             return Err(cx.err(f, &format!("<minimum_activation> must be in [0, 1), got {minimum_activation}")));
         }

@@ -1,0 +1,66 @@
+//! `motus so` against OpenSim 4.6's StaticOptimization on the Gait10dof18musc walk (goldens
+//! from tools/oracle/opensim_so_jr.py, same setup file).
+
+use motus_io::table::{read_table, Table};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn run_so(extra: &[&str]) -> (Table, Table) {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = root().join("tests/data/opensim/gait10dof_Setup_SO.xml");
+    let mut args = vec!["so", setup.to_str().unwrap(), "--results", dir.path().to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = Command::new(env!("CARGO_BIN_EXE_motus")).args(&args).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    (read_table(&dir.path().join("walk_StaticOptimization_activation.sto")).unwrap(), read_table(&dir.path().join("walk_StaticOptimization_force.sto")).unwrap())
+}
+
+/// Per column of `ours`: (label, RMS difference, largest difference, Pearson r).
+fn against(ours: &Table, golden: &str) -> Vec<(String, f64, f64, f64)> {
+    let theirs = read_table(&root().join("tests/golden").join(golden)).unwrap();
+    assert_eq!(ours.nrows(), theirs.nrows());
+    for (a, b) in ours.time.iter().zip(&theirs.time) {
+        assert!((a - b).abs() < 1e-6);
+    }
+    ours.labels
+        .iter()
+        .enumerate()
+        .map(|(j, l)| {
+            let a = ours.column_values(j);
+            let b = theirs.column_values(theirs.column(l).unwrap_or_else(|| panic!("{l} missing")));
+            let d: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x - y).collect();
+            let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
+            let max = d.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let r = motus_signal::pearson(&a, &b).map_or(f64::NAN, |c| c.r);
+            (l.clone(), rms, max, r)
+        })
+        .collect()
+}
+
+#[test]
+fn static_optimization_agrees_with_opensim() {
+    let (act, _) = run_so(&[]);
+    assert_eq!(act.ncols(), 28, "18 muscles and 10 reserve/residual actuators");
+    for (label, rms, _, r) in against(&act, "opensim_so_gait10dof_activation.sto").iter().take(18) {
+        assert!(*rms <= 0.03 && *r >= 0.95, "{label}: RMS {rms}, r {r}");
+    }
+}
+
+#[test]
+fn static_optimization_reproduces_opensim_with_its_millard_pennation() {
+    let (act, force) = run_so(&["--opensim-pennation"]);
+    let rows = against(&act, "opensim_so_gait10dof_activation.sto");
+    for (label, rms, max, r) in &rows[..18] {
+        assert!(*rms < 2e-3 && *max < 1e-2 && *r > 0.999, "{label}: RMS {rms}, max {max}, r {r} (OpenSim solves to 1e-4)");
+    }
+    for (label, _, max, _) in rows.iter().filter(|(l, ..)| ["FX", "FY", "MZ", "lumbar_extension_reserve"].contains(&l.as_str())) {
+        assert!(*max < 1e-5, "{label}: residuals depend on the dynamics only; {max}");
+    }
+    for (label, rms, _, _) in against(&force, "opensim_so_gait10dof_force.sto").iter().take(18) {
+        assert!(*rms < 2.0, "{label}: force RMS {rms} N");
+    }
+}
