@@ -90,7 +90,7 @@ impl InverseKinematics {
             .flat_map(|j| j.coordinates.iter().filter(|c| c.locked).filter_map(|c| model.v_index(&c.name)))
             .collect();
         let free = (0..model.nv).filter(|k| !dependent.contains(k) && !locked.contains(k)).collect();
-        Self { markers, coordinates, free, tolerance: 1e-10, max_iterations: 100, data: Data::new(model) }
+        Self { markers, coordinates, free, tolerance: 1e-7, max_iterations: 100, data: Data::new(model) }
     }
 
     fn residuals(&mut self, system: &Musculoskeletal, q: &[f64], observed: &[Vector3<f64>], with_jacobian: bool, r: &mut DVector<f64>, jac: &mut DMatrix<f64>) -> f64 {

@@ -38,55 +38,113 @@ pub struct Actuator {
     pub bounds: [f64; 2],
 }
 
-/// Solves `min Σ wᵢ xᵢ² s.t. Σ xᵢ cᵢ = rhs, lᵢ ≤ xᵢ ≤ uᵢ`.
+/// Solves `min Σ wᵢ xᵢ² s.t. Σ xᵢ cᵢ = rhs, lᵢ ≤ xᵢ ≤ uᵢ` once; see [`Allocator`] to solve
+/// a sequence of problems of the same shape.
 pub fn allocate(actuators: &[Actuator], rhs: &[f64]) -> Result<Vec<f64>, AllocationError> {
-    let n = actuators.len();
-    let m = rhs.len();
-    if actuators.iter().any(|a| a.column.len() != m) {
-        return Err(AllocationError::BadInput(format!("every actuator column needs {m} entries")));
+    Allocator::default().solve(actuators, rhs).map(<[f64]>::to_vec)
+}
+
+/// The shape of an allocation problem: actuator count, equality rows and which bounds are
+/// finite. Problems of equal shape share one solver.
+#[derive(Debug, Clone, PartialEq)]
+struct Shape {
+    n: usize,
+    m: usize,
+    weights: Vec<f64>,
+    /// (actuator, sign) per inequality row `sign · xᵢ ≤ sign · bound`.
+    bound_rows: Vec<(usize, f64)>,
+    /// Equality rows stored per column: the nonzeros seen so far (zeros in it are kept).
+    pattern: Vec<Vec<usize>>,
+}
+
+/// A reusable allocation solver: the first problem sets up Clarabel (KKT structure,
+/// equilibration, symbolic factorization); problems of the same shape that follow only
+/// update the matrix and right-hand side (Clarabel's data updates), which saves the setup at
+/// every frame of a motion.
+#[derive(Default)]
+pub struct Allocator {
+    solver: Option<(Shape, DefaultSolver<f64>)>,
+    values: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl std::fmt::Debug for Allocator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Allocator").field("ready", &self.solver.is_some()).finish()
     }
-    if rhs.iter().any(|x| !x.is_finite()) || actuators.iter().any(|a| a.column.iter().any(|x| !x.is_finite()) || a.weight.is_nan() || a.weight <= 0.0) {
-        return Err(AllocationError::BadInput("columns and right-hand side must be finite, weights positive".into()));
-    }
-    let p = CscMatrix::new(n, n, (0..=n).collect(), (0..n).collect(), actuators.iter().map(|a| 2.0 * a.weight).collect());
-    let q = vec![0.0; n];
-    // Rows: the m equalities, then one row per finite bound.
-    let mut bound_rows: Vec<(usize, f64, f64)> = vec![];
-    for (i, a) in actuators.iter().enumerate() {
-        if a.bounds[1].is_finite() {
-            bound_rows.push((i, 1.0, a.bounds[1]));
+}
+
+impl Allocator {
+    /// Solves `min Σ wᵢ xᵢ² s.t. Σ xᵢ cᵢ = rhs, lᵢ ≤ xᵢ ≤ uᵢ`; the solution lives until the
+    /// next call.
+    pub fn solve(&mut self, actuators: &[Actuator], rhs: &[f64]) -> Result<&[f64], AllocationError> {
+        let n = actuators.len();
+        let m = rhs.len();
+        if actuators.iter().any(|a| a.column.len() != m) {
+            return Err(AllocationError::BadInput(format!("every actuator column needs {m} entries")));
         }
-        if a.bounds[0].is_finite() {
-            bound_rows.push((i, -1.0, -a.bounds[0]));
+        if rhs.iter().any(|x| !x.is_finite())
+            || actuators.iter().any(|a| a.column.iter().any(|x| !x.is_finite()) || a.weight.is_nan() || a.weight <= 0.0 || a.bounds[0] > a.bounds[1])
+        {
+            return Err(AllocationError::BadInput("columns and right-hand side must be finite, weights positive, bounds ordered".into()));
         }
-    }
-    let rows = m + bound_rows.len();
-    let (mut colptr, mut rowval, mut nzval) = (vec![0], vec![], vec![]);
-    for (i, a) in actuators.iter().enumerate() {
-        for (r, v) in a.column.iter().enumerate() {
-            if *v != 0.0 {
-                rowval.push(r);
-                nzval.push(*v);
+        let mut bound_rows = vec![];
+        for (i, a) in actuators.iter().enumerate() {
+            if a.bounds[1].is_finite() {
+                bound_rows.push((i, 1.0));
+            }
+            if a.bounds[0].is_finite() {
+                bound_rows.push((i, -1.0));
             }
         }
-        for (k, (j, sign, _)) in bound_rows.iter().enumerate() {
-            if *j == i {
-                rowval.push(m + k);
-                nzval.push(*sign);
+        let mut pattern: Vec<Vec<usize>> = match &self.solver {
+            Some((old, _)) if old.n == n && old.m == m => old.pattern.clone(),
+            _ => vec![vec![]; n],
+        };
+        for (rows, a) in pattern.iter_mut().zip(actuators) {
+            for (r, v) in a.column.iter().enumerate() {
+                if *v != 0.0 && !rows.contains(&r) {
+                    rows.push(r);
+                }
             }
+            rows.sort_unstable();
         }
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(rows, n, colptr, rowval, nzval);
-    let mut b = rhs.to_vec();
-    b.extend(bound_rows.iter().map(|(_, _, v)| *v));
-    let cones = [SupportedConeT::ZeroConeT(m), SupportedConeT::NonnegativeConeT(bound_rows.len())];
-    let settings = DefaultSettings { verbose: false, tol_gap_abs: 1e-10, tol_gap_rel: 1e-10, tol_feas: 1e-10, ..DefaultSettings::default() };
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| AllocationError::BadInput(format!("{e:?}")))?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(solver.solution.x.clone()),
-        other => Err(AllocationError::Infeasible(format!("{other:?}"))),
+        let shape = Shape { n, m, weights: actuators.iter().map(|a| a.weight).collect(), bound_rows, pattern };
+        // Column-major values of A = [C; bound rows] on the pattern, then the bound rows.
+        self.values.clear();
+        for (i, a) in actuators.iter().enumerate() {
+            self.values.extend(shape.pattern[i].iter().map(|&r| a.column[r]));
+            self.values.extend(shape.bound_rows.iter().filter(|(j, _)| *j == i).map(|(_, s)| *s));
+        }
+        self.b.clear();
+        self.b.extend_from_slice(rhs);
+        self.b.extend(shape.bound_rows.iter().map(|&(i, s)| s * if s > 0.0 { actuators[i].bounds[1] } else { actuators[i].bounds[0] }));
+        let reuse = matches!(&self.solver, Some((old, _)) if *old == shape);
+        if reuse {
+            if let Some((_, solver)) = self.solver.as_mut() {
+                solver.update_A(&self.values).map_err(|e| AllocationError::BadInput(format!("{e:?}")))?;
+                solver.update_b(&self.b).map_err(|e| AllocationError::BadInput(format!("{e:?}")))?;
+            }
+        } else {
+            let p = CscMatrix::new(n, n, (0..=n).collect(), (0..n).collect(), shape.weights.iter().map(|w| 2.0 * w).collect());
+            let (mut colptr, mut rowval) = (vec![0], vec![]);
+            for i in 0..n {
+                rowval.extend_from_slice(&shape.pattern[i]);
+                rowval.extend(shape.bound_rows.iter().enumerate().filter(|(_, (j, _))| *j == i).map(|(k, _)| m + k));
+                colptr.push(rowval.len());
+            }
+            let a = CscMatrix::new(m + shape.bound_rows.len(), n, colptr, rowval, self.values.clone());
+            let cones = [SupportedConeT::ZeroConeT(m), SupportedConeT::NonnegativeConeT(shape.bound_rows.len())];
+            let settings = DefaultSettings { verbose: false, presolve_enable: false, iterative_refinement_enable: false, tol_gap_abs: 1e-8, tol_gap_rel: 1e-8, tol_feas: 1e-8, ..DefaultSettings::default() };
+            let solver = DefaultSolver::new(&p, &vec![0.0; n], &a, &self.b, &cones, settings).map_err(|e| AllocationError::BadInput(format!("{e:?}")))?;
+            self.solver = Some((shape, solver));
+        }
+        let Some((_, solver)) = self.solver.as_mut() else { unreachable!("set above") };
+        solver.solve();
+        match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(&solver.solution.x),
+            other => Err(AllocationError::Infeasible(format!("{other:?}"))),
+        }
     }
 }
 
@@ -240,11 +298,15 @@ pub struct StaticOptimizationFrame {
     pub forces: Vec<f64>,
 }
 
-/// Workspace for OpenSim-style static optimization over a motion: per frame, minimize
+/// Workspace for OpenSim-style static optimization over a motion. Muscle lengthening speeds
+/// are the power-conjugate speeds `−rᵀq̇` of the tension moment arms `r`, which is how
+/// OpenSim's paths compute them (sum of the segments' relative point velocities; equal to
+/// `dl/dt` wherever the wrap solution is length-stationary). A muscle shorter than its
+/// tendon slack length is slack: it produces no force (as in OpenSim). Per frame, minimize
 /// `Σ xᵢ²` over muscle activations and ideal-actuator controls such that the actuators
 /// produce the inverse-dynamics generalized forces on every independent coordinate (enforced
 /// couplers fold dependent coordinates into their independent one, `τ_ind += f′ τ_dep`).
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct StaticOptimization {
     geometry: motus_muscle::MomentArms,
     id: InverseDynamics,
@@ -253,6 +315,7 @@ pub struct StaticOptimization {
     arms: nalgebra::DMatrix<f64>,
     unit: Vec<f64>,
     rows: Vec<usize>,
+    allocator: Allocator,
     options: StaticOptimizationOptions,
 }
 
@@ -269,6 +332,7 @@ impl StaticOptimization {
             arms: nalgebra::DMatrix::zeros(system.muscles.len(), m.nv),
             unit: vec![0.0; m.nv],
             rows: (0..m.nv).filter(|v| !dependent.contains(v)).collect(),
+            allocator: Allocator::default(),
             options,
         }
     }
@@ -295,14 +359,19 @@ impl StaticOptimization {
     ) -> Result<StaticOptimizationFrame, AllocationError> {
         let m = &system.model;
         let bad = |e: String| AllocationError::BadInput(e);
-        self.geometry.lengths(system, q, &mut self.lengths).map_err(|e| bad(e.to_string()))?;
-        self.geometry.speeds(system, q, v, &mut self.speeds).map_err(|e| bad(e.to_string()))?;
-        self.geometry.tension_moment_arms(system, q, &mut self.arms).map_err(|e| bad(e.to_string()))?;
+        self.geometry.lengths_and_tension_moment_arms(system, q, Some(&mut self.lengths), &mut self.arms).map_err(|e| bad(e.to_string()))?;
+        for (k, speed) in self.speeds.iter_mut().enumerate() {
+            *speed = -(0..m.nv).map(|c| self.arms[(k, c)] * v[c]).sum::<f64>();
+        }
         let mut rhs = tau.to_vec();
         let mut columns = Vec::with_capacity(system.muscles.len() + actuators.len());
         let mut per_unit = Vec::with_capacity(columns.capacity());
         for (k, muscle) in system.muscles.iter().enumerate() {
-            let (active, passive) = if self.options.muscle_physiology {
+            let (active, passive) = if !self.options.muscle_physiology {
+                (muscle.max_isometric_force, 0.0)
+            } else if self.lengths[k] <= muscle.tendon_slack_length {
+                (0.0, 0.0)
+            } else {
                 let idle = muscle.rigid_tendon(0.0, self.lengths[k], self.speeds[k]).map_err(|e| bad(e.to_string()))?;
                 let full = muscle.rigid_tendon(1.0, self.lengths[k], self.speeds[k]).map_err(|e| bad(e.to_string()))?;
                 let mut active = muscle.max_isometric_force * full.active_force_length * full.force_velocity * full.pennation_angle.cos();
@@ -313,8 +382,6 @@ impl StaticOptimization {
                     active *= quirk / full.pennation_angle.cos();
                 }
                 (active, idle.tendon_force)
-            } else {
-                (muscle.max_isometric_force, 0.0)
             };
             let mut col: Vec<f64> = (0..m.nv).map(|c| self.arms[(k, c)] * active).collect();
             Self::fold(system, q, &mut col);
@@ -334,7 +401,7 @@ impl StaticOptimization {
         }
         Self::fold(system, q, &mut rhs);
         let rhs: Vec<f64> = self.rows.iter().map(|&r| rhs[r]).collect();
-        let controls = allocate(&columns, &rhs)?;
+        let controls = self.allocator.solve(&columns, &rhs)?.to_vec();
         let forces = controls.iter().zip(&per_unit).map(|(x, f)| x * f).collect();
         Ok(StaticOptimizationFrame { controls, forces })
     }

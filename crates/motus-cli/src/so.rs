@@ -169,6 +169,7 @@ pub fn static_optimization(p: &Prepared, frames: &[f64], opensim_pennation: bool
     let mut applied = vec![];
     for &t in frames {
         p.trajectories.state(t, &mut q, &mut v, &mut a);
+        p.system.apply_coupler_motion(&mut q, &mut v, &mut a);
         applied.clear();
         applied.extend(p.loads.iter().map(|l| l.at(t)));
         let tau = id.solve(m, &q, &v, &a, &applied).as_slice().to_vec();

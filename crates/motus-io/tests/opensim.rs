@@ -330,6 +330,13 @@ fn check_tension_moment_arms(name: &str) {
             q[model.q_index(c).unwrap()] = f(x);
         }
         ws.tension_moment_arms(system, &q, &mut partial).unwrap();
+        let mut lengths = vec![0.0; system.muscles.len()];
+        let mut separate = vec![0.0; system.muscles.len()];
+        let mut again = partial.clone();
+        ws.lengths_and_tension_moment_arms(system, &q, Some(&mut lengths), &mut again).unwrap();
+        ws.lengths(system, &q, &mut separate).unwrap();
+        assert_eq!(lengths, separate, "{name}: lengths from the moment-arm pass");
+        assert_eq!(again, partial);
         arms.copy_from(&partial);
         system.couple_moment_arms(&q, &mut arms);
         for (k, muscle) in system.muscles.iter().enumerate() {

@@ -359,7 +359,7 @@ impl MomentArms {
         let poses = std::mem::take(&mut self.data.world_from_body);
         let result = self.each_point_force_at(system, m, q, &poses, tension, f);
         self.data.world_from_body = poses;
-        result
+        result.map(|_| ())
     }
 
     fn each_point_force_at(
@@ -370,9 +370,9 @@ impl MomentArms {
         poses: &[Pose<f64>],
         tension: f64,
         mut f: impl FnMut(PointForce),
-    ) -> Result<(), PathError> {
+    ) -> Result<f64, PathError> {
         let muscle = &system.muscles[m];
-        path_length(system, &muscle.name, &muscle.path, poses, q, &mut self.entries)?;
+        let length = path_length(system, &muscle.name, &muscle.path, poses, q, &mut self.entries)?;
         let e = &self.entries;
         let on_surface = |a: &Entry<f64>, b: &Entry<f64>| matches!((a.wrap, b.wrap), (Some((x, 0)), Some((y, 1))) if x == y);
         for i in 0..e.len() {
@@ -390,7 +390,7 @@ impl MomentArms {
             };
             f(PointForce { body, point: e[i].world, force, path_point: e[i].point });
         }
-        Ok(())
+        Ok(length)
     }
 
     /// Moment arms as the generalized force per newton of tension, `Σᵢ Jᵢᵀ fᵢ` over the
@@ -401,6 +401,18 @@ impl MomentArms {
     /// length-stationary; OpenSim's cylinder construction is not exactly so (Rajagopal2016
     /// hip muscles differ by up to 2.3 mm). `out` is muscles × nv.
     pub fn tension_moment_arms(&mut self, system: &Musculoskeletal, q: &[f64], out: &mut DMatrix<f64>) -> Result<(), PathError> {
+        self.lengths_and_tension_moment_arms(system, q, None, out)
+    }
+
+    /// [`Self::tension_moment_arms`], also writing the path lengths (m) into `lengths` from
+    /// the same path solution.
+    pub fn lengths_and_tension_moment_arms(
+        &mut self,
+        system: &Musculoskeletal,
+        q: &[f64],
+        mut lengths: Option<&mut [f64]>,
+        out: &mut DMatrix<f64>,
+    ) -> Result<(), PathError> {
         let model = &system.model;
         forward_kinematics_position(model, &mut self.data, q);
         for k in 0..model.nv {
@@ -435,10 +447,17 @@ impl MomentArms {
                     b = model.bodies[x].parent;
                 }
             });
-            if let Err(e) = result {
-                self.s_world = s_world;
-                self.data.world_from_body = poses;
-                return Err(e);
+            match result {
+                Ok(l) => {
+                    if let Some(out) = lengths.as_deref_mut() {
+                        out[m] = l;
+                    }
+                }
+                Err(e) => {
+                    self.s_world = s_world;
+                    self.data.world_from_body = poses;
+                    return Err(e);
+                }
             }
         }
         self.s_world = s_world;
@@ -461,7 +480,7 @@ impl MomentArms {
         out.fill(0.0);
         let axes = std::mem::take(&mut self.s_world);
         let poses = std::mem::take(&mut self.data.world_from_body);
-        let mut result = Ok(());
+        let mut result = Ok(0.0);
         for m in 0..system.muscles.len() {
             result = self.each_point_force_at(system, m, q, &poses, 1.0, |pf| {
                 let mut b = pf.body;
@@ -486,7 +505,7 @@ impl MomentArms {
         }
         self.s_world = axes;
         self.data.world_from_body = poses;
-        result
+        result.map(|_| ())
     }
 
     /// Moment arms `r[m, k] = −∂lₘ/∂q_k` (m or dimensionless for translations) at `q`:

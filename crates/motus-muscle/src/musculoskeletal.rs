@@ -93,6 +93,20 @@ impl Musculoskeletal {
         }
     }
 
+    /// Sets every enforced coupler's dependent coordinate, speed and acceleration from its
+    /// independent one: `q_d = s f(q_i)`, `q̇_d = s f′ q̇_i`, `q̈_d = s (f″ q̇_i² + f′ q̈_i)`
+    /// (velocity-indexed `v`, `a`; models whose coupled coordinates are scalar joints).
+    pub fn apply_coupler_motion(&self, q: &mut [f64], v: &mut [f64], a: &mut [f64]) {
+        let m = &self.model;
+        for c in self.couplers.iter().filter(|c| c.enforced) {
+            let (Some(i), Some(d)) = (m.v_index(&m.q_names[c.independent]), m.v_index(&m.q_names[c.dependent])) else { continue };
+            let (f, df, ddf) = c.function.eval(q[c.independent]);
+            q[c.dependent] = c.scale * f;
+            v[d] = c.scale * df * v[i];
+            a[d] = c.scale * (ddf * v[i] * v[i] + df * a[i]);
+        }
+    }
+
     /// Sets every enforced coupler's dependent coordinate from its independent one.
     pub fn apply_couplers(&self, q: &mut [f64]) {
         for c in self.couplers.iter().filter(|c| c.enforced) {
