@@ -23,6 +23,24 @@ pub struct ExternalLoad {
     pub torque: Vector3<f64>,
 }
 
+/// Adds `load` to the body wrenches (body coordinates, about the body origin, RNEA's
+/// external-force convention) at the poses in `data`.
+pub(crate) fn add_load(data: &Data<f64>, load: &ExternalLoad, wrenches: &mut [Force<f64>]) {
+    let rot = |frame: Option<BodyId>| frame.map_or(nalgebra::Matrix3::identity(), |b| data.world_from_body[b].rotation);
+    let force_w = rot(load.force_frame) * load.force;
+    let torque_w = rot(load.force_frame) * load.torque;
+    let point_w = match load.point_frame {
+        Some(b) => data.world_from_body[b].transform_point(&load.point),
+        None => load.point,
+    };
+    let x = &data.world_from_body[load.body];
+    let rt = x.rotation.transpose();
+    let f_b = rt * force_w;
+    let p_b = rt * (point_w - x.translation);
+    wrenches[load.body].linear += f_b;
+    wrenches[load.body].angular += p_b.cross(&f_b) + rt * torque_w;
+}
+
 /// Workspace for inverse dynamics with external loads.
 #[derive(Debug, Clone)]
 pub struct InverseDynamics {
@@ -41,19 +59,7 @@ impl InverseDynamics {
         forward_kinematics_position(model, &mut self.data, q);
         self.wrenches.iter_mut().for_each(|w| *w = Force::zero());
         for load in loads {
-            let rot = |frame: Option<BodyId>| frame.map_or(nalgebra::Matrix3::identity(), |b| self.data.world_from_body[b].rotation);
-            let force_w = rot(load.force_frame) * load.force;
-            let torque_w = rot(load.force_frame) * load.torque;
-            let point_w = match load.point_frame {
-                Some(b) => self.data.world_from_body[b].transform_point(&load.point),
-                None => load.point,
-            };
-            let x = &self.data.world_from_body[load.body];
-            let rt = x.rotation.transpose();
-            let f_b = rt * force_w;
-            let p_b = rt * (point_w - x.translation);
-            self.wrenches[load.body].linear += f_b;
-            self.wrenches[load.body].angular += p_b.cross(&f_b) + rt * torque_w;
+            add_load(&self.data, load, &mut self.wrenches);
         }
         rnea(model, &mut self.data, q, v, a, Some(&self.wrenches))
     }

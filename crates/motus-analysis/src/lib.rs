@@ -1,16 +1,18 @@
 //! # motus-analysis
 //!
 //! Motion analysis on a [`motus_muscle::Musculoskeletal`] model: inverse kinematics from
-//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]).
+//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]), joint reaction loads ([`jr`]).
 
 #![warn(clippy::unwrap_used)]
 
 pub mod id;
 pub mod ik;
+pub mod jr;
 pub mod so;
 pub mod trajectory;
 
 pub use id::{ExternalLoad, ExternalLoadTrajectory, InverseDynamics, SampledVector};
 pub use ik::{CoordinateTask, FrameResult, InverseKinematics, MarkerTask};
+pub use jr::{ExpressedIn, JointReactions, Reaction, ReactionError, ReactionRequest};
 pub use so::{allocate, Actuator, ActuatorKind, AllocationError, IdealActuator, StaticOptimization, StaticOptimizationFrame, StaticOptimizationOptions};
 pub use trajectory::{CoordinateTrajectories, TrajectoryError};

@@ -3,6 +3,7 @@
 mod eval;
 mod id;
 mod ik;
+mod jr;
 mod info;
 mod simulate;
 mod so;
@@ -32,6 +33,8 @@ enum Command {
     Id(id::IdArgs),
     /// Static optimization from an OpenSim AnalyzeTool setup file (activations and forces .sto out).
     So(so::SoArgs),
+    /// Joint reaction loads from an OpenSim AnalyzeTool setup file with a JointReaction analysis.
+    Jr(jr::JrArgs),
     /// Simulate a model falling under gravity with optional joint damping; writes a .sto file.
     Simulate(simulate::SimulateArgs),
     /// Inspect and convert models.
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
         Command::Ik(args) => ik::run(args),
         Command::Id(args) => id::run(args),
         Command::So(args) => so::run(args),
+        Command::Jr(args) => jr::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

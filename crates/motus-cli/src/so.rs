@@ -18,22 +18,29 @@ use std::time::Instant;
 METHOD (as OpenSim's StaticOptimization, exponent 2):\n  coordinates filtered and differentiated as in `motus id` (accelerations from a spline of\n  the speeds, as OpenSim's AnalyzeTool); at every frame minimize the sum of\n  squared muscle activations and actuator controls such that muscles (activation x active\n  force at full activation, rigid tendon, force-length-velocity) and actuators (reserves,\n  residuals) produce the inverse-dynamics generalized forces; a quadratic program solved by\n  Clarabel. As in OpenSim, passive fiber forces are left out.\n\n\
 OUTPUT (results_directory):\n  NAME_StaticOptimization_activation.sto   muscle activations and actuator controls\n  NAME_StaticOptimization_force.sto        muscle forces (N) and actuator forces (N or N·m)")]
 pub struct SoArgs {
-    /// An OpenSim AnalyzeTool setup file with a StaticOptimization analysis.
-    setup: PathBuf,
-    /// Use this model instead of the setup's model_file.
-    #[arg(long)]
-    model: Option<PathBuf>,
-    /// Use this coordinates file instead of the setup's coordinates_file.
-    #[arg(long)]
-    coordinates: Option<PathBuf>,
-    /// Write into this folder instead of the setup's results_directory.
-    #[arg(long)]
-    results: Option<PathBuf>,
+    #[command(flatten)]
+    inputs: AnalyzeInputs,
     /// Reproduce OpenSim 4.6's Millard2012EquilibriumMuscle active force, whose pennation
     /// angle is evaluated at the normalized fiber length (cos φ ≈ 1, pennate muscles 5-10 %
     /// stronger); by default Motus uses the pennation of the actual fiber length.
     #[arg(long)]
     opensim_pennation: bool,
+}
+
+/// What `motus so` and `motus jr` take: an AnalyzeTool setup and overrides of its files.
+#[derive(Args, Debug)]
+pub struct AnalyzeInputs {
+    /// An OpenSim AnalyzeTool setup file; its relative paths are resolved from its folder.
+    pub setup: PathBuf,
+    /// Use this model instead of the setup's model_file.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Use this coordinates file instead of the setup's coordinates_file.
+    #[arg(long)]
+    pub coordinates: Option<PathBuf>,
+    /// Write into this folder instead of the setup's results_directory.
+    #[arg(long)]
+    pub results: Option<PathBuf>,
 }
 
 /// An AnalyzeTool run's inputs, loaded and resolved.
@@ -191,13 +198,14 @@ pub fn frames_bar(n: usize, what: &str) -> ProgressBar {
 /// Runs `motus so`.
 pub fn run(args: SoArgs) -> Result<()> {
     let start = Instant::now();
-    let p = prepare(&args.setup, args.model.as_deref(), args.coordinates.as_deref())?;
-    let so_spec = p.setup.static_optimization.clone().ok_or_else(|| anyhow!("{}: no StaticOptimization analysis that is on", args.setup.display()))?;
+    let args_in = &args.inputs;
+    let p = prepare(&args_in.setup, args_in.model.as_deref(), args_in.coordinates.as_deref())?;
+    let so_spec = p.setup.static_optimization.clone().ok_or_else(|| anyhow!("{}: no StaticOptimization analysis that is on", args_in.setup.display()))?;
     let frames = analysis_frames(&p, so_spec.time_range, so_spec.step_interval);
     let bar = frames_bar(frames.len(), "SO");
     let (activations, forces) = static_optimization(&p, &frames, args.opensim_pennation, &bar)?;
     bar.finish_and_clear();
-    let dir = args.results.clone().unwrap_or(p.setup.results_directory.clone());
+    let dir = args_in.results.clone().unwrap_or(p.setup.results_directory.clone());
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let act_path = dir.join(format!("{}_StaticOptimization_activation.sto", p.setup.name));
     let force_path = dir.join(format!("{}_StaticOptimization_force.sto", p.setup.name));
