@@ -135,7 +135,7 @@ impl Allocator {
             }
             let a = CscMatrix::new(m + shape.bound_rows.len(), n, colptr, rowval, self.values.clone());
             let cones = [SupportedConeT::ZeroConeT(m), SupportedConeT::NonnegativeConeT(shape.bound_rows.len())];
-            let settings = DefaultSettings { verbose: false, presolve_enable: false, iterative_refinement_enable: false, tol_gap_abs: 1e-8, tol_gap_rel: 1e-8, tol_feas: 1e-8, ..DefaultSettings::default() };
+            let settings = DefaultSettings { verbose: false, presolve_enable: false, iterative_refinement_enable: false, tol_gap_abs: 1e-10, tol_gap_rel: 1e-13, tol_feas: 1e-9, ..DefaultSettings::default() };
             let solver = DefaultSolver::new(&p, &vec![0.0; n], &a, &self.b, &cones, settings).map_err(|e| AllocationError::BadInput(format!("{e:?}")))?;
             self.solver = Some((shape, solver));
         }

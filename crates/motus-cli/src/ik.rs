@@ -5,10 +5,11 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use motus_analysis::{CoordinateTask, InverseKinematics, MarkerTask};
 use motus_core::CoordinateKind;
-use motus_io::setup::{read_ik_setup, CoordinateValue};
+use motus_io::setup::{read_ik_setup, CoordinateValue, IkSetup};
+use motus_muscle::Musculoskeletal;
 use motus_io::table::{read_table, write_table, Table};
 use nalgebra::Vector3;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Arguments of `motus ik`.
@@ -28,16 +29,10 @@ pub struct IkArgs {
     output: Option<PathBuf>,
 }
 
-/// Runs `motus ik`.
-pub fn run(args: IkArgs) -> Result<()> {
-    let start = Instant::now();
-    let setup = read_ik_setup(&args.setup)?;
-    let model_path = args.model.clone().or(setup.model_file.clone()).ok_or_else(|| anyhow!("{}: no model_file; give --model", args.setup.display()))?;
-    let loaded = motus_io::osim::read_file(&model_path).with_context(|| "loading the model")?;
-    let system = loaded.system;
+/// The tasks of an IK setup resolved on a model and a marker trial; also the marker tasks
+/// that have no model marker or no data.
+pub fn tasks(system: &Musculoskeletal, setup: &IkSetup, trial: &Table, setup_path: &Path) -> Result<(Vec<MarkerTask>, Vec<CoordinateTask>, Vec<String>)> {
     let m = &system.model;
-    let marker_path = args.markers.clone().unwrap_or(setup.marker_file.clone());
-    let trial = read_table(&marker_path)?;
     let mut markers = vec![];
     let mut unused = vec![];
     for t in setup.marker_tasks.iter().filter(|t| t.apply && t.weight > 0.0) {
@@ -46,13 +41,10 @@ pub fn run(args: IkArgs) -> Result<()> {
             _ => unused.push(t.name.clone()),
         }
     }
-    if markers.is_empty() {
-        bail!("{}: none of the setup's marker tasks match both the model's markers and {}", args.setup.display(), marker_path.display());
-    }
     let mut coordinates = vec![];
     for t in setup.coordinate_tasks.iter().filter(|t| t.apply && t.weight > 0.0) {
         let (Some(v), Some(c)) = (m.v_index(&t.name), m.coordinates().find(|c| c.name == t.name)) else {
-            bail!("{}: coordinate task '{}' names no coordinate of the model", args.setup.display(), t.name);
+            bail!("{}: coordinate task '{}' names no coordinate of the model", setup_path.display(), t.name);
         };
         let target = match t.value {
             CoordinateValue::Default => c.default,
@@ -62,6 +54,28 @@ pub fn run(args: IkArgs) -> Result<()> {
         };
         coordinates.push(CoordinateTask { coordinate: v, weight: t.weight, target });
     }
+    Ok((markers, coordinates, unused))
+}
+
+/// An IK solution over a trial.
+pub struct IkSolution {
+    /// Coordinates over time (OpenSim's layout, rotations in degrees).
+    pub motion: Table,
+    /// Marker errors per frame (total squared m², RMS m, max m).
+    pub errors: Table,
+    /// Mean over frames of the marker RMS (m).
+    pub mean_rms: f64,
+    /// Largest marker error (m).
+    pub max_error: f64,
+}
+
+/// Inverse kinematics of every frame of `trial` inside `time_range`, warm-started from the
+/// previous frame.
+pub fn solve_trial(system: &Musculoskeletal, markers: Vec<MarkerTask>, coordinates: Vec<CoordinateTask>, trial: &Table, time_range: [f64; 2], path: &Path) -> Result<IkSolution> {
+    let m = &system.model;
+    if markers.is_empty() {
+        bail!("{}: no marker task matches both the model's markers and the trial's", path.display());
+    }
     let columns: Vec<Option<[usize; 3]>> = m
         .markers
         .iter()
@@ -70,10 +84,9 @@ pub fn run(args: IkArgs) -> Result<()> {
             Some([c[0]?, c[1]?, c[2]?])
         })
         .collect();
-    let frames: Vec<usize> =
-        (0..trial.nrows()).filter(|&r| trial.time[r] >= setup.time_range[0] - 1e-9 && trial.time[r] <= setup.time_range[1] + 1e-9).collect();
+    let frames: Vec<usize> = (0..trial.nrows()).filter(|&r| trial.time[r] >= time_range[0] - 1e-9 && trial.time[r] <= time_range[1] + 1e-9).collect();
     if frames.is_empty() {
-        bail!("{}: no frames in the time range {:?} s", marker_path.display(), setup.time_range);
+        bail!("{}: no frames in the time range {:?} s", path.display(), time_range);
     }
     let order: Vec<usize> = system.coordinate_order.iter().map(|&v| m.q_index(&m.v_names[v]).unwrap_or(v)).collect();
     let labels: Vec<String> = system.coordinate_order.iter().map(|&v| m.v_names[v].clone()).collect();
@@ -83,7 +96,7 @@ pub fn run(args: IkArgs) -> Result<()> {
     motion.in_degrees = Some(true);
     let mut errors = Table::new("Model Marker Errors from IK", vec!["total_squared_error".into(), "marker_error_RMS".into(), "marker_error_max".into()]);
     errors.in_degrees = Some(false);
-    let mut ik = InverseKinematics::new(&system, markers, coordinates);
+    let mut ik = InverseKinematics::new(system, markers, coordinates);
     let mut q = m.default_q();
     let bar = ProgressBar::new(frames.len() as u64);
     bar.set_style(ProgressStyle::with_template("IK {bar:40} {pos}/{len} frames {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
@@ -94,7 +107,7 @@ pub fn run(args: IkArgs) -> Result<()> {
             .iter()
             .map(|c| c.map_or(Vector3::repeat(f64::NAN), |c| Vector3::new(trial.row(r)[c[0]], trial.row(r)[c[1]], trial.row(r)[c[2]])))
             .collect();
-        let res = ik.solve(&system, &mut q, &observed);
+        let res = ik.solve(system, &mut q, &observed);
         for (k, &qi) in order.iter().enumerate() {
             row[k] = if rotational[k] { q[qi].to_degrees() } else { q[qi] };
         }
@@ -105,19 +118,33 @@ pub fn run(args: IkArgs) -> Result<()> {
         bar.inc(1);
     }
     bar.finish_and_clear();
+    Ok(IkSolution { motion, errors, mean_rms: rms_sum / frames.len() as f64, max_error: rms_max })
+}
+
+/// Runs `motus ik`.
+pub fn run(args: IkArgs) -> Result<()> {
+    let start = Instant::now();
+    let setup = read_ik_setup(&args.setup)?;
+    let model_path = args.model.clone().or(setup.model_file.clone()).ok_or_else(|| anyhow!("{}: no model_file; give --model", args.setup.display()))?;
+    let loaded = motus_io::osim::read_file(&model_path).with_context(|| "loading the model")?;
+    let system = loaded.system;
+    let marker_path = args.markers.clone().unwrap_or(setup.marker_file.clone());
+    let trial = read_table(&marker_path)?;
+    let (markers, coordinates, unused) = tasks(&system, &setup, &trial, &args.setup)?;
+    let solution = solve_trial(&system, markers, coordinates, &trial, setup.time_range, &marker_path)?;
     let out = args.output.clone().unwrap_or(setup.output_motion_file.clone());
     let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ik".into());
     let errors_path = out.with_file_name(format!("{stem}_marker_errors.sto"));
-    write_table(&motion, &out)?;
-    write_table(&errors, &errors_path)?;
+    write_table(&solution.motion, &out)?;
+    write_table(&solution.errors, &errors_path)?;
     println!(
         "IK of {} on {}: {} frames in {:.2} s; marker RMS mean {:.2} mm, largest marker error {:.2} mm",
-        m.name,
+        system.model.name,
         marker_path.display(),
-        frames.len(),
+        solution.motion.nrows(),
         start.elapsed().as_secs_f64(),
-        1e3 * rms_sum / frames.len() as f64,
-        1e3 * rms_max
+        1e3 * solution.mean_rms,
+        1e3 * solution.max_error
     );
     if !unused.is_empty() {
         println!("marker tasks without a model marker or data, not used: {}", unused.join(", "));

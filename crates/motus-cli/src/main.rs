@@ -1,9 +1,11 @@
 //! The `motus` command-line tool.
 
+mod analyze;
 mod eval;
 mod id;
 mod ik;
 mod jr;
+mod plot;
 mod info;
 mod simulate;
 mod so;
@@ -35,6 +37,8 @@ enum Command {
     So(so::SoArgs),
     /// Joint reaction loads from an OpenSim AnalyzeTool setup file with a JointReaction analysis.
     Jr(jr::JrArgs),
+    /// Run a whole pipeline (IK, ID, SO, JR, EMG comparison) described in a TOML file.
+    Analyze(analyze::AnalyzeArgs),
     /// Simulate a model falling under gravity with optional joint damping; writes a .sto file.
     Simulate(simulate::SimulateArgs),
     /// Inspect and convert models.
@@ -53,6 +57,7 @@ fn main() -> ExitCode {
         Command::Id(args) => id::run(args),
         Command::So(args) => so::run(args),
         Command::Jr(args) => jr::run(args),
+        Command::Analyze(args) => analyze::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {
