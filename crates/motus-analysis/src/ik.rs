@@ -45,6 +45,8 @@ pub struct FrameResult {
     pub max: f64,
     /// Levenberg-Marquardt iterations.
     pub iterations: usize,
+    /// Marker tasks whose marker was observed in this frame.
+    pub markers_observed: usize,
 }
 
 /// The model and observed positions of a task's marker, when observed.
@@ -215,6 +217,6 @@ impl InverseKinematics {
             max = max.max(d2.sqrt());
             n += 1;
         }
-        FrameResult { cost, total_squared_error: total, rms: (total / n.max(1) as f64).sqrt(), max, iterations }
+        FrameResult { cost, total_squared_error: total, rms: (total / n.max(1) as f64).sqrt(), max, iterations, markers_observed: n }
     }
 }

@@ -2,7 +2,7 @@
 //! estimated activations, in one process.
 
 use crate::id::{coordinate_columns, external_loads, frames_in_range, generalized_forces};
-use crate::ik::{solve_trial, tasks};
+use crate::ik::{solve_trial, tasks, BadFrames};
 use crate::jr::joint_reactions;
 use crate::plot::{svg, Panel};
 use crate::so::{frames_bar, ideal_actuators, static_optimization, Prepared};
@@ -20,7 +20,7 @@ use std::time::Instant;
 #[derive(Args, Debug)]
 #[command(after_long_help = "PIPELINE (TOML; paths relative to the pipeline file):\n\
   model = \"subject.osim\"\n  results = \"results\"                 # output folder (default: results)\n  time_range = [0.5, 1.5]              # s (default: the whole trial)\n\n\
-  [ik]                                 # or: motion = \"ik.mot\" at the top to start from coordinates\n  markers = \"walk.trc\"\n  setup = \"ik_setup.xml\"              # optional: OpenSim IK tasks and weights (default: every marker, weight 1)\n  rename = { \"R.ASIS\" = \"RASI\" }      # trial marker -> model marker\n\n\
+  [ik]                                 # or: motion = \"ik.mot\" at the top to start from coordinates\n  markers = \"walk.trc\"\n  setup = \"ik_setup.xml\"              # optional: OpenSim IK tasks and weights (default: every marker, weight 1)\n  rename = { \"R.ASIS\" = \"RASI\" }      # trial marker -> model marker\n  bad_frames = \"skip\"                 # frames with < 3 markers: skip, interpolate or fail\n\n\
   [id]\n  external_loads = \"grf.xml\"          # OpenSim ExternalLoads\n  lowpass_hz = 6                       # coordinate filter (negative: none)\n\n\
   [so]\n  force_set = [\"reserves.xml\"]         # OpenSim actuator files added to the model's\n  opensim_pennation = false\n\n\
   [jr]\n  joints = [\"knee_r\"]                  # or [\"ALL\"]\n  on = \"child\"                         # or parent\n  expressed_in = \"child\"               # ground, child, parent or a body\n\n\
@@ -57,6 +57,8 @@ struct IkStage {
     setup: Option<PathBuf>,
     #[serde(default)]
     rename: BTreeMap<String, String>,
+    #[serde(default)]
+    bad_frames: BadFrames,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -145,7 +147,7 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
                     (markers, vec![], vec![])
                 }
             };
-            let solution = solve_trial(&system, markers, coordinates, &trial, range, &path)?;
+            let solution = solve_trial(&system, markers, coordinates, &trial, range, ik.bad_frames, &path)?;
             summary.push(format!(
                 "IK: {} frames, marker RMS mean {:.1} mm, largest marker error {:.1} mm{}",
                 solution.motion.nrows(),
@@ -153,6 +155,9 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
                 1e3 * solution.max_error,
                 if unused.is_empty() { String::new() } else { format!("; unused tasks: {}", unused.join(", ")) }
             ));
+            if !solution.bad_frames.is_empty() {
+                summary.push(format!("IK: {} frames with fewer than three observed markers ({:?}): t = {:?} s", solution.bad_frames.len(), ik.bad_frames, solution.bad_frames));
+            }
             outputs.push((results.join("ik_marker_errors.sto"), solution.errors));
             outputs.push((results.join("ik.mot"), solution.motion.clone()));
             (solution.motion, path)

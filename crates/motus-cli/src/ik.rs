@@ -12,6 +12,20 @@ use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// What to do with frames that cannot be solved (fewer than three observed markers, or a
+/// solution that is not finite).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BadFrames {
+    /// Leave them out of the motion.
+    #[default]
+    Skip,
+    /// Interpolate their coordinates linearly between the solved neighbours.
+    Interpolate,
+    /// Stop with an error naming the first one.
+    Fail,
+}
+
 /// Arguments of `motus ik`.
 #[derive(Args, Debug)]
 #[command(after_long_help = "EXAMPLE:\n  motus ik subject01_Setup_IK.xml                      # as OpenSim would run it\n  motus ik setup.xml --model scaled.osim --output ik.mot\n\nOUTPUT:\n  the motion (.mot, OpenSim's layout: every coordinate in file order, rotations in degrees)\n  and NAME_marker_errors.sto (total_squared_error m², marker_error_RMS m, marker_error_max m)")]
@@ -27,6 +41,9 @@ pub struct IkArgs {
     /// Write the motion here instead of the setup's output_motion_file.
     #[arg(long, short)]
     output: Option<PathBuf>,
+    /// Frames with fewer than three observed markers (gaps, NaN) or no finite solution.
+    #[arg(long, value_enum, default_value_t = BadFrames::Skip)]
+    bad_frames: BadFrames,
 }
 
 /// The tasks of an IK setup resolved on a model and a marker trial; also the marker tasks
@@ -67,11 +84,21 @@ pub struct IkSolution {
     pub mean_rms: f64,
     /// Largest marker error (m).
     pub max_error: f64,
+    /// Times of the frames that could not be solved (s).
+    pub bad_frames: Vec<f64>,
 }
 
 /// Inverse kinematics of every frame of `trial` inside `time_range`, warm-started from the
 /// previous frame.
-pub fn solve_trial(system: &Musculoskeletal, markers: Vec<MarkerTask>, coordinates: Vec<CoordinateTask>, trial: &Table, time_range: [f64; 2], path: &Path) -> Result<IkSolution> {
+pub fn solve_trial(
+    system: &Musculoskeletal,
+    markers: Vec<MarkerTask>,
+    coordinates: Vec<CoordinateTask>,
+    trial: &Table,
+    time_range: [f64; 2],
+    bad_frames: BadFrames,
+    path: &Path,
+) -> Result<IkSolution> {
     let m = &system.model;
     if markers.is_empty() {
         bail!("{}: no marker task matches both the model's markers and the trial's", path.display());
@@ -100,25 +127,64 @@ pub fn solve_trial(system: &Musculoskeletal, markers: Vec<MarkerTask>, coordinat
     let mut q = m.default_q();
     let bar = ProgressBar::new(frames.len() as u64);
     bar.set_style(ProgressStyle::with_template("IK {bar:40} {pos}/{len} frames {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
-    let (mut rms_sum, mut rms_max) = (0.0, 0.0f64);
+    let (mut rms_sum, mut rms_max, mut solved) = (0.0, 0.0f64, 0usize);
     let mut row = vec![0.0; order.len()];
+    let mut bad = vec![];
+    let mut pending: Vec<f64> = vec![];
+    let mut last_good: Option<(f64, Vec<f64>)> = None;
     for &r in &frames {
+        let t = trial.time[r];
         let observed: Vec<Vector3<f64>> = columns
             .iter()
             .map(|c| c.map_or(Vector3::repeat(f64::NAN), |c| Vector3::new(trial.row(r)[c[0]], trial.row(r)[c[1]], trial.row(r)[c[2]])))
             .collect();
+        let before = q.clone();
         let res = ik.solve(system, &mut q, &observed);
+        bar.inc(1);
+        if res.markers_observed < 3 || q.iter().any(|x| !x.is_finite()) {
+            q = before;
+            if bad_frames == BadFrames::Fail {
+                bar.finish_and_clear();
+                bail!("{}: frame at t = {t} s has {} observed markers of the tasks; cannot solve it (use --bad-frames skip or interpolate)", path.display(), res.markers_observed);
+            }
+            bad.push(t);
+            pending.push(t);
+            continue;
+        }
         for (k, &qi) in order.iter().enumerate() {
             row[k] = if rotational[k] { q[qi].to_degrees() } else { q[qi] };
         }
-        motion.push_row(trial.time[r], &row);
-        errors.push_row(trial.time[r], &[res.total_squared_error, res.rms, res.max]);
+        if bad_frames == BadFrames::Interpolate {
+            for &tp in &pending {
+                let filled: Vec<f64> = match &last_good {
+                    Some((t0, r0)) => r0.iter().zip(&row).map(|(a, b)| a + (b - a) * (tp - t0) / (t - t0)).collect(),
+                    None => row.clone(),
+                };
+                motion.push_row(tp, &filled);
+                errors.push_row(tp, &[f64::NAN, f64::NAN, f64::NAN]);
+            }
+        }
+        pending.clear();
+        motion.push_row(t, &row);
+        errors.push_row(t, &[res.total_squared_error, res.rms, res.max]);
+        last_good = Some((t, row.clone()));
         rms_sum += res.rms;
         rms_max = rms_max.max(res.max);
-        bar.inc(1);
+        solved += 1;
+    }
+    if bad_frames == BadFrames::Interpolate {
+        if let Some((_, r0)) = &last_good {
+            for &tp in &pending {
+                motion.push_row(tp, r0);
+                errors.push_row(tp, &[f64::NAN, f64::NAN, f64::NAN]);
+            }
+        }
     }
     bar.finish_and_clear();
-    Ok(IkSolution { motion, errors, mean_rms: rms_sum / frames.len() as f64, max_error: rms_max })
+    if solved == 0 {
+        bail!("{}: no frame in {:?} s has three observed markers of the tasks", path.display(), time_range);
+    }
+    Ok(IkSolution { motion, errors, mean_rms: rms_sum / solved as f64, max_error: rms_max, bad_frames: bad })
 }
 
 /// Runs `motus ik`.
@@ -131,7 +197,7 @@ pub fn run(args: IkArgs) -> Result<()> {
     let marker_path = args.markers.clone().unwrap_or(setup.marker_file.clone());
     let trial = read_table(&marker_path)?;
     let (markers, coordinates, unused) = tasks(&system, &setup, &trial, &args.setup)?;
-    let solution = solve_trial(&system, markers, coordinates, &trial, setup.time_range, &marker_path)?;
+    let solution = solve_trial(&system, markers, coordinates, &trial, setup.time_range, args.bad_frames, &marker_path)?;
     let out = args.output.clone().unwrap_or(setup.output_motion_file.clone());
     let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ik".into());
     let errors_path = out.with_file_name(format!("{stem}_marker_errors.sto"));
@@ -148,6 +214,10 @@ pub fn run(args: IkArgs) -> Result<()> {
     );
     if !unused.is_empty() {
         println!("marker tasks without a model marker or data, not used: {}", unused.join(", "));
+    }
+    if !solution.bad_frames.is_empty() {
+        let verb = if args.bad_frames == BadFrames::Skip { "skipped" } else { "interpolated" };
+        println!("{} frames with fewer than three observed markers, {verb}: t = {:?} s", solution.bad_frames.len(), solution.bad_frames);
     }
     println!("wrote {} and {}", out.display(), errors_path.display());
     Ok(())

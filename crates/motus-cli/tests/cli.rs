@@ -303,3 +303,53 @@ fn ik_runs_an_opensim_setup_and_writes_opensim_files() {
     assert_eq!(o.status.code(), Some(2), "the setup's own model path does not exist here");
     assert!(stderr(&o).contains("subject01.osim"), "{}", stderr(&o));
 }
+
+#[test]
+fn ik_reports_frames_without_markers_and_skips_interpolates_or_fails() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let setup = root.join("tests/data/opensim/gait10dof_Setup_IK.xml");
+    let model = root.join("tests/models/opensim/gait10dof18musc_subject01.osim");
+    let text = std::fs::read_to_string(root.join("tests/data/opensim/gait10dof_walk.trc")).unwrap();
+    // Frames 11 and 12 lose every marker (empty cells are gaps in .trc files).
+    let gapped: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            let cells: Vec<&str> = l.split('\t').collect();
+            if (i == 16 || i == 17) && cells.len() > 2 {
+                let mut out = vec![cells[0], cells[1]];
+                out.extend(std::iter::repeat_n("", cells.len() - 2));
+                out.join("\t")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    std::fs::write(dir.path().join("gaps.trc"), gapped.join("\n")).unwrap();
+    let gap_times: Vec<f64> = [16, 17].iter().map(|&i| text.lines().nth(i).unwrap().split('\t').nth(1).unwrap().parse().unwrap()).collect();
+    let run = |mode: &str, out: &str| {
+        motus(&["ik", setup.to_str().unwrap(), "--model", model.to_str().unwrap(), "--markers", "gaps.trc", "--output", out, "--bad-frames", mode], dir.path())
+    };
+    let full = motus_io::table::read_table(&root.join("tests/golden/opensim_ik_gait10dof.mot")).unwrap();
+    let o = run("skip", "skip.mot");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("2 frames with fewer than three observed markers, skipped"));
+    let skipped = motus_io::table::read_table(&dir.path().join("skip.mot")).unwrap();
+    assert_eq!(skipped.nrows(), full.nrows() - 2);
+    assert!(!skipped.time.iter().any(|t| gap_times.iter().any(|g| (t - g).abs() < 1e-9)));
+    let o = run("interpolate", "interp.mot");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let interp = motus_io::table::read_table(&dir.path().join("interp.mot")).unwrap();
+    assert_eq!(interp.nrows(), full.nrows());
+    let k = interp.time.iter().position(|t| (t - gap_times[0]).abs() < 1e-9).unwrap();
+    for c in 0..interp.ncols() {
+        let (a, m, b) = (interp.row(k - 1)[c], interp.row(k)[c], interp.row(k + 2)[c]);
+        let w = (interp.time[k] - interp.time[k - 1]) / (interp.time[k + 2] - interp.time[k - 1]);
+        assert!((m - (a + (b - a) * w)).abs() < 1e-8, "linear between the solved neighbours: {m} vs {a}..{b}");
+    }
+    let o = run("fail", "fail.mot");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains(&format!("t = {}", gap_times[0])), "{}", stderr(&o));
+    assert!(!dir.path().join("fail.mot").exists());
+}
