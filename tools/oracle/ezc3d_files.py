@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Goldens for C3D reading: what ezc3d sees in tests/data/c3d/*.c3d (point labels, units,
-rate and data; analog labels, rate and data; force-platform corners and origins).
+rate and data; analog labels, rate and data; force-platform corners and origins; platform forces, moments, centres of pressure and free
+moments every 20th analog sample from ezc3d's force-platform module).
 
 Per file: labels, rates, frame counts, per-column NaN-aware sums, and the first, middle and
 last frames of points (in the file's units) and analogs. Run from the repository root
@@ -20,6 +21,11 @@ DATA = os.path.join(ROOT, "tests", "data", "c3d")
 
 def rows(mat, idx):
     return {str(i): [None if np.isnan(v) else float(v) for v in mat[i]] for i in idx}
+
+
+def finite(mat):
+    """Rows as lists, with null where ezc3d divides by a zero vertical force."""
+    return [[float(x) if np.isfinite(x) else None for x in row] for row in mat]
 
 
 def main():
@@ -59,6 +65,16 @@ def main():
                 "origin": np.asarray(fp["ORIGIN"]["value"]).T.tolist(),
                 "channels": np.asarray(fp["CHANNEL"]["value"]).T.tolist(),
             }
+            plates = ezc3d.c3d(os.path.join(DATA, name), extract_forceplat_data=True)["data"]["platform"]
+            samples = list(range(0, plates[0]["force"].shape[1], 20))
+            entry["platform_samples"] = samples
+            entry["platform_data"] = [{
+                "units": [pl["unit_force"], pl["unit_moment"], pl["unit_position"]],
+                "force": finite(pl["force"][:, samples].T),
+                "moment": finite(pl["moment"][:, samples].T),
+                "center_of_pressure": finite(pl["center_of_pressure"][:, samples].T),
+                "Tz": finite(pl["Tz"][:, samples].T),
+            } for pl in plates]
         out["files"].append(entry)
     dest = os.path.join(ROOT, "tests", "golden", "ezc3d_files.json")
     with open(dest, "w") as f:

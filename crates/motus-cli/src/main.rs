@@ -1,6 +1,7 @@
 //! The `motus` command-line tool.
 
 mod analyze;
+mod c3d;
 mod eval;
 mod id;
 mod ik;
@@ -37,6 +38,8 @@ enum Command {
     So(so::SoArgs),
     /// Joint reaction loads from an OpenSim AnalyzeTool setup file with a JointReaction analysis.
     Jr(jr::JrArgs),
+    /// Convert a C3D file: markers (.trc), analogs, force-platform ground reactions (.mot).
+    C3d(c3d::C3dArgs),
     /// Run a whole pipeline (IK, ID, SO, JR, EMG comparison) described in a TOML file.
     Analyze(analyze::AnalyzeArgs),
     /// Simulate a model falling under gravity with optional joint damping; writes a .sto file.
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         Command::So(args) => so::run(args),
         Command::Jr(args) => jr::run(args),
         Command::Analyze(args) => analyze::run(args),
+        Command::C3d(args) => c3d::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

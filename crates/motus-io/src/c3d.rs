@@ -17,6 +17,102 @@ pub struct ForcePlatform {
     /// The analog channels (1-based, as in the file) of Fx, Fy, Fz, Mx, My, Mz (and more for
     /// some plate types).
     pub channels: Vec<usize>,
+    /// `FORCE_PLATFORM:TYPE` (1 to 4).
+    pub plate_type: u8,
+    /// `FORCE_PLATFORM:CAL_MATRIX` of type-4 plates (row-major, output = matrix · channels).
+    pub cal_matrix: Option<[[f64; 6]; 6]>,
+}
+
+impl ForcePlatform {
+    /// The platform frame in the lab: x from corner 2 to corner 1, z normal to the surface
+    /// (x × (corner 1 − corner 4)), y = z × x; and the surface centre (mean of the corners).
+    fn frame(&self) -> (nalgebra::Matrix3<f64>, nalgebra::Vector3<f64>) {
+        let c = self.corners.map(nalgebra::Vector3::from);
+        let x = (c[0] - c[1]).normalize();
+        let z = x.cross(&(c[0] - c[3])).normalize();
+        let y = z.cross(&x);
+        (nalgebra::Matrix3::from_columns(&[x, y, z]), (c[0] + c[1] + c[2] + c[3]) / 4.0)
+    }
+}
+
+/// Ground reactions of the force platforms of `data` at every analog sample, in the lab frame
+/// and SI units, with OpenSim's ExternalLoads column names: `N_ground_force_vx/vy/vz` (N),
+/// `N_ground_force_px/py/pz` (centre of pressure, m) and `N_ground_torque_x/y/z` (free
+/// moment about the centre of pressure, N·m), `N` the platform number from 1.
+///
+/// Type 2 and 4 plates (six channels, type 4 through its calibration matrix): the moments are
+/// moved from the sensor origin to the surface (`M + F × r`, `r` = `FORCE_PLATFORM:ORIGIN`
+/// pointing from the surface centre into the plate), the centre of pressure is
+/// `(−M_y/F_z, M_x/F_z, 0)` in the plate frame and the free moment `M + F × CoP` (Kwon's
+/// and ezc3d's conventions). Where `|F_z| < min_vertical_force` the centre of pressure is the
+/// surface centre and the torque zero.
+pub fn ground_reactions(data: &C3dData, path: &Path, min_vertical_force: f64) -> Result<Table, IoError> {
+    let bad = |message: String| IoError::Parse { path: path.to_path_buf(), line: None, message };
+    let a = &data.analogs;
+    let mut labels = vec![];
+    for k in 1..=data.force_platforms.len() {
+        labels.extend(["vx", "vy", "vz", "px", "py", "pz"].map(|s| format!("{k}_ground_force_{s}")));
+        labels.extend(["x", "y", "z"].map(|s| format!("{k}_ground_torque_{s}")));
+    }
+    let mut out = Table::new(format!("{} ground reactions", a.name), labels);
+    out.in_degrees = Some(false);
+    out.metadata = a.metadata.iter().filter(|(k, _)| k == "DataRate").cloned().collect();
+    let mut plates = vec![];
+    for (k, fp) in data.force_platforms.iter().enumerate() {
+        if fp.plate_type != 2 && fp.plate_type != 4 {
+            return Err(bad(format!("force platform {}: type {} is not supported yet (types 2 and 4 are)", k + 1, fp.plate_type)));
+        }
+        if fp.channels.len() < 6 {
+            return Err(bad(format!("force platform {}: {} channels, expected 6", k + 1, fp.channels.len())));
+        }
+        let mut cols = [0usize; 6];
+        let mut scale = [1.0; 6];
+        for (j, &ch) in fp.channels[..6].iter().enumerate() {
+            if ch == 0 || ch > a.ncols() {
+                return Err(bad(format!("force platform {}: channel {ch} does not exist ({} analog channels)", k + 1, a.ncols())));
+            }
+            cols[j] = ch - 1;
+            let unit = a.meta(&format!("Units.{}", a.labels[ch - 1])).unwrap_or(if j < 3 { "N" } else { "Nmm" });
+            scale[j] = match unit {
+                "N" | "Nm" | "N.m" | "N*m" => 1.0,
+                "Nmm" | "N.mm" | "N*mm" => 1e-3,
+                "kN" => 1e3,
+                other => return Err(bad(format!("force platform {}: channel {ch} is in '{other}', expected N, Nm or Nmm", k + 1))),
+            };
+        }
+        let origin = nalgebra::Vector3::from(fp.origin);
+        let origin = if origin.z > 0.0 { -origin } else { origin };
+        let (rotation, centre) = fp.frame();
+        plates.push((cols, scale, origin, rotation, centre, fp.cal_matrix, fp.plate_type == 4));
+    }
+    let mut row = Vec::with_capacity(out.ncols());
+    for r in 0..a.nrows() {
+        row.clear();
+        for &(cols, scale, origin, rotation, centre, cal, is_type4) in &plates {
+            let mut raw = [0.0; 6];
+            for j in 0..6 {
+                raw[j] = a.row(r)[cols[j]] * scale[j];
+            }
+            if let Some(cal) = cal.filter(|_| is_type4) {
+                let v = raw;
+                for (i, x) in raw.iter_mut().enumerate() {
+                    *x = (0..6).map(|j| cal[i][j] * v[j]).sum();
+                }
+            }
+            let f = nalgebra::Vector3::new(raw[0], raw[1], raw[2]);
+            let m = nalgebra::Vector3::new(raw[3], raw[4], raw[5]) + f.cross(&origin);
+            let (cop, torque) = if f.z.abs() >= min_vertical_force {
+                let cop = nalgebra::Vector3::new(-m.y / f.z, m.x / f.z, 0.0);
+                (rotation * cop + centre, rotation * (m + f.cross(&cop)))
+            } else {
+                (centre, nalgebra::Vector3::zeros())
+            };
+            let fw = rotation * f;
+            row.extend(fw.iter().chain(cop.iter()).chain(torque.iter()));
+        }
+        out.push_row(a.time[r], &row);
+    }
+    Ok(out)
 }
 
 /// The contents of a C3D file.
@@ -152,6 +248,13 @@ pub fn read_c3d(path: &Path) -> Result<C3dData, IoError> {
                 corners: [c(0), c(1), c(2), c(3)],
                 origin: [f64::from(o[0]) * scale, f64::from(o[1]) * scale, f64::from(o[2]) * scale],
                 channels: fp.channels.iter().map(|&c| c as usize).collect(),
+                plate_type: match fp.plate_type {
+                    c3dio::ForcePlatformType::Type1 => 1,
+                    c3dio::ForcePlatformType::Type2 => 2,
+                    c3dio::ForcePlatformType::Type3 => 3,
+                    c3dio::ForcePlatformType::Type4 => 4,
+                },
+                cal_matrix: fp.cal_matrix.map(|m| m.map(|r| r.map(f64::from))),
             }
         })
         .collect();

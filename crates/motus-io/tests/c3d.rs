@@ -119,3 +119,39 @@ fn mutated_c3d_bytes_never_panic() {
     }
     eprintln!("{failures} of 200 mutated files rejected, none panicked");
 }
+
+#[test]
+fn force_platform_wrenches_match_ezc3d() {
+    let golden: Value = serde_json::from_str(&std::fs::read_to_string(root().join("tests/golden/ezc3d_files.json")).unwrap()).unwrap();
+    let entry = golden["files"].as_array().unwrap().iter().find(|e| e["file"] == "Qualisys.c3d").unwrap();
+    let path = root().join("tests/data/c3d/Qualisys.c3d");
+    let data = motus_io::c3d::read_c3d(&path).unwrap();
+    let grf = motus_io::c3d::ground_reactions(&data, &path, 20.0).unwrap();
+    assert_eq!(grf.ncols(), 18);
+    let samples: Vec<usize> = entry["platform_samples"].as_array().unwrap().iter().map(|s| s.as_u64().unwrap() as usize).collect();
+    let (mut worst_f, mut worst_cop, mut worst_t, mut compared) = (0.0f64, 0.0f64, 0.0f64, 0);
+    for (k, plate) in entry["platform_data"].as_array().unwrap().iter().enumerate() {
+        assert_eq!(plate["units"][1], "Nmm");
+        let col = |name: &str| grf.column(&format!("{}_{name}", k + 1)).unwrap();
+        for (i, &s) in samples.iter().enumerate() {
+            let fz = f(&plate["force"][i][2]);
+            for a in 0..3 {
+                let force = grf.row(s)[col(&format!("ground_force_v{}", ["x", "y", "z"][a]))];
+                worst_f = worst_f.max((force - f(&plate["force"][i][a])).abs());
+            }
+            if fz.abs() < 20.0 {
+                continue;
+            }
+            compared += 1;
+            for a in 0..3 {
+                let cop = grf.row(s)[col(&format!("ground_force_p{}", ["x", "y", "z"][a]))];
+                worst_cop = worst_cop.max((cop - 1e-3 * f(&plate["center_of_pressure"][i][a])).abs());
+                let tz = grf.row(s)[col(&format!("ground_torque_{}", ["x", "y", "z"][a]))];
+                worst_t = worst_t.max((tz - 1e-3 * f(&plate["Tz"][i][a])).abs());
+            }
+        }
+    }
+    eprintln!("compared {compared}: force {worst_f:e} N, CoP {worst_cop:e} m, free moment {worst_t:e} N·m");
+    assert!(compared > 50, "loaded samples compared: {compared}");
+    assert!(worst_f < 1e-9 && worst_cop < 1e-12 && worst_t < 1e-9, "force {worst_f} N, CoP {worst_cop} m, free moment {worst_t} N·m");
+}
