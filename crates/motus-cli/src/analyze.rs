@@ -147,10 +147,12 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
                     (markers, vec![], vec![])
                 }
             };
+            let t0 = Instant::now();
             let solution = solve_trial(&system, markers, coordinates, &trial, range, ik.bad_frames, &path)?;
             summary.push(format!(
-                "IK: {} frames, marker RMS mean {:.1} mm, largest marker error {:.1} mm{}",
+                "IK: {} frames in {:.3} s, marker RMS mean {:.1} mm, largest marker error {:.1} mm{}",
                 solution.motion.nrows(),
+                t0.elapsed().as_secs_f64(),
                 1e3 * solution.mean_rms,
                 1e3 * solution.max_error,
                 if unused.is_empty() { String::new() } else { format!("; unused tasks: {}", unused.join(", ")) }
@@ -179,10 +181,19 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
         None => vec![],
     };
     let frames: Vec<f64> = traj.times()[frames_in_range(traj.times(), range)].to_vec();
+    let t0 = Instant::now();
     let bar = frames_bar(frames.len(), "ID");
     let id_table = generalized_forces(&system, &traj, &loads, &frames, &bar);
     bar.finish_and_clear();
-    summary.push(format!("ID: {} frames {:.3}-{:.3} s, {} external loads, filter {:?} Hz", frames.len(), frames[0], frames[frames.len() - 1], loads.len(), lowpass));
+    summary.push(format!(
+        "ID: {} frames {:.3}-{:.3} s in {:.3} s, {} external loads, filter {:?} Hz",
+        frames.len(),
+        frames[0],
+        frames[frames.len() - 1],
+        t0.elapsed().as_secs_f64(),
+        loads.len(),
+        lowpass
+    ));
     outputs.push((results.join("inverse_dynamics.sto"), id_table));
 
     let mut activations = None;
@@ -218,12 +229,20 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
             joint_reaction: None,
         };
         let prepared = Prepared { setup, system: system.clone(), actuators, trajectories: so_traj, loads: loads.clone(), coordinates_path: motion_path.clone(), unsupported: vec![] };
+        let t0 = Instant::now();
         let bar = frames_bar(frames.len(), "SO");
         let (act, force) = static_optimization(&prepared, &frames, so.opensim_pennation, &bar)?;
         bar.finish_and_clear();
+        let so_time = t0.elapsed().as_secs_f64();
         let nm = system.muscles.len();
         let peak = (0..force.nrows()).flat_map(|r| force.row(r)[nm..].iter().map(|x| x.abs())).fold(0.0, f64::max);
-        summary.push(format!("SO: {} muscles, {} actuators, largest actuator force {:.2}", nm, prepared.actuators.len(), peak));
+        summary.push(format!(
+            "SO: {} muscles, {} actuators, {:.3} ms per frame, largest actuator force {:.2}",
+            nm,
+            prepared.actuators.len(),
+            1e3 * so_time / frames.len() as f64,
+            peak
+        ));
         if let Some(jr) = &pipe.jr {
             let spec = JointReactionSpec { forces_file: None, joint_names: jr.joints.clone(), apply_on_bodies: vec![jr.on.clone()], express_in_frame: vec![jr.expressed_in.clone()], time_range: range };
             let bar = frames_bar(frames.len(), "JR");
