@@ -64,7 +64,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut traj = CoordinateTrajectories::new(m, &motion.time, &columns, Some(6.0))?;
     traj.respline_speeds()?;
     let grid: Vec<f64> = traj.times().iter().copied().filter(|t| (0.4..=1.6).contains(t)).collect();
-    let options = StaticOptimizationOptions { muscle_physiology: true, passive_forces: false, opensim_millard_pennation: false };
+    let options = StaticOptimizationOptions { muscle_physiology: true, passive_forces: false, opensim_millard_pennation: false, exponent: 2.0 };
     let mut so = StaticOptimization::new(&system, options);
     let mut id = InverseDynamics::new(m);
     let (mut q, mut v, mut a) = (m.default_q(), vec![0.0; m.nv], vec![0.0; m.nv]);

@@ -14,5 +14,5 @@ pub mod trajectory;
 pub use id::{ExternalLoad, ExternalLoadTrajectory, InverseDynamics, SampledVector};
 pub use ik::{CoordinateTask, FrameResult, InverseKinematics, MarkerTask};
 pub use jr::{ExpressedIn, JointReactions, Reaction, ReactionError, ReactionRequest};
-pub use so::{allocate, Actuator, ActuatorKind, AllocationError, IdealActuator, StaticOptimization, StaticOptimizationFrame, StaticOptimizationOptions};
+pub use so::{allocate, allocate_power, Actuator, ActuatorKind, AllocationError, IdealActuator, StaticOptimization, StaticOptimizationFrame, StaticOptimizationOptions};
 pub use trajectory::{CoordinateTrajectories, TrajectoryError};

@@ -44,6 +44,84 @@ pub fn allocate(actuators: &[Actuator], rhs: &[f64]) -> Result<Vec<f64>, Allocat
     Allocator::default().solve(actuators, rhs).map(<[f64]>::to_vec)
 }
 
+/// Solves `min Σ wᵢ |xᵢ|ᵖ s.t. Σ xᵢ cᵢ = rhs, lᵢ ≤ xᵢ ≤ uᵢ` for an exponent `p ≥ 1`
+/// (Crowninshield & Brand 1981 used `p = 3`). With epigraph variables `tᵢ ≥ |xᵢ|ᵖ`, i.e.
+/// `(tᵢ, 1, xᵢ)` in the power cone `{(a, b, c): a^{1/p} b^{1−1/p} ≥ |c|}` (`|xᵢ| ≤ tᵢ` for
+/// `p = 1`), the problem is a conic program with the linear objective `Σ wᵢ tᵢ`, solved by
+/// Clarabel. `p = 2` is better solved by [`allocate`].
+pub fn allocate_power(actuators: &[Actuator], rhs: &[f64], p: f64) -> Result<Vec<f64>, AllocationError> {
+    let n = actuators.len();
+    let m = rhs.len();
+    if !p.is_finite() || p < 1.0 {
+        return Err(AllocationError::BadInput(format!("the exponent must be a finite number ≥ 1, got {p}")));
+    }
+    if actuators.iter().any(|a| a.column.len() != m) {
+        return Err(AllocationError::BadInput(format!("every actuator column needs {m} entries")));
+    }
+    if rhs.iter().any(|x| !x.is_finite()) || actuators.iter().any(|a| a.column.iter().any(|x| !x.is_finite()) || a.weight.is_nan() || a.weight <= 0.0 || a.bounds[0] > a.bounds[1]) {
+        return Err(AllocationError::BadInput("columns and right-hand side must be finite, weights positive, bounds ordered".into()));
+    }
+    // Variables z = (x, t); rows: equalities, bounds, then per actuator its cone rows.
+    let mut rows: Vec<Vec<(usize, f64)>> = vec![];
+    let mut b = vec![];
+    for (r, &value) in rhs.iter().enumerate() {
+        rows.push(actuators.iter().enumerate().filter(|(_, a)| a.column[r] != 0.0).map(|(i, a)| (i, a.column[r])).collect());
+        b.push(value);
+    }
+    let mut bounds = 0;
+    for (i, a) in actuators.iter().enumerate() {
+        if a.bounds[1].is_finite() {
+            rows.push(vec![(i, 1.0)]);
+            b.push(a.bounds[1]);
+            bounds += 1;
+        }
+        if a.bounds[0].is_finite() {
+            rows.push(vec![(i, -1.0)]);
+            b.push(-a.bounds[0]);
+            bounds += 1;
+        }
+    }
+    let mut cones = vec![SupportedConeT::ZeroConeT(m), SupportedConeT::NonnegativeConeT(bounds)];
+    for i in 0..n {
+        if p == 1.0 {
+            rows.push(vec![(i, 1.0), (n + i, -1.0)]);
+            rows.push(vec![(i, -1.0), (n + i, -1.0)]);
+            b.extend([0.0, 0.0]);
+            cones.push(SupportedConeT::NonnegativeConeT(2));
+        } else {
+            rows.push(vec![(n + i, -1.0)]);
+            rows.push(vec![]);
+            rows.push(vec![(i, -1.0)]);
+            b.extend([0.0, 1.0, 0.0]);
+            cones.push(SupportedConeT::PowerConeT(1.0 / p));
+        }
+    }
+    let mut columns: Vec<Vec<(usize, f64)>> = vec![vec![]; 2 * n];
+    for (r, row) in rows.iter().enumerate() {
+        for &(c, v) in row {
+            columns[c].push((r, v));
+        }
+    }
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], vec![], vec![]);
+    for col in &columns {
+        for &(r, v) in col {
+            rowval.push(r);
+            nzval.push(v);
+        }
+        colptr.push(rowval.len());
+    }
+    let a = CscMatrix::new(rows.len(), 2 * n, colptr, rowval, nzval);
+    let q: Vec<f64> = (0..2 * n).map(|k| if k < n { 0.0 } else { actuators[k - n].weight }).collect();
+    let zero = CscMatrix::new(2 * n, 2 * n, vec![0; 2 * n + 1], vec![], vec![]);
+    let settings = DefaultSettings { verbose: false, tol_gap_abs: 1e-10, tol_gap_rel: 1e-12, tol_feas: 1e-10, max_iter: 400, ..DefaultSettings::default() };
+    let mut solver = DefaultSolver::new(&zero, &q, &a, &b, &cones, settings).map_err(|e| AllocationError::BadInput(format!("{e:?}")))?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(solver.solution.x[..n].to_vec()),
+        other => Err(AllocationError::Infeasible(format!("{other:?}"))),
+    }
+}
+
 /// The shape of an allocation problem: actuator count, equality rows and which bounds are
 /// finite. Problems of equal shape share one solver.
 #[derive(Debug, Clone, PartialEq)]
@@ -286,6 +364,8 @@ pub struct StaticOptimizationOptions {
     /// pennation model), so `cos φ ≈ 1` and pennate muscles are 5-10 % stronger than their
     /// geometry gives. Off by default; on to compare with OpenSim's static optimization.
     pub opensim_millard_pennation: bool,
+    /// Exponent `p` of `Σ xᵢᵖ` (2: a quadratic program; others: [`allocate_power`]).
+    pub exponent: f64,
 }
 
 /// One solved instant: controls (muscle activations, then ideal actuator controls) and the
@@ -401,7 +481,11 @@ impl StaticOptimization {
         }
         Self::fold(system, q, &mut rhs);
         let rhs: Vec<f64> = self.rows.iter().map(|&r| rhs[r]).collect();
-        let controls = self.allocator.solve(&columns, &rhs)?.to_vec();
+        let controls = if self.options.exponent == 2.0 {
+            self.allocator.solve(&columns, &rhs)?.to_vec()
+        } else {
+            allocate_power(&columns, &rhs, self.options.exponent)?
+        };
         let forces = controls.iter().zip(&per_unit).map(|(x, f)| x * f).collect();
         Ok(StaticOptimizationFrame { controls, forces })
     }

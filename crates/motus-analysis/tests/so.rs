@@ -118,3 +118,34 @@ fn gait10dof_frame_is_driven_by_muscles_and_reserves() {
     let muscle: f64 = x[..nm].iter().map(|a| a * a).sum();
     assert!(muscle > reserve, "muscles carry the load: Σa² = {muscle}, Σu² = {reserve}");
 }
+
+#[test]
+fn power_allocation_matches_the_quadratic_program_and_closed_forms() {
+    use motus_analysis::allocate_power;
+    // Interior-point solutions of power cones are accurate to about the square root of the
+    // duality gap: 2e-5 here (objective to 1e-10).
+    // Two actuators, 2x + y = 3 (unbounded), min |x|^p + |y|^p: stationarity gives
+    // p|x|^{p-1} = 2λ, p|y|^{p-1} = λ, so x = 2^{1/(p-1)} y.
+    let acts = |lo: f64| vec![Actuator { column: vec![2.0], weight: 1.0, bounds: [lo, f64::INFINITY] }, Actuator { column: vec![1.0], weight: 1.0, bounds: [lo, f64::INFINITY] }];
+    for p in [1.5, 2.0, 3.0, 4.0] {
+        let x = allocate_power(&acts(f64::NEG_INFINITY), &[3.0], p).unwrap();
+        let ratio = 2f64.powf(1.0 / (p - 1.0));
+        let y = 3.0 / (2.0 * ratio + 1.0);
+        assert!((x[0] - ratio * y).abs() < 2e-5 && (x[1] - y).abs() < 2e-5, "p = {p}: {x:?}");
+    }
+    // p = 1 puts everything on the actuator with the larger column.
+    let x = allocate_power(&acts(0.0), &[3.0], 1.0).unwrap();
+    assert!((x[0] - 1.5).abs() < 2e-5 && x[1].abs() < 2e-5, "{x:?}");
+    // p = 2 as a conic program equals the quadratic program, bounds active included.
+    let bounded = vec![
+        Actuator { column: vec![1.0, 0.5], weight: 1.0, bounds: [0.0, 0.4] },
+        Actuator { column: vec![0.3, 1.0], weight: 2.0, bounds: [0.0, 1.0] },
+        Actuator { column: vec![1.0, -1.0], weight: 0.5, bounds: [f64::NEG_INFINITY, f64::INFINITY] },
+    ];
+    let qp = allocate(&bounded, &[1.0, 0.7]).unwrap();
+    let conic = allocate_power(&bounded, &[1.0, 0.7], 2.0).unwrap();
+    for (a, b) in qp.iter().zip(&conic) {
+        assert!((a - b).abs() < 2e-5, "{qp:?} {conic:?}");
+    }
+    assert!(allocate_power(&bounded, &[1.0, 0.7], 0.5).is_err());
+}

@@ -15,7 +15,7 @@ use std::time::Instant;
 /// Arguments of `motus so`.
 #[derive(Args, Debug)]
 #[command(after_long_help = "EXAMPLE:\n  motus so subject01_Setup_StaticOptimization.xml       # as OpenSim would run it\n\n\
-METHOD (as OpenSim's StaticOptimization, exponent 2):\n  coordinates filtered and differentiated as in `motus id` (accelerations from a spline of\n  the speeds, as OpenSim's AnalyzeTool); at every frame minimize the sum of\n  squared muscle activations and actuator controls such that muscles (activation x active\n  force at full activation, rigid tendon, force-length-velocity) and actuators (reserves,\n  residuals) produce the inverse-dynamics generalized forces; a quadratic program solved by\n  Clarabel. As in OpenSim, passive fiber forces are left out.\n\n\
+METHOD (as OpenSim's StaticOptimization):\n  coordinates filtered and differentiated as in `motus id` (accelerations from a spline of\n  the speeds, as OpenSim's AnalyzeTool); at every frame minimize the sum of\n  muscle activations and actuator controls to the power activation_exponent such that muscles (activation x active\n  force at full activation, rigid tendon, force-length-velocity) and actuators (reserves,\n  residuals) produce the inverse-dynamics generalized forces; a quadratic program for the usual\n  activation_exponent 2, a power-cone program for others (3 after Crowninshield & Brand), by Clarabel. As in OpenSim, passive fiber forces are left out.\n\n\
 OUTPUT (results_directory):\n  NAME_StaticOptimization_activation.sto   muscle activations and actuator controls\n  NAME_StaticOptimization_force.sto        muscle forces (N) and actuator forces (N or N·m)")]
 pub struct SoArgs {
     #[command(flatten)]
@@ -157,8 +157,8 @@ pub fn analysis_frames(p: &Prepared, window: [f64; 2], step: usize) -> Vec<f64> 
 /// Static optimization over `frames`: the activation and force tables, OpenSim's layout.
 pub fn static_optimization(p: &Prepared, frames: &[f64], opensim_pennation: bool, bar: &ProgressBar) -> Result<(Table, Table)> {
     let so_spec = p.setup.static_optimization.as_ref().ok_or_else(|| anyhow!("the setup has no StaticOptimization analysis that is on"))?;
-    if (so_spec.activation_exponent - 2.0).abs() > 1e-12 {
-        bail!("activation_exponent {} is not supported yet; only 2 (a quadratic program)", so_spec.activation_exponent);
+    if so_spec.activation_exponent.is_nan() || so_spec.activation_exponent < 1.0 {
+        bail!("activation_exponent {} must be at least 1", so_spec.activation_exponent);
     }
     if !so_spec.use_model_force_set {
         bail!("use_model_force_set = false (one ideal actuator per coordinate) is not supported yet");
@@ -169,7 +169,12 @@ pub fn static_optimization(p: &Prepared, frames: &[f64], opensim_pennation: bool
     activations.in_degrees = Some(false);
     let mut forces = Table::new("Static Optimization Forces", labels);
     forces.in_degrees = Some(false);
-    let options = StaticOptimizationOptions { muscle_physiology: so_spec.use_muscle_physiology, passive_forces: false, opensim_millard_pennation: opensim_pennation };
+    let options = StaticOptimizationOptions {
+        muscle_physiology: so_spec.use_muscle_physiology,
+        passive_forces: false,
+        opensim_millard_pennation: opensim_pennation,
+        exponent: so_spec.activation_exponent,
+    };
     let mut so = StaticOptimization::new(&p.system, options);
     let mut id = InverseDynamics::new(m);
     let (mut q, mut v, mut a) = (m.default_q(), vec![0.0; m.nv], vec![0.0; m.nv]);

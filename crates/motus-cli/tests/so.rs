@@ -64,3 +64,20 @@ fn static_optimization_reproduces_opensim_with_its_millard_pennation() {
         assert!(*rms < 2.0, "{label}: force RMS {rms} N");
     }
 }
+
+#[test]
+fn cubic_static_optimization_agrees_with_opensim() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = root().join("tests/data/opensim");
+    let text = std::fs::read_to_string(data.join("gait10dof_Setup_SO.xml")).unwrap().replace("<activation_exponent>2<", "<activation_exponent>3<");
+    let text = text
+        .replace("../../models/opensim/", &format!("{}/tests/models/opensim/", root().display()))
+        .replace(">gait10dof_", &format!(">{}/gait10dof_", data.display()));
+    std::fs::write(dir.path().join("so3.xml"), text).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_motus")).args(["so", "so3.xml", "--results", "out", "--opensim-pennation"]).current_dir(dir.path()).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let act = read_table(&dir.path().join("out/walk_StaticOptimization_activation.sto")).unwrap();
+    for (label, rms, max, r) in against(&act, "opensim_so3_gait10dof_activation.sto").iter().take(18) {
+        assert!(*rms < 0.01 && *max < 0.03 && *r > 0.999, "{label}: RMS {rms}, max {max}, r {r}");
+    }
+}
