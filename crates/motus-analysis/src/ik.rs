@@ -72,16 +72,20 @@ pub struct InverseKinematics {
     pub coordinates: Vec<CoordinateTask>,
     /// Velocity indices solved for (unlocked, not driven by a coupler).
     pub free: Vec<usize>,
-    /// Convergence: stop when the step's largest entry is below this (rad or m).
+    /// Convergence: stop when an accepted step moves no configuration entry by more than this
+    /// (rad or m).
     pub tolerance: f64,
     /// Iteration limit per frame.
     pub max_iterations: usize,
+    /// Clamped coordinates: configuration index and range, enforced by projecting every step.
+    pub bounds: Vec<(usize, [f64; 2])>,
     data: Data<f64>,
 }
 
 impl InverseKinematics {
     /// A solver for `system` with these tasks; locked coordinates and coupler-driven ones are
-    /// not solved for.
+    /// not solved for, and clamped coordinates stay within their ranges (each Levenberg-
+    /// Marquardt step is projected onto them, as seed 002's bounded LM does).
     pub fn new(system: &Musculoskeletal, markers: Vec<MarkerTask>, coordinates: Vec<CoordinateTask>) -> Self {
         let model = &system.model;
         let dependent: Vec<usize> =
@@ -91,8 +95,14 @@ impl InverseKinematics {
             .iter()
             .flat_map(|j| j.coordinates.iter().filter(|c| c.locked).filter_map(|c| model.v_index(&c.name)))
             .collect();
-        let free = (0..model.nv).filter(|k| !dependent.contains(k) && !locked.contains(k)).collect();
-        Self { markers, coordinates, free, tolerance: 1e-7, max_iterations: 100, data: Data::new(model) }
+        let free: Vec<usize> = (0..model.nv).filter(|k| !dependent.contains(k) && !locked.contains(k)).collect();
+        let bounds = model
+            .coordinates()
+            .filter(|c| c.clamped && c.range[0] <= c.range[1])
+            .filter_map(|c| Some((model.q_index(&c.name)?, c.range)))
+            .filter(|(q, _)| model.v_index(&model.q_names[*q]).is_some_and(|v| free.contains(&v)))
+            .collect();
+        Self { markers, coordinates, free, tolerance: 1e-7, max_iterations: 100, bounds, data: Data::new(model) }
     }
 
     fn residuals(&mut self, system: &Musculoskeletal, q: &[f64], observed: &[Vector3<f64>], with_jacobian: bool, r: &mut DVector<f64>, jac: &mut DMatrix<f64>) -> f64 {
@@ -192,11 +202,15 @@ impl InverseKinematics {
                     step_v[v] = delta[c];
                 }
                 model.integrate(q, &step_v, 1.0, &mut trial);
+                for &(k, [lo, hi]) in &self.bounds {
+                    trial[k] = trial[k].clamp(lo, hi);
+                }
                 system.apply_couplers(&mut trial);
                 let trial_cost = self.residuals(system, &trial, observed, false, &mut trial_r, &mut unused);
                 if trial_cost <= cost {
+                    let moved = trial.iter().zip(q.iter()).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
                     q.copy_from_slice(&trial);
-                    converged = delta.amax() < self.tolerance;
+                    converged = moved < self.tolerance;
                     cost = self.residuals(system, q, observed, true, &mut r, &mut jac);
                     lambda = (lambda * 0.3).max(1e-12);
                     accepted = true;

@@ -15,19 +15,42 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn check(case: &str, model: &str, setup: &str, trc: &str, angle_tol_deg: f64, length_tol: f64) {
+/// The setup's applied marker tasks that name a model marker.
+fn marker_tasks(setup: &motus_io::setup::IkSetup, m: &motus_core::Model) -> Vec<MarkerTask> {
+    setup
+        .marker_tasks
+        .iter()
+        .filter(|t| t.apply && t.weight > 0.0)
+        .filter_map(|t| m.markers.iter().position(|mk| mk.name == t.name).map(|marker| MarkerTask { marker, weight: t.weight }))
+        .collect()
+}
+
+/// Per-coordinate RMS differences (deg for rotations, m for translations) of a solved motion
+/// against a pipeline's OutputReference motion, on frames at the same time (within 1 ms).
+fn against_reference(solved: &[(f64, Vec<f64>)], labels: &[String], reference: &str) -> Vec<(String, f64)> {
+    let r = read_table(&root().join("tests/data/opensim").join(reference)).unwrap();
+    labels
+        .iter()
+        .enumerate()
+        .filter_map(|(k, l)| {
+            let c = r.column(l)?;
+            let d: Vec<f64> = solved
+                .iter()
+                .filter_map(|(t, q)| r.time.iter().position(|rt| (rt - t).abs() < 1e-3).map(|row| q[k] - r.row(row)[c]))
+                .collect();
+            Some((l.clone(), (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt()))
+        })
+        .collect()
+}
+
+fn check(case: &str, model: &str, setup: &str, trc: &str, reference: &str, angle_tol_deg: f64, length_tol: f64) {
     let setup = read_ik_setup(&root().join("tests/data/opensim").join(setup)).unwrap();
     let system = motus_io::osim::read_file(&root().join("tests/models/opensim").join(model)).unwrap().system;
     let m = &system.model;
     let trial = read_table(&root().join("tests/data/opensim").join(trc)).unwrap();
     let golden = read_table(&root().join(format!("tests/golden/opensim_ik_{case}.mot"))).unwrap();
     let errors = read_table(&root().join(format!("tests/golden/opensim_ik_{case}_marker_errors.sto"))).unwrap();
-    let markers: Vec<MarkerTask> = setup
-        .marker_tasks
-        .iter()
-        .filter(|t| t.apply && t.weight > 0.0)
-        .filter_map(|t| m.markers.iter().position(|mk| mk.name == t.name).map(|marker| MarkerTask { marker, weight: t.weight }))
-        .collect();
+    let markers = marker_tasks(&setup, m);
     let coordinates: Vec<CoordinateTask> = setup
         .coordinate_tasks
         .iter()
@@ -51,6 +74,7 @@ fn check(case: &str, model: &str, setup: &str, trc: &str, angle_tol_deg: f64, le
     let mut best_gain = 0.0f64;
     let mut q = m.default_q();
     let (mut worst_angle, mut worst_length, mut worst_rms, mut frames, mut iterations) = (0.0f64, 0.0f64, 0.0f64, 0, 0);
+    let mut solved = vec![];
     for r in 0..trial.nrows() {
         let t = trial.time[r];
         if t < setup.time_range[0] - 1e-9 || t > setup.time_range[1] + 1e-9 {
@@ -65,6 +89,17 @@ fn check(case: &str, model: &str, setup: &str, trc: &str, angle_tol_deg: f64, le
             .collect();
         let res = ik.solve(&system, &mut q, &observed);
         iterations += res.iterations;
+        solved.push((
+            t,
+            golden
+                .labels
+                .iter()
+                .map(|l| {
+                    let x = q[m.q_index(l).unwrap()];
+                    if m.coordinates().find(|c| &c.name == l).unwrap().kind == CoordinateKind::Rotational { x.to_degrees() } else { x }
+                })
+                .collect::<Vec<f64>>(),
+        ));
         let g = golden.time.iter().position(|gt| (gt - t).abs() < 1e-6).unwrap_or_else(|| panic!("{case}: no golden frame at {t}"));
         for (c, label) in golden.labels.iter().enumerate() {
             let k = m.q_index(label).unwrap();
@@ -96,15 +131,66 @@ fn check(case: &str, model: &str, setup: &str, trc: &str, angle_tol_deg: f64, le
         iterations as f64 / frames as f64
     );
     assert_eq!(frames, golden.nrows(), "{case}: every OpenSim frame");
+    let rms = against_reference(&solved, &golden.labels, reference);
+    assert_eq!(rms.len(), golden.labels.len(), "{case}: every coordinate in {reference}");
+    let worst = rms.iter().fold(("", 0.0f64), |w, (l, e)| if *e > w.1 { (l.as_str(), *e) } else { w });
+    eprintln!("{case}: largest RMS against {reference}: {} {:.3}", worst.0, worst.1);
+    for (label, e) in &rms {
+        let translation = m.coordinates().find(|c| &c.name == label).unwrap().kind != CoordinateKind::Rotational;
+        assert!(if translation { *e < 5e-4 } else { *e < 0.5 }, "{case} {label}: RMS {e} against the OutputReference IK");
+    }
     assert!(worst_angle < angle_tol_deg && worst_length < length_tol, "{case}: {worst_angle} deg, {worst_length} m");
 }
 
 #[test]
-fn gait2354_walk_matches_opensim_ik() {
-    check("gait2354", "gait2354_subject01.osim", "gait2354_Setup_IK.xml", "subject01_walk1.trc", 0.2, 1e-4);
+fn gait2354_walk_matches_opensim_ik_and_the_output_reference() {
+    check("gait2354", "gait2354_subject01.osim", "gait2354_Setup_IK.xml", "subject01_walk1.trc", "subject01_walk1_ik.mot", 0.2, 1e-4);
 }
 
 #[test]
-fn gait10dof_walk_matches_opensim_ik() {
-    check("gait10dof", "gait10dof18musc_subject01.osim", "gait10dof_Setup_IK.xml", "gait10dof_walk.trc", 0.2, 1e-4);
+fn gait10dof_walk_matches_opensim_ik_and_the_output_reference() {
+    check("gait10dof", "gait10dof18musc_subject01.osim", "gait10dof_Setup_IK.xml", "gait10dof_walk.trc", "gait10dof_walk_ik.mot", 0.2, 1e-4);
+}
+
+#[test]
+fn clamped_coordinates_stay_in_their_range() {
+    let mut system = motus_io::osim::read_file(&root().join("tests/models/opensim/gait10dof18musc_subject01.osim")).unwrap().system;
+    let setup = read_ik_setup(&root().join("tests/data/opensim/gait10dof_Setup_IK.xml")).unwrap();
+    let trial = read_table(&root().join("tests/data/opensim/gait10dof_walk.trc")).unwrap();
+    let range = [-0.3, 0.1];
+    for j in &mut system.model.joints {
+        for c in &mut j.coordinates {
+            if c.name == "knee_angle_r" {
+                c.range = range;
+                c.clamped = true;
+            }
+        }
+    }
+    let m = &system.model;
+    let k = m.q_index("knee_angle_r").unwrap();
+    let markers = marker_tasks(&setup, m);
+    let mut bounded = InverseKinematics::new(&system, markers.clone(), vec![]);
+    let mut free = InverseKinematics::new(&system, markers, vec![]);
+    free.bounds.clear();
+    let (mut q, mut p) = (m.default_q(), m.default_q());
+    let mut at_bound = 0;
+    for r in (0..trial.nrows()).step_by(5) {
+        let observed: Vec<Vector3<f64>> = m
+            .markers
+            .iter()
+            .map(|mk| match ["x", "y", "z"].map(|a| trial.column(&format!("{}.{a}", mk.name))) {
+                [Some(x), Some(y), Some(z)] => Vector3::new(trial.row(r)[x], trial.row(r)[y], trial.row(r)[z]),
+                _ => Vector3::repeat(f64::NAN),
+            })
+            .collect();
+        let with = bounded.solve(&system, &mut q, &observed);
+        let without = free.solve(&system, &mut p, &observed);
+        assert!(q[k] >= range[0] - 1e-12 && q[k] <= range[1] + 1e-12, "knee {} outside {range:?}", q[k]);
+        assert!(with.cost >= without.cost * (1.0 - 1e-9), "a bound cannot lower the objective");
+        if p[k] < range[0] {
+            at_bound += 1;
+            assert!((q[k] - range[0]).abs() < 1e-9, "the bounded solution sits on the bound: {}", q[k]);
+        }
+    }
+    assert!(at_bound > 5, "frames where the free knee leaves the range: {at_bound}");
 }
