@@ -45,6 +45,13 @@ pub fn coordinate_columns(model: &Model, motion: &Table, path: &Path) -> Result<
         if let Some(r) = v.iter().position(|x| !x.is_finite()) {
             bail!("{}: row {} (t = {} s), column '{label}': not a number", path.display(), r + 1, motion.time[r]);
         }
+        let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if !degrees && coord.kind == CoordinateKind::Rotational && largest > 4.0 * std::f64::consts::PI {
+            bail!(
+                "{}: column '{label}' reaches {largest:.1} rad, but the header says the angles are in radians (inDegrees=no or missing); if they are degrees, write inDegrees=yes",
+                path.display()
+            );
+        }
         out.push((name.to_string(), v));
     }
     if out.is_empty() {

@@ -134,5 +134,12 @@ fn bad_inverse_dynamics_inputs_fail_cleanly() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("gap.mot") && err.contains("pelvis_tilt"), "{err}");
+    let radians = std::fs::read_to_string(data.join("subject01_walk1_ik.mot")).unwrap().replace("inDegrees=yes", "inDegrees=no");
+    std::fs::write(d.join("radians.mot"), radians).unwrap();
+    let units = setup(d, &model, &d.join("radians.mot"), &data.join("subject01_walk1_grf.xml"), "0.4 1.6");
+    let o = motus(&["id", units.to_str().unwrap()], d);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("radians.mot") && err.contains("inDegrees=yes"), "degrees read as radians are caught: {err}");
     assert!(!d.join("out").exists(), "no output after a failure");
 }
