@@ -1,0 +1,33 @@
+//! # motus-control
+//!
+//! The controller design patterns of seed 000 (§3) for virtual experiments: every controller
+//! turns the time and state into joint torques through [`Controller`], and
+//! [`simulate`] runs one in closed loop with the multibody dynamics at a control rate
+//! (zero-order hold), recording a state database.
+//!
+//! - [`reference`]: desired trajectories (constant, minimum-jerk, sampled with time and
+//!   amplitude scaling).
+//! - [`motor_program`]: playback of recorded torques, which the dynamics filter into a motion.
+//! - [`pid`]: `τ = k_p(θ_d − θ) − k_d θ̇ + k_i ∫(θ_d − θ)dt` per coordinate.
+//! - [`computed_torque`]: `τ = M(q)(q̈_d + k_d ė + k_p e) + h(q, q̇)`, which makes the error
+//!   obey `ë + k_d ė + k_p e = 0`.
+//! - [`lqr`]: discrete LQR (H2) gains on linearizations `(A, B)` from the dynamics
+//!   derivatives at operating points, scheduled by the nearest operating point.
+
+#![warn(clippy::unwrap_used)]
+
+pub mod computed_torque;
+pub mod controller;
+pub mod lqr;
+pub mod motor_program;
+pub mod pid;
+pub mod reference;
+pub mod simulate;
+
+pub use computed_torque::ComputedTorque;
+pub use controller::Controller;
+pub use lqr::{dlqr, linearize, Lqr, LqrError, OperatingPoint};
+pub use motor_program::TorqueProgram;
+pub use pid::Pid;
+pub use reference::Reference;
+pub use simulate::{simulate, Record, SimulationOptions};

@@ -1,0 +1,66 @@
+//! The closed loop of seed 000 (figure 2): at every control instant the controller reads the
+//! state and sets the torques, held constant (zero-order hold) while the multibody dynamics
+//! are integrated to the next instant; the state database records time, coordinates,
+//! speeds, torques and the controller's internals.
+
+use crate::controller::Controller;
+use motus_core::{Integrator, Model, SimulationError, Simulator};
+
+/// How to run a closed-loop simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimulationOptions {
+    /// Duration (s).
+    pub duration: f64,
+    /// Control rate (Hz).
+    pub control_rate: f64,
+    /// Integrator between control instants.
+    pub integrator: Integrator,
+}
+
+/// The state database of a run, one row per control instant.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Record {
+    /// Times (s).
+    pub time: Vec<f64>,
+    /// Configurations.
+    pub q: Vec<Vec<f64>>,
+    /// Speeds.
+    pub v: Vec<Vec<f64>>,
+    /// Torques applied from this instant to the next.
+    pub tau: Vec<Vec<f64>>,
+    /// Names of the controller's internal signals.
+    pub internal_names: Vec<String>,
+    /// Their values.
+    pub internals: Vec<Vec<f64>>,
+}
+
+/// Runs `controller` on `model` from `(q0, v0)`.
+pub fn simulate(model: &Model, controller: &mut dyn Controller, q0: &[f64], v0: &[f64], options: &SimulationOptions) -> Result<Record, SimulationError> {
+    let period = 1.0 / options.control_rate;
+    let steps = (options.duration * options.control_rate).round() as usize;
+    let mut sim = Simulator::new(model, options.integrator);
+    let mut y: Vec<f64> = q0.iter().chain(v0).copied().collect();
+    let mut tau = vec![0.0; model.nv];
+    let mut record = Record::default();
+    for k in 0..=steps {
+        let t = k as f64 * period;
+        let (q, v) = y.split_at(model.nq);
+        tau.fill(0.0);
+        controller.torques(model, t, q, v, &mut tau);
+        let internals = controller.internals();
+        if record.internal_names.is_empty() {
+            record.internal_names = internals.iter().map(|(n, _)| n.clone()).collect();
+        }
+        record.time.push(t);
+        record.q.push(q.to_vec());
+        record.v.push(v.to_vec());
+        record.tau.push(tau.clone());
+        record.internals.push(internals.iter().map(|(_, x)| *x).collect());
+        if k == steps {
+            break;
+        }
+        let held = tau.clone();
+        sim.simulate(model, t, t + period, &mut y, |_, _, _, out| out.copy_from_slice(&held), |_, _| {})?;
+    }
+    Ok(record)
+}

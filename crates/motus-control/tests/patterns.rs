@@ -1,0 +1,146 @@
+//! The controller patterns against closed forms: computed torque's error dynamics, PID's
+//! equilibrium with and without integral action, torque-program playback reproducing a
+//! motion, and LQR gains against SciPy's Riccati solution and the LQ cost identity.
+
+use motus_control::{dlqr, linearize, simulate, ComputedTorque, Controller, Lqr, Pid, Reference, SimulationOptions, TorqueProgram};
+use motus_core::{generalized_gravity, models::arm2, Data, Integrator};
+use nalgebra::{DMatrix, DVector};
+use serde_json::Value;
+
+fn options(duration: f64) -> SimulationOptions {
+    SimulationOptions { duration, control_rate: 1000.0, integrator: Integrator::Rk4 { step: 2.5e-4 } }
+}
+
+#[test]
+fn computed_torque_error_is_critically_damped() {
+    let m = arm2();
+    let target = vec![0.6, 0.9];
+    let q0 = vec![0.2, 0.4];
+    let omega = 8.0;
+    let mut ct = ComputedTorque::critically_damped(&m, omega, Reference::Constant(target.clone()));
+    let rec = simulate(&m, &mut ct, &q0, &[0.0, 0.0], &options(1.5)).unwrap();
+    let mut worst = 0.0f64;
+    for (t, q) in rec.time.iter().zip(&rec.q) {
+        for j in 0..2 {
+            let e0 = target[j] - q0[j];
+            let exact = e0 * (1.0 + omega * t) * (-omega * t).exp();
+            worst = worst.max(((target[j] - q[j]) - exact).abs() / e0.abs());
+        }
+    }
+    // The torque is held for 1 ms between control instants: an O(h) departure.
+    assert!(worst < 2e-3, "error against e0 (1 + ωt) e^(−ωt): {worst}");
+}
+
+#[test]
+fn computed_torque_tracks_a_minimum_jerk_reach() {
+    let m = arm2();
+    let reference = Reference::MinimumJerk { from: vec![0.1, 0.2], to: vec![1.0, 1.4], start: 0.2, duration: 0.8 };
+    let mut ct = ComputedTorque::critically_damped(&m, 20.0, reference.clone());
+    let rec = simulate(&m, &mut ct, &[0.1, 0.2], &[0.0, 0.0], &options(1.5)).unwrap();
+    let (mut qd, mut vd, mut ad) = (vec![0.0; 2], vec![0.0; 2], vec![0.0; 2]);
+    let mut worst = 0.0f64;
+    for (t, q) in rec.time.iter().zip(&rec.q) {
+        reference.at(*t, &mut qd, &mut vd, &mut ad);
+        worst = worst.max((q[0] - qd[0]).abs()).max((q[1] - qd[1]).abs());
+    }
+    assert!(worst < 2e-3, "tracking error {worst} rad on a 1.2 rad reach");
+    let last = rec.q.last().unwrap();
+    assert!((last[0] - 1.0).abs() < 1e-5 && (last[1] - 1.4).abs() < 1e-5);
+}
+
+#[test]
+fn pid_settles_where_stiffness_balances_gravity_and_integral_action_removes_the_offset() {
+    let m = arm2();
+    let target = vec![0.8, 0.5];
+    let mut data = Data::new(&m);
+    for (ki, tolerance) in [(0.0, None), (400.0, Some(1e-4))] {
+        let mut pid = Pid::new(vec![300.0, 150.0], vec![30.0, 12.0], vec![ki, ki / 2.0], Reference::Constant(target.clone()));
+        let rec = simulate(&m, &mut pid, &[0.0, 0.0], &[0.0, 0.0], &options(12.0)).unwrap();
+        let q = rec.q.last().unwrap();
+        let g = generalized_gravity(&m, &mut data, q).as_slice().to_vec();
+        match tolerance {
+            None => {
+                for j in 0..2 {
+                    let balance = pid.kp[j] * (target[j] - q[j]) - g[j];
+                    assert!(balance.abs() < 1e-6 * g[j].abs().max(1.0), "k_p e = g(q) at rest: {balance}");
+                    assert!((target[j] - q[j]).abs() > 1e-3, "a proportional servo leaves an offset");
+                }
+            }
+            Some(tol) => assert!((target[0] - q[0]).abs() < tol && (target[1] - q[1]).abs() < tol, "integral action: {q:?}"),
+        }
+    }
+}
+
+#[test]
+fn torque_programs_replay_motions_and_keep_relative_timing() {
+    let m = arm2();
+    let reference = Reference::MinimumJerk { from: vec![0.0, 0.0], to: vec![0.7, 1.1], start: 0.1, duration: 0.6 };
+    let mut ct = ComputedTorque::critically_damped(&m, 15.0, reference);
+    let opts = options(1.0);
+    let rec = simulate(&m, &mut ct, &[0.0, 0.0], &[0.0, 0.0], &opts).unwrap();
+    let mut program = TorqueProgram { times: rec.time.clone(), torques: rec.tau.clone(), time_scale: 1.0, amplitude: 1.0 };
+    let replay = simulate(&m, &mut program, &[0.0, 0.0], &[0.0, 0.0], &opts).unwrap();
+    let worst = rec.q.iter().zip(&replay.q).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max);
+    assert!(worst < 1e-9, "the dynamics filter the same torques into the same motion: {worst}");
+    let mut slow = TorqueProgram { time_scale: 2.0, amplitude: 0.5, ..program };
+    let (mut a, mut b) = (vec![0.0; 2], vec![0.0; 2]);
+    for k in [100, 400, 650] {
+        let t = rec.time[k];
+        slow.torques(&m, 2.0 * t, &[0.0; 2], &[0.0; 2], &mut a);
+        b.copy_from_slice(&rec.tau[k]);
+        assert!((a[0] - 0.5 * b[0]).abs() < 1e-12 && (a[1] - 0.5 * b[1]).abs() < 1e-12, "event at {t} s plays at {} s", 2.0 * t);
+    }
+}
+
+fn matrix(v: &Value) -> DMatrix<f64> {
+    let rows: Vec<Vec<f64>> = v.as_array().unwrap().iter().map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()).collect();
+    DMatrix::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
+}
+
+#[test]
+fn discrete_lqr_matches_scipy_and_the_lq_cost() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/golden/scipy_dare.json");
+    let golden: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    for case in golden["cases"].as_array().unwrap() {
+        let (a, b, q, r) = (matrix(&case["A"]), matrix(&case["B"]), matrix(&case["Q"]), matrix(&case["R"]));
+        let (k, p) = dlqr(&a, &b, &q, &r).unwrap();
+        let (pg, kg) = (matrix(&case["P"]), matrix(&case["K"]));
+        assert!((&p - &pg).amax() / pg.amax() < 1e-9 && (&k - &kg).amax() / kg.amax() < 1e-9, "P and K against SciPy");
+        // Σ xᵀQx + uᵀRu along the closed loop from x₀ equals x₀ᵀPx₀.
+        let mut x = DVector::from_element(a.nrows(), 1.0);
+        let expected = (x.transpose() * &p * &x)[0];
+        let mut cost = 0.0;
+        for _ in 0..5000 {
+            let u = -(&k * &x);
+            cost += (x.transpose() * &q * &x)[0] + (u.transpose() * &r * &u)[0];
+            x = &a * &x + &b * u;
+        }
+        assert!((cost - expected).abs() < 1e-9 * expected, "{cost} vs {expected}");
+    }
+}
+
+#[test]
+fn scheduled_lqr_holds_postures_away_from_hanging() {
+    let m = arm2();
+    let h = 1e-3;
+    let q_weight = DMatrix::from_diagonal(&DVector::from_vec(vec![100.0, 100.0, 1.0, 1.0]));
+    let r_weight = DMatrix::identity(2, 2) * 0.01;
+    let postures = vec![vec![0.8, 0.6], vec![1.6, 1.2]];
+    let (a, b) = linearize(&m, &postures[0], &[0.0, 0.0], &{
+        let mut d = Data::new(&m);
+        generalized_gravity(&m, &mut d, &postures[0]).as_slice().to_vec()
+    }, h)
+    .unwrap();
+    let (k, _) = dlqr(&a, &b, &q_weight, &r_weight).unwrap();
+    let closed = &a - &b * &k;
+    let radius = closed.complex_eigenvalues().iter().map(|e| e.norm()).fold(0.0, f64::max);
+    assert!(radius < 1.0, "closed-loop spectral radius {radius}");
+    for (start, expect) in [(vec![0.9, 0.5], 0usize), (vec![1.5, 1.3], 1)] {
+        let mut lqr = Lqr::scheduled(&m, &postures, &q_weight, &r_weight, h).unwrap();
+        let rec = simulate(&m, &mut lqr, &start, &[0.0, 0.0], &SimulationOptions { duration: 3.0, control_rate: 1.0 / h, integrator: Integrator::Rk4 { step: 2.5e-4 } }).unwrap();
+        assert_eq!(lqr.active(), expect, "the nearest operating point is used");
+        let q = rec.q.last().unwrap();
+        let target = &postures[expect];
+        assert!((q[0] - target[0]).abs() < 1e-6 && (q[1] - target[1]).abs() < 1e-6, "settles at {target:?}: {q:?}");
+    }
+}
