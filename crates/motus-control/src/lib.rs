@@ -11,13 +11,19 @@
 //! - [`pid`]: `τ = k_p(θ_d − θ) − k_d θ̇ + k_i ∫(θ_d − θ)dt` per coordinate.
 //! - [`computed_torque`]: `τ = M(q)(q̈_d + k_d ė + k_p e) + h(q, q̇)`, which makes the error
 //!   obey `ë + k_d ė + k_p e = 0`.
+//! - [`kinematic_task`]: a marker on a Cartesian path by the damped pseudo-inverse, with a
+//!   secondary criterion (joint-limit comfort, minimum torque change) in the null space.
+//! - [`contact`]: a virtual contact point driven to a goal as a constraint (Gauss's
+//!   principle), reporting the joint torques `Jᵀλ` that produce the constrained motion.
 //! - [`lqr`]: discrete LQR (H2) gains on linearizations `(A, B)` from the dynamics
 //!   derivatives at operating points, scheduled by the nearest operating point.
 
 #![warn(clippy::unwrap_used)]
 
 pub mod computed_torque;
+pub mod contact;
 pub mod controller;
+pub mod kinematic_task;
 pub mod lqr;
 pub mod motor_program;
 pub mod pid;
@@ -25,6 +31,8 @@ pub mod reference;
 pub mod simulate;
 
 pub use computed_torque::ComputedTorque;
+pub use contact::ContactPoint;
+pub use kinematic_task::{Criterion, KinematicTask};
 pub use controller::Controller;
 pub use lqr::{dlqr, linearize, Lqr, LqrError, OperatingPoint};
 pub use motor_program::TorqueProgram;

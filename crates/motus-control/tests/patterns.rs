@@ -144,3 +144,84 @@ fn scheduled_lqr_holds_postures_away_from_hanging() {
         assert!((q[0] - target[0]).abs() < 1e-6 && (q[1] - target[1]).abs() < 1e-6, "settles at {target:?}: {q:?}");
     }
 }
+
+/// A planar three-link arm (redundant for a 2-D point task), links 0.3 m, 1 kg, tip marker.
+fn three_link() -> motus_core::Model {
+    use motus_core::{BodySpec, Coordinate, CoordinateKind, JointKind, JointSpec, ModelBuilder, Pose};
+    use nalgebra::{Matrix3, Vector3};
+    let mut b = ModelBuilder::new("three_link");
+    b.gravity = Vector3::new(0.0, -9.81, 0.0);
+    for k in 0..3 {
+        let mut c = Coordinate::new(format!("q{k}"), CoordinateKind::Rotational);
+        c.range = [-2.5, 2.5];
+        b.bodies.push(BodySpec {
+            name: format!("link{k}"),
+            parent: if k == 0 { "ground".into() } else { format!("link{}", k - 1) },
+            mass: 1.0,
+            com: Vector3::new(0.0, -0.15, 0.0),
+            inertia_com: Matrix3::from_diagonal(&Vector3::new(0.0075, 0.001, 0.0075)),
+            massless: false,
+            joint: JointSpec {
+                name: format!("j{k}"),
+                kind: JointKind::Revolute { axis: Vector3::z() },
+                placement: if k == 0 { Pose::identity() } else { Pose::new(Matrix3::identity(), Vector3::new(0.0, -0.3, 0.0)) },
+                child_placement: Pose::identity(),
+                coordinates: vec![c],
+            },
+        });
+    }
+    b.markers.push(("tip".into(), "link2".into(), Vector3::new(0.0, -0.3, 0.0)));
+    b.compile().unwrap()
+}
+
+#[test]
+fn kinematic_task_reaches_with_the_secondary_criterion_in_the_null_space() {
+    use motus_control::{Criterion, KinematicTask};
+    let m = three_link();
+    let goal = nalgebra::Vector3::new(0.35, -0.55, 0.0);
+    let q0 = vec![0.3, 0.4, 0.5];
+    let opts = options(2.0);
+    let mut finals = vec![];
+    for criterion in [Criterion::None, Criterion::JointLimitComfort, Criterion::MinimumTorqueChange] {
+        let mut task = KinematicTask::new(&m, 0, goal, [0.1, 1.0], criterion);
+        let rec = simulate(&m, &mut task, &q0, &[0.0; 3], &opts).unwrap();
+        let q = rec.q.last().unwrap().clone();
+        let mut d = Data::new(&m);
+        motus_core::forward_kinematics_position(&m, &mut d, &q);
+        let tip = d.world_from_body[2].transform_point(&nalgebra::Vector3::new(0.0, -0.3, 0.0));
+        assert!((tip - goal).norm() < 1e-3, "{criterion:?}: tip {tip:?}");
+        finals.push((q, rec));
+    }
+    let comfort = |q: &[f64]| -> f64 { q.iter().map(|x| (x / 5.0).powi(2)).sum() };
+    assert!(comfort(&finals[1].0) < comfort(&finals[0].0) - 1e-4, "comfort criterion moves toward mid-range: {:?} vs {:?}", finals[1].0, finals[0].0);
+    let mut d = Data::new(&m);
+    let g0 = generalized_gravity(&m, &mut d, &q0).as_slice().to_vec();
+    let mut change = |q: &[f64]| -> f64 { generalized_gravity(&m, &mut d, q).iter().zip(&g0).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt() };
+    let (plain, smooth) = (change(&finals[0].0), change(&finals[2].0));
+    assert!(smooth < 0.95 * plain, "minimum torque change keeps the static torques nearer their start: {smooth} vs {plain} N·m");
+}
+
+#[test]
+fn contact_point_follows_its_error_dynamics_with_minimal_torques() {
+    use motus_control::ContactPoint;
+    let m = arm2();
+    let hand = m.markers.iter().position(|k| k.name == "hand").unwrap();
+    let (body, point) = (m.markers[hand].body.unwrap(), m.markers[hand].offset);
+    let q0 = vec![0.4, 0.6];
+    let mut d = Data::new(&m);
+    motus_core::forward_kinematics_position(&m, &mut d, &q0);
+    let x0 = d.world_from_body[body].transform_point(&point);
+    let goal = x0 + nalgebra::Vector3::new(0.08, 0.05, 0.0);
+    let omega = 6.0;
+    let mut contact = ContactPoint::new(&m, body, point, goal, omega);
+    let rec = simulate(&m, &mut contact, &q0, &[0.0, 0.0], &SimulationOptions { duration: 1.5, control_rate: 2000.0, integrator: Integrator::Rk4 { step: 2.5e-4 } }).unwrap();
+    let e0 = (goal - x0).norm();
+    let mut worst = 0.0f64;
+    for (t, q) in rec.time.iter().zip(&rec.q) {
+        motus_core::forward_kinematics_position(&m, &mut d, q);
+        let e = (goal - d.world_from_body[body].transform_point(&point)).norm();
+        worst = worst.max((e - e0 * (1.0 + omega * t) * (-omega * t).exp()).abs() / e0);
+    }
+    assert!(worst < 2e-3, "point error against e0 (1 + ωt) e^(−ωt): {worst}");
+    assert_eq!(rec.internal_names, ["contact_fx_N", "contact_fy_N", "contact_fz_N"]);
+}
