@@ -7,6 +7,7 @@ mod id;
 mod ik;
 mod jr;
 mod plot;
+mod run;
 mod info;
 mod simulate;
 mod so;
@@ -38,6 +39,8 @@ enum Command {
     So(so::SoArgs),
     /// Joint reaction loads from an OpenSim AnalyzeTool setup file with a JointReaction analysis.
     Jr(jr::JrArgs),
+    /// Run a virtual experiment: a model driven by a controller pattern (PID, computed torque, LQR, torque program, kinematic task, contact point).
+    Run(run::RunArgs),
     /// Convert a C3D file: markers (.trc), analogs, force-platform ground reactions (.mot).
     C3d(c3d::C3dArgs),
     /// Run a whole pipeline (IK, ID, SO, JR, EMG comparison) described in a TOML file.
@@ -62,6 +65,7 @@ fn main() -> ExitCode {
         Command::Jr(args) => jr::run(args),
         Command::Analyze(args) => analyze::run(args),
         Command::C3d(args) => c3d::run(args),
+        Command::Run(args) => run::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

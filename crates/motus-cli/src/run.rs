@@ -1,0 +1,249 @@
+//! `motus run EXPERIMENT.toml`: a virtual experiment, a model driven by one of seed 000's
+//! controller patterns, with the state database written as .sto and CSV.
+
+use anyhow::{anyhow, bail, Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use motus_control::{simulate, ComputedTorque, ContactPoint, Controller, Criterion, KinematicTask, Lqr, Pid, Record, Reference, SimulationOptions, TorqueProgram};
+use motus_core::{CoordinateKind, Integrator, Model};
+use motus_io::table::{csv_to_string, read_table, write_table, Table};
+use nalgebra::{DMatrix, DVector, Vector3};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `motus run`.
+#[derive(Args, Debug)]
+#[command(after_long_help = "EXPERIMENT (TOML; paths relative to the file; angles in degrees):\n\
+  model = \"builtin:arm2\"               # or a .osim/.toml/.urdf file\n  duration = 2.0                       # s\n  control_rate = 1000                  # Hz; torques held between control instants\n  step = 0.00025                       # RK4 step (s)\n  output = \"results/reach\"             # folder for states.sto, torques.sto, internals.sto, states.csv, summary.txt\n\n\
+  [initial]\n  q = { shoulder_flexion = 10, elbow_flexion = 20 }\n\n\
+  [controller]                         # one of:\n  kind = \"computed_torque\"  omega = 8          reference = { to = {..}, start = 0.2, duration = 0.8 }\n  kind = \"pid\"  kp = 300  kd = 30  ki = 100     reference = { to = {..} }   (gains: a number or {coordinate = value})\n  kind = \"lqr\"  postures = [{..}, {..}]  q_weight = 100  v_weight = 1  r_weight = 0.01\n  kind = \"torque_program\"  file = \"torques.sto\"  time_scale = 1.0  amplitude = 1.0\n  kind = \"kinematic_task\"  marker = \"hand\"  goal = [x, y, z]  start = 0.1  duration = 1.0  criterion = \"joint_limit_comfort\"\n  kind = \"contact\"  body = \"forearm\"  point = [x, y, z]  goal = [x, y, z]  omega = 6\n\n\
+  A reference without `start`/`duration` holds `to`; with them it moves from the initial posture on a\n  minimum-jerk profile.")]
+pub struct RunArgs {
+    /// The experiment file (TOML).
+    experiment: PathBuf,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Experiment {
+    model: String,
+    duration: f64,
+    #[serde(default = "default_rate")]
+    control_rate: f64,
+    #[serde(default = "default_step")]
+    step: f64,
+    #[serde(default = "default_output")]
+    output: PathBuf,
+    #[serde(default)]
+    initial: Initial,
+    controller: ControllerSpec,
+}
+
+fn default_rate() -> f64 {
+    1000.0
+}
+fn default_step() -> f64 {
+    2.5e-4
+}
+fn default_output() -> PathBuf {
+    PathBuf::from("results")
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct Initial {
+    #[serde(default)]
+    q: BTreeMap<String, f64>,
+    #[serde(default)]
+    v: BTreeMap<String, f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum Gains {
+    All(f64),
+    Each(BTreeMap<String, f64>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ReferenceSpec {
+    to: BTreeMap<String, f64>,
+    start: Option<f64>,
+    duration: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+enum ControllerSpec {
+    ComputedTorque { omega: f64, reference: ReferenceSpec },
+    Pid { kp: Gains, kd: Gains, #[serde(default = "no_gain")] ki: Gains, reference: ReferenceSpec },
+    Lqr { postures: Vec<BTreeMap<String, f64>>, q_weight: f64, v_weight: f64, r_weight: f64 },
+    TorqueProgram { file: PathBuf, #[serde(default = "one")] time_scale: f64, #[serde(default = "one")] amplitude: f64 },
+    KinematicTask { marker: String, goal: [f64; 3], start: f64, duration: f64, #[serde(default)] criterion: Option<String>, omega: Option<f64> },
+    Contact { body: String, point: [f64; 3], goal: [f64; 3], omega: f64 },
+}
+
+fn no_gain() -> Gains {
+    Gains::All(0.0)
+}
+fn one() -> f64 {
+    1.0
+}
+
+/// A per-coordinate vector from coordinate names (degrees for rotations), starting from `base`.
+fn by_name(m: &Model, values: &BTreeMap<String, f64>, base: &[f64], what: &str) -> Result<Vec<f64>> {
+    if m.nq != m.nv {
+        bail!("model '{}' has quaternion joints; experiments need one configuration entry per coordinate", m.name);
+    }
+    let mut out = base.to_vec();
+    for (name, x) in values {
+        let c = m.coordinates().find(|c| &c.name == name).ok_or_else(|| anyhow!("{what}: '{name}' is not a coordinate of '{}'", m.name))?;
+        let k = m.q_index(name).unwrap_or(0);
+        out[k] = if c.kind == CoordinateKind::Rotational { x.to_radians() } else { *x };
+    }
+    Ok(out)
+}
+
+fn gains(m: &Model, g: &Gains, what: &str) -> Result<Vec<f64>> {
+    match g {
+        Gains::All(x) => Ok(vec![*x; m.nv]),
+        Gains::Each(map) => {
+            let mut out = vec![0.0; m.nv];
+            for (name, x) in map {
+                out[m.v_index(name).ok_or_else(|| anyhow!("{what}: '{name}' is not a coordinate"))?] = *x;
+            }
+            Ok(out)
+        }
+    }
+}
+
+fn reference(m: &Model, spec: &ReferenceSpec, q0: &[f64]) -> Result<Reference> {
+    let to = by_name(m, &spec.to, q0, "reference.to")?;
+    Ok(match (spec.start, spec.duration) {
+        (Some(start), Some(duration)) if duration > 0.0 => Reference::MinimumJerk { from: q0.to_vec(), to, start, duration },
+        (None, None) => Reference::Constant(to),
+        _ => bail!("reference: give both start and a positive duration, or neither"),
+    })
+}
+
+fn controller(m: &Model, spec: &ControllerSpec, q0: &[f64], dir: &Path, control_rate: f64) -> Result<Box<dyn Controller>> {
+    Ok(match spec {
+        ControllerSpec::ComputedTorque { omega, reference: r } => Box::new(ComputedTorque::critically_damped(m, *omega, reference(m, r, q0)?)),
+        ControllerSpec::Pid { kp, kd, ki, reference: r } => Box::new(Pid::new(gains(m, kp, "kp")?, gains(m, kd, "kd")?, gains(m, ki, "ki")?, reference(m, r, q0)?)),
+        ControllerSpec::Lqr { postures, q_weight, v_weight, r_weight } => {
+            let postures: Vec<Vec<f64>> = postures.iter().map(|p| by_name(m, p, &m.default_q(), "postures")).collect::<Result<_>>()?;
+            let q = DMatrix::from_diagonal(&DVector::from_iterator(2 * m.nv, (0..2 * m.nv).map(|k| if k < m.nv { *q_weight } else { *v_weight })));
+            let r = DMatrix::identity(m.nv, m.nv) * *r_weight;
+            Box::new(Lqr::scheduled(m, &postures, &q, &r, 1.0 / control_rate)?)
+        }
+        ControllerSpec::TorqueProgram { file, time_scale, amplitude } => {
+            let path = dir.join(file);
+            let t = read_table(&path)?;
+            let cols: Vec<usize> = m
+                .v_names
+                .iter()
+                .map(|n| t.column(n).or_else(|| t.column(&format!("{n}_moment"))).ok_or_else(|| anyhow!("{}: no torque column for '{n}'", path.display())))
+                .collect::<Result<_>>()?;
+            let torques = (0..t.nrows()).map(|r| cols.iter().map(|&c| t.row(r)[c]).collect()).collect();
+            if t.nrows() == 0 || *time_scale <= 0.0 {
+                bail!("{}: a torque program needs rows and a positive time_scale", path.display());
+            }
+            Box::new(TorqueProgram { times: t.time.clone(), torques, time_scale: *time_scale, amplitude: *amplitude })
+        }
+        ControllerSpec::KinematicTask { marker, goal, start, duration, criterion, omega } => {
+            let k = m.markers.iter().position(|x| &x.name == marker).ok_or_else(|| anyhow!("kinematic_task: no marker '{marker}' on '{}'", m.name))?;
+            let criterion = match criterion.as_deref() {
+                None | Some("none") => Criterion::None,
+                Some("joint_limit_comfort") => Criterion::JointLimitComfort,
+                Some("minimum_torque_change") => Criterion::MinimumTorqueChange,
+                Some(other) => bail!("kinematic_task: criterion '{other}' must be none, joint_limit_comfort or minimum_torque_change"),
+            };
+            let mut task = KinematicTask::new(m, k, Vector3::from(*goal), [*start, *duration], criterion);
+            if let Some(w) = omega {
+                task.omega = *w;
+            }
+            Box::new(task)
+        }
+        ControllerSpec::Contact { body, point, goal, omega } => {
+            let b = m.body_id(body).ok_or_else(|| anyhow!("contact: no body '{body}' in '{}'", m.name))?;
+            Box::new(ContactPoint::new(m, b, Vector3::from(*point), Vector3::from(*goal), *omega))
+        }
+    })
+}
+
+/// The state database as tables: states (q in degrees or m, v), torques, controller internals.
+fn tables(m: &Model, rec: &Record) -> (Table, Table, Table) {
+    let rotational: Vec<bool> = m.v_names.iter().map(|n| m.coordinates().find(|c| &c.name == n).is_none_or(|c| c.kind == CoordinateKind::Rotational)).collect();
+    let labels = m.v_names.iter().cloned().chain(m.v_names.iter().map(|n| format!("{n}_speed"))).collect();
+    let mut states = Table::new("Motus experiment states", labels);
+    states.in_degrees = Some(true);
+    let mut torques = Table::new("Motus experiment torques", m.v_names.iter().map(|n| format!("{n}_moment")).collect());
+    torques.in_degrees = Some(false);
+    let mut internals = Table::new("Motus controller internals", rec.internal_names.clone());
+    internals.in_degrees = Some(false);
+    for (k, &t) in rec.time.iter().enumerate() {
+        let mut row: Vec<f64> = rec.q[k].iter().zip(&rotational).map(|(x, r)| if *r { x.to_degrees() } else { *x }).collect();
+        row.extend(rec.v[k].iter().zip(&rotational).map(|(x, r)| if *r { x.to_degrees() } else { *x }));
+        states.push_row(t, &row);
+        torques.push_row(t, &rec.tau[k]);
+        internals.push_row(t, &rec.internals[k]);
+    }
+    (states, torques, internals)
+}
+
+/// Runs `motus run`.
+pub fn run(args: RunArgs) -> Result<()> {
+    let started = Instant::now();
+    let text = std::fs::read_to_string(&args.experiment).with_context(|| format!("reading {}", args.experiment.display()))?;
+    let exp: Experiment = toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", args.experiment.display()))?;
+    if !(exp.duration > 0.0 && exp.control_rate > 0.0 && exp.step > 0.0) || exp.duration * exp.control_rate > 1e7 {
+        bail!("{}: duration, control_rate and step must be positive (and at most 1e7 control instants)", args.experiment.display());
+    }
+    let dir = args.experiment.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let spec = if exp.model.starts_with("builtin:") { exp.model.clone() } else { dir.join(&exp.model).to_string_lossy().into_owned() };
+    let m = motus_io::load_system(&spec).with_context(|| format!("loading the model {spec}"))?.system.model;
+    let q0 = by_name(&m, &exp.initial.q, &m.default_q(), "initial.q")?;
+    let v0 = by_name(&m, &exp.initial.v, &vec![0.0; m.nv], "initial.v")?;
+    let mut ctrl = controller(&m, &exp.controller, &q0, &dir, exp.control_rate)?;
+    let options = SimulationOptions { duration: exp.duration, control_rate: exp.control_rate, integrator: Integrator::Rk4 { step: exp.step.min(1.0 / exp.control_rate) } };
+    let bar = ProgressBar::new_spinner();
+    bar.set_style(ProgressStyle::with_template("run {spinner} {elapsed}").unwrap_or_else(|_| ProgressStyle::default_spinner()));
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let rec = simulate(&m, ctrl.as_mut(), &q0, &v0, &options).map_err(|e| anyhow!("{}: {e}", args.experiment.display()))?;
+    bar.finish_and_clear();
+    let (states, torques, internals) = tables(&m, &rec);
+    let out = dir.join(&exp.output);
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    write_table(&states, &out.join("states.sto"))?;
+    write_table(&torques, &out.join("torques.sto"))?;
+    write_table(&internals, &out.join("internals.sto"))?;
+    motus_io::atomic::write_atomic(&out.join("states.csv"), csv_to_string(&states).as_bytes())?;
+    let last = rec.q.len() - 1;
+    let mut summary = vec![format!("{}: {} on '{}', {} s at {} Hz", args.experiment.display(), controller_name(&exp.controller), m.name, exp.duration, exp.control_rate)];
+    for (j, name) in m.v_names.iter().enumerate() {
+        let peak = rec.tau.iter().map(|t| t[j].abs()).fold(0.0, f64::max);
+        summary.push(format!("  {name}: final {:.4} (deg or m), peak torque {peak:.3} N·m", states.row(last)[j]));
+    }
+    for (k, name) in rec.internal_names.iter().enumerate() {
+        summary.push(format!("  {name}: final {:.6}", rec.internals[last][k]));
+    }
+    summary.push(format!("  {} control instants in {:.3} s; results in {}", rec.time.len(), started.elapsed().as_secs_f64(), out.display()));
+    let text = summary.join("\n") + "\n";
+    motus_io::atomic::write_atomic(&out.join("summary.txt"), text.as_bytes())?;
+    print!("{text}");
+    Ok(())
+}
+
+fn controller_name(c: &ControllerSpec) -> &'static str {
+    match c {
+        ControllerSpec::ComputedTorque { .. } => "computed torque",
+        ControllerSpec::Pid { .. } => "PID",
+        ControllerSpec::Lqr { .. } => "scheduled LQR",
+        ControllerSpec::TorqueProgram { .. } => "torque program",
+        ControllerSpec::KinematicTask { .. } => "kinematic task",
+        ControllerSpec::Contact { .. } => "contact point",
+    }
+}

@@ -1,0 +1,81 @@
+//! `motus run` on every example experiment, with outcomes checked against what each pattern
+//! guarantees.
+
+use motus_io::table::read_table;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Runs an example with its results in `dir`; returns the final row of states.sto (degrees).
+fn run(name: &str, dir: &Path) -> (Vec<String>, Vec<f64>, PathBuf) {
+    let text = std::fs::read_to_string(root().join("examples/experiments").join(name)).unwrap();
+    let out = dir.join(name.trim_end_matches(".toml"));
+    let text = text
+        .lines()
+        .map(|l| if l.starts_with("output =") { format!("output = \"{}\"", out.display()) } else { l.to_string() })
+        .collect::<Vec<_>>()
+        .join("\n")
+        .replace("\"data/", &format!("\"{}/examples/experiments/data/", root().display()));
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_motus")).args(["run", path.to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+    let states = read_table(&out.join("states.sto")).unwrap();
+    for f in ["torques.sto", "internals.sto", "states.csv", "summary.txt"] {
+        assert!(out.join(f).exists(), "{name}: {f}");
+    }
+    (states.labels.clone(), states.row(states.nrows() - 1).to_vec(), out)
+}
+
+fn hand(q_deg: &[f64]) -> nalgebra::Vector3<f64> {
+    let m = motus_core::models::arm2();
+    let mut d = motus_core::Data::new(&m);
+    motus_core::forward_kinematics_position(&m, &mut d, &[q_deg[0].to_radians(), q_deg[1].to_radians()]);
+    let mk = m.markers.iter().find(|k| k.name == "hand").unwrap();
+    d.world_from_body[mk.body.unwrap()].transform_point(&mk.offset)
+}
+
+#[test]
+fn every_example_experiment_reaches_its_goal() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (labels, reach, _) = run("reach_computed_torque.toml", d);
+    assert_eq!(labels[..2], ["shoulder_flexion", "elbow_flexion"]);
+    assert!((reach[0] - 60.0).abs() < 1e-3 && (reach[1] - 80.0).abs() < 1e-3, "{reach:?}");
+    let (_, hold, _) = run("hold_pid.toml", d);
+    assert!((hold[0] - 45.0).abs() < 0.01 && (hold[1] - 30.0).abs() < 0.01, "{hold:?}");
+    let (_, lqr, _) = run("posture_lqr.toml", d);
+    assert!((lqr[0] - 90.0).abs() < 1e-3 && (lqr[1] - 70.0).abs() < 1e-3, "{lqr:?}");
+    let (_, task, _) = run("reach_kinematic_task.toml", d);
+    assert!((hand(&task) - nalgebra::Vector3::new(0.45, -0.15, 0.0)).norm() < 1e-4);
+    let (_, contact, out) = run("push_contact.toml", d);
+    assert!((hand(&contact) - nalgebra::Vector3::new(0.40, -0.25, 0.0)).norm() < 1e-4);
+    let internals = read_table(&out.join("internals.sto")).unwrap();
+    assert_eq!(internals.labels, ["contact_fx_N", "contact_fy_N", "contact_fz_N"]);
+    let (_, replay, _) = run("replay_torques.toml", d);
+    for k in 0..4 {
+        assert!((replay[k] - reach[k]).abs() < 1e-4, "replayed torques reproduce the reach: {replay:?} vs {reach:?}");
+    }
+}
+
+#[test]
+fn bad_experiments_fail_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (text, expect) in [
+        ("model = \"builtin:arm2\"\nduration = 1\n[controller]\nkind = \"pdi\"\n", "pdi"),
+        ("model = \"builtin:arm2\"\nduration = 1\n[controller]\nkind = \"computed_torque\"\nomega = 5\nreference = { to = { knee = 10 } }\n", "knee"),
+        ("model = \"builtin:arm2\"\nduration = -1\n[controller]\nkind = \"computed_torque\"\nomega = 5\nreference = { to = {} }\n", "positive"),
+        ("model = \"builtin:nope\"\nduration = 1\n[controller]\nkind = \"computed_torque\"\nomega = 5\nreference = { to = {} }\n", "nope"),
+    ] {
+        std::fs::write(d.join("bad.toml"), text).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_motus")).args(["run", "bad.toml"]).current_dir(d).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(expect), "{expect}: {err}");
+    }
+    assert!(!d.join("results").exists());
+}
