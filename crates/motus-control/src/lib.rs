@@ -5,6 +5,8 @@
 //! [`simulate`] runs one in closed loop with the multibody dynamics at a control rate
 //! (zero-order hold), recording a state database.
 //!
+//! - [`constraints`]: closed loops and contacts (point on ellipsoid, point to point, point on
+//!   plane, couplers) by Lagrange multipliers with Baumgarte stabilization or by penalty.
 //! - [`reference`]: desired trajectories (constant, minimum-jerk, sampled with time and
 //!   amplitude scaling).
 //! - [`motor_program`]: playback of recorded torques, which the dynamics filter into a motion.
@@ -21,6 +23,7 @@
 #![warn(clippy::unwrap_used)]
 
 pub mod computed_torque;
+pub mod constraints;
 pub mod contact;
 pub mod controller;
 pub mod kinematic_task;
@@ -31,6 +34,7 @@ pub mod reference;
 pub mod simulate;
 
 pub use computed_torque::ComputedTorque;
+pub use constraints::{Constraint, ConstraintSet, Enforcement};
 pub use contact::ContactPoint;
 pub use kinematic_task::{Criterion, KinematicTask};
 pub use controller::Controller;
@@ -38,4 +42,4 @@ pub use lqr::{dlqr, linearize, Lqr, LqrError, OperatingPoint};
 pub use motor_program::TorqueProgram;
 pub use pid::Pid;
 pub use reference::Reference;
-pub use simulate::{simulate, Record, SimulationOptions};
+pub use simulate::{simulate, simulate_constrained, Record, SimulationOptions};

@@ -3,6 +3,7 @@
 //! are integrated to the next instant; the state database records time, coordinates,
 //! speeds, torques and the controller's internals.
 
+use crate::constraints::ConstraintSet;
 use crate::controller::Controller;
 use motus_core::{Integrator, Model, SimulationError, Simulator};
 
@@ -36,6 +37,19 @@ pub struct Record {
 
 /// Runs `controller` on `model` from `(q0, v0)`.
 pub fn simulate(model: &Model, controller: &mut dyn Controller, q0: &[f64], v0: &[f64], options: &SimulationOptions) -> Result<Record, SimulationError> {
+    simulate_constrained(model, controller, None, q0, v0, options)
+}
+
+/// Runs `controller` on `model` from `(q0, v0)` with `constraints` enforced at every
+/// integrator stage; their multipliers are recorded after the controller's internals.
+pub fn simulate_constrained(
+    model: &Model,
+    controller: &mut dyn Controller,
+    mut constraints: Option<&mut ConstraintSet>,
+    q0: &[f64],
+    v0: &[f64],
+    options: &SimulationOptions,
+) -> Result<Record, SimulationError> {
     let period = 1.0 / options.control_rate;
     let steps = (options.duration * options.control_rate).round() as usize;
     let mut sim = Simulator::new(model, options.integrator);
@@ -47,7 +61,12 @@ pub fn simulate(model: &Model, controller: &mut dyn Controller, q0: &[f64], v0: 
         let (q, v) = y.split_at(model.nq);
         tau.fill(0.0);
         controller.torques(model, t, q, v, &mut tau);
-        let internals = controller.internals();
+        let mut internals = controller.internals();
+        if let Some(c) = constraints.as_deref_mut() {
+            let mut scratch = vec![0.0; model.nv];
+            c.add_forces(model, q, v, &tau, &mut scratch);
+            internals.extend(c.multipliers.iter().enumerate().map(|(k, x)| (format!("constraint_{k}"), *x)));
+        }
         if record.internal_names.is_empty() {
             record.internal_names = internals.iter().map(|(n, _)| n.clone()).collect();
         }
@@ -60,7 +79,20 @@ pub fn simulate(model: &Model, controller: &mut dyn Controller, q0: &[f64], v0: 
             break;
         }
         let held = tau.clone();
-        sim.simulate(model, t, t + period, &mut y, |_, _, _, out| out.copy_from_slice(&held), |_, _| {})?;
+        match constraints.as_deref_mut() {
+            Some(c) => sim.simulate(
+                model,
+                t,
+                t + period,
+                &mut y,
+                |_, q, v, out| {
+                    out.copy_from_slice(&held);
+                    c.add_forces(model, q, v, &held, out);
+                },
+                |_, _| {},
+            )?,
+            None => sim.simulate(model, t, t + period, &mut y, |_, _, _, out| out.copy_from_slice(&held), |_, _| {})?,
+        };
     }
     Ok(record)
 }
