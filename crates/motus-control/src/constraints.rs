@@ -189,7 +189,7 @@ impl ConstraintSet {
         let lambda: DVector<f64> = match self.enforcement {
             Enforcement::Penalty { stiffness, damping } => DVector::from_iterator(rows.phi.len(), rows.phi.iter().zip(phidot.iter()).map(|(p, d)| -stiffness * p - damping * d)),
             Enforcement::Lagrange { alpha, beta } => {
-                let Ok(free) = aba(model, &mut self.data, q, v, tau, None).map(|a| a.clone()) else { return };
+                let Ok(free) = aba(model, &mut self.data, q, v, tau, None).cloned() else { return };
                 let mass = motus_core::crba(model, &mut self.data, q).clone();
                 let Some(chol) = mass.cholesky() else { return };
                 let minv_jt = chol.solve(&rows.jac.transpose());

@@ -5,7 +5,10 @@
 
 use motus_control::{simulate_constrained, Constraint, ConstraintSet, Controller, Enforcement, SimulationOptions};
 use motus_core::{kinetic_energy, models::arm2, potential_energy, Data, Integrator, Model};
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{DMatrix, Vector3};
+
+mod common;
+use common::three_link;
 
 struct Passive;
 
@@ -13,30 +16,6 @@ impl Controller for Passive {
     fn torques(&mut self, _: &Model, _: f64, _: &[f64], _: &[f64], tau: &mut [f64]) {
         tau.fill(0.0);
     }
-}
-
-fn three_link() -> Model {
-    use motus_core::{BodySpec, Coordinate, CoordinateKind, JointKind, JointSpec, ModelBuilder, Pose};
-    let mut b = ModelBuilder::new("three_link");
-    b.gravity = Vector3::new(0.0, -9.81, 0.0);
-    for k in 0..3 {
-        b.bodies.push(BodySpec {
-            name: format!("link{k}"),
-            parent: if k == 0 { "ground".into() } else { format!("link{}", k - 1) },
-            mass: 1.0,
-            com: Vector3::new(0.0, -0.15, 0.0),
-            inertia_com: Matrix3::from_diagonal(&Vector3::new(0.0075, 0.001, 0.0075)),
-            massless: false,
-            joint: JointSpec {
-                name: format!("j{k}"),
-                kind: JointKind::Revolute { axis: Vector3::z() },
-                placement: if k == 0 { Pose::identity() } else { Pose::new(Matrix3::identity(), Vector3::new(0.0, -0.3, 0.0)) },
-                child_placement: Pose::identity(),
-                coordinates: vec![Coordinate::new(format!("q{k}"), CoordinateKind::Rotational)],
-            },
-        });
-    }
-    b.compile().unwrap()
 }
 
 const TIP: Vector3<f64> = Vector3::new(0.0, -0.3, 0.0);

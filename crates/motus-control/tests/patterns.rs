@@ -7,6 +7,9 @@ use motus_core::{generalized_gravity, models::arm2, Data, Integrator};
 use nalgebra::{DMatrix, DVector};
 use serde_json::Value;
 
+mod common;
+use common::three_link;
+
 fn options(duration: f64) -> SimulationOptions {
     SimulationOptions { duration, control_rate: 1000.0, integrator: Integrator::Rk4 { step: 2.5e-4 } }
 }
@@ -143,35 +146,6 @@ fn scheduled_lqr_holds_postures_away_from_hanging() {
         let target = &postures[expect];
         assert!((q[0] - target[0]).abs() < 1e-6 && (q[1] - target[1]).abs() < 1e-6, "settles at {target:?}: {q:?}");
     }
-}
-
-/// A planar three-link arm (redundant for a 2-D point task), links 0.3 m, 1 kg, tip marker.
-fn three_link() -> motus_core::Model {
-    use motus_core::{BodySpec, Coordinate, CoordinateKind, JointKind, JointSpec, ModelBuilder, Pose};
-    use nalgebra::{Matrix3, Vector3};
-    let mut b = ModelBuilder::new("three_link");
-    b.gravity = Vector3::new(0.0, -9.81, 0.0);
-    for k in 0..3 {
-        let mut c = Coordinate::new(format!("q{k}"), CoordinateKind::Rotational);
-        c.range = [-2.5, 2.5];
-        b.bodies.push(BodySpec {
-            name: format!("link{k}"),
-            parent: if k == 0 { "ground".into() } else { format!("link{}", k - 1) },
-            mass: 1.0,
-            com: Vector3::new(0.0, -0.15, 0.0),
-            inertia_com: Matrix3::from_diagonal(&Vector3::new(0.0075, 0.001, 0.0075)),
-            massless: false,
-            joint: JointSpec {
-                name: format!("j{k}"),
-                kind: JointKind::Revolute { axis: Vector3::z() },
-                placement: if k == 0 { Pose::identity() } else { Pose::new(Matrix3::identity(), Vector3::new(0.0, -0.3, 0.0)) },
-                child_placement: Pose::identity(),
-                coordinates: vec![c],
-            },
-        });
-    }
-    b.markers.push(("tip".into(), "link2".into(), Vector3::new(0.0, -0.3, 0.0)));
-    b.compile().unwrap()
 }
 
 #[test]
