@@ -4,7 +4,10 @@
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use motus_control::{simulate, ComputedTorque, ContactPoint, Controller, Criterion, KinematicTask, Lqr, Pid, Record, Reference, SimulationOptions, TorqueProgram};
+use motus_control::{
+    simulate_constrained, ComputedTorque, Constraint, ConstraintSet, ContactPoint, Controller, Criterion, Enforcement, ExternalForce, KinematicTask, Lqr, Pid, Record, Reference,
+    SimulationOptions, TorqueProgram, WithForces,
+};
 use motus_core::{CoordinateKind, Integrator, Model};
 use motus_io::table::{csv_to_string, read_table, write_table, Table};
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -18,8 +21,10 @@ use std::time::Instant;
 #[command(after_long_help = "EXPERIMENT (TOML; paths relative to the file; angles in degrees):\n\
   model = \"builtin:arm2\"               # or a .osim/.toml/.urdf file\n  duration = 2.0                       # s\n  control_rate = 1000                  # Hz; torques held between control instants\n  step = 0.00025                       # RK4 step (s)\n  output = \"results/reach\"             # folder for states.sto, torques.sto, internals.sto, states.csv, summary.txt\n\n\
   [initial]\n  q = { shoulder_flexion = 10, elbow_flexion = 20 }\n\n\
-  [controller]                         # one of:\n  kind = \"computed_torque\"  omega = 8          reference = { to = {..}, start = 0.2, duration = 0.8 }\n  kind = \"pid\"  kp = 300  kd = 30  ki = 100     reference = { to = {..} }   (gains: a number or {coordinate = value})\n  kind = \"lqr\"  postures = [{..}, {..}]  q_weight = 100  v_weight = 1  r_weight = 0.01\n  kind = \"torque_program\"  file = \"torques.sto\"  time_scale = 1.0  amplitude = 1.0\n  kind = \"kinematic_task\"  marker = \"hand\"  goal = [x, y, z]  start = 0.1  duration = 1.0  criterion = \"joint_limit_comfort\"\n  kind = \"contact\"  body = \"forearm\"  point = [x, y, z]  goal = [x, y, z]  omega = 6\n\n\
-  A reference without `start`/`duration` holds `to`; with them it moves from the initial posture on a\n  minimum-jerk profile.")]
+  [controller]                         # one of:\n  kind = \"computed_torque\"  omega = 8          reference = { to = {..}, start = 0.2, duration = 0.8 }\n  kind = \"pid\"  kp = 300  kd = 30  ki = 100     reference = { to = {..} }   (gains: a number or {coordinate = value})\n  kind = \"lqr\"  postures = [{..}, {..}]  q_weight = 100  v_weight = 1  r_weight = 0.01\n  kind = \"torque_program\"  file = \"torques.sto\"  time_scale = 1.0  amplitude = 1.0\n  kind = \"kinematic_task\"  marker = \"hand\"  goal = [x, y, z]  start = 0.1  duration = 1.0  criterion = \"joint_limit_comfort\"\n  kind = \"contact\"  body = \"forearm\"  point = [x, y, z]  goal = [x, y, z]  omega = 6\n  kind = \"none\"                                  (passive: gravity, constraints, external forces)\n\n\
+  A reference without `start`/`duration` holds `to`; with them it moves from the initial posture on a\n  minimum-jerk profile; reference = { file = \"angles.mot\", time_scale = 2, amplitude = 0.8 } plays recorded angles.\n\n\
+  [[constraints]]                      # closed loops and contacts (optional)\n  kind = \"point_on_plane\"  body = \"forearm\"  point = [0, -0.34, 0]  normal = [0, 1, 0]   (offset: from the start)\n  kind = \"point_to_point\"  body = \"link2\"  point = [..]            (pinned where it starts, or other_body/other_point)\n  kind = \"point_on_ellipsoid\"  body = \"scapula\"  point = [..]  radii = [a, b, c]  center = [..]  rotation_deg = [x, y, z]\n  kind = \"coupler\"  dependent = \"q2\"  independent = \"q1\"  ratio = 0.5  offset = 10\n  [enforcement]  kind = \"lagrange\"  alpha = 20  beta = 20     (or kind = \"penalty\"  stiffness = 1e5  damping = 600)\n\n\
+  [[external_forces]]                  # force in ground at a body point: constant or from a file (columns fx fy fz)\n  body = \"forearm\"  point = [0, -0.34, 0]  file = \"pushrim.sto\"")]
 pub struct RunArgs {
     /// The experiment file (TOML).
     experiment: PathBuf,
@@ -39,6 +44,46 @@ struct Experiment {
     #[serde(default)]
     initial: Initial,
     controller: ControllerSpec,
+    #[serde(default)]
+    constraints: Vec<ConstraintSpec>,
+    enforcement: Option<EnforcementSpec>,
+    #[serde(default)]
+    external_forces: Vec<ForceSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+enum ConstraintSpec {
+    PointOnPlane { body: String, point: [f64; 3], normal: [f64; 3], offset: Option<f64> },
+    PointToPoint { body: String, point: [f64; 3], other_body: Option<String>, other_point: Option<[f64; 3]> },
+    PointOnEllipsoid { body: String, point: [f64; 3], center: Option<[f64; 3]>, radii: [f64; 3], #[serde(default)] rotation_deg: [f64; 3] },
+    Coupler { dependent: String, independent: String, ratio: f64, #[serde(default)] offset: f64 },
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+enum EnforcementSpec {
+    Lagrange { #[serde(default = "baumgarte")] alpha: f64, #[serde(default = "baumgarte")] beta: f64 },
+    Penalty { stiffness: f64, damping: f64 },
+}
+
+fn baumgarte() -> f64 {
+    20.0
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ForceSpec {
+    body: String,
+    point: [f64; 3],
+    force: Option<[f64; 3]>,
+    file: Option<PathBuf>,
+    #[serde(default = "fxyz")]
+    columns: [String; 3],
+}
+
+fn fxyz() -> [String; 3] {
+    ["fx".into(), "fy".into(), "fz".into()]
 }
 
 fn default_rate() -> f64 {
@@ -68,11 +113,10 @@ enum Gains {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ReferenceSpec {
-    to: BTreeMap<String, f64>,
-    start: Option<f64>,
-    duration: Option<f64>,
+#[serde(untagged, deny_unknown_fields)]
+enum ReferenceSpec {
+    Target { to: BTreeMap<String, f64>, start: Option<f64>, duration: Option<f64> },
+    File { file: PathBuf, #[serde(default = "one")] time_scale: f64, #[serde(default = "one")] amplitude: f64 },
 }
 
 #[derive(Debug, Deserialize)]
@@ -84,6 +128,16 @@ enum ControllerSpec {
     TorqueProgram { file: PathBuf, #[serde(default = "one")] time_scale: f64, #[serde(default = "one")] amplitude: f64 },
     KinematicTask { marker: String, goal: [f64; 3], start: f64, duration: f64, #[serde(default)] criterion: Option<String>, omega: Option<f64> },
     Contact { body: String, point: [f64; 3], goal: [f64; 3], omega: f64 },
+    None,
+}
+
+/// No actuation: the model moves under gravity, constraints and external forces only.
+struct Passive;
+
+impl Controller for Passive {
+    fn torques(&mut self, _: &Model, _: f64, _: &[f64], _: &[f64], tau: &mut [f64]) {
+        tau.fill(0.0);
+    }
 }
 
 fn no_gain() -> Gains {
@@ -120,19 +174,41 @@ fn gains(m: &Model, g: &Gains, what: &str) -> Result<Vec<f64>> {
     }
 }
 
-fn reference(m: &Model, spec: &ReferenceSpec, q0: &[f64]) -> Result<Reference> {
-    let to = by_name(m, &spec.to, q0, "reference.to")?;
-    Ok(match (spec.start, spec.duration) {
-        (Some(start), Some(duration)) if duration > 0.0 => Reference::MinimumJerk { from: q0.to_vec(), to, start, duration },
-        (None, None) => Reference::Constant(to),
-        _ => bail!("reference: give both start and a positive duration, or neither"),
-    })
+fn reference(m: &Model, spec: &ReferenceSpec, q0: &[f64], dir: &Path) -> Result<Reference> {
+    match spec {
+        ReferenceSpec::Target { to, start, duration } => {
+            let to = by_name(m, to, q0, "reference.to")?;
+            Ok(match (start, duration) {
+                (Some(start), Some(duration)) if *duration > 0.0 => Reference::MinimumJerk { from: q0.to_vec(), to, start: *start, duration: *duration },
+                (None, None) => Reference::Constant(to),
+                _ => bail!("reference: give both start and a positive duration, or neither"),
+            })
+        }
+        ReferenceSpec::File { file, time_scale, amplitude } => {
+            let path = dir.join(file);
+            let t = read_table(&path)?;
+            let degrees = t.in_degrees.unwrap_or(true);
+            let mut values = vec![q0.to_vec(); t.nrows()];
+            for (v, name) in m.v_names.iter().enumerate() {
+                let Some(c) = t.column(name) else { continue };
+                let rotational = m.coordinates().find(|k| &k.name == name).is_none_or(|k| k.kind == CoordinateKind::Rotational);
+                for (r, row) in values.iter_mut().enumerate() {
+                    let x = t.row(r)[c];
+                    row[m.q_index(&m.v_names[v]).unwrap_or(v)] = if rotational && degrees { x.to_radians() } else { x };
+                }
+            }
+            if t.nrows() < 2 || *time_scale <= 0.0 {
+                bail!("{}: an angle program needs two rows or more and a positive time_scale", path.display());
+            }
+            Ok(Reference::Sampled { times: t.time.clone(), values, time_scale: *time_scale, amplitude: *amplitude })
+        }
+    }
 }
 
 fn controller(m: &Model, spec: &ControllerSpec, q0: &[f64], dir: &Path, control_rate: f64) -> Result<Box<dyn Controller>> {
     Ok(match spec {
-        ControllerSpec::ComputedTorque { omega, reference: r } => Box::new(ComputedTorque::critically_damped(m, *omega, reference(m, r, q0)?)),
-        ControllerSpec::Pid { kp, kd, ki, reference: r } => Box::new(Pid::new(gains(m, kp, "kp")?, gains(m, kd, "kd")?, gains(m, ki, "ki")?, reference(m, r, q0)?)),
+        ControllerSpec::ComputedTorque { omega, reference: r } => Box::new(ComputedTorque::critically_damped(m, *omega, reference(m, r, q0, dir)?)),
+        ControllerSpec::Pid { kp, kd, ki, reference: r } => Box::new(Pid::new(gains(m, kp, "kp")?, gains(m, kd, "kd")?, gains(m, ki, "ki")?, reference(m, r, q0, dir)?)),
         ControllerSpec::Lqr { postures, q_weight, v_weight, r_weight } => {
             let postures: Vec<Vec<f64>> = postures.iter().map(|p| by_name(m, p, &m.default_q(), "postures")).collect::<Result<_>>()?;
             let q = DMatrix::from_diagonal(&DVector::from_iterator(2 * m.nv, (0..2 * m.nv).map(|k| if k < m.nv { *q_weight } else { *v_weight })));
@@ -171,7 +247,81 @@ fn controller(m: &Model, spec: &ControllerSpec, q0: &[f64], dir: &Path, control_
             let b = m.body_id(body).ok_or_else(|| anyhow!("contact: no body '{body}' in '{}'", m.name))?;
             Box::new(ContactPoint::new(m, b, Vector3::from(*point), Vector3::from(*goal), *omega))
         }
+        ControllerSpec::None => Box::new(Passive),
     })
+}
+
+fn constraints(m: &Model, specs: &[ConstraintSpec], q0: &[f64]) -> Result<Vec<Constraint>> {
+    let mut data = motus_core::Data::new(m);
+    motus_core::forward_kinematics_position(m, &mut data, q0);
+    let body = |name: &str| m.body_id(name).ok_or_else(|| anyhow!("constraint: no body '{name}' in '{}'", m.name));
+    let at_start = |b: usize, p: &[f64; 3]| data.world_from_body[b].transform_point(&Vector3::from(*p));
+    specs
+        .iter()
+        .map(|s| {
+            Ok(match s {
+                ConstraintSpec::PointOnPlane { body: b, point, normal, offset } => {
+                    let b = body(b)?;
+                    let n = Vector3::from(*normal);
+                    if n.norm() == 0.0 {
+                        bail!("point_on_plane: the normal is zero");
+                    }
+                    let n = n.normalize();
+                    Constraint::PointOnPlane { body: b, point: Vector3::from(*point), normal: n, offset: offset.unwrap_or_else(|| n.dot(&at_start(b, point))) }
+                }
+                ConstraintSpec::PointToPoint { body: b, point, other_body, other_point } => {
+                    let b = body(b)?;
+                    let other = other_body.as_deref().map(body).transpose()?;
+                    let target = match (other, other_point) {
+                        (_, Some(p)) => Vector3::from(*p),
+                        (None, None) => at_start(b, point),
+                        (Some(_), None) => bail!("point_to_point: give other_point on other_body"),
+                    };
+                    Constraint::PointToPoint { a: (b, Vector3::from(*point)), b: (other, target) }
+                }
+                ConstraintSpec::PointOnEllipsoid { body: b, point, center, radii, rotation_deg } => {
+                    let b = body(b)?;
+                    let axes = nalgebra::Rotation3::from_euler_angles(rotation_deg[0].to_radians(), rotation_deg[1].to_radians(), rotation_deg[2].to_radians()).into_inner();
+                    let radii = Vector3::from(*radii);
+                    if radii.iter().any(|r| *r <= 0.0) {
+                        bail!("point_on_ellipsoid: radii must be positive");
+                    }
+                    let center = match center {
+                        Some(c) => Vector3::from(*c),
+                        None => at_start(b, point) - axes.column(0) * radii.x,
+                    };
+                    Constraint::PointOnEllipsoid { body: b, point: Vector3::from(*point), center, axes, radii }
+                }
+                ConstraintSpec::Coupler { dependent, independent, ratio, offset } => {
+                    let idx = |n: &str| m.v_index(n).ok_or_else(|| anyhow!("coupler: '{n}' is not a coordinate"));
+                    Constraint::Coupler { dependent: idx(dependent)?, independent: idx(independent)?, ratio: *ratio, offset: offset.to_radians() }
+                }
+            })
+        })
+        .collect()
+}
+
+fn forces(m: &Model, specs: &[ForceSpec], dir: &Path) -> Result<Vec<ExternalForce>> {
+    specs
+        .iter()
+        .map(|s| {
+            let body = m.body_id(&s.body).ok_or_else(|| anyhow!("external force: no body '{}' in '{}'", s.body, m.name))?;
+            let (times, forces) = match (&s.force, &s.file) {
+                (Some(f), None) => (vec![0.0], vec![Vector3::from(*f)]),
+                (None, Some(file)) => {
+                    let path = dir.join(file);
+                    let t = read_table(&path)?;
+                    let cols: Vec<usize> = s.columns.iter().map(|c| t.column(c).ok_or_else(|| anyhow!("{}: no column '{c}'", path.display()))).collect::<Result<_>>()?;
+                    if t.nrows() == 0 {
+                        bail!("{}: no rows", path.display());
+                    }
+                    (t.time.clone(), (0..t.nrows()).map(|r| Vector3::new(t.row(r)[cols[0]], t.row(r)[cols[1]], t.row(r)[cols[2]])).collect())
+                }
+                _ => bail!("external force on '{}': give either force = [fx, fy, fz] or file = \"...\"", s.body),
+            };
+            Ok(ExternalForce { body, point: Vector3::from(s.point), times, forces })
+        })
+        .collect()
 }
 
 /// The state database as tables: states (q in degrees or m, v), torques, controller internals.
@@ -208,11 +358,22 @@ pub fn run(args: RunArgs) -> Result<()> {
     let q0 = by_name(&m, &exp.initial.q, &m.default_q(), "initial.q")?;
     let v0 = by_name(&m, &exp.initial.v, &vec![0.0; m.nv], "initial.v")?;
     let mut ctrl = controller(&m, &exp.controller, &q0, &dir, exp.control_rate)?;
+    let loads = forces(&m, &exp.external_forces, &dir)?;
+    if !loads.is_empty() {
+        ctrl = Box::new(WithForces::new(&m, ctrl, loads));
+    }
+    let enforcement = match exp.enforcement {
+        None => Enforcement::Lagrange { alpha: 20.0, beta: 20.0 },
+        Some(EnforcementSpec::Lagrange { alpha, beta }) => Enforcement::Lagrange { alpha, beta },
+        Some(EnforcementSpec::Penalty { stiffness, damping }) => Enforcement::Penalty { stiffness, damping },
+    };
+    let mut constraint_set = ConstraintSet::new(&m, constraints(&m, &exp.constraints, &q0)?, enforcement);
     let options = SimulationOptions { duration: exp.duration, control_rate: exp.control_rate, integrator: Integrator::Rk4 { step: exp.step.min(1.0 / exp.control_rate) } };
     let bar = ProgressBar::new_spinner();
     bar.set_style(ProgressStyle::with_template("run {spinner} {elapsed}").unwrap_or_else(|_| ProgressStyle::default_spinner()));
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    let rec = simulate(&m, ctrl.as_mut(), &q0, &v0, &options).map_err(|e| anyhow!("{}: {e}", args.experiment.display()))?;
+    let set = (!constraint_set.constraints.is_empty()).then_some(&mut constraint_set);
+    let rec = simulate_constrained(&m, ctrl.as_mut(), set, &q0, &v0, &options).map_err(|e| anyhow!("{}: {e}", args.experiment.display()))?;
     bar.finish_and_clear();
     let (states, torques, internals) = tables(&m, &rec);
     let out = dir.join(&exp.output);
@@ -226,6 +387,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     for (j, name) in m.v_names.iter().enumerate() {
         let peak = rec.tau.iter().map(|t| t[j].abs()).fold(0.0, f64::max);
         summary.push(format!("  {name}: final {:.4} (deg or m), peak torque {peak:.3} N·m", states.row(last)[j]));
+    }
+    if !constraint_set.constraints.is_empty() {
+        let worst = rec.q.iter().map(|q| constraint_set.violations(&m, q).iter().fold(0.0f64, |a, x| a.max(x.abs()))).fold(0.0, f64::max);
+        summary.push(format!("  {} constraints, largest violation {worst:.3e}", constraint_set.constraints.len()));
     }
     for (k, name) in rec.internal_names.iter().enumerate() {
         summary.push(format!("  {name}: final {:.6}", rec.internals[last][k]));
@@ -245,5 +410,6 @@ fn controller_name(c: &ControllerSpec) -> &'static str {
         ControllerSpec::TorqueProgram { .. } => "torque program",
         ControllerSpec::KinematicTask { .. } => "kinematic task",
         ControllerSpec::Contact { .. } => "contact point",
+        ControllerSpec::None => "no controller",
     }
 }

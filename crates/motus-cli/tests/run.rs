@@ -30,12 +30,12 @@ fn run(name: &str, dir: &Path) -> (Vec<String>, Vec<f64>, PathBuf) {
     (states.labels.clone(), states.row(states.nrows() - 1).to_vec(), out)
 }
 
+/// The forearm point 0.3411 m from the elbow (where the examples put their hand point).
 fn hand(q_deg: &[f64]) -> nalgebra::Vector3<f64> {
     let m = motus_core::models::arm2();
     let mut d = motus_core::Data::new(&m);
     motus_core::forward_kinematics_position(&m, &mut d, &[q_deg[0].to_radians(), q_deg[1].to_radians()]);
-    let mk = m.markers.iter().find(|k| k.name == "hand").unwrap();
-    d.world_from_body[mk.body.unwrap()].transform_point(&mk.offset)
+    d.world_from_body[m.body_id("forearm").unwrap()].transform_point(&nalgebra::Vector3::new(0.0, -0.3411, 0.0))
 }
 
 #[test]
@@ -55,6 +55,23 @@ fn every_example_experiment_reaches_its_goal() {
     assert!((hand(&contact) - nalgebra::Vector3::new(0.40, -0.25, 0.0)).norm() < 1e-4);
     let internals = read_table(&out.join("internals.sto")).unwrap();
     assert_eq!(internals.labels, ["contact_fx_N", "contact_fy_N", "contact_fz_N"]);
+    let (_, push, _) = run("hold_against_push.toml", d);
+    assert!((push[0] - 45.0).abs() < 0.01 && (push[1] - 30.0).abs() < 0.01, "integral action rejects the 15 N push: {push:?}");
+    let (_, table, out) = run("hand_on_table.toml", d);
+    assert!((hand(&table).y - hand(&[40.0, 60.0]).y).abs() < 1e-8, "the hand stays on the table: {} vs {}", hand(&table).y, hand(&[40.0, 60.0]).y);
+    let states = read_table(&out.join("states.sto")).unwrap();
+    let m = motus_core::models::arm2();
+    let mut data = motus_core::Data::new(&m);
+    let energy = |row: &[f64], data: &mut motus_core::Data<f64>| {
+        let q: Vec<f64> = row[..2].iter().map(|x| x.to_radians()).collect();
+        let v: Vec<f64> = row[2..4].iter().map(|x| x.to_radians()).collect();
+        motus_core::forward_kinematics(&m, data, &q, &v, &[0.0, 0.0]);
+        motus_core::kinetic_energy(&m, data) + motus_core::potential_energy(&m, data)
+    };
+    let e0 = energy(states.row(0), &mut data);
+    let e1 = energy(states.row(states.nrows() - 1), &mut data);
+    assert!((e1 - e0).abs() < 1e-6, "the workless constraint keeps the energy: {e0} -> {e1} J");
+    assert!(std::fs::read_to_string(out.join("summary.txt")).unwrap().contains("1 constraints, largest violation"));
     let (_, replay, _) = run("replay_torques.toml", d);
     for k in 0..4 {
         assert!((replay[k] - reach[k]).abs() < 1e-4, "replayed torques reproduce the reach: {replay:?} vs {reach:?}");

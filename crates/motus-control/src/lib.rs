@@ -17,6 +17,7 @@
 //!   secondary criterion (joint-limit comfort, minimum torque change) in the null space.
 //! - [`contact`]: a virtual contact point driven to a goal as a constraint (Gauss's
 //!   principle), reporting the joint torques `Jᵀλ` that produce the constrained motion.
+//! - [`external`]: force profiles at body points (e.g. a pushrim reaction) added as `Jᵀf`.
 //! - [`lqr`]: discrete LQR (H2) gains on linearizations `(A, B)` from the dynamics
 //!   derivatives at operating points, scheduled by the nearest operating point.
 
@@ -26,6 +27,7 @@ pub mod computed_torque;
 pub mod constraints;
 pub mod contact;
 pub mod controller;
+pub mod external;
 pub mod kinematic_task;
 pub mod lqr;
 pub mod motor_program;
@@ -38,6 +40,7 @@ pub use constraints::{Constraint, ConstraintSet, Enforcement};
 pub use contact::ContactPoint;
 pub use kinematic_task::{Criterion, KinematicTask};
 pub use controller::Controller;
+pub use external::{ExternalForce, WithForces};
 pub use lqr::{dlqr, linearize, Lqr, LqrError, OperatingPoint};
 pub use motor_program::TorqueProgram;
 pub use pid::Pid;
