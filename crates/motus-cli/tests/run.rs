@@ -72,6 +72,15 @@ fn every_example_experiment_reaches_its_goal() {
     let e1 = energy(states.row(states.nrows() - 1), &mut data);
     assert!((e1 - e0).abs() < 1e-6, "the workless constraint keeps the energy: {e0} -> {e1} J");
     assert!(std::fs::read_to_string(out.join("summary.txt")).unwrap().contains("1 constraints, largest violation"));
+    let (labels5, arm5, out5) = run("wrist_to_goal_arm5.toml", d);
+    assert_eq!(labels5.len(), 10, "five coordinates and their speeds");
+    let m5 = motus_core::models::arm5();
+    let mut d5 = motus_core::Data::new(&m5);
+    let q5: Vec<f64> = arm5[..5].iter().map(|x| x.to_radians()).collect();
+    motus_core::forward_kinematics_position(&m5, &mut d5, &q5);
+    let wrist = d5.world_from_body[m5.body_id("hand").unwrap()].translation;
+    assert!((wrist - nalgebra::Vector3::new(0.30, -0.25, 0.35)).norm() < 1e-3, "wrist at {wrist:?}");
+    assert!(read_table(&out5.join("torques.sto")).unwrap().labels.iter().all(|l| l.ends_with("_moment")));
     let (_, replay, _) = run("replay_torques.toml", d);
     for k in 0..4 {
         assert!((replay[k] - reach[k]).abs() < 1e-4, "replayed torques reproduce the reach: {replay:?} vs {reach:?}");

@@ -130,6 +130,11 @@ struct HumanBuilder {
 }
 
 impl HumanBuilder {
+    /// Height of the shoulders above the pelvis origin in the standing posture (m).
+    fn shoulder_height(&self) -> f64 {
+        self.length(&LOWER_TRUNK) + self.length(&MIDDLE_TRUNK) + self.length(&UPPER_TRUNK) - 0.03 * self.scale
+    }
+
     fn length(&self, s: &Segment) -> f64 {
         s.length * self.scale
     }
@@ -303,17 +308,70 @@ pub fn human40() -> Model {
     h.b.compile().expect("the built-in human is valid")
 }
 
-/// Looks up a built-in model by name (`arm2`, `human40`).
+/// The 5-DOF open-chain right arm of seed 000 §5 (no closed loop): shoulder flexion,
+/// adduction and rotation, elbow flexion, pronation, with the hand fixed to the forearm.
+/// Segments, axes, ranges and the shoulder's place are those of [`human40`]'s right arm
+/// (de Leva 1996, 75 kg, 1.75 m); the trunk is fixed in ground, standing upright, `z` up, the
+/// origin at human40's pelvis origin (the shoulder 0.50 m above it, 0.19 m to the right).
+/// Markers: `elbow`, `wrist`, `hand` (the hand's centre of mass).
+pub fn arm5() -> Model {
+    let (y, z) = (Vector3::y(), Vector3::z());
+    let x = Vector3::x();
+    let mut h = HumanBuilder { b: ModelBuilder::new("arm5"), mass: 75.0, scale: 1.75 / 1.741 };
+    let s = -1.0;
+    let shoulder = h.shoulder_height();
+    let ua = h.length(&UPPER_ARM);
+    let (m, i) = h.inertia(&UPPER_ARM, 2);
+    h.chain(
+        "ground",
+        "upper_arm",
+        Vector3::new(0.0, s * 0.19 * h.scale, shoulder),
+        &[("shoulder_flexion", -y, [-90.0, 180.0]), ("shoulder_adduction", x * s, [-180.0, 45.0]), ("shoulder_rotation", z * s, [-90.0, 90.0])],
+        m,
+        Vector3::new(0.0, 0.0, -UPPER_ARM.com_fraction * ua),
+        i,
+    );
+    let fa = h.length(&FOREARM);
+    let (m, i) = h.inertia(&FOREARM, 2);
+    h.chain(
+        "upper_arm",
+        "forearm",
+        Vector3::new(0.0, 0.0, -ua),
+        &[("elbow_flexion", -y, [0.0, 150.0]), ("pronation", z * s, [-90.0, 90.0])],
+        m,
+        Vector3::new(0.0, 0.0, -FOREARM.com_fraction * fa),
+        i,
+    );
+    let hl = h.length(&HAND);
+    let (m, i) = h.inertia(&HAND, 2);
+    h.b.bodies.push(BodySpec {
+        name: "hand".into(),
+        parent: "forearm".into(),
+        mass: m,
+        com: Vector3::new(0.0, 0.0, -HAND.com_fraction * hl),
+        inertia_com: i,
+        massless: false,
+        joint: JointSpec { name: "wrist".into(), kind: JointKind::Weld, placement: Pose::new(Matrix3::identity(), Vector3::new(0.0, 0.0, -fa)), child_placement: Pose::identity(), coordinates: vec![] },
+    });
+    h.b.markers.push(("elbow".into(), "forearm".into(), Vector3::zeros()));
+    h.b.markers.push(("wrist".into(), "hand".into(), Vector3::zeros()));
+    h.b.markers.push(("hand".into(), "hand".into(), Vector3::new(0.0, 0.0, -HAND.com_fraction * hl)));
+    h.b.compile().expect("the built-in arm is valid")
+}
+
+/// Looks up a built-in model by name (`arm2`, `arm5`, `human40`).
 pub fn builtin(name: &str) -> Option<Model> {
     match name {
         "arm2" => Some(arm2()),
+        "arm5" => Some(arm5()),
         "human40" => Some(human40()),
         _ => None,
     }
 }
 
 /// Names of the built-in models with one-line descriptions.
-pub const BUILTIN: [(&str, &str); 2] = [
+pub const BUILTIN: [(&str, &str); 3] = [
     ("arm2", "seed-002 two-segment sagittal arm (shoulder and elbow flexion), Winter's ratios, 70 kg, 1.70 m"),
+    ("arm5", "seed-000 5-DOF open-chain right arm (shoulder 3, elbow, pronation; hand fixed), human40's segments"),
     ("human40", "40-DOF human: free pelvis and 34 revolute joints, de Leva (1996) segments, 75 kg, 1.75 m"),
 ];
