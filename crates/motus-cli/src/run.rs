@@ -5,7 +5,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use motus_control::{
-    simulate_constrained, ComputedTorque, Constraint, ConstraintSet, ContactPoint, Controller, Criterion, Enforcement, ExternalForce, KinematicTask, Lqr, Pid, Record, Reference,
+    simulate_constrained, ComputedTorque, Constraint, ConstraintSet, ContactPoint, Controller, Criterion, Enforcement, ExternalForce, KinematicTask, Lqr, Nmpc, Pid, Record, Reference,
     SimulationOptions, TorqueProgram, WithForces,
 };
 use motus_core::{CoordinateKind, Integrator, Model};
@@ -21,7 +21,7 @@ use std::time::Instant;
 #[command(after_long_help = "EXPERIMENT (TOML; paths relative to the file; angles in degrees):\n\
   model = \"builtin:arm2\"               # or a .osim/.toml/.urdf file\n  duration = 2.0                       # s\n  control_rate = 1000                  # Hz; torques held between control instants\n  step = 0.00025                       # RK4 step (s)\n  output = \"results/reach\"             # folder for states.sto, torques.sto, internals.sto, states.csv, summary.txt\n\n\
   [initial]\n  q = { shoulder_flexion = 10, elbow_flexion = 20 }\n\n\
-  [controller]                         # one of:\n  kind = \"computed_torque\"  omega = 8          reference = { to = {..}, start = 0.2, duration = 0.8 }\n  kind = \"pid\"  kp = 300  kd = 30  ki = 100     reference = { to = {..} }   (gains: a number or {coordinate = value})\n  kind = \"lqr\"  postures = [{..}, {..}]  q_weight = 100  v_weight = 1  r_weight = 0.01\n  kind = \"torque_program\"  file = \"torques.sto\"  time_scale = 1.0  amplitude = 1.0\n  kind = \"kinematic_task\"  marker = \"hand\"  goal = [x, y, z]  start = 0.1  duration = 1.0  criterion = \"joint_limit_comfort\"\n  kind = \"contact\"  body = \"forearm\"  point = [x, y, z]  goal = [x, y, z]  omega = 6\n  kind = \"none\"                                  (passive: gravity, constraints, external forces)\n\n\
+  [controller]                         # one of:\n  kind = \"computed_torque\"  omega = 8          reference = { to = {..}, start = 0.2, duration = 0.8 }\n  kind = \"pid\"  kp = 300  kd = 30  ki = 100     reference = { to = {..} }   (gains: a number or {coordinate = value})\n  kind = \"lqr\"  postures = [{..}, {..}]  q_weight = 100  v_weight = 1  r_weight = 0.01\n  kind = \"torque_program\"  file = \"torques.sto\"  time_scale = 1.0  amplitude = 1.0\n  kind = \"kinematic_task\"  marker = \"hand\"  goal = [x, y, z]  start = 0.1  duration = 1.0  criterion = \"joint_limit_comfort\"\n  kind = \"contact\"  body = \"forearm\"  point = [x, y, z]  goal = [x, y, z]  omega = 6\n  kind = \"none\"                                  (passive: gravity, constraints, external forces)\n  kind = \"nmpc\"  horizon = 5  step = 0.01  torque_bounds = 20   reference = {..}   (seed 002 eqs. 35-41)\n\n\
   A reference without `start`/`duration` holds `to`; with them it moves from the initial posture on a\n  minimum-jerk profile; reference = { file = \"angles.mot\", time_scale = 2, amplitude = 0.8 } plays recorded angles.\n\n\
   [[constraints]]                      # closed loops and contacts (optional)\n  kind = \"point_on_plane\"  body = \"forearm\"  point = [0, -0.34, 0]  normal = [0, 1, 0]   (offset: from the start)\n  kind = \"point_to_point\"  body = \"link2\"  point = [..]            (pinned where it starts, or other_body/other_point)\n  kind = \"point_on_ellipsoid\"  body = \"scapula\"  point = [..]  radii = [a, b, c]  center = [..]  rotation_deg = [x, y, z]\n  kind = \"coupler\"  dependent = \"q2\"  independent = \"q1\"  ratio = 0.5  offset = 10\n  [enforcement]  kind = \"lagrange\"  alpha = 20  beta = 20     (or kind = \"penalty\"  stiffness = 1e5  damping = 600)\n\n\
   [[external_forces]]                  # force in ground at a body point: constant or from a file (columns fx fy fz)\n  body = \"forearm\"  point = [0, -0.34, 0]  file = \"pushrim.sto\"")]
@@ -128,6 +128,7 @@ enum ControllerSpec {
     TorqueProgram { file: PathBuf, #[serde(default = "one")] time_scale: f64, #[serde(default = "one")] amplitude: f64 },
     KinematicTask { marker: String, goal: [f64; 3], start: f64, duration: f64, #[serde(default)] criterion: Option<String>, omega: Option<f64> },
     Contact { body: String, point: [f64; 3], goal: [f64; 3], omega: f64 },
+    Nmpc { reference: ReferenceSpec, horizon: usize, step: f64, torque_bounds: Gains },
     None,
 }
 
@@ -246,6 +247,13 @@ fn controller(m: &Model, spec: &ControllerSpec, q0: &[f64], dir: &Path, control_
         ControllerSpec::Contact { body, point, goal, omega } => {
             let b = m.body_id(body).ok_or_else(|| anyhow!("contact: no body '{body}' in '{}'", m.name))?;
             Box::new(ContactPoint::new(m, b, Vector3::from(*point), Vector3::from(*goal), *omega))
+        }
+        ControllerSpec::Nmpc { reference: r, horizon, step, torque_bounds } => {
+            if *step <= 0.0 || *horizon == 0 || *horizon > 200 {
+                bail!("nmpc: step must be positive and horizon between 1 and 200");
+            }
+            let bounds = gains(m, torque_bounds, "torque_bounds")?.iter().map(|b| [-b.abs(), b.abs()]).collect();
+            Box::new(Nmpc::new(m, reference(m, r, q0, dir)?, *horizon, *step, bounds))
         }
         ControllerSpec::None => Box::new(Passive),
     })
@@ -410,6 +418,7 @@ fn controller_name(c: &ControllerSpec) -> &'static str {
         ControllerSpec::TorqueProgram { .. } => "torque program",
         ControllerSpec::KinematicTask { .. } => "kinematic task",
         ControllerSpec::Contact { .. } => "contact point",
+        ControllerSpec::Nmpc { .. } => "NMPC",
         ControllerSpec::None => "no controller",
     }
 }

@@ -81,6 +81,10 @@ fn every_example_experiment_reaches_its_goal() {
     let wrist = d5.world_from_body[m5.body_id("hand").unwrap()].translation;
     assert!((wrist - nalgebra::Vector3::new(0.30, -0.25, 0.35)).norm() < 1e-3, "wrist at {wrist:?}");
     assert!(read_table(&out5.join("torques.sto")).unwrap().labels.iter().all(|l| l.ends_with("_moment")));
+    let (_, nmpc, out) = run("track_nmpc.toml", d);
+    assert!((nmpc[0] - 51.5).abs() < 1e-3 && (nmpc[1] - 74.5).abs() < 1e-3, "{nmpc:?}");
+    let torques = read_table(&out.join("torques.sto")).unwrap();
+    assert!(torques.data.iter().all(|t| t.abs() <= 20.0 + 1e-12), "NMPC torques within their bounds");
     let (_, replay, _) = run("replay_torques.toml", d);
     for k in 0..4 {
         assert!((replay[k] - reach[k]).abs() < 1e-4, "replayed torques reproduce the reach: {replay:?} vs {reach:?}");

@@ -18,6 +18,8 @@
 //! - [`contact`]: a virtual contact point driven to a goal as a constraint (Gauss's
 //!   principle), reporting the joint torques `Jᵀλ` that produce the constrained motion.
 //! - [`external`]: force profiles at body points (e.g. a pushrim reaction) added as `Jᵀf`.
+//! - [`nmpc`]: seed 002's nonlinear model predictive control of joint angles by bounded
+//!   Levenberg-Marquardt (eqs. 35-41).
 //! - [`lqr`]: discrete LQR (H2) gains on linearizations `(A, B)` from the dynamics
 //!   derivatives at operating points, scheduled by the nearest operating point.
 
@@ -31,6 +33,7 @@ pub mod external;
 pub mod kinematic_task;
 pub mod lqr;
 pub mod motor_program;
+pub mod nmpc;
 pub mod pid;
 pub mod reference;
 pub mod simulate;
@@ -43,6 +46,7 @@ pub use controller::Controller;
 pub use external::{ExternalForce, WithForces};
 pub use lqr::{dlqr, linearize, Lqr, LqrError, OperatingPoint};
 pub use motor_program::TorqueProgram;
+pub use nmpc::Nmpc;
 pub use pid::Pid;
 pub use reference::Reference;
 pub use simulate::{simulate, simulate_constrained, Record, SimulationOptions};

@@ -199,3 +199,29 @@ fn contact_point_follows_its_error_dynamics_with_minimal_torques() {
     assert!(worst < 2e-3, "point error against e0 (1 + ωt) e^(−ωt): {worst}");
     assert_eq!(rec.internal_names, ["contact_fx_N", "contact_fy_N", "contact_fz_N"]);
 }
+
+#[test]
+fn nmpc_tracks_within_torque_bounds() {
+    use motus_control::Nmpc;
+    let m = arm2();
+    let reference = Reference::MinimumJerk { from: vec![0.2, 0.4], to: vec![0.9, 1.3], start: 0.1, duration: 0.8 };
+    let (mut qd, mut vd, mut ad) = (vec![0.0; 2], vec![0.0; 2], vec![0.0; 2]);
+    let opts = SimulationOptions { duration: 1.2, control_rate: 100.0, integrator: Integrator::Rk4 { step: 2.5e-3 } };
+    let mut results = vec![];
+    for bound in [50.0, 4.0] {
+        let mut nmpc = Nmpc::new(&m, reference.clone(), 5, 0.01, vec![[-bound, bound]; 2]);
+        let rec = simulate(&m, &mut nmpc, &[0.2, 0.4], &[0.0, 0.0], &opts).unwrap();
+        let mut sq = 0.0;
+        for (t, q) in rec.time.iter().zip(&rec.q) {
+            reference.at(*t, &mut qd, &mut vd, &mut ad);
+            sq += (q[0] - qd[0]).powi(2) + (q[1] - qd[1]).powi(2);
+        }
+        let rms = (sq / (2 * rec.time.len()) as f64).sqrt();
+        let peak = rec.tau.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+        assert!(peak <= bound + 1e-12, "torques within ±{bound}: {peak}");
+        results.push((rms, peak));
+    }
+    eprintln!("NMPC (RMS rad, peak N·m) with ±50 and ±4 N·m: {results:?}");
+    assert!(results[0].0 < 2e-3, "tracking RMS with loose bounds: {} rad", results[0].0);
+    assert!(results[1].0 > results[0].0 && (results[1].1 - 4.0).abs() < 1e-9, "tight bounds saturate and track worse: {results:?}");
+}
