@@ -1,0 +1,245 @@
+//! The medical movement vocabulary and the per-model tables that map body parts and movements
+//! to coordinates and directions.
+
+/// An anatomical movement (one direction of a pair).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Movement {
+    /// Flexion (its opposite: extension).
+    Flexion,
+    /// Extension.
+    Extension,
+    /// Abduction (its opposite: adduction).
+    Abduction,
+    /// Adduction.
+    Adduction,
+    /// Internal rotation (its opposite: external rotation).
+    InternalRotation,
+    /// External rotation.
+    ExternalRotation,
+    /// Pronation (its opposite: supination).
+    Pronation,
+    /// Supination.
+    Supination,
+    /// Elevation (its opposite: depression); "raise".
+    Elevation,
+    /// Depression; "lower".
+    Depression,
+    /// Protraction (its opposite: retraction).
+    Protraction,
+    /// Retraction.
+    Retraction,
+    /// Dorsiflexion (its opposite: plantarflexion).
+    Dorsiflexion,
+    /// Plantarflexion.
+    Plantarflexion,
+    /// Inversion (its opposite: eversion).
+    Inversion,
+    /// Eversion.
+    Eversion,
+}
+
+impl Movement {
+    /// The movement a pair's positive direction names, and the sign of this one (+1, −1).
+    pub fn canonical(self) -> (Movement, f64) {
+        use Movement::*;
+        match self {
+            Flexion | Abduction | InternalRotation | Pronation | Elevation | Protraction | Dorsiflexion | Inversion => (self, 1.0),
+            Extension => (Flexion, -1.0),
+            Adduction => (Abduction, -1.0),
+            ExternalRotation => (InternalRotation, -1.0),
+            Supination => (Pronation, -1.0),
+            Depression => (Elevation, -1.0),
+            Retraction => (Protraction, -1.0),
+            Plantarflexion => (Dorsiflexion, -1.0),
+            Eversion => (Inversion, -1.0),
+        }
+    }
+
+    /// The English noun.
+    pub fn noun(self) -> &'static str {
+        use Movement::*;
+        match self {
+            Flexion => "flexion",
+            Extension => "extension",
+            Abduction => "abduction",
+            Adduction => "adduction",
+            InternalRotation => "internal rotation",
+            ExternalRotation => "external rotation",
+            Pronation => "pronation",
+            Supination => "supination",
+            Elevation => "elevation",
+            Depression => "depression",
+            Protraction => "protraction",
+            Retraction => "retraction",
+            Dorsiflexion => "dorsiflexion",
+            Plantarflexion => "plantarflexion",
+            Inversion => "inversion",
+            Eversion => "eversion",
+        }
+    }
+}
+
+/// Verbs (imperative), nouns and past participles of the movements.
+pub const MOVEMENT_WORDS: &[(&str, Movement)] = &[
+    ("flex", Movement::Flexion),
+    ("bend", Movement::Flexion),
+    ("flexion", Movement::Flexion),
+    ("flexed", Movement::Flexion),
+    ("extend", Movement::Extension),
+    ("straighten", Movement::Extension),
+    ("extension", Movement::Extension),
+    ("extended", Movement::Extension),
+    ("abduct", Movement::Abduction),
+    ("abduction", Movement::Abduction),
+    ("abducted", Movement::Abduction),
+    ("adduct", Movement::Adduction),
+    ("adduction", Movement::Adduction),
+    ("adducted", Movement::Adduction),
+    ("pronate", Movement::Pronation),
+    ("pronation", Movement::Pronation),
+    ("pronated", Movement::Pronation),
+    ("supinate", Movement::Supination),
+    ("supination", Movement::Supination),
+    ("supinated", Movement::Supination),
+    ("elevate", Movement::Elevation),
+    ("elevation", Movement::Elevation),
+    ("elevated", Movement::Elevation),
+    ("raise", Movement::Elevation),
+    ("lift", Movement::Elevation),
+    ("raised", Movement::Elevation),
+    ("depress", Movement::Depression),
+    ("depression", Movement::Depression),
+    ("depressed", Movement::Depression),
+    ("lower", Movement::Depression),
+    ("lowered", Movement::Depression),
+    ("protract", Movement::Protraction),
+    ("protraction", Movement::Protraction),
+    ("protracted", Movement::Protraction),
+    ("retract", Movement::Retraction),
+    ("retraction", Movement::Retraction),
+    ("retracted", Movement::Retraction),
+    ("dorsiflex", Movement::Dorsiflexion),
+    ("dorsiflexion", Movement::Dorsiflexion),
+    ("dorsiflexed", Movement::Dorsiflexion),
+    ("plantarflex", Movement::Plantarflexion),
+    ("plantarflexion", Movement::Plantarflexion),
+    ("plantarflexed", Movement::Plantarflexion),
+    ("invert", Movement::Inversion),
+    ("inversion", Movement::Inversion),
+    ("inverted", Movement::Inversion),
+    ("evert", Movement::Eversion),
+    ("eversion", Movement::Eversion),
+    ("everted", Movement::Eversion),
+];
+
+/// Body parts the tables know.
+pub const BODY_PARTS: &[&str] = &["arm", "shoulder", "elbow", "forearm", "wrist", "hand", "hip", "thigh", "knee", "leg", "ankle", "foot", "trunk", "back", "neck", "head"];
+
+/// Amplitude words and the fuzzy term they name.
+pub const AMPLITUDE_WORDS: &[(&str, &str)] =
+    &[("slightly", "slightly"), ("moderately", "moderately"), ("strongly", "strongly"), ("completely", "completely"), ("fully", "completely"), ("maximally", "completely")];
+
+/// Speed words and the fuzzy term they name.
+pub const SPEED_WORDS: &[(&str, &str)] = &[("slowly", "slowly"), ("normally", "normally"), ("rapidly", "rapidly"), ("quickly", "rapidly"), ("fast", "rapidly")];
+
+/// Words that carry no meaning in an order.
+pub const FILLER_WORDS: &[&str] = &["the", "a", "his", "her", "your", "my", "its", "please", "and", "then", "of", "to", "position", "point", "in", "at", "degrees", "degree", "deg", "radians", "rad", "is", "what", "how", "much", "angle", "move", "bring", "place", "put", "rotate", "rotation", "internally", "externally", "internal", "external", "inward", "outward", "left", "right", "by", "up", "down", "now", "ground", "frame", "world"];
+
+/// One table row: a body part (and side) and a movement pair's positive direction map to a
+/// coordinate and the sign of that direction in it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Entry {
+    /// Body part names that select this row.
+    pub parts: &'static [&'static str],
+    /// Side (`Some('r')`, `Some('l')`) for models with two sides.
+    pub side: Option<char>,
+    /// The pair's positive movement.
+    pub movement: Movement,
+    /// Coordinate name.
+    pub coordinate: String,
+    /// +1 when the coordinate grows in that movement.
+    pub sign: f64,
+}
+
+/// Body parts and movements of one model, plus the markers that Cartesian orders move.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BodyTable {
+    /// Rows.
+    pub entries: Vec<Entry>,
+    /// (body part, side, marker name).
+    pub markers: Vec<(&'static str, Option<char>, String)>,
+}
+
+const ARM: &[&str] = &["arm", "shoulder"];
+
+impl BodyTable {
+    /// The built-in table for a model (by its name): `arm2`, `arm5`, `human40`, `arm26`.
+    pub fn builtin(model: &str) -> Option<Self> {
+        let e = |parts: &'static [&'static str], side: Option<char>, movement: Movement, coordinate: String, sign: f64| Entry { parts, side, movement, coordinate, sign };
+        let mut t = BodyTable::default();
+        match model {
+            "arm2" => {
+                t.entries.push(e(ARM, None, Movement::Flexion, "shoulder_flexion".into(), 1.0));
+                t.entries.push(e(ARM, None, Movement::Elevation, "shoulder_flexion".into(), 1.0));
+                t.entries.push(e(&["elbow", "forearm"], None, Movement::Flexion, "elbow_flexion".into(), 1.0));
+                t.markers.push(("hand", None, "hand".into()));
+                t.markers.push(("wrist", None, "hand".into()));
+                t.markers.push(("elbow", None, "elbow".into()));
+            }
+            "arm5" => {
+                t.entries.push(e(ARM, None, Movement::Flexion, "shoulder_flexion".into(), 1.0));
+                t.entries.push(e(ARM, None, Movement::Elevation, "shoulder_flexion".into(), 1.0));
+                t.entries.push(e(ARM, None, Movement::Abduction, "shoulder_adduction".into(), -1.0));
+                t.entries.push(e(ARM, None, Movement::InternalRotation, "shoulder_rotation".into(), 1.0));
+                t.entries.push(e(&["elbow"], None, Movement::Flexion, "elbow_flexion".into(), 1.0));
+                t.entries.push(e(&["forearm", "hand"], None, Movement::Pronation, "pronation".into(), 1.0));
+                for (part, marker) in [("wrist", "wrist"), ("hand", "hand"), ("elbow", "elbow")] {
+                    t.markers.push((part, None, marker.into()));
+                }
+            }
+            "arm26" => {
+                t.entries.push(e(ARM, None, Movement::Flexion, "r_shoulder_elev".into(), 1.0));
+                t.entries.push(e(ARM, None, Movement::Elevation, "r_shoulder_elev".into(), 1.0));
+                t.entries.push(e(&["elbow", "forearm"], None, Movement::Flexion, "r_elbow_flex".into(), 1.0));
+            }
+            "human40" => {
+                for side in ['r', 'l'] {
+                    let c = |n: &str| format!("{n}_{side}");
+                    let s = Some(side);
+                    t.entries.push(e(ARM, s, Movement::Flexion, c("shoulder_flexion"), 1.0));
+                    t.entries.push(e(ARM, s, Movement::Elevation, c("shoulder_flexion"), 1.0));
+                    t.entries.push(e(ARM, s, Movement::Abduction, c("shoulder_adduction"), -1.0));
+                    t.entries.push(e(ARM, s, Movement::InternalRotation, c("shoulder_rotation"), 1.0));
+                    t.entries.push(e(&["elbow"], s, Movement::Flexion, c("elbow_flexion"), 1.0));
+                    t.entries.push(e(&["forearm"], s, Movement::Pronation, c("pronation"), 1.0));
+                    t.entries.push(e(&["wrist", "hand"], s, Movement::Flexion, c("wrist_flexion"), 1.0));
+                    t.entries.push(e(&["hip", "thigh", "leg"], s, Movement::Flexion, c("hip_flexion"), 1.0));
+                    t.entries.push(e(&["hip", "thigh", "leg"], s, Movement::Abduction, c("hip_adduction"), -1.0));
+                    t.entries.push(e(&["hip", "thigh", "leg"], s, Movement::InternalRotation, c("hip_rotation"), 1.0));
+                    t.entries.push(e(&["knee"], s, Movement::Flexion, c("knee_flexion"), 1.0));
+                    t.entries.push(e(&["ankle", "foot"], s, Movement::Dorsiflexion, c("ankle_dorsiflexion"), 1.0));
+                    t.entries.push(e(&["ankle", "foot"], s, Movement::Inversion, c("subtalar_inversion"), 1.0));
+                    t.markers.push(("wrist", s, c("wrist")));
+                    t.markers.push(("hand", s, c("wrist")));
+                }
+                t.entries.push(e(&["trunk", "back"], None, Movement::Flexion, "lumbar_extension".into(), -1.0));
+                t.entries.push(e(&["neck", "head"], None, Movement::Flexion, "neck_extension".into(), -1.0));
+            }
+            _ => return None,
+        }
+        Some(t)
+    }
+
+    /// The coordinate and sign for a movement of a body part (side `None` matches a one-sided
+    /// model, or the right side of a two-sided one).
+    pub fn lookup(&self, part: &str, side: Option<char>, movement: Movement) -> Option<(String, f64)> {
+        let (canonical, sign) = movement.canonical();
+        let side_ok = |e: &Entry| e.side == side || (side.is_none() && (e.side.is_none() || e.side == Some('r')));
+        self.entries.iter().find(|e| e.parts.contains(&part) && side_ok(e) && e.movement == canonical).map(|e| (e.coordinate.clone(), sign * e.sign))
+    }
+
+    /// The marker a Cartesian order on `part` moves.
+    pub fn marker(&self, part: &str, side: Option<char>) -> Option<String> {
+        self.markers.iter().find(|(p, s, _)| *p == part && (*s == side || (side.is_none() && (s.is_none() || *s == Some('r'))))).map(|(_, _, m)| m.clone())
+    }
+}

@@ -1,0 +1,102 @@
+//! Orders and queries: parsing, fuzzy defuzzification against the triangle centroid, planning
+//! against the model's ranges, answers, and located errors with suggestions.
+
+use motus_core::models::{arm2, arm5, human40};
+use motus_lang::{parse, plan, BodyTable, Clause, Fuzzy, Movement, Order};
+
+#[test]
+fn fuzzy_terms_defuzzify_to_their_centroids() {
+    let a = Fuzzy::amplitude();
+    for (name, t) in &a.terms {
+        let [x, y, z] = t.triangle;
+        assert!((a.defuzzify(&[name]) - (x + y + z) / 3.0).abs() < 1e-3, "{name}");
+    }
+    assert!((a.defuzzify(&[]) - a.defuzzify(&["moderately"])).abs() < 1e-12, "the default term");
+    let s = Fuzzy::speed();
+    assert!(s.defuzzify(&["slowly"]) < s.defuzzify(&["normally"]) && s.defuzzify(&["normally"]) < s.defuzzify(&["rapidly"]));
+    let both = s.defuzzify(&["slowly", "rapidly"]);
+    assert!(both > s.defuzzify(&["slowly"]) && both < s.defuzzify(&["rapidly"]), "combined terms fall between");
+}
+
+#[test]
+fn seed_orders_parse_into_steps() {
+    let s = parse("abduct the arm rapidly, and flex the elbow").unwrap();
+    assert_eq!(s.steps.len(), 1);
+    assert_eq!(s.steps[0].len(), 2);
+    match &s.steps[0][0] {
+        Clause::Order(Order::Articular { movement, part, speed, .. }) => {
+            assert_eq!((*movement, part.as_str(), speed.as_slice()), (Movement::Abduction, "arm", &["rapidly"][..]));
+        }
+        other => panic!("{other:?}"),
+    }
+    let s = parse("Flex the left knee slightly, then extend it... ").err();
+    assert!(s.is_some(), "'it' is not a body part");
+    let s = parse("flexion of the right elbow to 90 degrees, then move the wrist to the position 0.3 -0.2 0.4").unwrap();
+    assert_eq!(s.steps.len(), 2);
+    match &s.steps[0][0] {
+        Clause::Order(Order::Articular { angle: Some(a), side: Some('r'), .. }) => assert!((a - 90f64.to_radians()).abs() < 1e-12),
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(&s.steps[1][0], Clause::Order(Order::Cartesian { target, .. }) if *target == [0.3, -0.2, 0.4]));
+    assert!(matches!(parse("is the elbow flexed?").unwrap().steps[0][0], Clause::Query(_)));
+    assert!(matches!(parse("what is the elbow angle?").unwrap().steps[0][0], Clause::Query(_)));
+    assert!(matches!(parse("rotate the arm internally slightly").unwrap().steps[0][0], Clause::Order(Order::Articular { movement: Movement::InternalRotation, .. })));
+}
+
+#[test]
+fn errors_point_at_the_word_and_suggest() {
+    let e = parse("abduct the arm rapidly, and flx the elbow").unwrap_err();
+    assert!(e.message.contains("'flx'") && e.message.contains("did you mean 'flex'"), "{e}");
+    assert_eq!(e.caret.trim_start().len(), 3);
+    assert_eq!(e.caret.find('^'), Some("abduct the arm rapidly, and ".len()));
+    let e = parse("flex the elbw").unwrap_err();
+    assert!(e.message.contains("did you mean 'elbow'"), "{e}");
+    let e = parse("flex the elbow $").unwrap_err();
+    assert!(e.message.contains("unexpected character"), "{e}");
+    assert!(parse("").is_err());
+}
+
+#[test]
+fn plans_use_ranges_fuzzy_amplitude_and_speed() {
+    let m = arm2();
+    let table = BodyTable::builtin("arm2").unwrap();
+    let q = vec![0.0, 0.0];
+    let text = "flex the elbow completely rapidly, and raise the arm slightly";
+    let p = plan(&m, &table, &parse(text).unwrap(), &q, text).unwrap();
+    let step = &p.steps[0];
+    let elbow = step.joints.iter().find(|j| j.name == "elbow_flexion").unwrap();
+    let limit = m.coordinates().find(|c| c.name == "elbow_flexion").unwrap().range[1];
+    let fraction = Fuzzy::amplitude().defuzzify(&["completely"]);
+    assert!((elbow.to - fraction * limit).abs() < 1e-12);
+    let peak = (30.0 + 270.0 * Fuzzy::speed().defuzzify(&["rapidly"])).to_radians();
+    assert!((elbow.duration - 1.875 * elbow.to / peak).abs() < 1e-12, "minimum-jerk peak speed");
+    let shoulder = step.joints.iter().find(|j| j.name == "shoulder_flexion").unwrap();
+    assert!(shoulder.to > 0.0 && shoulder.to < 0.4 * m.coordinates().find(|c| c.name == "shoulder_flexion").unwrap().range[1]);
+    assert!((step.duration - elbow.duration.max(shoulder.duration)).abs() < 1e-12);
+    let text = "extend the elbow";
+    let p = plan(&m, &table, &parse(text).unwrap(), &[0.0, 1.0], text).unwrap();
+    assert!(p.steps[0].joints[0].to < 1.0 && p.steps[0].joints[0].to >= 0.0, "extension moves toward the lower limit");
+    let text = "abduct the arm";
+    let e = plan(&m, &table, &parse(text).unwrap(), &q, text).unwrap_err();
+    assert!(e.message.contains("no abduction of the arm"), "{e}");
+}
+
+#[test]
+fn queries_answer_from_the_state_and_sides_select_coordinates() {
+    let m = arm5();
+    let table = BodyTable::builtin("arm5").unwrap();
+    let mut q = m.default_q();
+    q[m.q_index("elbow_flexion").unwrap()] = 90f64.to_radians();
+    let text = "is the elbow flexed? what is the elbow angle?";
+    let p = plan(&m, &table, &parse(text).unwrap(), &q, text).unwrap();
+    assert!(p.steps[0].answers[0].starts_with("yes") && p.steps[0].answers[0].contains("90.0°"), "{:?}", p.steps[0].answers);
+    assert!(p.steps[0].answers[1].contains("elbow_flexion 90.0°"));
+    let text = "is the arm abducted?";
+    let p = plan(&m, &table, &parse(text).unwrap(), &m.default_q(), text).unwrap();
+    assert!(p.steps[0].answers[0].starts_with("no"));
+    let h = human40();
+    let t = BodyTable::builtin("human40").unwrap();
+    let text = "flex the left knee slightly";
+    let p = plan(&h, &t, &parse(text).unwrap(), &h.default_q(), text).unwrap();
+    assert_eq!(p.steps[0].joints[0].name, "knee_flexion_l");
+}
