@@ -8,6 +8,7 @@ mod ik;
 mod jr;
 mod plot;
 mod run;
+mod say;
 mod info;
 mod simulate;
 mod so;
@@ -39,6 +40,8 @@ enum Command {
     So(so::SoArgs),
     /// Joint reaction loads from an OpenSim AnalyzeTool setup file with a JointReaction analysis.
     Jr(jr::JrArgs),
+    /// Orders in natural language ("abduct the arm rapidly, and flex the elbow"), planned and run.
+    Say(say::SayArgs),
     /// Run a virtual experiment: a model driven by a controller pattern (PID, computed torque, LQR, torque program, kinematic task, contact point).
     Run(run::RunArgs),
     /// Convert a C3D file: markers (.trc), analogs, force-platform ground reactions (.mot).
@@ -66,6 +69,7 @@ fn main() -> ExitCode {
         Command::Analyze(args) => analyze::run(args),
         Command::C3d(args) => c3d::run(args),
         Command::Run(args) => run::run(args),
+        Command::Say(args) => say::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

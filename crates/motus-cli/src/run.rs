@@ -333,7 +333,7 @@ fn forces(m: &Model, specs: &[ForceSpec], dir: &Path) -> Result<Vec<ExternalForc
 }
 
 /// The state database as tables: states (q in degrees or m, v), torques, controller internals.
-fn tables(m: &Model, rec: &Record) -> (Table, Table, Table) {
+pub(crate) fn tables(m: &Model, rec: &Record) -> (Table, Table, Table) {
     let rotational: Vec<bool> = m.v_names.iter().map(|n| m.coordinates().find(|c| &c.name == n).is_none_or(|c| c.kind == CoordinateKind::Rotational)).collect();
     let labels = m.v_names.iter().cloned().chain(m.v_names.iter().map(|n| format!("{n}_speed"))).collect();
     let mut states = Table::new("Motus experiment states", labels);
