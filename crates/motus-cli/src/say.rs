@@ -29,8 +29,7 @@ pub struct SayArgs {
 }
 
 fn table_for(m: &Model) -> Result<BodyTable> {
-    let key = m.name.to_lowercase();
-    BodyTable::builtin(&key).ok_or_else(|| anyhow!("model '{}' has no body table yet (built in: arm2, arm5, arm26, human40)", m.name))
+    BodyTable::for_model(m).ok_or_else(|| anyhow!("model '{}' has no body table yet (built in: arm2, arm5, arm26, human40, and OpenSim's gait models)", m.name))
 }
 
 /// Plans and runs `text` from `(q, v)`; appends to `record`; returns the printed report.

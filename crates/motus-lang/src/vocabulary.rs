@@ -230,6 +230,49 @@ impl BodyTable {
         Some(t)
     }
 
+    /// The table for `model`: a built-in one by model name, else one built from OpenSim's
+    /// gait-model coordinate names (Gait2354, Gait10dof18musc, Rajagopal2016: `hip_flexion_r`,
+    /// `knee_angle_r`, `ankle_angle_r`, `lumbar_extension`, `arm_flex_r`, `elbow_flex_r`, ...),
+    /// each direction taken from the coordinate's range where models differ (the knee flexes
+    /// toward its larger limit).
+    pub fn for_model(model: &motus_core::Model) -> Option<Self> {
+        if let Some(t) = Self::builtin(&model.name.to_lowercase()) {
+            return Some(t);
+        }
+        let mut t = BodyTable::default();
+        let has = |n: &str| model.coordinates().find(|c| c.name == n).map(|c| c.range);
+        let e = |parts: &'static [&'static str], side: Option<char>, movement: Movement, coordinate: String, sign: f64| Entry { parts, side, movement, coordinate, sign };
+        for side in ['r', 'l'] {
+            let s = Some(side);
+            let rows: [(&'static [&'static str], Movement, &str, f64); 13] = [
+                (&["hip", "thigh", "leg"], Movement::Flexion, "hip_flexion", 1.0),
+                (&["hip", "thigh", "leg"], Movement::Elevation, "hip_flexion", 1.0),
+                (&["arm", "shoulder"], Movement::Elevation, "arm_flex", 1.0),
+                (&["hip", "thigh", "leg"], Movement::Abduction, "hip_adduction", -1.0),
+                (&["hip", "thigh", "leg"], Movement::InternalRotation, "hip_rotation", 1.0),
+                (&["knee"], Movement::Flexion, "knee_angle", 0.0),
+                (&["ankle", "foot"], Movement::Dorsiflexion, "ankle_angle", 1.0),
+                (&["ankle", "foot"], Movement::Inversion, "subtalar_angle", 1.0),
+                (&["arm", "shoulder"], Movement::Flexion, "arm_flex", 1.0),
+                (&["arm", "shoulder"], Movement::Abduction, "arm_add", -1.0),
+                (&["arm", "shoulder"], Movement::InternalRotation, "arm_rot", 1.0),
+                (&["elbow"], Movement::Flexion, "elbow_flex", 1.0),
+                (&["forearm"], Movement::Pronation, "pro_sup", 1.0),
+            ];
+            for (parts, movement, base, sign) in rows {
+                let name = format!("{base}_{side}");
+                if let Some(range) = has(&name) {
+                    let sign = if sign == 0.0 { if range[1].abs() >= range[0].abs() { 1.0 } else { -1.0 } } else { sign };
+                    t.entries.push(e(parts, s, movement, name, sign));
+                }
+            }
+        }
+        if has("lumbar_extension").is_some() {
+            t.entries.push(e(&["trunk", "back"], None, Movement::Flexion, "lumbar_extension".into(), -1.0));
+        }
+        (!t.entries.is_empty()).then_some(t)
+    }
+
     /// The coordinate and sign for a movement of a body part (side `None` matches a one-sided
     /// model, or the right side of a two-sided one).
     pub fn lookup(&self, part: &str, side: Option<char>, movement: Movement) -> Option<(String, f64)> {

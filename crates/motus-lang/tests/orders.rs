@@ -100,3 +100,21 @@ fn queries_answer_from_the_state_and_sides_select_coordinates() {
     let p = plan(&h, &t, &parse(text).unwrap(), &h.default_q(), text).unwrap();
     assert_eq!(p.steps[0].joints[0].name, "knee_flexion_l");
 }
+
+#[test]
+fn opensim_gait_models_get_tables_from_their_coordinates() {
+    for (file, knee_sign) in [("gait2354_subject01.osim", -1.0), ("Rajagopal2016.osim", 1.0)] {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/models/opensim/").to_string() + file;
+        let m = osim_model(&path);
+        let t = BodyTable::for_model(&m).unwrap();
+        assert_eq!(t.lookup("knee", Some('l'), Movement::Flexion), Some(("knee_angle_l".into(), knee_sign)), "{file}");
+        assert_eq!(t.lookup("hip", None, Movement::Abduction), Some(("hip_adduction_r".into(), -1.0)), "{file}");
+        let text = "flex the right knee moderately";
+        let p = plan(&m, &t, &parse(text).unwrap(), &m.default_q(), text).unwrap();
+        assert!(p.steps[0].joints[0].to * knee_sign > 0.5, "{file}: the knee flexes toward its flexion limit");
+    }
+}
+
+fn osim_model(path: &str) -> motus_core::Model {
+    motus_io::osim::read_file(std::path::Path::new(path)).unwrap().system.model
+}
