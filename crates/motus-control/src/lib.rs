@@ -5,8 +5,7 @@
 //! [`simulate`] runs one in closed loop with the multibody dynamics at a control rate
 //! (zero-order hold), recording a state database.
 //!
-//! - [`constraints`]: closed loops and contacts (point on ellipsoid, point to point, point on
-//!   plane, couplers) by Lagrange multipliers with Baumgarte stabilization or by penalty.
+//! - closed loops and contacts ([`motus_core::constraints`]) enforced during [`simulate_constrained`].
 //! - [`reference`]: desired trajectories (constant, minimum-jerk, sampled with time and
 //!   amplitude scaling).
 //! - [`motor_program`]: playback of recorded torques, which the dynamics filter into a motion.
@@ -26,7 +25,6 @@
 #![warn(clippy::unwrap_used)]
 
 pub mod computed_torque;
-pub mod constraints;
 pub mod contact;
 pub mod controller;
 pub mod external;
@@ -39,7 +37,7 @@ pub mod reference;
 pub mod simulate;
 
 pub use computed_torque::ComputedTorque;
-pub use constraints::{Constraint, ConstraintSet, Enforcement};
+pub use motus_core::{Constraint, ConstraintSet, Enforcement};
 pub use contact::ContactPoint;
 pub use kinematic_task::{Criterion, KinematicTask};
 pub use controller::Controller;

@@ -3,9 +3,8 @@
 //! are integrated to the next instant; the state database records time, coordinates,
 //! speeds, torques and the controller's internals.
 
-use crate::constraints::ConstraintSet;
 use crate::controller::Controller;
-use motus_core::{Integrator, Model, SimulationError, Simulator};
+use motus_core::{ConstraintSet, Integrator, Model, SimulationError, Simulator};
 
 /// How to run a closed-loop simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]

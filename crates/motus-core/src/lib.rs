@@ -34,6 +34,7 @@
 
 pub mod aba;
 pub mod com;
+pub mod constraints;
 pub mod crba;
 pub mod data;
 pub mod derivatives;
@@ -51,6 +52,7 @@ pub mod spatial;
 
 pub use aba::{aba, DynamicsError};
 pub use com::{center_of_mass, centroidal_angular_momentum, com_jacobian, kinetic_energy, momentum, potential_energy};
+pub use constraints::{Constraint, ConstraintSet, Enforcement};
 pub use crba::crba;
 pub use data::Data;
 pub use derivatives::DynamicsDerivatives;

@@ -7,7 +7,11 @@
 //! Point constraints use the point's Jacobian `J` and acceleration bias
 //! `a₀ = (J̇q̇)_lin + (J̇q̇)_ang × x + ω × ẋ` (world frame).
 
-use motus_core::{aba, body_jacobian, forward_kinematics, jacobian_time_variation_times_v, BodyId, Data, Model, ReferenceFrame};
+use crate::aba::aba;
+use crate::data::Data;
+use crate::jacobian::{body_jacobian, jacobian_time_variation_times_v, ReferenceFrame};
+use crate::kinematics::forward_kinematics;
+use crate::model::{BodyId, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// One holonomic constraint.
@@ -190,7 +194,7 @@ impl ConstraintSet {
             Enforcement::Penalty { stiffness, damping } => DVector::from_iterator(rows.phi.len(), rows.phi.iter().zip(phidot.iter()).map(|(p, d)| -stiffness * p - damping * d)),
             Enforcement::Lagrange { alpha, beta } => {
                 let Ok(free) = aba(model, &mut self.data, q, v, tau, None).cloned() else { return };
-                let mass = motus_core::crba(model, &mut self.data, q).clone();
+                let mass = crate::crba::crba(model, &mut self.data, q).clone();
                 let Some(chol) = mass.cholesky() else { return };
                 let minv_jt = chol.solve(&rows.jac.transpose());
                 let s = &rows.jac * &minv_jt;
