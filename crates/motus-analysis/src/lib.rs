@@ -1,16 +1,18 @@
 //! # motus-analysis
 //!
 //! Motion analysis on a [`motus_muscle::Musculoskeletal`] model: inverse kinematics from
-//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]), joint reaction loads ([`jr`]).
+//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]), joint reaction loads ([`jr`]), DLT camera calibration and 3-D reconstruction ([`dlt`]).
 
 #![warn(clippy::unwrap_used)]
 
+pub mod dlt;
 pub mod id;
 pub mod ik;
 pub mod jr;
 pub mod so;
 pub mod trajectory;
 
+pub use dlt::{calibrate, reconstruct, Calibration, Camera, DltError, Reconstruction};
 pub use id::{ExternalLoad, ExternalLoadTrajectory, InverseDynamics, SampledVector};
 pub use ik::{CoordinateTask, FrameResult, InverseKinematics, MarkerTask};
 pub use jr::{ExpressedIn, JointReactions, Reaction, ReactionError, ReactionRequest};
