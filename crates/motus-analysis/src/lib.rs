@@ -1,7 +1,8 @@
 //! # motus-analysis
 //!
 //! Motion analysis on a [`motus_muscle::Musculoskeletal`] model: inverse kinematics from
-//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]), joint reaction loads ([`jr`]), DLT camera calibration and 3-D reconstruction ([`dlt`]).
+//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]), joint reaction loads ([`jr`]), DLT camera calibration and 3-D reconstruction ([`dlt`]), the sandboxed model script of
+//! derived points, vectors and rigid elements ([`script`]).
 
 #![warn(clippy::unwrap_used)]
 
@@ -9,6 +10,7 @@ pub mod dlt;
 pub mod id;
 pub mod ik;
 pub mod jr;
+pub mod script;
 pub mod so;
 pub mod trajectory;
 

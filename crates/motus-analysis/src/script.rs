@@ -1,0 +1,203 @@
+//! The model script (seed 003's symbolic manipulator): a small sandboxed language, Rhai
+//! (C-like syntax, `if`/`for`/`while`, functions), with 3-vectors mixed with scalars, that
+//! defines derived points and vectors from the measured (primary) points, frame by frame.
+//!
+//! ```text
+//! let mid_hip = (RHipP + LHipP) / 2.0;
+//! point("CentreTrunkP", (-LowerNeckP + LHipP/2.0 + RHipP/2.0) * 0.75 + LowerNeckP);
+//! vector("LKneeV", unit((LHipP - LKneeP) ^ (LAnkleP - LKneeP)));
+//! element("LThigh", "LHipP", "LKneeP");
+//! ```
+//! Primary points are variables named after the markers (characters other than letters,
+//! digits and `_` become `_`: `R.ASIS` is `R_ASIS`). Vectors support `+ - * /` with scalars,
+//! `^` (cross product), `dot`, `unit`, `norm`, `vec3(x, y, z)`, `.x .y .z`; the math library
+//! (`sin`, `cos`, `sqrt`, `abs`, …) is Rhai's. `point(name, v)` and `vector(name, v)` declare
+//! outputs, `element(name, p, q)` a rigid member between two points whose length is made
+//! constant (its mean over the trial, seed 003 figure 6's `MeanLength`).
+//!
+//! Sandbox: no file, network or module access; at most 100 000 operations per frame, call
+//! depth 32, strings of 1 000 characters and arrays of 10 000 entries; errors give the script
+//! line and column.
+
+use nalgebra::Vector3;
+use rhai::packages::Package;
+use rhai::{Dynamic, Engine, EvalAltResult, Position, Scope, AST};
+use std::sync::{Arc, Mutex};
+
+/// A 3-vector in scripts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct V3(pub Vector3<f64>);
+
+/// A script error with its place in the script.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("script line {line}, column {column}: {message}")]
+pub struct ScriptError {
+    /// Line (1-based; 0 when unknown).
+    pub line: usize,
+    /// Column (1-based; 0 when unknown).
+    pub column: usize,
+    /// What went wrong.
+    pub message: String,
+}
+
+fn located(position: Position, message: String) -> ScriptError {
+    ScriptError { line: position.line().unwrap_or(0), column: position.position().unwrap_or(0), message }
+}
+
+#[derive(Debug, Default)]
+struct Outputs {
+    points: Vec<(String, Vector3<f64>)>,
+    vectors: Vec<(String, Vector3<f64>)>,
+    elements: Vec<(String, String, String)>,
+    duplicate: Option<String>,
+}
+
+/// A compiled model script.
+pub struct ModelScript {
+    engine: Engine,
+    ast: AST,
+    outputs: Arc<Mutex<Outputs>>,
+}
+
+impl std::fmt::Debug for ModelScript {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ModelScript").finish_non_exhaustive()
+    }
+}
+
+/// What a script defines at one frame.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Evaluation {
+    /// Derived points, in declaration order.
+    pub points: Vec<(String, Vector3<f64>)>,
+    /// Derived vectors.
+    pub vectors: Vec<(String, Vector3<f64>)>,
+    /// Rigid elements: name and the two points.
+    pub elements: Vec<(String, String, String)>,
+}
+
+/// The script variable name of a marker.
+pub fn identifier(marker: &str) -> String {
+    let s: String = marker.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
+    if s.chars().next().is_some_and(|c| c.is_ascii_digit()) { format!("_{s}") } else { s }
+}
+
+impl ModelScript {
+    /// Compiles `source`.
+    pub fn compile(source: &str) -> Result<Self, ScriptError> {
+        let mut engine = Engine::new_raw();
+        engine.register_global_module(rhai::packages::StandardPackage::new().as_shared_module());
+        engine.set_max_operations(100_000);
+        engine.set_max_call_levels(32);
+        engine.set_max_expr_depths(64, 32);
+        engine.set_max_string_size(1_000);
+        engine.set_max_array_size(10_000);
+        engine.set_max_map_size(1_000);
+        engine.on_print(|_| {});
+        engine.register_type_with_name::<V3>("Vec3");
+        engine.register_fn("vec3", |x: f64, y: f64, z: f64| V3(Vector3::new(x, y, z)));
+        engine.register_fn("+", |a: V3, b: V3| V3(a.0 + b.0));
+        engine.register_fn("-", |a: V3, b: V3| V3(a.0 - b.0));
+        engine.register_fn("-", |a: V3| V3(-a.0));
+        engine.register_fn("*", |a: V3, k: f64| V3(a.0 * k));
+        engine.register_fn("*", |k: f64, a: V3| V3(a.0 * k));
+        engine.register_fn("/", |a: V3, k: f64| V3(a.0 / k));
+        engine.register_fn("^", |a: V3, b: V3| V3(a.0.cross(&b.0)));
+        engine.register_fn("==", |a: V3, b: V3| a.0 == b.0);
+        engine.register_fn("dot", |a: V3, b: V3| a.0.dot(&b.0));
+        engine.register_fn("cross", |a: V3, b: V3| V3(a.0.cross(&b.0)));
+        engine.register_fn("norm", |a: V3| a.0.norm());
+        engine.register_fn("unit", |a: V3| V3(a.0 / a.0.norm()));
+        engine.register_fn("to_string", |a: V3| format!("[{}, {}, {}]", a.0.x, a.0.y, a.0.z));
+        engine.register_get("x", |a: &mut V3| a.0.x);
+        engine.register_get("y", |a: &mut V3| a.0.y);
+        engine.register_get("z", |a: &mut V3| a.0.z);
+        let outputs = Arc::new(Mutex::new(Outputs::default()));
+        let declare = |kind: u8| {
+            let o = Arc::clone(&outputs);
+            move |name: &str, v: V3| {
+                if let Ok(mut o) = o.lock() {
+                    let taken = o.points.iter().chain(o.vectors.iter()).any(|(n, _)| n == name);
+                    if taken && o.duplicate.is_none() {
+                        o.duplicate = Some(name.to_string());
+                    }
+                    let list = if kind == 0 { &mut o.points } else { &mut o.vectors };
+                    list.push((name.to_string(), v.0));
+                }
+            }
+        };
+        engine.register_fn("point", declare(0));
+        engine.register_fn("vector", declare(1));
+        let o = Arc::clone(&outputs);
+        engine.register_fn("element", move |name: &str, p: &str, q: &str| {
+            if let Ok(mut o) = o.lock() {
+                o.elements.push((name.to_string(), p.to_string(), q.to_string()));
+            }
+        });
+        let ast = engine.compile(source).map_err(|e| located(e.position(), e.to_string()))?;
+        Ok(Self { engine, ast, outputs })
+    }
+
+    /// Runs the script on one frame's primary points (name, position; NaN where occluded).
+    pub fn evaluate(&self, primary: &[(String, Vector3<f64>)]) -> Result<Evaluation, ScriptError> {
+        if let Ok(mut o) = self.outputs.lock() {
+            *o = Outputs::default();
+        }
+        let mut scope = Scope::new();
+        for (name, p) in primary {
+            scope.push_constant(identifier(name), V3(*p));
+        }
+        let result: Result<Dynamic, Box<EvalAltResult>> = self.engine.eval_ast_with_scope(&mut scope, &self.ast);
+        if let Err(e) = result {
+            let message = match *e {
+                EvalAltResult::ErrorTooManyOperations(_) => "the script exceeded 100 000 operations on one frame (an endless loop?)".to_string(),
+                ref other => other.to_string(),
+            };
+            return Err(located(e.position(), message));
+        }
+        let o = self.outputs.lock().map_err(|_| ScriptError { line: 0, column: 0, message: "internal lock poisoned".into() })?;
+        if let Some(name) = &o.duplicate {
+            return Err(ScriptError { line: 0, column: 0, message: format!("'{name}' is defined twice") });
+        }
+        for (name, p, q) in &o.elements {
+            for end in [p, q] {
+                if !o.points.iter().any(|(n, _)| n == end) && !primary.iter().any(|(n, _)| n == end || identifier(n) == *end) {
+                    return Err(ScriptError { line: 0, column: 0, message: format!("element '{name}': no point '{end}'") });
+                }
+            }
+        }
+        Ok(Evaluation { points: o.points.clone(), vectors: o.vectors.clone(), elements: o.elements.clone() })
+    }
+}
+
+/// Length statistics of a rigid element over a trial: the constant length (the mean over
+/// frames where both ends are seen) and the raw trajectories' error against it (seed 003
+/// figure 11), in percent.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MemberLength {
+    /// Element name.
+    pub name: String,
+    /// Mean length (m).
+    pub length: f64,
+    /// RMS error of the raw lengths (% of the mean).
+    pub rms_percent: f64,
+    /// Largest error (% of the mean).
+    pub max_percent: f64,
+    /// Frames used.
+    pub frames: usize,
+}
+
+/// Member lengths from the per-frame distances `lengths[frame]` (NaN where unseen).
+pub fn member_length(name: &str, lengths: &[f64]) -> MemberLength {
+    let seen: Vec<f64> = lengths.iter().copied().filter(|x| x.is_finite()).collect();
+    let n = seen.len().max(1) as f64;
+    let mean = seen.iter().sum::<f64>() / n;
+    let rel: Vec<f64> = seen.iter().map(|l| 100.0 * (l - mean) / mean).collect();
+    MemberLength {
+        name: name.to_string(),
+        length: mean,
+        rms_percent: (rel.iter().map(|e| e * e).sum::<f64>() / n).sqrt(),
+        max_percent: rel.iter().fold(0.0f64, |m, e| m.max(e.abs())),
+        frames: seen.len(),
+    }
+}

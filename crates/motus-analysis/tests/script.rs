@@ -1,0 +1,95 @@
+//! The model script: a corpus of valid scripts with their expected derived points and vectors
+//! (closed forms), invalid ones with their located errors, and the sandbox limits.
+
+use motus_analysis::script::{identifier, member_length, ModelScript};
+use nalgebra::Vector3;
+
+fn primary() -> Vec<(String, Vector3<f64>)> {
+    vec![
+        ("LowerNeckP".into(), Vector3::new(0.0, 0.0, 1.5)),
+        ("LHipP".into(), Vector3::new(0.1, 0.0, 1.0)),
+        ("RHipP".into(), Vector3::new(-0.1, 0.0, 1.0)),
+        ("LKneeP".into(), Vector3::new(0.1, 0.05, 0.55)),
+        ("LAnkleP".into(), Vector3::new(0.1, 0.0, 0.1)),
+        ("R.ASIS".into(), Vector3::new(-0.12, 0.1, 1.05)),
+    ]
+}
+
+fn get(list: &[(String, Vector3<f64>)], name: &str) -> Vector3<f64> {
+    list.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("{name}")).1
+}
+
+#[test]
+fn valid_scripts_compute_their_points_and_vectors() {
+    let s = ModelScript::compile(
+        r#"
+        // seed 003's examples
+        point("CentreTrunkP", (-LowerNeckP + LHipP/2.0 + RHipP/2.0)*0.75 + LowerNeckP);
+        vector("LKneeV", unit((LHipP - LKneeP) ^ (LAnkleP - LKneeP)));
+        let mid = (LHipP + RHipP) / 2.0;
+        point("MidHipP", mid);
+        let total = 0.0;
+        for k in 0..3 { total += k; }
+        if norm(mid - LowerNeckP) > 0.4 && dot(LKneeP - LHipP, LAnkleP - LKneeP) > 0.0 {
+            point("BelowP", mid - vec3(0.0, 0.0, total));
+        }
+        point("Asis", R_ASIS);
+        element("LThigh", "LHipP", "LKneeP");
+        "#,
+    )
+    .unwrap();
+    let e = s.evaluate(&primary()).unwrap();
+    let p = primary();
+    let trunk = (-get(&p, "LowerNeckP") + get(&p, "LHipP") / 2.0 + get(&p, "RHipP") / 2.0) * 0.75 + get(&p, "LowerNeckP");
+    assert!((get(&e.points, "CentreTrunkP") - trunk).norm() < 1e-15);
+    let knee = (get(&p, "LHipP") - get(&p, "LKneeP")).cross(&(get(&p, "LAnkleP") - get(&p, "LKneeP"))).normalize();
+    assert!((get(&e.vectors, "LKneeV") - knee).norm() < 1e-15);
+    assert!((get(&e.points, "BelowP") - Vector3::new(0.0, 0.0, -2.0)).norm() < 1e-15, "loops and conditions");
+    assert_eq!(get(&e.points, "Asis"), get(&p, "R.ASIS"));
+    assert_eq!(identifier("R.Thigh.Upper"), "R_Thigh_Upper");
+    assert_eq!(e.elements, [("LThigh".to_string(), "LHipP".to_string(), "LKneeP".to_string())]);
+    let mut occluded = primary();
+    occluded[1].1 = Vector3::repeat(f64::NAN);
+    let e = s.evaluate(&occluded).unwrap();
+    assert!(get(&e.points, "CentreTrunkP").x.is_nan(), "occluded points propagate as NaN");
+}
+
+#[test]
+fn invalid_scripts_name_their_line_and_column() {
+    let cases = [
+        ("point(\"A\", LHipP);\nlet x = ;\n", 2, "Unexpected"),
+        ("point(\"A\", LHipP);\npoint(\"B\", NOPE);\n", 2, "NOPE"),
+        ("\n\npoint(\"A\", LHipP + 1.0);\n", 3, "+"),
+        ("point(\"A\", LHipP);\npoint(\"A\", RHipP);\n", 0, "defined twice"),
+        ("element(\"thigh\", \"LHipP\", \"Nowhere\");\n", 0, "no point 'Nowhere'"),
+        ("import \"fs\" as fs;\n", 1, ""),
+        ("let f = open(\"/etc/passwd\");\n", 1, "open"),
+    ];
+    for (src, line, needle) in cases {
+        let err = ModelScript::compile(src).and_then(|s| s.evaluate(&primary()).map(|_| ())).unwrap_err();
+        assert_eq!(err.line, line, "{src:?}: {err}");
+        assert!(err.message.contains(needle), "{src:?}: {err}");
+    }
+}
+
+#[test]
+fn endless_loops_and_unbounded_allocation_are_stopped() {
+    let err = ModelScript::compile("while true { }\n").unwrap().evaluate(&primary()).unwrap_err();
+    assert!(err.message.contains("100 000 operations"), "{err}");
+    let err = ModelScript::compile("let a = [];\nloop { a.push(1.0); }\n").unwrap().evaluate(&primary()).unwrap_err();
+    assert!(err.line == 2, "{err}");
+    let err = ModelScript::compile("let s = \"x\";\nloop { s += s; }\n").unwrap().evaluate(&primary()).unwrap_err();
+    assert!(err.line == 2, "{err}");
+    let err = ModelScript::compile("fn f(n) { f(n + 1) }\nf(0);\n").unwrap().evaluate(&primary()).unwrap_err();
+    assert!(err.line >= 1, "{err}");
+}
+
+#[test]
+fn member_lengths_report_the_raw_error() {
+    let raw = [0.40, 0.41, 0.39, f64::NAN, 0.40];
+    let m = member_length("thigh", &raw);
+    assert_eq!(m.frames, 4);
+    assert!((m.length - 0.4).abs() < 1e-12);
+    let rms = (2.0 * 2.5f64.powi(2) / 4.0).sqrt();
+    assert!((m.rms_percent - rms).abs() < 1e-9 && (m.max_percent - 2.5).abs() < 1e-9);
+}
