@@ -2,6 +2,7 @@
 
 mod analyze;
 mod c3d;
+mod compamm;
 mod eval;
 mod id;
 mod ik;
@@ -44,6 +45,8 @@ enum Command {
     Say(say::SayArgs),
     /// Run a virtual experiment: a model driven by a controller pattern (PID, computed torque, LQR, torque program, kinematic task, contact point).
     Run(run::RunArgs),
+    /// Seed 003's point processing: conditioning, a model script of derived points and rigid elements, member-length report.
+    Compamm(compamm::CompammArgs),
     /// Convert a C3D file: markers (.trc), analogs, force-platform ground reactions (.mot).
     C3d(c3d::C3dArgs),
     /// Run a whole pipeline (IK, ID, SO, JR, EMG comparison) described in a TOML file.
@@ -68,6 +71,7 @@ fn main() -> ExitCode {
         Command::Jr(args) => jr::run(args),
         Command::Analyze(args) => analyze::run(args),
         Command::C3d(args) => c3d::run(args),
+        Command::Compamm(args) => compamm::run(args),
         Command::Run(args) => run::run(args),
         Command::Say(args) => say::run(args),
         Command::Model { command } => info::run(command),

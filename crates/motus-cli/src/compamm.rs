@@ -1,0 +1,146 @@
+//! `motus compamm SCRIPT --points FILE`: seed 003's point processing, step by step.
+//! Measured points are conditioned (zero-phase Butterworth). The model script then derives
+//! points, vectors and rigid elements frame by frame. Last comes the member-length report,
+//! each element's constant length and the raw error against it.
+
+use crate::plot::{svg, Panel};
+use anyhow::{anyhow, bail, Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use motus_analysis::script::{member_length, ModelScript};
+use motus_io::table::{read_table, write_table, Table};
+use motus_signal::{Band, Filter};
+use nalgebra::Vector3;
+use std::path::PathBuf;
+
+/// Arguments of `motus compamm`.
+#[derive(Args, Debug)]
+#[command(after_long_help = "EXAMPLE:\n  motus compamm examples/compamm/gait2354_markers.rhai --points tests/data/opensim/subject01_walk1.trc\n\n\
+SCRIPT (Rhai, sandboxed; see motus_analysis::script): primary points are variables named after the\n  markers (R.ASIS -> R_ASIS); point(name, v), vector(name, v), element(name, p, q) declare outputs.\n\n\
+OUTPUT (--output): points.trc (primary and derived points, m), vectors.csv, member_lengths.csv\n  (length m, RMS and max error %), member_lengths.svg, summary.txt")]
+pub struct CompammArgs {
+    /// The model script.
+    script: PathBuf,
+    /// Measured points (.trc, .c3d markers, or a table with NAME.x/y/z columns).
+    #[arg(long)]
+    points: PathBuf,
+    /// Low-pass cut-off of the two-pass Butterworth filter (Hz); 0 for none.
+    #[arg(long, default_value_t = 6.0)]
+    cutoff_hz: f64,
+    /// Filter order (seed 003 uses 3).
+    #[arg(long, default_value_t = 3)]
+    order: usize,
+    /// Folder for the results.
+    #[arg(long, short, default_value = "compamm")]
+    output: PathBuf,
+}
+
+/// Runs `motus compamm`.
+pub fn run(args: CompammArgs) -> Result<()> {
+    let source = std::fs::read_to_string(&args.script).with_context(|| format!("reading {}", args.script.display()))?;
+    let script = ModelScript::compile(&source).map_err(|e| anyhow!("{}: {e}", args.script.display()))?;
+    let mut table = if args.points.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("c3d")) {
+        motus_io::c3d::read_c3d(&args.points)?.markers
+    } else {
+        read_table(&args.points)?
+    };
+    let names: Vec<String> = table.markers().iter().map(|s| s.to_string()).collect();
+    if names.is_empty() || table.nrows() < 2 {
+        bail!("{}: no marker trajectories (NAME.x, NAME.y, NAME.z columns)", args.points.display());
+    }
+    let mut unfiltered = vec![];
+    if args.cutoff_hz > 0.0 {
+        let fs = (table.nrows() - 1) as f64 / (table.time[table.nrows() - 1] - table.time[0]);
+        let filter = Filter::butterworth(args.order, Band::LowPass(args.cutoff_hz), fs).map_err(|e| anyhow!("filter: {e}"))?;
+        for c in 0..table.ncols() {
+            let col = table.column_values(c);
+            if col.iter().any(|x| !x.is_finite()) {
+                unfiltered.push(table.labels[c].clone());
+                continue;
+            }
+            if let Ok(f) = filter.filtfilt(&col) {
+                for (r, x) in f.iter().enumerate() {
+                    let n = table.ncols();
+                    table.data[r * n + c] = *x;
+                }
+            }
+        }
+    }
+    let cols: Vec<[usize; 3]> = names.iter().map(|n| ["x", "y", "z"].map(|a| table.column(&format!("{n}.{a}")).unwrap_or(0))).collect();
+    let bar = ProgressBar::new(table.nrows() as u64);
+    bar.set_style(ProgressStyle::with_template("script {bar:40} {pos}/{len} frames {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let mut frames = vec![];
+    for r in 0..table.nrows() {
+        let row = table.row(r);
+        let primary: Vec<(String, Vector3<f64>)> = names.iter().zip(&cols).map(|(n, c)| (n.clone(), Vector3::new(row[c[0]], row[c[1]], row[c[2]]))).collect();
+        let e = script.evaluate(&primary).map_err(|e| anyhow!("{}: frame {} (t = {} s): {e}", args.script.display(), r + 1, table.time[r]))?;
+        frames.push((primary, e));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let first = &frames[0].1;
+    let point_names: Vec<String> = names.iter().cloned().chain(first.points.iter().map(|(n, _)| n.clone())).collect();
+    let mut points = Table::new(args.points.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), point_names.iter().flat_map(|n| ["x", "y", "z"].map(|a| format!("{n}.{a}"))).collect());
+    points.metadata = vec![("Units".into(), "m".into())];
+    let mut vectors = Table::new("derived vectors", first.vectors.iter().flat_map(|(n, _)| ["x", "y", "z"].map(|a| format!("{n}.{a}"))).collect());
+    let mut lengths: Vec<(String, Vec<f64>)> = first.elements.iter().map(|(n, _, _)| (n.clone(), vec![])).collect();
+    for (r, (primary, e)) in frames.iter().enumerate() {
+        let find = |name: &str| -> Option<Vector3<f64>> {
+            e.points.iter().find(|(n, _)| n == name).map(|(_, p)| *p).or_else(|| primary.iter().find(|(n, _)| n == name || motus_analysis::script::identifier(n) == name).map(|(_, p)| *p))
+        };
+        if e.points.len() != first.points.len() || e.vectors.len() != first.vectors.len() || e.elements.len() != first.elements.len() {
+            bail!("{}: frame {} defines different outputs than frame 1 (outputs must not depend on the data)", args.script.display(), r + 1);
+        }
+        let row: Vec<f64> = primary.iter().map(|(_, p)| *p).chain(e.points.iter().map(|(_, p)| *p)).flat_map(|p| [p.x, p.y, p.z]).collect();
+        points.push_row(table.time[r], &row);
+        vectors.push_row(table.time[r], &e.vectors.iter().flat_map(|(_, v)| [v.x, v.y, v.z]).collect::<Vec<_>>());
+        for (k, (_, p, q)) in e.elements.iter().enumerate() {
+            let d = match (find(p), find(q)) {
+                (Some(a), Some(b)) => (a - b).norm(),
+                _ => f64::NAN,
+            };
+            lengths[k].1.push(d);
+        }
+    }
+    let report: Vec<_> = lengths.iter().map(|(n, l)| member_length(n, l)).collect();
+    std::fs::create_dir_all(&args.output).with_context(|| format!("creating {}", args.output.display()))?;
+    write_table(&points, &args.output.join("points.trc"))?;
+    motus_io::atomic::write_atomic(&args.output.join("vectors.csv"), motus_io::table::csv_to_string(&vectors).as_bytes())?;
+    let mut csv = String::from("element,length_m,rms_error_percent,max_error_percent,frames\n");
+    for m in &report {
+        csv.push_str(&format!("{},{:.5},{:.3},{:.3},{}\n", m.name, m.length, m.rms_percent, m.max_percent, m.frames));
+    }
+    motus_io::atomic::write_atomic(&args.output.join("member_lengths.csv"), csv.as_bytes())?;
+    let panels: Vec<Panel> = lengths
+        .iter()
+        .zip(&report)
+        .map(|((n, l), m)| Panel {
+            title: format!("{n}: {:.3} m, RMS {:.2} %", m.length, m.rms_percent),
+            curves: vec![
+                ("raw length".into(), "#1f77b4", table.time.iter().copied().zip(l.iter().copied()).collect()),
+                ("constant".into(), "#d62728", table.time.iter().map(|t| (*t, m.length)).collect()),
+            ],
+        })
+        .collect();
+    motus_io::atomic::write_atomic(&args.output.join("member_lengths.svg"), svg("Member lengths: raw trajectories against the consistent model", "s", &panels, 3).as_bytes())?;
+    let mut summary = vec![format!(
+        "{} on {}: {} primary points, {} derived points, {} vectors, {} elements, {} frames",
+        args.script.display(),
+        args.points.display(),
+        names.len(),
+        first.points.len(),
+        first.vectors.len(),
+        first.elements.len(),
+        table.nrows()
+    )];
+    for m in &report {
+        summary.push(format!("  {:<16} {:.4} m  RMS {:.2} %  max {:.2} %", m.name, m.length, m.rms_percent, m.max_percent));
+    }
+    if !unfiltered.is_empty() {
+        summary.push(format!("  not filtered (gaps): {}", unfiltered.join(", ")));
+    }
+    let text = summary.join("\n") + "\n";
+    motus_io::atomic::write_atomic(&args.output.join("summary.txt"), text.as_bytes())?;
+    print!("{text}");
+    Ok(())
+}

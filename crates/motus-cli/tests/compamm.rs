@@ -1,0 +1,39 @@
+//! `motus compamm` with the shipped Gait2354 marker script: derived points written with the
+//! primary ones, member lengths reported, script errors located.
+
+use std::path::Path;
+use std::process::Command;
+
+#[test]
+fn gait2354_markers_give_a_consistent_point_model() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
+        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap(), "-o"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let points = motus_io::table::read_table(&dir.path().join("points.trc")).unwrap();
+    assert!(points.column("RHipP.x").is_some() && points.column("R.ASIS.x").is_some());
+    let r = points.column("RHipP.x").unwrap();
+    let asis = points.column("R.ASIS.x").unwrap();
+    let gap = (0..3).map(|k| (points.row(0)[r + k] - points.row(0)[asis + k]).powi(2)).sum::<f64>().sqrt();
+    assert!(gap > 0.05 && gap < 0.15, "the hip centre sits a few centimetres from the ASIS: {gap} m");
+    let csv = std::fs::read_to_string(dir.path().join("member_lengths.csv")).unwrap();
+    let pelvis: Vec<&str> = csv.lines().find(|l| l.starts_with("Pelvis,")).unwrap().split(',').collect();
+    let (length, rms): (f64, f64) = (pelvis[1].parse().unwrap(), pelvis[2].parse().unwrap());
+    assert!((0.15..0.25).contains(&length) && rms < 1.0, "pelvis width {length} m, RMS {rms} %");
+    assert_eq!(csv.lines().count(), 15, "14 elements");
+    assert!(dir.path().join("member_lengths.svg").exists());
+    std::fs::write(dir.path().join("bad.rhai"), "point(\"A\", R_ASIS);\npoint(\"B\", R_ASSIS);\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
+        .args(["compamm", dir.path().join("bad.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap(), "-o"])
+        .arg(dir.path().join("bad_out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("line 2") && err.contains("R_ASSIS") && err.contains("frame 1"), "{err}");
+    assert!(!dir.path().join("bad_out").exists());
+}
