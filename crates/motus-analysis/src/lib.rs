@@ -2,7 +2,8 @@
 //!
 //! Motion analysis on a [`motus_muscle::Musculoskeletal`] model: inverse kinematics from
 //! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]), joint reaction loads ([`jr`]), DLT camera calibration and 3-D reconstruction ([`dlt`]), the sandboxed model script of
-//! derived points, vectors and rigid elements ([`script`]).
+//! derived points, vectors and rigid elements ([`script`]), consistent positions and velocities
+//! in natural coordinates ([`natural`]).
 
 #![warn(clippy::unwrap_used)]
 
@@ -10,6 +11,7 @@ pub mod dlt;
 pub mod id;
 pub mod ik;
 pub mod jr;
+pub mod natural;
 pub mod script;
 pub mod so;
 pub mod trajectory;

@@ -7,6 +7,7 @@ use crate::plot::{svg, Panel};
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use motus_analysis::natural::{consistent_positions, Rod};
 use motus_analysis::script::{member_length, ModelScript};
 use motus_io::table::{read_table, write_table, Table};
 use motus_signal::{Band, Filter};
@@ -17,7 +18,7 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 #[command(after_long_help = "EXAMPLE:\n  motus compamm examples/compamm/gait2354_markers.rhai --points tests/data/opensim/subject01_walk1.trc\n\n\
 SCRIPT (Rhai, sandboxed; see motus_analysis::script): primary points are variables named after the\n  markers (R.ASIS -> R_ASIS); point(name, v), vector(name, v), element(name, p, q) declare outputs.\n\n\
-OUTPUT (--output): points.trc (primary and derived points, m), vectors.csv, member_lengths.csv\n  (length m, RMS and max error %), member_lengths.svg, summary.txt")]
+OUTPUT (--output): points.trc (primary and derived points, m), points_consistent.trc (projected onto\n  rods of constant length, seed 003 eq. 2), vectors.csv, member_lengths.csv\n  (length m, RMS and max error %), member_lengths.svg, summary.txt")]
 pub struct CompammArgs {
     /// The model script.
     script: PathBuf,
@@ -103,8 +104,36 @@ pub fn run(args: CompammArgs) -> Result<()> {
         }
     }
     let report: Vec<_> = lengths.iter().map(|(n, l)| member_length(n, l)).collect();
+    // The consistent model: every frame's points projected onto rods of constant length.
+    let index = |name: &str| point_names.iter().position(|n| n == name || motus_analysis::script::identifier(n) == name);
+    let rods: Vec<Rod> = first
+        .elements
+        .iter()
+        .zip(&report)
+        .filter_map(|((_, p, q), m)| Some(Rod { a: index(p)?, b: index(q)?, length: m.length }))
+        .filter(|r| r.length.is_finite() && r.a != r.b)
+        .collect();
+    let mut consistent = Table::new(points.name.clone(), points.labels.clone());
+    consistent.metadata = points.metadata.clone();
+    let (mut skipped, mut largest, mut iterations) = (0usize, 0.0f64, 0usize);
+    for r in 0..points.nrows() {
+        let row = points.row(r);
+        let measured: Vec<Vector3<f64>> = (0..point_names.len()).map(|k| Vector3::new(row[3 * k], row[3 * k + 1], row[3 * k + 2])).collect();
+        match consistent_positions(&measured, &rods) {
+            Ok((q, it)) => {
+                iterations += it;
+                largest = q.iter().zip(&measured).filter(|(_, m)| m.iter().all(|x| x.is_finite())).map(|(a, b)| (a - b).norm()).fold(largest, f64::max);
+                consistent.push_row(points.time[r], &q.iter().flat_map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>());
+            }
+            Err(_) => {
+                skipped += 1;
+                consistent.push_row(points.time[r], row);
+            }
+        }
+    }
     std::fs::create_dir_all(&args.output).with_context(|| format!("creating {}", args.output.display()))?;
     write_table(&points, &args.output.join("points.trc"))?;
+    write_table(&consistent, &args.output.join("points_consistent.trc"))?;
     motus_io::atomic::write_atomic(&args.output.join("vectors.csv"), motus_io::table::csv_to_string(&vectors).as_bytes())?;
     let mut csv = String::from("element,length_m,rms_error_percent,max_error_percent,frames\n");
     for m in &report {
@@ -136,6 +165,14 @@ pub fn run(args: CompammArgs) -> Result<()> {
     for m in &report {
         summary.push(format!("  {:<16} {:.4} m  RMS {:.2} %  max {:.2} %", m.name, m.length, m.rms_percent, m.max_percent));
     }
+    summary.push(format!(
+        "  consistent model: {} frames projected onto {} rods ({:.1} Newton-Raphson iterations per frame), largest displacement {:.1} mm{}",
+        points.nrows() - skipped,
+        rods.len(),
+        iterations as f64 / (points.nrows() - skipped).max(1) as f64,
+        1e3 * largest,
+        if skipped > 0 { format!(", {skipped} frames with missing points left raw") } else { String::new() }
+    ));
     if !unfiltered.is_empty() {
         summary.push(format!("  not filtered (gaps): {}", unfiltered.join(", ")));
     }

@@ -26,6 +26,16 @@ fn gait2354_markers_give_a_consistent_point_model() {
     assert!((0.15..0.25).contains(&length) && rms < 1.0, "pelvis width {length} m, RMS {rms} %");
     assert_eq!(csv.lines().count(), 15, "14 elements");
     assert!(dir.path().join("member_lengths.svg").exists());
+    let consistent = motus_io::table::read_table(&dir.path().join("points_consistent.trc")).unwrap();
+    let length = |t: &motus_io::table::Table, row: usize, a: &str, b: &str| {
+        let (ca, cb) = (t.column(&format!("{a}.x")).unwrap(), t.column(&format!("{b}.x")).unwrap());
+        (0..3).map(|k| (t.row(row)[ca + k] - t.row(row)[cb + k]).powi(2)).sum::<f64>().sqrt()
+    };
+    let first = length(&consistent, 0, "RHipP", "RKneeP");
+    for r in [10, 75, 140] {
+        assert!((length(&consistent, r, "RHipP", "RKneeP") - first).abs() < 1e-6, "the consistent thigh keeps its length");
+    }
+    assert!(std::fs::read_to_string(dir.path().join("summary.txt")).unwrap().contains("consistent model: 151 frames projected onto 14 rods"));
     std::fs::write(dir.path().join("bad.rhai"), "point(\"A\", R_ASIS);\npoint(\"B\", R_ASSIS);\n").unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_motus"))
         .args(["compamm", dir.path().join("bad.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap(), "-o"])
