@@ -16,6 +16,7 @@ use std::path::PathBuf;
 #[command(after_long_help = "EXAMPLES:\n  motus say \"abduct the arm rapidly, and flex the elbow\"\n  motus say \"flex the elbow to 90 degrees slowly, then raise the arm moderately\" --model builtin:arm2\n  motus say \"move the wrist to the position 0.3 -0.25 0.35\"\n  motus say \"is the elbow flexed? what is the elbow angle?\"\n  motus say                               # interactive: one order per line, 'history', 'quit'\n\n\
 VOCABULARY:\n  movements  flex/flexion, extend/extension, abduct/abduction, adduct/adduction, rotate ... internally/\n             externally, pronate/supinate, elevate/depress, raise/lower, protract/retract,\n             dorsiflex/plantarflex, invert/evert\n  parts      arm, shoulder, elbow, forearm, wrist, hand, hip, thigh, leg, knee, ankle, foot, trunk, neck\n             (with left/right on two-sided models)\n  amplitude  slightly, moderately (default), strongly, completely   (fuzzy: % of the way to the limit)\n  speed      slowly, normally (default), rapidly                  (fuzzy: peak 30-300 °/s)\n  'and' runs motions together, 'then' in sequence; 'to 90 degrees' gives the angle.\n\n\
 Joint orders are tracked by computed torque; Cartesian orders by a kinematic task.\n\
+VOCABULARY FILE (--vocabulary, or a [vocabulary] section in a Motus model file):\n  [[joint]]  parts = [\"elbow\"]  movement = \"flexion\"  coordinate = \"r_elbow_flex\"  sign = 1\n  [[point]]  part = \"wrist\"  marker = \"r_radius_styloid\"\n  [fuzzy]    amplitude = { slightly = [0.0, 0.1, 0.25] }  angular_speed_deg_s = [20, 250]\n\n\
 OUTPUT (--output): states.sto, torques.sto, summary.txt")]
 pub struct SayArgs {
     /// The orders; none opens an interactive prompt.
@@ -26,6 +27,10 @@ pub struct SayArgs {
     /// Folder for the results.
     #[arg(long, short, default_value = "motus_say")]
     output: PathBuf,
+    /// Extra words and fuzzy tuning (TOML: [[joint]], [[point]], [fuzzy]); a Motus model file's
+    /// own [vocabulary] section is read too.
+    #[arg(long)]
+    vocabulary: Option<PathBuf>,
 }
 
 fn table_for(m: &Model) -> Result<BodyTable> {
@@ -118,7 +123,19 @@ pub fn run(args: SayArgs) -> Result<()> {
     if m.nq != m.nv {
         bail!("model '{}' has quaternion joints; orders need one configuration entry per coordinate (try builtin:arm5)", m.name);
     }
-    let table = table_for(&m)?;
+    let mut table = table_for(&m).or_else(|e| if args.vocabulary.is_some() || args.model.ends_with(".toml") { Ok(BodyTable::default()) } else { Err(e) })?;
+    let mut sources = vec![];
+    if args.model.ends_with(".toml") {
+        sources.push(PathBuf::from(&args.model));
+    }
+    sources.extend(args.vocabulary.clone());
+    for path in sources {
+        let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+        table.extend_from_toml(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    }
+    if table.entries.is_empty() {
+        bail!("model '{}' has no body table: give --vocabulary FILE.toml", m.name);
+    }
     let (mut q, mut v) = (m.default_q(), vec![0.0; m.nv]);
     let mut record = Record::default();
     match &args.orders {

@@ -58,3 +58,22 @@ fn bad_orders_fail_with_a_caret() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("no abduction of the knee"));
     assert!(!dir.path().join("motus_say").exists());
 }
+
+#[test]
+fn vocabulary_from_a_file_or_the_model_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("words.toml"), "[[joint]]\nparts = [\"hand\"]\nmovement = \"flexion\"\ncoordinate = \"elbow_flexion\"\n").unwrap();
+    let o = motus(&["say", "flex the hand to 30 degrees", "--model", "builtin:arm2", "--vocabulary", "words.toml", "-o", "a"], d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("→ elbow_flexion reached 30.00°"));
+    assert!(motus(&["model", "convert", "builtin:arm2", "arm2.toml"], d).status.success());
+    let mut model = std::fs::read_to_string(d.join("arm2.toml")).unwrap();
+    model.push_str("\n[vocabulary]\n[[vocabulary.joint]]\nparts = [\"hand\"]\nmovement = \"flexion\"\ncoordinate = \"elbow_flexion\"\n");
+    std::fs::write(d.join("arm2.toml"), model).unwrap();
+    let o = motus(&["say", "flex the hand to 40 degrees, and raise the arm slightly", "--model", "arm2.toml", "-o", "b"], d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("→ elbow_flexion reached 40.00°"), "the model file's own words");
+    let o = motus(&["say", "flex the hand", "--model", "builtin:arm2", "--vocabulary", "nope.toml"], d);
+    assert_eq!(o.status.code(), Some(2));
+}

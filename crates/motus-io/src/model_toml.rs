@@ -82,6 +82,9 @@ struct ModelFile {
     actuators: Vec<ActuatorFile>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     muscles: Vec<MuscleFile>,
+    /// Words for `motus say` (read by motus-lang; not part of the model).
+    #[serde(default, skip_serializing)]
+    vocabulary: Option<toml::Value>,
 }
 
 fn default_gravity() -> [f64; 3] {
@@ -519,5 +522,6 @@ fn from_model(model: &Model) -> ModelFile {
         couplers: vec![],
         actuators: vec![],
         muscles: vec![],
+        vocabulary: None,
     }
 }

@@ -1,11 +1,10 @@
 //! The planner (seed 000 §4): orders become elementary motions with numbers. An articular
 //! order's amplitude is the defuzzified fraction of the way from the current angle to the
 //! range limit in the movement's direction (or the angle said); its duration comes from the
-//! defuzzified speed, a peak angular speed between 30 and 300 °/s with a minimum-jerk profile
-//! (peak speed `1.875 Δ/T`). A Cartesian order moves a marker at a peak speed between 0.1 and
-//! 1.0 m/s. Queries are answered from the state.
+//! defuzzified speed, a peak angular speed between 30 and 300 °/s by default, with a
+//! minimum-jerk profile (peak speed `1.875 Δ/T`). A Cartesian order moves a marker at a peak
+//! speed between 0.1 and 1.0 m/s by default. A vocabulary can tune both ranges and the terms. Queries are answered from the state.
 
-use crate::fuzzy::Fuzzy;
 use crate::parser::{Clause, Order, Query, Sentence};
 use crate::vocabulary::{BodyTable, Movement};
 use crate::LangError;
@@ -72,8 +71,10 @@ fn coordinate_of(model: &Model, table: &BodyTable, part: &str, side: Option<char
 /// Plans `sentence` on `model` from configuration `q` (velocity-indexed values for models
 /// with `nq = nv`); `text` is used for error messages.
 pub fn plan(model: &Model, table: &BodyTable, sentence: &Sentence, q: &[f64], text: &str) -> Result<Plan, LangError> {
-    let amplitude = Fuzzy::amplitude();
-    let speed = Fuzzy::speed();
+    let amplitude = &table.tuning.amplitude;
+    let speed = &table.tuning.speed;
+    let [w0, w1] = table.tuning.angular_speed_deg_s;
+    let [l0, l1] = table.tuning.linear_speed_m_s;
     let mut q = q.to_vec();
     let mut steps = vec![];
     for clauses in &sentence.steps {
@@ -92,14 +93,14 @@ pub fn plan(model: &Model, table: &BodyTable, sentence: &Sentence, q: &[f64], te
                         None => from + fraction * (limit - from),
                     };
                     let s = speed.defuzzify(s);
-                    let peak = (30.0 + 270.0 * s).to_radians();
+                    let peak = (w0 + (w1 - w0) * s).to_radians();
                     let duration = (1.875 * (to - from).abs() / peak).max(0.2);
                     let unit = |x: f64| if c.kind == CoordinateKind::Rotational { format!("{:.1}°", x.to_degrees()) } else { format!("{x:.3} m") };
                     let how = match angle {
                         Some(_) => "to the angle given".to_string(),
                         None => format!("{:.0} % of the way to its limit", 100.0 * fraction),
                     };
-                    let description = format!("{} of the {part}: {name} {} → {} ({how}), {duration:.2} s (peak {:.0}°/s)", movement.noun(), unit(from), unit(to), (30.0 + 270.0 * s));
+                    let description = format!("{} of the {part}: {name} {} → {} ({how}), {duration:.2} s (peak {:.0}°/s)", movement.noun(), unit(from), unit(to), (w0 + (w1 - w0) * s));
                     q[qi] = to;
                     step.duration = step.duration.max(duration);
                     step.joints.push(JointMotion { coordinate: v, name, from, to, duration, description });
@@ -112,7 +113,7 @@ pub fn plan(model: &Model, table: &BodyTable, sentence: &Sentence, q: &[f64], te
                     let mk = &model.markers[marker];
                     let start = mk.body.map_or(mk.offset, |b| data.world_from_body[b].transform_point(&mk.offset));
                     let distance = (nalgebra::Vector3::from(*target) - start).norm();
-                    let peak = 0.1 + 0.9 * speed.defuzzify(s);
+                    let peak = l0 + (l1 - l0) * speed.defuzzify(s);
                     let duration = (1.875 * distance / peak).max(0.3);
                     let description = format!(
                         "move the {part} (marker {marker_name}) from [{:.3}, {:.3}, {:.3}] to [{:.3}, {:.3}, {:.3}] m, {duration:.2} s (peak {peak:.2} m/s)",
@@ -157,7 +158,7 @@ pub fn answer(model: &Model, table: &BodyTable, query: &Query, q: &[f64], text: 
             let limit = if sign > 0.0 { c.range[1] } else { c.range[0] };
             let neutral = 0.0f64.clamp(c.range[0], c.range[1]);
             let fraction = if (limit - neutral).abs() > 1e-12 { ((q[k] - neutral) / (limit - neutral)).clamp(0.0, 1.0) } else { 0.0 };
-            let amplitude = Fuzzy::amplitude();
+            let amplitude = &table.tuning.amplitude;
             let grade = amplitude.terms.iter().map(|(n, t)| (*n, t.membership(fraction))).max_by(|a, b| a.1.total_cmp(&b.1)).map_or("not", |(n, _)| n);
             let past = participle(*movement);
             Ok(if fraction > 0.05 {

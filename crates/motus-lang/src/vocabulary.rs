@@ -1,6 +1,8 @@
 //! The medical movement vocabulary and the per-model tables that map body parts and movements
 //! to coordinates and directions.
 
+use crate::fuzzy::{Fuzzy, Term};
+
 /// An anatomical movement (one direction of a pair).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Movement {
@@ -150,7 +152,7 @@ pub const FILLER_WORDS: &[&str] = &["the", "a", "his", "her", "your", "my", "its
 #[derive(Debug, Clone, PartialEq)]
 pub struct Entry {
     /// Body part names that select this row.
-    pub parts: &'static [&'static str],
+    pub parts: Vec<&'static str>,
     /// Side (`Some('r')`, `Some('l')`) for models with two sides.
     pub side: Option<char>,
     /// The pair's positive movement.
@@ -161,6 +163,25 @@ pub struct Entry {
     pub sign: f64,
 }
 
+/// The fuzzy sets and speed ranges the planner uses; a vocabulary file may tune them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tuning {
+    /// Amplitude terms (fraction of the way to the range limit).
+    pub amplitude: Fuzzy,
+    /// Speed terms (fraction of the speed range).
+    pub speed: Fuzzy,
+    /// Peak angular speed at speed 0 and 1 (°/s).
+    pub angular_speed_deg_s: [f64; 2],
+    /// Peak linear speed at speed 0 and 1 (m/s).
+    pub linear_speed_m_s: [f64; 2],
+}
+
+impl Default for Tuning {
+    fn default() -> Self {
+        Self { amplitude: Fuzzy::amplitude(), speed: Fuzzy::speed(), angular_speed_deg_s: [30.0, 300.0], linear_speed_m_s: [0.1, 1.0] }
+    }
+}
+
 /// Body parts and movements of one model, plus the markers that Cartesian orders move.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct BodyTable {
@@ -168,6 +189,52 @@ pub struct BodyTable {
     pub entries: Vec<Entry>,
     /// (body part, side, marker name).
     pub markers: Vec<(&'static str, Option<char>, String)>,
+    /// Fuzzy sets and speed ranges.
+    pub tuning: Tuning,
+}
+
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VocabularyFile {
+    #[serde(default)]
+    joint: Vec<JointWord>,
+    #[serde(default)]
+    point: Vec<PointWord>,
+    fuzzy: Option<FuzzyFile>,
+}
+
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointWord {
+    parts: Vec<String>,
+    side: Option<String>,
+    movement: String,
+    coordinate: String,
+    #[serde(default = "plus")]
+    sign: f64,
+}
+
+fn plus() -> f64 {
+    1.0
+}
+
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointWord {
+    part: String,
+    side: Option<String>,
+    marker: String,
+}
+
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FuzzyFile {
+    #[serde(default)]
+    amplitude: std::collections::BTreeMap<String, [f64; 3]>,
+    #[serde(default)]
+    speed: std::collections::BTreeMap<String, [f64; 3]>,
+    angular_speed_deg_s: Option<[f64; 2]>,
+    linear_speed_m_s: Option<[f64; 2]>,
 }
 
 const ARM: &[&str] = &["arm", "shoulder"];
@@ -175,7 +242,7 @@ const ARM: &[&str] = &["arm", "shoulder"];
 impl BodyTable {
     /// The built-in table for a model (by its name): `arm2`, `arm5`, `human40`, `arm26`.
     pub fn builtin(model: &str) -> Option<Self> {
-        let e = |parts: &'static [&'static str], side: Option<char>, movement: Movement, coordinate: String, sign: f64| Entry { parts, side, movement, coordinate, sign };
+        let e = |parts: &'static [&'static str], side: Option<char>, movement: Movement, coordinate: String, sign: f64| Entry { parts: parts.to_vec(), side, movement, coordinate, sign };
         let mut t = BodyTable::default();
         match model {
             "arm2" => {
@@ -241,7 +308,7 @@ impl BodyTable {
         }
         let mut t = BodyTable::default();
         let has = |n: &str| model.coordinates().find(|c| c.name == n).map(|c| c.range);
-        let e = |parts: &'static [&'static str], side: Option<char>, movement: Movement, coordinate: String, sign: f64| Entry { parts, side, movement, coordinate, sign };
+        let e = |parts: &'static [&'static str], side: Option<char>, movement: Movement, coordinate: String, sign: f64| Entry { parts: parts.to_vec(), side, movement, coordinate, sign };
         for side in ['r', 'l'] {
             let s = Some(side);
             let rows: [(&'static [&'static str], Movement, &str, f64); 13] = [
@@ -271,6 +338,72 @@ impl BodyTable {
             t.entries.push(e(&["trunk", "back"], None, Movement::Flexion, "lumbar_extension".into(), -1.0));
         }
         (!t.entries.is_empty()).then_some(t)
+    }
+
+    /// Adds the rows, points and fuzzy tuning of a vocabulary in TOML: the `[vocabulary]`
+    /// section of a Motus model file, or a file holding only that section's content.
+    /// New rows come before the table's own, so they override them.
+    ///
+    /// ```toml
+    /// [[vocabulary.joint]]
+    /// parts = ["elbow", "forearm"]
+    /// movement = "flexion"          # the pair's direction the sign refers to
+    /// coordinate = "r_elbow_flex"
+    /// sign = 1
+    /// [[vocabulary.point]]
+    /// part = "wrist"
+    /// marker = "r_radius_styloid"
+    /// [vocabulary.fuzzy]
+    /// amplitude = { slightly = [0.0, 0.1, 0.25] }
+    /// angular_speed_deg_s = [20, 250]
+    /// ```
+    pub fn extend_from_toml(&mut self, text: &str) -> Result<(), String> {
+        let value: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+        let section = match value.get("vocabulary") {
+            Some(v) => v.clone(),
+            None if value.keys().any(|k| k == "name" || k == "bodies") => return Ok(()),
+            None => toml::Value::Table(value),
+        };
+        let file: VocabularyFile = section.try_into().map_err(|e: toml::de::Error| format!("vocabulary: {e}"))?;
+        let part = |p: &str| BODY_PARTS.iter().find(|b| **b == p).copied().ok_or_else(|| format!("vocabulary: unknown body part '{p}' (known: {})", BODY_PARTS.join(", ")));
+        let side = |s: &Option<String>| -> Result<Option<char>, String> {
+            match s.as_deref() {
+                None => Ok(None),
+                Some("r" | "right") => Ok(Some('r')),
+                Some("l" | "left") => Ok(Some('l')),
+                Some(other) => Err(format!("vocabulary: side '{other}' must be left or right")),
+            }
+        };
+        let mut rows = vec![];
+        for j in &file.joint {
+            let movement = MOVEMENT_WORDS.iter().find(|(w, _)| *w == j.movement).map(|(_, m)| *m).ok_or_else(|| format!("vocabulary: unknown movement '{}'", j.movement))?;
+            let (canonical, flip) = movement.canonical();
+            let parts = j.parts.iter().map(|p| part(p)).collect::<Result<Vec<_>, _>>()?;
+            rows.push(Entry { parts, side: side(&j.side)?, movement: canonical, coordinate: j.coordinate.clone(), sign: j.sign * flip });
+        }
+        rows.append(&mut self.entries);
+        self.entries = rows;
+        for p in &file.point {
+            self.markers.insert(0, (part(&p.part)?, side(&p.side)?, p.marker.clone()));
+        }
+        if let Some(f) = file.fuzzy {
+            for (set, terms) in [(&mut self.tuning.amplitude, &f.amplitude), (&mut self.tuning.speed, &f.speed)] {
+                for (name, tri) in terms {
+                    let slot = set.terms.iter_mut().find(|(n, _)| n == name).ok_or_else(|| format!("vocabulary: unknown fuzzy term '{name}'"))?;
+                    if !(tri[0] <= tri[1] && tri[1] <= tri[2]) {
+                        return Err(format!("vocabulary: term '{name}' needs a ≤ b ≤ c, got {tri:?}"));
+                    }
+                    slot.1 = Term { triangle: *tri };
+                }
+            }
+            if let Some(s) = f.angular_speed_deg_s {
+                self.tuning.angular_speed_deg_s = s;
+            }
+            if let Some(s) = f.linear_speed_m_s {
+                self.tuning.linear_speed_m_s = s;
+            }
+        }
+        Ok(())
     }
 
     /// The coordinate and sign for a movement of a body part (side `None` matches a one-sided

@@ -118,3 +118,33 @@ fn opensim_gait_models_get_tables_from_their_coordinates() {
 fn osim_model(path: &str) -> motus_core::Model {
     motus_io::osim::read_file(std::path::Path::new(path)).unwrap().system.model
 }
+
+#[test]
+fn vocabulary_files_add_words_and_tune_the_fuzzy_sets() {
+    let m = arm2();
+    let mut t = BodyTable::builtin("arm2").unwrap();
+    t.extend_from_toml(
+        r#"
+        [vocabulary]
+        [[vocabulary.joint]]
+        parts = ["hand"]
+        movement = "extension"
+        coordinate = "elbow_flexion"
+        sign = 1
+        [vocabulary.fuzzy]
+        amplitude = { slightly = [0.0, 0.05, 0.1] }
+        angular_speed_deg_s = [10, 100]
+        "#,
+    )
+    .unwrap();
+    assert_eq!(t.lookup("hand", None, Movement::Flexion), Some(("elbow_flexion".into(), -1.0)), "'extension +1' is 'flexion −1'");
+    let text = "flex the elbow slightly";
+    let p = plan(&m, &t, &parse(text).unwrap(), &[0.0, 0.0], text).unwrap();
+    let limit = m.coordinates().find(|c| c.name == "elbow_flexion").unwrap().range[1];
+    assert!((p.steps[0].joints[0].to - 0.05 * limit).abs() < 1e-3 * limit, "the tuned term's centroid");
+    let peak = (10.0 + 90.0 * Fuzzy::speed().defuzzify(&[])).to_radians();
+    assert!((p.steps[0].joints[0].duration - (1.875 * p.steps[0].joints[0].to / peak).max(0.2)).abs() < 1e-12, "the tuned speed range");
+    for bad in ["[[joint]]\nparts = [\"tail\"]\nmovement = \"flexion\"\ncoordinate = \"x\"\n", "[fuzzy]\namplitude = { slightly = [0.3, 0.1, 0.2] }\n", "[[joint]]\nparts = [\"arm\"]\nmovement = \"wiggle\"\ncoordinate = \"x\"\n"] {
+        assert!(BodyTable::default().extend_from_toml(bad).is_err(), "{bad}");
+    }
+}
