@@ -6,6 +6,7 @@
 //! order    := movement-verb [det] [side] part {qualifier} ["to" number ("degrees" | "radians")] {qualifier}
 //!           | movement-noun "of" [det] [side] part ...           ("flexion of the elbow")
 //!           | ("move" | "bring") [det] [side] part "to" ["the"] ["position"] number number number
+//!             ["in" [det] (ground | body) ["frame"]]
 //! query    := "what" "is" [det] [side] part "angle" "?"
 //!           | "is" [det] [side] part movement-participle "?"
 //! ```
@@ -41,6 +42,8 @@ pub enum Order {
         side: Option<char>,
         /// Target (m).
         target: [f64; 3],
+        /// The frame of the target: a body name, or `None` for ground.
+        frame: Option<String>,
         /// Speed terms.
         speed: Vec<&'static str>,
     },
@@ -260,10 +263,23 @@ impl Cursor<'_> {
                     self.pos += 1;
                 }
                 let target = [self.number()?, self.number()?, self.number()?];
+                let mut frame = None;
+                if self.word() == Some("in") {
+                    self.pos += 1;
+                    self.skip_determiners();
+                    let Some(name) = self.word().map(str::to_string) else { return Err(self.error("expected a frame: ground or a body name".into())) };
+                    self.pos += 1;
+                    if self.word() == Some("frame") {
+                        self.pos += 1;
+                    }
+                    if !matches!(name.as_str(), "ground" | "world" | "laboratory" | "lab") {
+                        frame = Some(name);
+                    }
+                }
                 let mut speed = vec![];
                 let (mut amplitude, mut angle) = (vec![], None);
                 self.modifiers(&mut amplitude, &mut speed, &mut angle)?;
-                Ok(Clause::Order(Order::Cartesian { part, side, target, speed }))
+                Ok(Clause::Order(Order::Cartesian { part, side, target, frame, speed }))
             }
             _ => {
                 let (mut amplitude, mut speed, mut angle) = (vec![], vec![], None);

@@ -105,11 +105,23 @@ pub fn plan(model: &Model, table: &BodyTable, sentence: &Sentence, q: &[f64], te
                     step.duration = step.duration.max(duration);
                     step.joints.push(JointMotion { coordinate: v, name, from, to, duration, description });
                 }
-                Clause::Order(Order::Cartesian { part, side, target, speed: s }) => {
+                Clause::Order(Order::Cartesian { part, side, target, frame, speed: s }) => {
                     let marker_name = table.marker(part, *side).ok_or_else(|| LangError::at(text, (0, text.len()), format!("model '{}' has no point for the {part}", model.name)))?;
                     let marker = model.markers.iter().position(|m| m.name == marker_name).ok_or_else(|| LangError::at(text, (0, text.len()), format!("no marker '{marker_name}'")))?;
                     let mut data = Data::new(model);
                     forward_kinematics_position(model, &mut data, &q);
+                    let target = match frame {
+                        None => *target,
+                        Some(name) => {
+                            let b = model.body_id(name).ok_or_else(|| {
+                                let bodies: Vec<&str> = model.bodies.iter().map(|b| b.name.as_str()).collect();
+                                LangError::at(text, (0, text.len()), format!("no frame '{name}' in '{}' (ground or a body: {})", model.name, bodies.join(", ")))
+                            })?;
+                            let x = data.world_from_body[b].transform_point(&nalgebra::Vector3::from(*target));
+                            [x.x, x.y, x.z]
+                        }
+                    };
+                    let target = &target;
                     let mk = &model.markers[marker];
                     let start = mk.body.map_or(mk.offset, |b| data.world_from_body[b].transform_point(&mk.offset));
                     let distance = (nalgebra::Vector3::from(*target) - start).norm();

@@ -145,7 +145,7 @@ pub const AMPLITUDE_WORDS: &[(&str, &str)] =
 pub const SPEED_WORDS: &[(&str, &str)] = &[("slowly", "slowly"), ("normally", "normally"), ("rapidly", "rapidly"), ("quickly", "rapidly"), ("fast", "rapidly")];
 
 /// Words that carry no meaning in an order.
-pub const FILLER_WORDS: &[&str] = &["the", "a", "his", "her", "your", "my", "its", "please", "and", "then", "of", "to", "position", "point", "in", "at", "degrees", "degree", "deg", "radians", "rad", "is", "what", "how", "much", "angle", "move", "bring", "place", "put", "rotate", "rotation", "internally", "externally", "internal", "external", "inward", "outward", "left", "right", "by", "up", "down", "now", "ground", "frame", "world"];
+pub const FILLER_WORDS: &[&str] = &["the", "a", "his", "her", "your", "my", "its", "please", "and", "then", "of", "to", "position", "point", "in", "at", "degrees", "degree", "deg", "radians", "rad", "is", "what", "how", "much", "angle", "move", "bring", "place", "put", "rotate", "rotation", "internally", "externally", "internal", "external", "inward", "outward", "left", "right", "by", "up", "down", "now", "ground", "frame", "world", "laboratory", "lab"];
 
 /// One table row: a body part (and side) and a movement pair's positive direction map to a
 /// coordinate and the sign of that direction in it.

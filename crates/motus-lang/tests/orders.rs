@@ -148,3 +148,23 @@ fn vocabulary_files_add_words_and_tune_the_fuzzy_sets() {
         assert!(BodyTable::default().extend_from_toml(bad).is_err(), "{bad}");
     }
 }
+
+#[test]
+fn cartesian_targets_in_a_named_frame() {
+    let m = arm5();
+    let t = BodyTable::builtin("arm5").unwrap();
+    let mut q = m.default_q();
+    q[m.q_index("shoulder_flexion").unwrap()] = 0.7;
+    let text = "move the wrist to the position 0.1 0.0 -0.2 in the upper_arm frame rapidly";
+    let p = plan(&m, &t, &parse(text).unwrap(), &q, text).unwrap();
+    let mut d = motus_core::Data::new(&m);
+    motus_core::forward_kinematics_position(&m, &mut d, &q);
+    let expect = d.world_from_body[m.body_id("upper_arm").unwrap()].transform_point(&nalgebra::Vector3::new(0.1, 0.0, -0.2));
+    let got = nalgebra::Vector3::from(p.steps[0].cartesian[0].target);
+    assert!((got - expect).norm() < 1e-12, "{got:?} vs {expect:?}");
+    let text = "move the wrist to the position 0.1 0.0 -0.2 in ground";
+    let p = plan(&m, &t, &parse(text).unwrap(), &q, text).unwrap();
+    assert_eq!(p.steps[0].cartesian[0].target, [0.1, 0.0, -0.2]);
+    let text = "move the wrist to 0 0 0 in the tibia frame";
+    assert!(plan(&m, &t, &parse(text).unwrap(), &q, text).unwrap_err().message.contains("no frame 'tibia'"));
+}
