@@ -27,6 +27,10 @@ pub struct SayArgs {
     /// Folder for the results.
     #[arg(long, short, default_value = "motus_say")]
     output: PathBuf,
+    /// Controller for joint orders: computed_torque (default) or pid; Cartesian orders use the
+    /// kinematic task (kinematic_task, default) or constraint-based control (contact).
+    #[arg(long, value_delimiter = ',', default_value = "computed_torque,kinematic_task")]
+    controller: Vec<String>,
     /// Extra words and fuzzy tuning (TOML: [[joint]], [[point]], [fuzzy]); a Motus model file's
     /// own [vocabulary] section is read too.
     #[arg(long)]
@@ -38,7 +42,12 @@ fn table_for(m: &Model) -> Result<BodyTable> {
 }
 
 /// Plans and runs `text` from `(q, v)`; appends to `record`; returns the printed report.
-fn execute(m: &Model, table: &BodyTable, text: &str, q: &mut Vec<f64>, v: &mut Vec<f64>, record: &mut Record) -> Result<String> {
+fn execute(m: &Model, table: &BodyTable, text: &str, q: &mut Vec<f64>, v: &mut Vec<f64>, record: &mut Record, controllers: &[String]) -> Result<String> {
+    let joint_ctrl = controllers.iter().find(|c| matches!(c.as_str(), "pid" | "computed_torque")).map_or("computed_torque", String::as_str);
+    let cart_ctrl = controllers.iter().find(|c| matches!(c.as_str(), "kinematic_task" | "contact")).map_or("kinematic_task", String::as_str);
+    if let Some(bad) = controllers.iter().find(|c| !matches!(c.as_str(), "pid" | "computed_torque" | "kinematic_task" | "contact")) {
+        bail!("--controller '{bad}': choose computed_torque or pid (joint orders), kinematic_task or contact (Cartesian orders)");
+    }
     let sentence = parse(text).map_err(|e| anyhow!("{e}"))?;
     // Plan everything first so that errors come before any motion, then each step again from
     // the state the previous steps reached (queries see it, amplitudes start from it).
@@ -68,16 +77,37 @@ fn execute(m: &Model, table: &BodyTable, text: &str, q: &mut Vec<f64>, v: &mut V
             if step.cartesian.len() > 1 || !step.joints.is_empty() {
                 bail!("a step can hold one Cartesian motion and nothing else (use 'then')");
             }
-            let mut task = KinematicTask::new(m, c.marker, Vector3::from(c.target), [0.0, c.duration], Criterion::JointLimitComfort);
-            simulate(m, &mut task, q, v, &options)?
+            let mk = &m.markers[c.marker];
+            match (cart_ctrl, mk.body) {
+                ("contact", Some(body)) => {
+                    let mut contact = motus_control::ContactPoint::new(m, body, mk.offset, Vector3::from(c.target), 4.0 / c.duration.max(0.3));
+                    contact.null_space_damping = 2.0;
+                    simulate(m, &mut contact, q, v, &SimulationOptions { duration: options.duration + 1.0, ..options })?
+                }
+                _ => {
+                    let mut task = KinematicTask::new(m, c.marker, Vector3::from(c.target), [0.0, c.duration], Criterion::JointLimitComfort);
+                    simulate(m, &mut task, q, v, &options)?
+                }
+            }
         } else {
             let mut to = q.clone();
             for j in &step.joints {
                 to[m.q_index(&j.name).unwrap_or(j.coordinate)] = j.to;
             }
             let reference = Reference::MinimumJerk { from: q.clone(), to, start: 0.0, duration: step.duration };
-            let mut ct = ComputedTorque::critically_damped(m, 20.0, reference);
-            simulate(m, &mut ct, q, v, &options)?
+            if joint_ctrl == "pid" {
+                let mut data = motus_core::Data::new(m);
+                let mass = motus_core::crba(m, &mut data, q).clone();
+                // Gains scaled by each joint's inertia: ω = 20 rad/s, ζ = 1, integral for gravity.
+                let kp: Vec<f64> = (0..m.nv).map(|k| 400.0 * mass[(k, k)].max(1e-3)).collect();
+                let kd: Vec<f64> = (0..m.nv).map(|k| 40.0 * mass[(k, k)].max(1e-3)).collect();
+                let ki: Vec<f64> = kp.iter().map(|k| 2.0 * k).collect();
+                let mut pid = motus_control::Pid::new(kp, kd, ki, reference);
+                simulate(m, &mut pid, q, v, &SimulationOptions { duration: options.duration + 1.5, ..options })?
+            } else {
+                let mut ct = ComputedTorque::critically_damped(m, 20.0, reference);
+                simulate(m, &mut ct, q, v, &options)?
+            }
         };
         let skip = usize::from(!record.time.is_empty());
         for i in skip..rec.time.len() {
@@ -140,7 +170,7 @@ pub fn run(args: SayArgs) -> Result<()> {
     let mut record = Record::default();
     match &args.orders {
         Some(text) => {
-            let report = execute(&m, &table, text, &mut q, &mut v, &mut record)?;
+            let report = execute(&m, &table, text, &mut q, &mut v, &mut record, &args.controller)?;
             let finals: Vec<String> = m
                 .v_names
                 .iter()
@@ -170,7 +200,7 @@ pub fn run(args: SayArgs) -> Result<()> {
                     "" => {}
                     "quit" | "exit" => break,
                     "history" => history.iter().enumerate().for_each(|(k, h)| println!("{:3}  {h}", k + 1)),
-                    _ => match execute(&m, &table, order, &mut q, &mut v, &mut record) {
+                    _ => match execute(&m, &table, order, &mut q, &mut v, &mut record, &args.controller) {
                         Ok(report) => {
                             println!("{report}");
                             log.push_str(&format!("> {order}\n{report}\n"));

@@ -77,3 +77,21 @@ fn vocabulary_from_a_file_or_the_model_file() {
     let o = motus(&["say", "flex the hand", "--model", "builtin:arm2", "--vocabulary", "nope.toml"], d);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn controllers_can_be_chosen_and_out_of_range_targets_are_clamped() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = motus(&["say", "flex the elbow to 200 degrees", "-o", "a"], dir.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && text.contains("outside elbow_flexion's range") && text.contains("reached 150.00°"), "{text}");
+    let o = motus(&["say", "flex the elbow to 60 degrees", "--controller", "pid", "-o", "b"], dir.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    let reached: f64 = text.split("reached ").nth(1).unwrap().split('°').next().unwrap().parse().unwrap();
+    assert!((reached - 60.0).abs() < 2.0, "PID ends within 2° of its target: {text}");
+    let o = motus(&["say", "move the wrist to the position 0.3 -0.25 0.35", "--controller", "contact", "-o", "c"], dir.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    let mm: f64 = text.split(" mm from the target").next().unwrap().rsplit(", ").next().unwrap().parse().unwrap();
+    assert!(mm < 5.0, "constraint-based control ends within 5 mm: {text}");
+    let o = motus(&["say", "flex the elbow", "--controller", "magic"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -3,7 +3,9 @@
 //! constrained acceleration is the free one corrected in the mass metric,
 //! `q̈ = q̈_free + M⁻¹Jᵀλ`, `λ = (JM⁻¹Jᵀ)⁻¹(ẍ_d − J̇q̇ − J q̈_free)`, with the desired point
 //! acceleration `ẍ_d = k_p(x_g − x) − k_d ẋ`; the joint torques that produce it are
-//! `τ = Jᵀλ`, reported as the controller's output.
+//! `τ = Jᵀλ`, reported as the controller's output. On redundant arms the free directions can
+//! be held by gravity compensation and damping projected into the dynamically consistent null
+//! space (Khatib 1987), which does not change the point's motion.
 
 use crate::controller::Controller;
 use motus_core::{aba, body_jacobian, crba, forward_kinematics, jacobian_time_variation_times_v, Data, Model, ReferenceFrame};
@@ -22,6 +24,9 @@ pub struct ContactPoint {
     pub kp: f64,
     /// Damping (1/s).
     pub kd: f64,
+    /// Joint damping (N·m·s/rad) with gravity compensation in the redundant directions; 0 leaves
+    /// them free (the reported torques are then exactly `Jᵀλ`).
+    pub null_space_damping: f64,
     data: Data<f64>,
     force: Vector3<f64>,
 }
@@ -29,7 +34,7 @@ pub struct ContactPoint {
 impl ContactPoint {
     /// A critically damped contact at natural frequency `omega`.
     pub fn new(model: &Model, body: usize, point: Vector3<f64>, goal: Vector3<f64>, omega: f64) -> Self {
-        Self { body, point, goal, kp: omega * omega, kd: 2.0 * omega, data: Data::new(model), force: Vector3::zeros() }
+        Self { body, point, goal, kp: omega * omega, kd: 2.0 * omega, null_space_damping: 0.0, data: Data::new(model), force: Vector3::zeros() }
     }
 }
 
@@ -58,13 +63,23 @@ impl Controller for ContactPoint {
         let Some(minv) = mass.try_inverse() else { return };
         let desired = (self.goal - x) * self.kp - Vector3::new(xdot[0], xdot[1], xdot[2]) * self.kd;
         let rhs = DVector::from_column_slice(desired.as_slice()) - DVector::from_column_slice(point_bias.as_slice()) - &jac * free;
-        // Pseudo-inverse: directions the point cannot move in (a planar arm's normal) carry no force.
-        let lambda = match (&jac * &minv * jac.transpose()).pseudo_inverse(1e-10) {
-            Ok(s) => s * rhs,
-            Err(_) => return,
-        };
+        // Singular values below 1e-4 of the largest (a straight arm cannot move along itself)
+        // carry no force.
+        let s = &jac * &minv * jac.transpose();
+        let Ok(lambda_matrix) = s.clone().pseudo_inverse(1e-4 * s.norm()) else { return };
+        let lambda = &lambda_matrix * rhs;
         self.force = Vector3::new(lambda[0], lambda[1], lambda[2]);
-        tau.copy_from_slice((jac.transpose() * lambda).as_slice());
+        let mut out = jac.transpose() * &lambda;
+        if self.null_space_damping > 0.0 {
+            // Redundant directions: gravity compensation and damping through the dynamically
+            // consistent null-space projector Nᵀ = I − Jᵀ Λ J M⁻¹, which leaves the point's
+            // acceleration unchanged (J M⁻¹ Nᵀ = 0).
+            let gravity = motus_core::generalized_gravity(model, &mut self.data, q).clone();
+            let posture = gravity - DVector::from_column_slice(v) * self.null_space_damping;
+            let projector = DMatrix::identity(n, n) - jac.transpose() * &lambda_matrix * &jac * &minv;
+            out += projector * posture;
+        }
+        tau.copy_from_slice(out.as_slice());
     }
 
     fn internals(&self) -> Vec<(String, f64)> {

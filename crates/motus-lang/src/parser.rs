@@ -129,6 +129,7 @@ impl Cursor<'_> {
 
     fn unknown(&self) -> LangError {
         match self.word() {
+            Some(w) if known_words().contains(&w) => self.error(format!("'{w}' is not expected here")),
             Some(w) => match suggestion(w) {
                 Some(s) => self.error(format!("unknown word '{w}'; did you mean '{s}'?")),
                 None => self.error(format!("unknown word '{w}'")),
@@ -338,8 +339,15 @@ impl Cursor<'_> {
     }
 }
 
+/// The longest input accepted (bytes).
+pub const MAX_INPUT: usize = 4096;
+
 /// Parses `text` into steps of clauses.
 pub fn parse(text: &str) -> Result<Sentence, LangError> {
+    if text.len() > MAX_INPUT {
+        let cut = (0..=64).rev().find(|&k| text.is_char_boundary(k)).unwrap_or(0);
+        return Err(LangError::at(&text[..cut], (0, cut), format!("the orders are {} bytes long; at most {MAX_INPUT} are read at once", text.len())));
+    }
     let tokens = tokenize(text)?;
     if tokens.is_empty() {
         return Err(LangError::at(text, (0, 0), "empty order"));

@@ -88,8 +88,17 @@ pub fn plan(model: &Model, table: &BodyTable, sentence: &Sentence, q: &[f64], te
                     let from = q[qi];
                     let fraction = amplitude.defuzzify(a);
                     let limit = if sign > 0.0 { c.range[1] } else { c.range[0] };
+                    if step.joints.iter().any(|j| j.coordinate == v) {
+                        return Err(LangError::at(text, (0, text.len()), format!("contradictory orders: {name} is moved twice in one step (use 'then' to sequence them)")));
+                    }
+                    let mut note = String::new();
                     let to = match angle {
-                        Some(x) => (*x).clamp(c.range[0], c.range[1]),
+                        Some(x) if *x < c.range[0] || *x > c.range[1] => {
+                            let clamped = (*x).clamp(c.range[0], c.range[1]);
+                            note = format!("; {:.1}° is outside {name}'s range [{:.1}°, {:.1}°], clamped", x.to_degrees(), c.range[0].to_degrees(), c.range[1].to_degrees());
+                            clamped
+                        }
+                        Some(x) => *x,
                         None => from + fraction * (limit - from),
                     };
                     let s = speed.defuzzify(s);
@@ -100,7 +109,7 @@ pub fn plan(model: &Model, table: &BodyTable, sentence: &Sentence, q: &[f64], te
                         Some(_) => "to the angle given".to_string(),
                         None => format!("{:.0} % of the way to its limit", 100.0 * fraction),
                     };
-                    let description = format!("{} of the {part}: {name} {} → {} ({how}), {duration:.2} s (peak {:.0}°/s)", movement.noun(), unit(from), unit(to), (w0 + (w1 - w0) * s));
+                    let description = format!("{} of the {part}: {name} {} → {} ({how}), {duration:.2} s (peak {:.0}°/s){note}", movement.noun(), unit(from), unit(to), (w0 + (w1 - w0) * s));
                     q[qi] = to;
                     step.duration = step.duration.max(duration);
                     step.joints.push(JointMotion { coordinate: v, name, from, to, duration, description });

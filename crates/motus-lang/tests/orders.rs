@@ -168,3 +168,91 @@ fn cartesian_targets_in_a_named_frame() {
     let text = "move the wrist to 0 0 0 in the tibia frame";
     assert!(plan(&m, &t, &parse(text).unwrap(), &q, text).unwrap_err().message.contains("no frame 'tibia'"));
 }
+
+/// A corpus of generated sentences (valid and invalid) with their expected plans or errors.
+#[test]
+fn corpus_of_sentences() {
+    let m = arm5();
+    let t = BodyTable::builtin("arm5").unwrap();
+    let q = {
+        let mut q = m.default_q();
+        q[m.q_index("elbow_flexion").unwrap()] = 0.5;
+        q[m.q_index("shoulder_flexion").unwrap()] = 0.3;
+        q
+    };
+    let orders = [
+        ("flex the elbow", "elbow_flexion", 1.0),
+        ("extend the elbow", "elbow_flexion", -1.0),
+        ("flexion of the elbow", "elbow_flexion", 1.0),
+        ("bend the elbow", "elbow_flexion", 1.0),
+        ("straighten the elbow", "elbow_flexion", -1.0),
+        ("abduct the arm", "shoulder_adduction", -1.0),
+        ("adduct the arm", "shoulder_adduction", 1.0),
+        ("raise the arm", "shoulder_flexion", 1.0),
+        ("lower the arm", "shoulder_flexion", -1.0),
+        ("flex the shoulder", "shoulder_flexion", 1.0),
+        ("rotate the arm internally", "shoulder_rotation", 1.0),
+        ("rotate the arm externally", "shoulder_rotation", -1.0),
+        ("pronate the forearm", "pronation", 1.0),
+        ("supinate the forearm", "pronation", -1.0),
+    ];
+    let amplitudes = ["slightly", "moderately", "strongly", "completely"];
+    let speeds = ["slowly", "normally", "rapidly"];
+    let mut checked = 0;
+    for (order, coordinate, sign) in orders {
+        let mut last_amp = 0.0;
+        for a in amplitudes {
+            let text = format!("{order} {a}");
+            let p = plan(&m, &t, &parse(&text).unwrap(), &q, &text).unwrap();
+            let j = &p.steps[0].joints[0];
+            assert_eq!(j.name, coordinate, "{text}");
+            let moved = (j.to - j.from) * sign;
+            assert!(moved >= 0.0, "{text}: moves in its direction");
+            assert!(moved >= last_amp - 1e-12, "{text}: larger qualifiers move farther");
+            last_amp = moved;
+            checked += 1;
+        }
+        let mut last_duration = f64::INFINITY;
+        for s in speeds {
+            let text = format!("{order} strongly {s}");
+            let p = plan(&m, &t, &parse(&text).unwrap(), &q, &text).unwrap();
+            let d = p.steps[0].duration;
+            assert!(d < last_duration || d == 0.2, "{text}: faster words give shorter motions");
+            last_duration = d;
+            checked += 1;
+        }
+    }
+    let errors = [
+        ("flx the elbow", "did you mean 'flex'"),
+        ("flex the elbw", "did you mean 'elbow'"),
+        ("abdct the arm", "did you mean 'abduct'"),
+        ("flex the elbow rapidy", "did you mean 'rapidly'"),
+        ("flex the elbow slighty", "did you mean 'slightly'"),
+        ("pronate the knee", "no pronation of the knee"),
+        ("flex the tail", "unknown word 'tail'"),
+        ("flex the", "expected a body part"),
+        ("flex the elbow to", "expected a number"),
+        ("flex the elbow to ninety degrees", "expected a number"),
+        ("move the wrist to 1 2", "expected a number"),
+        ("move the wrist 1 2 3", "expected 'to'"),
+        ("is the elbow", "expected a state"),
+        ("flex the elbow, and extend the elbow", "contradictory"),
+        ("flex and extend the elbow", "not expected here"),
+        ("flex the elbow # now", "unexpected character"),
+        ("", "empty order"),
+        ("   ", "empty order"),
+        ("rotate the arm sideways", "internally"),
+        ("move the knee to 0 0 0", "no point for the knee"),
+    ];
+    for (text, needle) in errors {
+        let err = parse(text).and_then(|s| plan(&m, &t, &s, &q, text)).unwrap_err();
+        assert!(err.message.contains(needle), "{text:?}: {}", err.message);
+        checked += 1;
+    }
+    let long = "flex the elbow, and ".repeat(300);
+    assert!(parse(&long).unwrap_err().message.contains("at most 4096"));
+    let binary = String::from_utf8_lossy(&[0xff, 0x00, 0x13, 0x80, b'f', 0xfe]).into_owned();
+    assert!(parse(&binary).is_err());
+    checked += 2;
+    assert!(checked >= 100, "{checked} sentences");
+}
