@@ -61,6 +61,17 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Exit quietly (status 141, as for SIGPIPE) when the reader of our output goes away
+    // (`motus say ... | head`), instead of reporting `print!`'s broken-pipe panic.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let message = payload.downcast_ref::<String>().map(String::as_str).or_else(|| payload.downcast_ref::<&str>().copied()).unwrap_or("");
+        if message.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default_hook(info);
+    }));
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Eval(args) => eval::run(args),
