@@ -36,6 +36,18 @@ point("HeadP", (R_Temple + L_Temple) / 2.0);
 vector("PelvisUpV", up);
 vector("RKneeV", unit((rhip - (rhip + (R_Shank_Upper - rhip) * (2.0 / 3.0))) ^ ((R_Heel + R_Midfoot_Sup) / 2.0 - (rhip + (R_Shank_Upper - rhip) * (2.0 / 3.0)))));
 
+// Degrees of freedom from three points (dot product), signed by the cross product along the
+// pelvis' lateral axis: knee flexion (0 = straight), hip flexion (thigh against the trunk line).
+let rknee = rhip + (R_Shank_Upper - rhip) * (2.0 / 3.0);
+let lknee = lhip + (L_Shank_Upper - lhip) * (2.0 / 3.0);
+let rankle = (R_Heel + R_Midfoot_Sup) / 2.0;
+let lankle = (L_Heel + L_Midfoot_Sup) / 2.0;
+let neck = (R_Acromium + L_Acromium) / 2.0;
+dof("RKneeFlexion", PI() - angle(rhip, rknee, rankle));
+dof("LKneeFlexion", PI() - angle(lhip, lknee, lankle));
+dof("RHipFlexion", signed_angle(rhip + (mid_asis - neck), rhip, rknee, lateral));
+dof("LHipFlexion", signed_angle(lhip + (mid_asis - neck), lhip, lknee, lateral));
+
 element("Pelvis", "RHipP", "LHipP");
 element("RThigh", "RHipP", "RKneeP");
 element("LThigh", "LHipP", "LKneeP");

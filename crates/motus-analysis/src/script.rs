@@ -13,7 +13,10 @@
 //! `^` (cross product), `dot`, `unit`, `norm`, `vec3(x, y, z)`, `.x .y .z`; the math library
 //! (`sin`, `cos`, `sqrt`, `abs`, …) is Rhai's. `point(name, v)` and `vector(name, v)` declare
 //! outputs, `element(name, p, q)` a rigid member between two points whose length is made
-//! constant (its mean over the trial, seed 003 figure 6's `MeanLength`).
+//! constant (its mean over the trial, seed 003 figure 6's `MeanLength`). Degrees of freedom:
+//! `angle(a, b, c)` is the angle at `b` between `a − b` and `c − b` (from the dot and cross
+//! products, in [0, π]); `signed_angle(a, b, c, axis)` takes its sign from `(a − b) × (c − b)`
+//! along `axis`; `dof(name, value)` declares one (rad).
 //!
 //! Sandbox: no file, network or module access; at most 100 000 operations per frame, call
 //! depth 32, strings of 1 000 characters and arrays of 10 000 entries; errors give the script
@@ -48,6 +51,7 @@ fn located(position: Position, message: String) -> ScriptError {
 struct Outputs {
     points: Vec<(String, Vector3<f64>)>,
     vectors: Vec<(String, Vector3<f64>)>,
+    angles: Vec<(String, f64)>,
     elements: Vec<(String, String, String)>,
     duplicate: Option<String>,
 }
@@ -74,6 +78,8 @@ pub struct Evaluation {
     pub vectors: Vec<(String, Vector3<f64>)>,
     /// Rigid elements: name and the two points.
     pub elements: Vec<(String, String, String)>,
+    /// Degrees of freedom (rad), e.g. joint angles from `angle` and `signed_angle`.
+    pub angles: Vec<(String, f64)>,
 }
 
 /// The script variable name of a marker.
@@ -109,6 +115,16 @@ impl ModelScript {
         engine.register_fn("norm", |a: V3| a.0.norm());
         engine.register_fn("unit", |a: V3| V3(a.0 / a.0.norm()));
         engine.register_fn("to_string", |a: V3| format!("[{}, {}, {}]", a.0.x, a.0.y, a.0.z));
+        engine.register_fn("angle", |a: V3, b: V3, c: V3| {
+            let (u, w) = (a.0 - b.0, c.0 - b.0);
+            u.cross(&w).norm().atan2(u.dot(&w))
+        });
+        engine.register_fn("signed_angle", |a: V3, b: V3, c: V3, axis: V3| {
+            let (u, w) = (a.0 - b.0, c.0 - b.0);
+            let cross = u.cross(&w);
+            let angle = cross.norm().atan2(u.dot(&w));
+            if cross.dot(&axis.0) < 0.0 { -angle } else { angle }
+        });
         engine.register_get("x", |a: &mut V3| a.0.x);
         engine.register_get("y", |a: &mut V3| a.0.y);
         engine.register_get("z", |a: &mut V3| a.0.z);
@@ -128,6 +144,15 @@ impl ModelScript {
         };
         engine.register_fn("point", declare(0));
         engine.register_fn("vector", declare(1));
+        let o = Arc::clone(&outputs);
+        engine.register_fn("dof", move |name: &str, value: f64| {
+            if let Ok(mut o) = o.lock() {
+                if o.angles.iter().any(|(n, _)| n == name) && o.duplicate.is_none() {
+                    o.duplicate = Some(name.to_string());
+                }
+                o.angles.push((name.to_string(), value));
+            }
+        });
         let o = Arc::clone(&outputs);
         engine.register_fn("element", move |name: &str, p: &str, q: &str| {
             if let Ok(mut o) = o.lock() {
@@ -166,7 +191,7 @@ impl ModelScript {
                 }
             }
         }
-        Ok(Evaluation { points: o.points.clone(), vectors: o.vectors.clone(), elements: o.elements.clone() })
+        Ok(Evaluation { points: o.points.clone(), vectors: o.vectors.clone(), elements: o.elements.clone(), angles: o.angles.clone() })
     }
 }
 

@@ -93,3 +93,22 @@ fn member_lengths_report_the_raw_error() {
     let rms = (2.0 * 2.5f64.powi(2) / 4.0).sqrt();
     assert!((m.rms_percent - rms).abs() < 1e-9 && (m.max_percent - 2.5).abs() < 1e-9);
 }
+
+#[test]
+fn degrees_of_freedom_from_three_points() {
+    let s = ModelScript::compile(
+        r#"
+        dof("right", angle(vec3(1.0, 0.0, 0.0), vec3(0.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0)));
+        dof("plus", signed_angle(vec3(1.0, 0.0, 0.0), vec3(0.0, 0.0, 0.0), vec3(1.0, 1.0, 0.0), vec3(0.0, 0.0, 1.0)));
+        dof("minus", signed_angle(vec3(1.0, 0.0, 0.0), vec3(0.0, 0.0, 0.0), vec3(1.0, 1.0, 0.0), vec3(0.0, 0.0, -1.0)));
+        dof("straight", angle(LHipP, LKneeP, LKneeP + (LKneeP - LHipP)));
+        "#,
+    )
+    .unwrap();
+    let e = s.evaluate(&primary()).unwrap();
+    let a: Vec<f64> = e.angles.iter().map(|(_, x)| *x).collect();
+    let q = std::f64::consts::FRAC_PI_4;
+    assert!((a[0] - 2.0 * q).abs() < 1e-15 && (a[1] - q).abs() < 1e-15 && (a[2] + q).abs() < 1e-15 && (a[3] - 4.0 * q).abs() < 1e-7, "{a:?}");
+    let err = ModelScript::compile("dof(\"k\", 1.0);\ndof(\"k\", 2.0);\n").unwrap().evaluate(&primary()).unwrap_err();
+    assert!(err.message.contains("defined twice"));
+}

@@ -83,18 +83,21 @@ pub fn run(args: CompammArgs) -> Result<()> {
     let point_names: Vec<String> = names.iter().cloned().chain(first.points.iter().map(|(n, _)| n.clone())).collect();
     let mut points = Table::new(args.points.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), point_names.iter().flat_map(|n| ["x", "y", "z"].map(|a| format!("{n}.{a}"))).collect());
     points.metadata = vec![("Units".into(), "m".into())];
+    let mut angles = Table::new("degrees of freedom", first.angles.iter().map(|(n, _)| n.clone()).collect());
+    angles.in_degrees = Some(true);
     let mut vectors = Table::new("derived vectors", first.vectors.iter().flat_map(|(n, _)| ["x", "y", "z"].map(|a| format!("{n}.{a}"))).collect());
     let mut lengths: Vec<(String, Vec<f64>)> = first.elements.iter().map(|(n, _, _)| (n.clone(), vec![])).collect();
     for (r, (primary, e)) in frames.iter().enumerate() {
         let find = |name: &str| -> Option<Vector3<f64>> {
             e.points.iter().find(|(n, _)| n == name).map(|(_, p)| *p).or_else(|| primary.iter().find(|(n, _)| n == name || motus_analysis::script::identifier(n) == name).map(|(_, p)| *p))
         };
-        if e.points.len() != first.points.len() || e.vectors.len() != first.vectors.len() || e.elements.len() != first.elements.len() {
+        if e.points.len() != first.points.len() || e.vectors.len() != first.vectors.len() || e.elements.len() != first.elements.len() || e.angles.len() != first.angles.len() {
             bail!("{}: frame {} defines different outputs than frame 1 (outputs must not depend on the data)", args.script.display(), r + 1);
         }
         let row: Vec<f64> = primary.iter().map(|(_, p)| *p).chain(e.points.iter().map(|(_, p)| *p)).flat_map(|p| [p.x, p.y, p.z]).collect();
         points.push_row(table.time[r], &row);
         vectors.push_row(table.time[r], &e.vectors.iter().flat_map(|(_, v)| [v.x, v.y, v.z]).collect::<Vec<_>>());
+        angles.push_row(table.time[r], &e.angles.iter().map(|(_, a)| a.to_degrees()).collect::<Vec<_>>());
         for (k, (_, p, q)) in e.elements.iter().enumerate() {
             let d = match (find(p), find(q)) {
                 (Some(a), Some(b)) => (a - b).norm(),
@@ -134,6 +137,9 @@ pub fn run(args: CompammArgs) -> Result<()> {
     std::fs::create_dir_all(&args.output).with_context(|| format!("creating {}", args.output.display()))?;
     write_table(&points, &args.output.join("points.trc"))?;
     write_table(&consistent, &args.output.join("points_consistent.trc"))?;
+    if angles.ncols() > 0 {
+        write_table(&angles, &args.output.join("angles.sto"))?;
+    }
     motus_io::atomic::write_atomic(&args.output.join("vectors.csv"), motus_io::table::csv_to_string(&vectors).as_bytes())?;
     let mut csv = String::from("element,length_m,rms_error_percent,max_error_percent,frames\n");
     for m in &report {
@@ -153,13 +159,14 @@ pub fn run(args: CompammArgs) -> Result<()> {
         .collect();
     motus_io::atomic::write_atomic(&args.output.join("member_lengths.svg"), svg("Member lengths: raw trajectories against the consistent model", "s", &panels, 3).as_bytes())?;
     let mut summary = vec![format!(
-        "{} on {}: {} primary points, {} derived points, {} vectors, {} elements, {} frames",
+        "{} on {}: {} primary points, {} derived points, {} vectors, {} elements, {} degrees of freedom, {} frames",
         args.script.display(),
         args.points.display(),
         names.len(),
         first.points.len(),
         first.vectors.len(),
         first.elements.len(),
+        first.angles.len(),
         table.nrows()
     )];
     for m in &report {

@@ -36,6 +36,19 @@ fn gait2354_markers_give_a_consistent_point_model() {
         assert!((length(&consistent, r, "RHipP", "RKneeP") - first).abs() < 1e-6, "the consistent thigh keeps its length");
     }
     assert!(std::fs::read_to_string(dir.path().join("summary.txt")).unwrap().contains("consistent model: 151 frames projected onto 14 rods"));
+    let angles = motus_io::table::read_table(&dir.path().join("angles.sto")).unwrap();
+    assert_eq!(angles.labels, ["RKneeFlexion", "LKneeFlexion", "RHipFlexion", "LHipFlexion"]);
+    let knee = angles.column_values(0);
+    let (lo, hi) = knee.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+    assert!(lo > -10.0 && hi < 90.0 && hi - lo > 20.0, "knee flexion over a gait cycle: {lo:.1}° to {hi:.1}°");
+    // The point model's angles follow OpenSim's IK of the same trial (OutputReference motion).
+    let ik = motus_io::table::read_table(&root.join("tests/data/opensim/subject01_walk1_ik.mot")).unwrap();
+    for (ours, theirs, sign) in [("RKneeFlexion", "knee_angle_r", -1.0), ("LKneeFlexion", "knee_angle_l", -1.0), ("RHipFlexion", "hip_flexion_r", 1.0), ("LHipFlexion", "hip_flexion_l", 1.0)] {
+        let a = motus_signal::resample_linear(&angles.time, &angles.column_values(angles.column(ours).unwrap()), &ik.time);
+        let b: Vec<f64> = ik.column_values(ik.column(theirs).unwrap()).iter().map(|x| sign * x).collect();
+        let r = motus_signal::pearson(&a, &b).unwrap().r;
+        assert!(r > 0.9, "{ours} against OpenSim's {theirs}: r = {r}");
+    }
     std::fs::write(dir.path().join("bad.rhai"), "point(\"A\", R_ASIS);\npoint(\"B\", R_ASSIS);\n").unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_motus"))
         .args(["compamm", dir.path().join("bad.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap(), "-o"])
