@@ -1,4 +1,4 @@
-//! Natural coordinates (seed 003; García de Jalón & Bayo 1994): the model's coordinates are
+//! Consistent positions on rods (seed 003 eq. 2): the coordinates are
 //! the points themselves, and rigid elements are constraints `Φₖ(q) = |pᵢ − pⱼ|² − Lₖ² = 0`
 //! with the constant lengths `Lₖ` of the consistent model.
 //!

@@ -1,0 +1,137 @@
+//! Seed 003's analysis of a measured motion: the driving values (joint angles, base position
+//! and Bryant angles) are measured on the trajectories, fitted by natural cubic splines, and
+//! drive the kinematic simulation (positions, velocities, accelerations) and the inverse
+//! dynamics at every frame.
+
+use super::dynamics::{dynamic_residual, element_states, joint_loads, ElementState, JointLoad};
+use super::mechanism::{Channel, Mechanism, MechanismSpec};
+use super::solve::{KinematicsError, Workspace};
+use motus_core::function::NaturalCubicSpline;
+use nalgebra::Vector3;
+
+/// Why the analysis stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    /// A driving channel is measured at too few frames.
+    #[error("driving value '{0}' is measured at {1} frames; at least 4 are needed")]
+    TooFewFrames(String, usize),
+    /// A frame failed.
+    #[error("frame {frame} (t = {time} s): {source}")]
+    Frame {
+        /// Frame number (1-based).
+        frame: usize,
+        /// Its time (s).
+        time: f64,
+        /// What failed.
+        source: KinematicsError,
+    },
+}
+
+/// Results per frame.
+#[derive(Debug, Clone, Default)]
+pub struct Analysis {
+    /// Times (s).
+    pub times: Vec<f64>,
+    /// Driving values from the splines (rad, m), per frame.
+    pub channels: Vec<Vec<f64>>,
+    /// Positions, velocities and accelerations of the coordinates, per frame.
+    pub q: Vec<Vec<f64>>,
+    /// Velocities.
+    pub qd: Vec<Vec<f64>>,
+    /// Accelerations.
+    pub qdd: Vec<Vec<f64>>,
+    /// Joint torques at the angle channels (N·m), per frame.
+    pub efforts: Vec<Vec<f64>>,
+    /// External (ground) reaction on the base from its drivers: force (N) and moment about the
+    /// origin (N·m), per frame.
+    pub ground: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// Element states per frame.
+    pub elements: Vec<Vec<ElementState>>,
+    /// Joint loads per frame.
+    pub joints: Vec<Vec<JointLoad>>,
+    /// Newton-Raphson iterations over all frames.
+    pub iterations: usize,
+}
+
+fn unwrap(values: &mut [f64]) {
+    let mut last: Option<f64> = None;
+    for v in values.iter_mut().filter(|v| v.is_finite()) {
+        if let Some(l) = last {
+            let two_pi: f64 = std::f64::consts::TAU;
+            *v -= two_pi * ((*v - l) / two_pi).round();
+        }
+        last = Some(*v);
+    }
+}
+
+/// Runs the kinematic simulation and the inverse dynamics over the measured frames of `spec`
+/// at `times`, with gravity `gravity` (m/s²); `progress` is called after each frame.
+pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], gravity: &Vector3<f64>, mut progress: impl FnMut(usize)) -> Result<Analysis, AnalysisError> {
+    let frames = times.len();
+    let measured: Vec<Vec<f64>> = (0..frames).map(|k| mech.measured_coordinates(spec, k)).collect();
+    let nc = mech.channels.len();
+    let mut values: Vec<Vec<f64>> = (0..nc).map(|_| Vec::with_capacity(frames)).collect();
+    for q in &measured {
+        let c = if q.iter().all(|x| x.is_finite()) { mech.channel_values(q) } else { vec![f64::NAN; nc] };
+        for (v, x) in values.iter_mut().zip(c) {
+            v.push(x);
+        }
+    }
+    let mut splines = vec![];
+    for (k, v) in values.iter_mut().enumerate() {
+        if matches!(mech.channels[k], Channel::Angle { .. } | Channel::BaseRotation(_)) {
+            unwrap(v);
+        }
+        let (x, y): (Vec<f64>, Vec<f64>) = times.iter().zip(v.iter()).filter(|(_, y)| y.is_finite()).map(|(t, y)| (*t, *y)).unzip();
+        if x.len() < 4 {
+            return Err(AnalysisError::TooFewFrames(channel_name(mech, k), x.len()));
+        }
+        splines.push(NaturalCubicSpline::new(x, y).map_err(|_| AnalysisError::TooFewFrames(channel_name(mech, k), 0))?);
+    }
+    let n = mech.ncoords();
+    let mut ws = Workspace::new(mech);
+    let mut out = Analysis { times: times.to_vec(), ..Default::default() };
+    let first_seen = measured.iter().position(|q| q.iter().all(|x| x.is_finite())).unwrap_or(0);
+    let mut q = measured[first_seen].clone();
+    let (mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n]);
+    let mut residual = vec![0.0; n];
+    let (mut c, mut cd, mut cdd) = (vec![0.0; nc], vec![0.0; nc], vec![0.0; nc]);
+    for (k, &t) in times.iter().enumerate() {
+        for (j, s) in splines.iter().enumerate() {
+            (c[j], cd[j], cdd[j]) = s.eval(t);
+        }
+        if k > 0 {
+            let dt = t - times[k - 1];
+            for i in 0..n {
+                q[i] += dt * qd[i] + 0.5 * dt * dt * qdd[i];
+            }
+        }
+        let failed = |source| AnalysisError::Frame { frame: k + 1, time: t, source };
+        out.iterations += ws.positions(mech, &mut q, &c).map_err(failed)?;
+        ws.velocities(&cd, &mut qd);
+        ws.accelerations(mech, &q, &qd, [&c, &cd, &cdd], &mut qdd);
+        dynamic_residual(mech, &qdd, gravity, &mut residual);
+        ws.inverse_dynamics(&residual);
+        out.efforts.push(ws.motor_efforts(mech));
+        out.ground.push(ws.constraint_wrench(mech, &q, Workspace::base_drivers(mech)));
+        let states = element_states(mech, &q, &qd, &qdd, gravity);
+        out.joints.push(joint_loads(mech, &q, &states, gravity));
+        out.elements.push(states);
+        out.channels.push(c.clone());
+        out.q.push(q.clone());
+        out.qd.push(qd.clone());
+        out.qdd.push(qdd.clone());
+        progress(k);
+    }
+    Ok(out)
+}
+
+/// The display name of channel `k`.
+pub fn channel_name(mech: &Mechanism, k: usize) -> String {
+    let base = &mech.elements[mech.base].name;
+    match &mech.channels[k] {
+        Channel::Angle { name, .. } => name.clone(),
+        Channel::BasePosition(i) => format!("{base}.{}", ["x", "y", "z"][*i]),
+        Channel::BaseRotation(i) => format!("{base}.rot{}", ["x", "y", "z"][*i]),
+    }
+}

@@ -1,0 +1,16 @@
+//! Natural coordinates (seed 003; García de Jalón & Bayo 1994): consistent point positions
+//! on rods ([`rods`]), and a full multibody mechanism of points and unit vectors with
+//! revolute, Cardan and floating joints ([`mechanism`]), its kinematic simulation and inverse
+//! dynamics with Lagrange multipliers ([`solve`], [`dynamics`]), and the whole seed 003
+//! analysis from measured trajectories ([`analysis`]).
+
+pub mod analysis;
+pub mod dynamics;
+pub mod mechanism;
+pub mod rods;
+pub mod solve;
+
+pub use dynamics::{dynamic_residual, element_states, joint_loads, ElementState, JointLoad};
+pub use mechanism::{bryant_angles, BodySpec, Channel, Dir, Element, ElementInertia, ElementSpec, Joint, JointKind, JointSpec, Mechanism, MechanismError, MechanismSpec};
+pub use rods::{consistent_positions, consistent_velocities, NaturalError, Rod};
+pub use solve::{KinematicsError, Workspace};

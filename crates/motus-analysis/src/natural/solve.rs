@@ -1,0 +1,339 @@
+//! Kinematic simulation and inverse dynamics of a [`Mechanism`] (seed 003 eqs. 1-5).
+//!
+//! With every degree of freedom driven, the constraints `φ(q, c(t)) = 0` fix the motion.
+//! - Positions: Newton-Raphson in the least-squares sense, `Φ_qᵀΦ_q Δq = −Φ_qᵀ φ` (eq. 2).
+//! - Velocities: `Φ_q q̇ = −φ_c ċ` (eq. 3 with rheonomic drivers).
+//! - Accelerations: `Φ_q q̈ = −(Φ̇_q q̇ + …) = −(ẋᵀ ∇²φ ẋ + φ_c c̈)`, `x = (q, c)` (eq. 4).
+//! - Inverse dynamics: `M q̈ + Φ_qᵀ λ = Q` (eq. 5), `λ = Φ_q (Φ_qᵀΦ_q)⁻¹ (Q − M q̈)`, the
+//!   least-norm multipliers. Redundant rigid-body equations (entities shared by elements) then
+//!   share their load, while the multipliers of the drivers, which remove independent degrees
+//!   of freedom, are unique: they are the joint torques and the base (ground) reaction.
+//!
+//! Constraint derivatives are exact, by forward-mode dual numbers (first order for `Φ_q`,
+//! second order along `ẋ` for the acceleration term). The normal matrix `Φ_qᵀΦ_q` is
+//! factored once per frame by a sparse Cholesky decomposition whose symbolic analysis
+//! (pattern, ordering) is done once per mechanism.
+
+use super::mechanism::{bryant_matrix, Channel, Constraint, Dir, Mechanism};
+use nalgebra::{DVector, Vector3};
+use num_dual::{Dual2_64, Dual64, DualNum};
+
+/// Why a frame of the kinematic simulation failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum KinematicsError {
+    /// The normal matrix is singular: some degree of freedom is not driven or not constrained.
+    #[error("singular constraint Jacobian: the mechanism has an undriven degree of freedom or a degenerate element")]
+    Singular,
+    /// Newton-Raphson did not converge.
+    #[error("the position problem did not converge (largest constraint residual {0:.3e})")]
+    NotConverged(f64),
+    /// Non-finite input.
+    #[error("non-finite coordinates or driving values")]
+    NotFinite,
+}
+
+fn dir<D: DualNum<Primitive = f64> + Copy>(m: &Mechanism, d: Dir, x: &dyn Fn(usize) -> D) -> [D; 3] {
+    let (p, o) = m.dir_blocks(d);
+    match o {
+        Some(o) => [x(p) - x(o), x(p + 1) - x(o + 1), x(p + 2) - x(o + 2)],
+        None => [x(p), x(p + 1), x(p + 2)],
+    }
+}
+
+fn dot<D: DualNum<Primitive = f64> + Copy>(a: &[D; 3], b: &[D; 3]) -> D {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross<D: DualNum<Primitive = f64> + Copy>(a: &[D; 3], b: &[D; 3]) -> [D; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+fn eval<D: DualNum<Primitive = f64> + Copy>(m: &Mechanism, c: &Constraint, x: &dyn Fn(usize) -> D, ch: &dyn Fn(usize) -> D) -> D {
+    match *c {
+        Constraint::Dot { a, b, value } => dot(&dir(m, a, x), &dir(m, b, x)) - value,
+        Constraint::Linear { target, origin, terms, comp } => {
+            let t = match origin {
+                Some(o) => x(m.point_block(target) + comp) - x(m.point_block(o) + comp),
+                None => x(m.vector_block(target) + comp),
+            };
+            terms.iter().fold(t, |acc, (d, k)| acc - dir(m, *d, x)[comp] * *k)
+        }
+        Constraint::Angle { axis, from, to, channel, scale } => {
+            let (w, f, t) = (dir(m, axis, x), dir(m, from, x), dir(m, to, x));
+            let theta = ch(channel);
+            let s = dot(&cross(&f, &t), &w);
+            let c = dot(&f, &t) - dot(&f, &w) * dot(&t, &w);
+            (theta.cos() * s - theta.sin() * c) * scale
+        }
+        Constraint::BasePosition { point, comp, channel } => x(m.point_block(point) + comp) - ch(channel + comp),
+        Constraint::BaseOrientation { dir: d, local, reference, comp, channel } => {
+            let r = bryant_matrix(ch(channel), ch(channel + 1), ch(channel + 2));
+            let mut target = D::from(0.0);
+            for (i, row) in r.iter().enumerate() {
+                target += (row[0] * local.x + row[1] * local.y + row[2] * local.z) * reference[(comp, i)];
+            }
+            dir(m, d, x)[comp] - target
+        }
+    }
+}
+
+fn pattern(m: &Mechanism, c: &Constraint) -> (Vec<usize>, Vec<usize>) {
+    let mut cols = vec![];
+    let add_dir = |d: Dir, cols: &mut Vec<usize>, comp: Option<usize>| {
+        let (p, o) = m.dir_blocks(d);
+        for b in std::iter::once(p).chain(o) {
+            match comp {
+                Some(k) => cols.push(b + k),
+                None => cols.extend(b..b + 3),
+            }
+        }
+    };
+    let channels = match *c {
+        Constraint::Dot { a, b, .. } => {
+            add_dir(a, &mut cols, None);
+            add_dir(b, &mut cols, None);
+            vec![]
+        }
+        Constraint::Linear { target, origin, terms, comp } => {
+            match origin {
+                Some(o) => cols.extend([m.point_block(target) + comp, m.point_block(o) + comp]),
+                None => cols.push(m.vector_block(target) + comp),
+            }
+            for (d, _) in terms {
+                add_dir(d, &mut cols, Some(comp));
+            }
+            vec![]
+        }
+        Constraint::Angle { axis, from, to, channel, .. } => {
+            for d in [axis, from, to] {
+                add_dir(d, &mut cols, None);
+            }
+            vec![channel]
+        }
+        Constraint::BasePosition { point, comp, channel } => {
+            cols.push(m.point_block(point) + comp);
+            vec![channel + comp]
+        }
+        Constraint::BaseOrientation { dir: d, comp, channel, .. } => {
+            add_dir(d, &mut cols, Some(comp));
+            vec![channel, channel + 1, channel + 2]
+        }
+    };
+    cols.sort_unstable();
+    cols.dedup();
+    (cols, channels)
+}
+
+/// The reusable workspace of the kinematic and dynamic problems of one mechanism.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    rows: Vec<(Vec<usize>, Vec<usize>)>,
+    /// Constraint residuals `φ`.
+    pub phi: DVector<f64>,
+    jac: Vec<Vec<f64>>,
+    jac_c: Vec<Vec<f64>>,
+    normal: Normal,
+    rhs: DVector<f64>,
+    /// Lagrange multipliers of the last inverse dynamics.
+    pub lambda: DVector<f64>,
+    work: DVector<f64>,
+}
+
+impl Workspace {
+    /// A workspace for `mech`.
+    pub fn new(mech: &Mechanism) -> Self {
+        let rows: Vec<_> = mech.constraints.iter().map(|c| pattern(mech, c)).collect();
+        let jac = rows.iter().map(|(c, _)| vec![0.0; c.len()]).collect();
+        let jac_c = rows.iter().map(|(_, c)| vec![0.0; c.len()]).collect();
+        let n = mech.ncoords();
+        let m = rows.len();
+        let normal = Normal::new(n, rows.iter().map(|(c, _)| c.as_slice()));
+        Self { rows, phi: DVector::zeros(m), jac, jac_c, normal, rhs: DVector::zeros(n), lambda: DVector::zeros(m), work: DVector::zeros(n) }
+    }
+
+    /// `φ`, `Φ_q` and `φ_c` at `(q, c)`.
+    fn assemble(&mut self, mech: &Mechanism, q: &[f64], c: &[f64]) {
+        for (k, con) in mech.constraints.iter().enumerate() {
+            let (cols, chans) = &self.rows[k];
+            self.phi[k] = eval(mech, con, &|i| q[i], &|j| c[j]);
+            for (slot, &i) in cols.iter().enumerate() {
+                let x = |j: usize| if j == i { Dual64::new(q[j], 1.0) } else { Dual64::from(q[j]) };
+                self.jac[k][slot] = eval(mech, con, &x, &|j| Dual64::from(c[j])).eps;
+            }
+            for (slot, &ch) in chans.iter().enumerate() {
+                let y = |j: usize| if j == ch { Dual64::new(c[j], 1.0) } else { Dual64::from(c[j]) };
+                self.jac_c[k][slot] = eval(mech, con, &|j| Dual64::from(q[j]), &y).eps;
+            }
+        }
+    }
+
+    fn factor(&mut self) -> Result<(), KinematicsError> {
+        self.normal.assemble(self.rows.iter().map(|(c, _)| c.as_slice()).zip(&self.jac));
+        self.normal.factor().then_some(()).ok_or(KinematicsError::Singular)
+    }
+
+    /// `rhs ← Φ_qᵀ v`.
+    fn jac_t_times(&mut self, v: &DVector<f64>) {
+        self.rhs.fill(0.0);
+        for (k, (cols, _)) in self.rows.iter().enumerate() {
+            for (slot, &i) in cols.iter().enumerate() {
+                self.rhs[i] += self.jac[k][slot] * v[k];
+            }
+        }
+    }
+
+    /// Solves the position problem at driving values `c`, starting from `q` (updated in
+    /// place); returns the iterations used. The Jacobian stays factored for
+    /// [`Self::velocities`], [`Self::accelerations`] and [`Self::inverse_dynamics`].
+    pub fn positions(&mut self, mech: &Mechanism, q: &mut [f64], c: &[f64]) -> Result<usize, KinematicsError> {
+        if !q.iter().chain(c).all(|x| x.is_finite()) {
+            return Err(KinematicsError::NotFinite);
+        }
+        for it in 1..=50 {
+            self.assemble(mech, q, c);
+            self.factor()?;
+            let phi = self.phi.clone_owned();
+            self.jac_t_times(&phi);
+            self.normal.solve(&mut self.rhs);
+            for (x, d) in q.iter_mut().zip(self.rhs.iter()) {
+                *x -= d;
+            }
+            if self.rhs.amax() < 1e-12 {
+                self.assemble(mech, q, c);
+                self.factor()?;
+                return Ok(it);
+            }
+            if !self.rhs.iter().all(|x| x.is_finite()) {
+                return Err(KinematicsError::NotFinite);
+            }
+        }
+        self.assemble(mech, q, c);
+        Err(KinematicsError::NotConverged(self.phi.amax()))
+    }
+
+    /// Velocities `q̇` from the channel rates `ċ` (after [`Self::positions`]).
+    pub fn velocities(&mut self, cd: &[f64], qd: &mut [f64]) {
+        let mut v = DVector::zeros(self.rows.len());
+        for (k, (_, chans)) in self.rows.iter().enumerate() {
+            v[k] = -chans.iter().zip(&self.jac_c[k]).map(|(&j, g)| g * cd[j]).sum::<f64>();
+        }
+        self.jac_t_times(&v);
+        self.normal.solve(&mut self.rhs);
+        qd.copy_from_slice(self.rhs.as_slice());
+    }
+
+    /// Accelerations `q̈` from `q̇` and the driving values `[c, ċ, c̈]` (after
+    /// [`Self::positions`]).
+    pub fn accelerations(&mut self, mech: &Mechanism, q: &[f64], qd: &[f64], drive: [&[f64]; 3], qdd: &mut [f64]) {
+        let [c, cd, cdd] = drive;
+        let mut v = DVector::zeros(self.rows.len());
+        for (k, con) in mech.constraints.iter().enumerate() {
+            let chans = &self.rows[k].1;
+            let second = if chans.is_empty() && matches!(con, Constraint::Linear { .. }) {
+                0.0
+            } else {
+                eval(mech, con, &|i| Dual2_64::new(q[i], qd[i], 0.0), &|j| Dual2_64::new(c[j], cd[j], 0.0)).v2
+            };
+            v[k] = -(second + chans.iter().zip(&self.jac_c[k]).map(|(&j, g)| g * cdd[j]).sum::<f64>());
+        }
+        self.jac_t_times(&v);
+        self.normal.solve(&mut self.rhs);
+        qdd.copy_from_slice(self.rhs.as_slice());
+    }
+
+    /// Multipliers `λ` of `M q̈ + Φ_qᵀλ = Q` for the generalized forces `residual = Q − M q̈`
+    /// (after [`Self::positions`]).
+    pub fn inverse_dynamics(&mut self, residual: &[f64]) -> &DVector<f64> {
+        self.work.copy_from_slice(residual);
+        self.normal.solve(&mut self.work);
+        for (k, (cols, _)) in self.rows.iter().enumerate() {
+            self.lambda[k] = cols.iter().zip(&self.jac[k]).map(|(&i, g)| g * self.work[i]).sum();
+        }
+        &self.lambda
+    }
+
+    /// The generalized force `−Σ λₖ ∇φₖ` of the constraints selected by `keep`, as the net
+    /// force and the net moment about the origin it exerts (a unit vector's generalized
+    /// force `f_u` contributes the moment `u × f_u`).
+    pub fn constraint_wrench(&self, mech: &Mechanism, q: &[f64], keep: impl Fn(usize) -> bool) -> (Vector3<f64>, Vector3<f64>) {
+        let mut g = vec![0.0; q.len()];
+        for (k, (cols, _)) in self.rows.iter().enumerate() {
+            if keep(k) {
+                for (slot, &i) in cols.iter().enumerate() {
+                    g[i] -= self.lambda[k] * self.jac[k][slot];
+                }
+            }
+        }
+        let np = mech.point_names.len();
+        let (mut f, mut m) = (Vector3::zeros(), Vector3::zeros());
+        for b in 0..np + mech.vector_names.len() {
+            let x = Vector3::new(q[3 * b], q[3 * b + 1], q[3 * b + 2]);
+            let gb = Vector3::new(g[3 * b], g[3 * b + 1], g[3 * b + 2]);
+            if b < np {
+                f += gb;
+            }
+            m += x.cross(&gb);
+        }
+        (f, m)
+    }
+
+    /// Indices of the constraints driving the base.
+    pub fn base_drivers(mech: &Mechanism) -> impl Fn(usize) -> bool + '_ {
+        |k| matches!(mech.constraints[k], Constraint::BasePosition { .. } | Constraint::BaseOrientation { .. })
+    }
+
+    /// The joint torque of each angle channel (N·m, the torque of the parent element on the
+    /// child about the angle's axis), from the multipliers: `τ = −λ`.
+    pub fn motor_efforts(&self, mech: &Mechanism) -> Vec<f64> {
+        let n = mech.channels.iter().filter(|c| matches!(c, Channel::Angle { .. })).count();
+        let mut out = vec![f64::NAN; n];
+        for (k, c) in mech.constraints.iter().enumerate() {
+            if let Constraint::Angle { channel, .. } = *c {
+                out[channel] = -self.lambda[k];
+            }
+        }
+        out
+    }
+}
+
+/// The normal matrix `Φ_qᵀΦ_q` with its Cholesky factor.
+#[derive(Debug, Clone)]
+struct Normal {
+    n: usize,
+    matrix: nalgebra::DMatrix<f64>,
+    factor: Option<nalgebra::Cholesky<f64, nalgebra::Dyn>>,
+}
+
+impl Normal {
+    fn new<'a>(n: usize, _rows: impl Iterator<Item = &'a [usize]>) -> Self {
+        Self { n, matrix: nalgebra::DMatrix::zeros(n, n), factor: None }
+    }
+
+    fn assemble<'a>(&mut self, rows: impl Iterator<Item = (&'a [usize], &'a Vec<f64>)>) {
+        self.matrix.fill(0.0);
+        for (cols, vals) in rows {
+            for (a, &i) in cols.iter().enumerate() {
+                for (b, &j) in cols.iter().enumerate() {
+                    self.matrix[(i, j)] += vals[a] * vals[b];
+                }
+            }
+        }
+    }
+
+    /// Factors the matrix; a pivot below `1e-12` of the largest diagonal entry means a
+    /// rank-deficient Jacobian.
+    fn factor(&mut self) -> bool {
+        let largest = (0..self.n).map(|i| self.matrix[(i, i)]).fold(0.0f64, f64::max);
+        self.factor = nalgebra::Cholesky::new(self.matrix.clone());
+        match &self.factor {
+            Some(f) => (0..self.n).all(|i| f.l_dirty()[(i, i)].powi(2) > 1e-12 * largest),
+            None => false,
+        }
+    }
+
+    fn solve(&self, b: &mut DVector<f64>) {
+        if let Some(f) = &self.factor {
+            f.solve_mut(b);
+        }
+    }
+}
