@@ -62,3 +62,65 @@ element("LUpperArm", "L_Acromium", "L_Elbow");
 element("RForearm", "R_Elbow", "RWristP");
 element("LForearm", "L_Elbow", "LWristP");
 element("Head", "NeckP", "HeadP");
+
+// ---------------------------------------------------------------------------------------
+// The multibody model (seed 003 figures 3-5) for the kinematic simulation and the inverse
+// dynamics: 12 rigid bodies, 21 degrees of freedom. Cardan hips (flexion about the pelvis'
+// lateral axis, then abduction about the thigh's frontal axis), revolute knees about the pelvis'
+// lateral axis as measured (the thigh and shank keep their angles to it within 2.5 degrees
+// over the trial, better than the thigh or shank marker planes), Cardan ankles (the knee axis in the shank, the foot's long axis),
+// a Cardan lumbar joint at the pelvis centroid, head and arms swinging about the shoulders'
+// line; the pelvis floats. Masses, centres of mass and radii of gyration: de Leva (1996),
+// adjustments of Zatsiorsky-Seluyanov's parameters, male; the arm is one body (upper arm,
+// forearm and hand).
+
+let trunk_lateral = unit(R_Acromium - L_Acromium);
+let rknee_axis = lateral;
+let lknee_axis = lateral;
+vector("PelvisLatV", lateral);
+vector("TrunkLatV", trunk_lateral);
+vector("TrunkFrontV", unit(trunk_lateral ^ (neck - (R_ASIS + L_ASIS + V_Sacral) / 3.0)));
+vector("RKneeAxisV", rknee_axis);
+vector("LKneeAxisV", lknee_axis);
+vector("RThighFrontV", unit(rknee_axis ^ (rhip - rknee)));
+vector("LThighFrontV", unit(lknee_axis ^ (lhip - lknee)));
+vector("RFootV", unit(R_Toe_Tip - R_Heel));
+vector("LFootV", unit(L_Toe_Tip - L_Heel));
+
+element("Pelvis", ["PelvisP", "RHipP", "LHipP"], ["PelvisLatV"]);
+element("Trunk", ["PelvisP", "NeckP", "R_Acromium", "L_Acromium"], ["TrunkLatV", "TrunkFrontV"]);
+element("Head", ["NeckP", "HeadP", "Top_Head"], ["TrunkLatV"]);
+element("RArm", ["R_Acromium", "RWristP"], ["TrunkLatV"]);
+element("LArm", ["L_Acromium", "LWristP"], ["TrunkLatV"]);
+element("RThigh", ["RHipP", "RKneeP"], ["RThighFrontV", "RKneeAxisV"]);
+element("LThigh", ["LHipP", "LKneeP"], ["LThighFrontV", "LKneeAxisV"]);
+element("RShank", ["RKneeP", "RAnkleP"], ["RKneeAxisV"]);
+element("LShank", ["LKneeP", "LAnkleP"], ["LKneeAxisV"]);
+element("RFoot", ["RAnkleP", "R_Heel", "R_Toe_Tip"], ["RFootV"]);
+element("LFoot", ["LAnkleP", "L_Heel", "L_Toe_Tip"], ["LFootV"]);
+
+floating("Pelvis");
+cardan("Lumbar", "Pelvis", "Trunk", "PelvisP", "PelvisLatV", "TrunkFrontV");
+revolute("Neck", "Trunk", "Head", "NeckP", "TrunkLatV");
+revolute("RShoulder", "Trunk", "RArm", "R_Acromium", "TrunkLatV");
+revolute("LShoulder", "Trunk", "LArm", "L_Acromium", "TrunkLatV");
+cardan("RHip", "Pelvis", "RThigh", "RHipP", "PelvisLatV", "RThighFrontV");
+cardan("LHip", "Pelvis", "LThigh", "LHipP", "PelvisLatV", "LThighFrontV");
+revolute("RKnee", "RThigh", "RShank", "RKneeP", "RKneeAxisV");
+revolute("LKnee", "LThigh", "LShank", "LKneeP", "LKneeAxisV");
+cardan("RAnkle", "RShank", "RFoot", "RAnkleP", "RKneeAxisV", "RFootV");
+cardan("LAnkle", "LShank", "LFoot", "LAnkleP", "LKneeAxisV", "LFootV");
+
+// body(element, mass kg, centre of mass, long axis from, to, k_long, k_transverse)
+let pelvis_c = (R_ASIS + L_ASIS + V_Sacral) / 3.0;
+body("Pelvis", 0.1117 * BODY_MASS, (rhip + lhip + pelvis_c) / 3.0, lhip, rhip, 0.40, 0.40);
+body("Trunk", 0.3229 * BODY_MASS, pelvis_c + (neck - pelvis_c) * 0.50, pelvis_c, neck, 0.17, 0.32);
+body("Head", 0.0694 * BODY_MASS, (neck + Top_Head) / 2.0, neck, Top_Head, 0.26, 0.31);
+body("RArm", 0.0494 * BODY_MASS, R_Acromium + ((R_Wrist_Med + R_Wrist_Lat) / 2.0 - R_Acromium) * 0.42, R_Acromium, (R_Wrist_Med + R_Wrist_Lat) / 2.0, 0.12, 0.30);
+body("LArm", 0.0494 * BODY_MASS, L_Acromium + ((L_Wrist_Med + L_Wrist_Lat) / 2.0 - L_Acromium) * 0.42, L_Acromium, (L_Wrist_Med + L_Wrist_Lat) / 2.0, 0.12, 0.30);
+body("RThigh", 0.1416 * BODY_MASS, rhip + (rknee - rhip) * 0.4095, rhip, rknee, 0.149, 0.329);
+body("LThigh", 0.1416 * BODY_MASS, lhip + (lknee - lhip) * 0.4095, lhip, lknee, 0.149, 0.329);
+body("RShank", 0.0433 * BODY_MASS, rknee + (rankle - rknee) * 0.4459, rknee, rankle, 0.103, 0.255);
+body("LShank", 0.0433 * BODY_MASS, lknee + (lankle - lknee) * 0.4459, lknee, lankle, 0.103, 0.255);
+body("RFoot", 0.0137 * BODY_MASS, R_Heel + (R_Toe_Tip - R_Heel) * 0.4415, R_Heel, R_Toe_Tip, 0.124, 0.257);
+body("LFoot", 0.0137 * BODY_MASS, L_Heel + (L_Toe_Tip - L_Heel) * 0.4415, L_Heel, L_Toe_Tip, 0.124, 0.257);

@@ -18,6 +18,13 @@
 //! products, in [0, π]); `signed_angle(a, b, c, axis)` takes its sign from `(a − b) × (c − b)`
 //! along `axis`; `dof(name, value)` declares one (rad).
 //!
+//! The multibody mechanism (seed 003 figures 3-5): `element(name, [points], [vectors])` a
+//! rigid body (its first point is its origin); `body(name, mass, com, from, to, k_long,
+//! k_transverse)` its mass (kg), centre of mass and long axis (points, this frame) and radii of
+//! gyration as fractions of the axis length; `revolute(name, parent, child, point, axis)`,
+//! `cardan(name, parent, child, point, parent_axis, child_axis)` joints and `floating(name)`
+//! the base. `BODY_MASS` (kg) is a constant.
+//!
 //! Sandbox: no file, network or module access; at most 100 000 operations per frame, call
 //! depth 32, strings of 1 000 characters and arrays of 10 000 entries; errors give the script
 //! line and column.
@@ -53,7 +60,42 @@ struct Outputs {
     vectors: Vec<(String, Vector3<f64>)>,
     angles: Vec<(String, f64)>,
     elements: Vec<(String, String, String)>,
+    mechanism: MechanismDeclaration,
     duplicate: Option<String>,
+    invalid: Option<String>,
+}
+
+/// Mass data of a rigid body at one frame, as `body(...)` declares it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyDeclaration {
+    /// Element name.
+    pub element: String,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Centre of mass (m).
+    pub com: Vector3<f64>,
+    /// Proximal end of the long axis.
+    pub axis_from: Vector3<f64>,
+    /// Distal end of the long axis.
+    pub axis_to: Vector3<f64>,
+    /// Radius of gyration about the long axis, as a fraction of its length.
+    pub k_long: f64,
+    /// Radius of gyration about the transverse axes, as a fraction of the axis length.
+    pub k_transverse: f64,
+}
+
+/// The multibody mechanism a script declares: rigid bodies of points and vectors, joints and
+/// the floating base.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MechanismDeclaration {
+    /// Rigid bodies: name, points, vectors.
+    pub bodies: Vec<(String, Vec<String>, Vec<String>)>,
+    /// Mass data.
+    pub masses: Vec<BodyDeclaration>,
+    /// Joints: name, parent, child, point, axes (one: revolute; two: Cardan).
+    pub joints: Vec<(String, String, String, String, Vec<String>)>,
+    /// The floating element.
+    pub base: Option<String>,
 }
 
 /// A compiled model script.
@@ -80,6 +122,8 @@ pub struct Evaluation {
     pub elements: Vec<(String, String, String)>,
     /// Degrees of freedom (rad), e.g. joint angles from `angle` and `signed_angle`.
     pub angles: Vec<(String, f64)>,
+    /// The multibody mechanism, if the script declares one.
+    pub mechanism: MechanismDeclaration,
 }
 
 /// The script variable name of a marker.
@@ -159,16 +203,66 @@ impl ModelScript {
                 o.elements.push((name.to_string(), p.to_string(), q.to_string()));
             }
         });
+        let o = Arc::clone(&outputs);
+        engine.register_fn("element", move |name: &str, points: rhai::Array, vectors: rhai::Array| {
+            if let Ok(mut o) = o.lock() {
+                let names = |a: rhai::Array| -> Option<Vec<String>> { a.into_iter().map(|x| x.into_immutable_string().ok().map(|s| s.to_string())).collect() };
+                match (names(points), names(vectors)) {
+                    (Some(p), Some(v)) => {
+                        if o.mechanism.bodies.iter().any(|(n, _, _)| n == name) && o.duplicate.is_none() {
+                            o.duplicate = Some(name.to_string());
+                        }
+                        o.mechanism.bodies.push((name.to_string(), p, v));
+                    }
+                    _ => o.invalid = Some(format!("element '{name}': points and vectors are lists of names, e.g. [\"RHipP\", \"RKneeP\"]")),
+                }
+            }
+        });
+        let o = Arc::clone(&outputs);
+        engine.register_fn("body", move |name: &str, mass: f64, com: V3, from: V3, to: V3, k_long: f64, k_transverse: f64| {
+            if let Ok(mut o) = o.lock() {
+                o.mechanism.masses.push(BodyDeclaration { element: name.to_string(), mass, com: com.0, axis_from: from.0, axis_to: to.0, k_long, k_transverse });
+            }
+        });
+        let o = Arc::clone(&outputs);
+        engine.register_fn("revolute", move |name: &str, parent: &str, child: &str, point: &str, axis: &str| {
+            if let Ok(mut o) = o.lock() {
+                o.mechanism.joints.push((name.into(), parent.into(), child.into(), point.into(), vec![axis.into()]));
+            }
+        });
+        let o = Arc::clone(&outputs);
+        engine.register_fn("cardan", move |name: &str, parent: &str, child: &str, point: &str, axis_parent: &str, axis_child: &str| {
+            if let Ok(mut o) = o.lock() {
+                o.mechanism.joints.push((name.into(), parent.into(), child.into(), point.into(), vec![axis_parent.into(), axis_child.into()]));
+            }
+        });
+        let o = Arc::clone(&outputs);
+        engine.register_fn("floating", move |name: &str| {
+            if let Ok(mut o) = o.lock() {
+                if o.mechanism.base.is_some() {
+                    o.invalid = Some(format!("floating('{name}'): only one element can be the floating base"));
+                }
+                o.mechanism.base = Some(name.to_string());
+            }
+        });
         let ast = engine.compile(source).map_err(|e| located(e.position(), e.to_string()))?;
         Ok(Self { engine, ast, outputs })
     }
 
     /// Runs the script on one frame's primary points (name, position; NaN where occluded).
     pub fn evaluate(&self, primary: &[(String, Vector3<f64>)]) -> Result<Evaluation, ScriptError> {
+        self.evaluate_with(primary, &[])
+    }
+
+    /// Runs the script with extra scalar constants (e.g. `BODY_MASS`).
+    pub fn evaluate_with(&self, primary: &[(String, Vector3<f64>)], constants: &[(&str, f64)]) -> Result<Evaluation, ScriptError> {
         if let Ok(mut o) = self.outputs.lock() {
             *o = Outputs::default();
         }
         let mut scope = Scope::new();
+        for (name, x) in constants {
+            scope.push_constant(*name, *x);
+        }
         for (name, p) in primary {
             scope.push_constant(identifier(name), V3(*p));
         }
@@ -184,6 +278,9 @@ impl ModelScript {
         if let Some(name) = &o.duplicate {
             return Err(ScriptError { line: 0, column: 0, message: format!("'{name}' is defined twice") });
         }
+        if let Some(message) = &o.invalid {
+            return Err(ScriptError { line: 0, column: 0, message: message.clone() });
+        }
         for (name, p, q) in &o.elements {
             for end in [p, q] {
                 if !o.points.iter().any(|(n, _)| n == end) && !primary.iter().any(|(n, _)| n == end || identifier(n) == *end) {
@@ -191,7 +288,7 @@ impl ModelScript {
                 }
             }
         }
-        Ok(Evaluation { points: o.points.clone(), vectors: o.vectors.clone(), elements: o.elements.clone(), angles: o.angles.clone() })
+        Ok(Evaluation { points: o.points.clone(), vectors: o.vectors.clone(), elements: o.elements.clone(), angles: o.angles.clone(), mechanism: o.mechanism.clone() })
     }
 }
 

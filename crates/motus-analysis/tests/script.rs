@@ -112,3 +112,26 @@ fn degrees_of_freedom_from_three_points() {
     let err = ModelScript::compile("dof(\"k\", 1.0);\ndof(\"k\", 2.0);\n").unwrap().evaluate(&primary()).unwrap_err();
     assert!(err.message.contains("defined twice"));
 }
+
+#[test]
+fn mechanism_declarations_are_collected_and_checked() {
+    let script = ModelScript::compile(
+        "element(\"Arm\", [\"A\", \"B\"], [\"AxisV\"]);\nbody(\"Arm\", 0.05 * BODY_MASS, (LHipP + LKneeP) / 2.0, LHipP, LKneeP, 0.1, 0.3);\nfloating(\"Arm\");\nrevolute(\"Elbow\", \"Arm\", \"Forearm\", \"B\", \"AxisV\");\ncardan(\"Wrist\", \"Forearm\", \"Hand\", \"C\", \"U\", \"V\");\n",
+    )
+    .unwrap();
+    let e = script.evaluate_with(&primary(), &[("BODY_MASS", 80.0)]).unwrap();
+    let m = &e.mechanism;
+    assert_eq!(m.bodies, vec![("Arm".to_string(), vec!["A".to_string(), "B".to_string()], vec!["AxisV".to_string()])]);
+    assert!((m.masses[0].mass - 4.0).abs() < 1e-12);
+    assert_eq!(m.base.as_deref(), Some("Arm"));
+    assert_eq!(m.joints[0].4, vec!["AxisV".to_string()]);
+    assert_eq!(m.joints[1].4.len(), 2);
+    for (source, expected) in [
+        ("element(\"Arm\", [\"A\", 3], []);", "lists of names"),
+        ("floating(\"A\");\nfloating(\"B\");", "only one element"),
+        ("element(\"Arm\", [\"A\"], []);\nelement(\"Arm\", [\"B\"], []);", "defined twice"),
+    ] {
+        let err = ModelScript::compile(source).unwrap().evaluate(&primary()).unwrap_err();
+        assert!(err.message.contains(expected), "{source}: {}", err.message);
+    }
+}

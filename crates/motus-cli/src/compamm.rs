@@ -7,6 +7,7 @@ use crate::plot::{svg, Panel};
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use motus_analysis::natural::analysis::spec_from_script;
 use motus_analysis::natural::{consistent_positions, Rod};
 use motus_analysis::script::{member_length, ModelScript};
 use motus_io::table::{read_table, write_table, Table};
@@ -16,28 +17,60 @@ use std::path::PathBuf;
 
 /// Arguments of `motus compamm`.
 #[derive(Args, Debug)]
-#[command(after_long_help = "EXAMPLE:\n  motus compamm examples/compamm/gait2354_markers.rhai --points tests/data/opensim/subject01_walk1.trc\n\n\
-SCRIPT (Rhai, sandboxed; see motus_analysis::script): primary points are variables named after the\n  markers (R.ASIS -> R_ASIS); point(name, v), vector(name, v), element(name, p, q) declare outputs.\n\n\
-OUTPUT (--output): points.trc (primary and derived points, m), points_consistent.trc (projected onto\n  rods of constant length, seed 003 eq. 2), vectors.csv, member_lengths.csv\n  (length m, RMS and max error %), member_lengths.svg, summary.txt")]
+#[command(after_long_help = "EXAMPLE:\n  motus compamm examples/compamm/gait2354_markers.rhai --points tests/data/opensim/subject01_walk1.trc \\\n      --mass 72.6 --grf tests/data/opensim/subject01_walk1_grf.mot\n\n\
+SCRIPT (Rhai, sandboxed; see motus_analysis::script): primary points are variables named after the\n  markers (R.ASIS -> R_ASIS); point(name, v), vector(name, v), element(name, p, q) declare outputs.\n  A multibody model: element(name, [points], [vectors]), body(name, kg, com, from, to, k_long,\n  k_transverse), revolute(name, parent, child, point, axis), cardan(name, parent, child, point,\n  parent_axis, child_axis), floating(name); BODY_MASS is --mass.\n\n\
+OUTPUT (--output): points.trc (primary and derived points, m), points_consistent.trc (projected onto\n  rods of constant length, seed 003 eq. 2), vectors.csv, angles.sto (the script's dof() values),\n  member_lengths.csv (length m, RMS and max error %), member_lengths.svg, summary.txt.\n  With a multibody model (kinematic simulation and inverse dynamics in natural coordinates):\n  nc_angles.sto (driven angles, deg), nc_points.trc (simulated points, m), motor_efforts.sto (N·m),\n  joint_reactions.sto (N, N·m), ground_reaction.sto (N, N·m), energy.sto (J), momentum.sto;\n  with --grf: grf_comparison.csv and .svg (vertical force, r and RMS in summary.txt)")]
 pub struct CompammArgs {
     /// The model script.
-    script: PathBuf,
+    pub(crate) script: PathBuf,
     /// Measured points (.trc, .c3d markers, or a table with NAME.x/y/z columns).
     #[arg(long)]
-    points: PathBuf,
+    pub(crate) points: PathBuf,
     /// Low-pass cut-off of the two-pass Butterworth filter (Hz); 0 for none.
     #[arg(long, default_value_t = 6.0)]
-    cutoff_hz: f64,
+    pub(crate) cutoff_hz: f64,
     /// Filter order (seed 003 uses 3).
     #[arg(long, default_value_t = 3)]
-    order: usize,
+    pub(crate) order: usize,
     /// Folder for the results.
     #[arg(long, short, default_value = "compamm")]
-    output: PathBuf,
+    pub(crate) output: PathBuf,
+    /// Body mass (kg), the script's BODY_MASS.
+    #[arg(long, default_value_t = 75.0)]
+    pub(crate) mass: f64,
+    /// Gravity in the lab frame (m/s²), "x,y,z".
+    #[arg(long, default_value = "0,-9.81,0", value_parser = parse_vector)]
+    pub(crate) gravity: Vector3<f64>,
+    /// Measured ground reactions (.mot/.sto with OpenSim ExternalLoads columns, e.g.
+    /// subject01_walk1_grf.mot) to compare with the computed total external force.
+    #[arg(long)]
+    pub(crate) grf: Option<PathBuf>,
+}
+
+/// Uniform frame times when the file's times are the rounding of a constant rate (`rate`, or
+/// the mean step): rounded times make spline accelerations jitter.
+fn uniform_times(time: &[f64], rate: Option<f64>) -> Option<Vec<f64>> {
+    let n = time.len();
+    let mean_step = (time[n - 1] - time[0]) / (n - 1) as f64;
+    let step = rate.filter(|r| *r > 0.0 && (1.0 / r - mean_step).abs() < 1e-3 * mean_step).map(|r| 1.0 / r).unwrap_or(mean_step);
+    let uniform: Vec<f64> = (0..n).map(|k| time[0] + k as f64 * step).collect();
+    let off = time.iter().zip(&uniform).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    (off > 1e-9 && off < 0.05 * step).then_some(uniform)
+}
+
+fn parse_vector(s: &str) -> Result<Vector3<f64>, String> {
+    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| format!("expected three numbers \"x,y,z\": {e}"))?;
+    match v.as_slice() {
+        [x, y, z] => Ok(Vector3::new(*x, *y, *z)),
+        _ => Err(format!("expected three numbers \"x,y,z\", got {}", v.len())),
+    }
 }
 
 /// Runs `motus compamm`.
 pub fn run(args: CompammArgs) -> Result<()> {
+    if !(args.mass > 0.0 && args.mass.is_finite()) {
+        bail!("--mass must be a positive number of kg, not {}", args.mass);
+    }
     let source = std::fs::read_to_string(&args.script).with_context(|| format!("reading {}", args.script.display()))?;
     let script = ModelScript::compile(&source).map_err(|e| anyhow!("{}: {e}", args.script.display()))?;
     let mut table = if args.points.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("c3d")) {
@@ -48,6 +81,11 @@ pub fn run(args: CompammArgs) -> Result<()> {
     let names: Vec<String> = table.markers().iter().map(|s| s.to_string()).collect();
     if names.is_empty() || table.nrows() < 2 {
         bail!("{}: no marker trajectories (NAME.x, NAME.y, NAME.z columns)", args.points.display());
+    }
+    let mut notes = vec![];
+    if let Some(uniform) = uniform_times(&table.time, table.meta("DataRate").and_then(|r| r.trim().parse::<f64>().ok())) {
+        notes.push(format!("  times: the file's times are rounded; frames are taken {:.6} s apart from {} s", uniform[1] - uniform[0], uniform[0]));
+        table.time = uniform;
     }
     let mut unfiltered = vec![];
     if args.cutoff_hz > 0.0 {
@@ -74,7 +112,7 @@ pub fn run(args: CompammArgs) -> Result<()> {
     for r in 0..table.nrows() {
         let row = table.row(r);
         let primary: Vec<(String, Vector3<f64>)> = names.iter().zip(&cols).map(|(n, c)| (n.clone(), Vector3::new(row[c[0]], row[c[1]], row[c[2]]))).collect();
-        let e = script.evaluate(&primary).map_err(|e| anyhow!("{}: frame {} (t = {} s): {e}", args.script.display(), r + 1, table.time[r]))?;
+        let e = script.evaluate_with(&primary, &[("BODY_MASS", args.mass)]).map_err(|e| anyhow!("{}: frame {} (t = {} s): {e}", args.script.display(), r + 1, table.time[r]))?;
         frames.push((primary, e));
         bar.inc(1);
     }
@@ -134,6 +172,42 @@ pub fn run(args: CompammArgs) -> Result<()> {
             }
         }
     }
+    let mut summary = vec![format!(
+        "{} on {}: {} primary points, {} derived points, {} vectors, {} elements, {} degrees of freedom, {} frames",
+        args.script.display(),
+        args.points.display(),
+        names.len(),
+        first.points.len(),
+        first.vectors.len(),
+        first.elements.len(),
+        first.angles.len(),
+        table.nrows()
+    )];
+    for m in &report {
+        summary.push(format!("  {:<16} {:.4} m  RMS {:.2} %  max {:.2} %", m.name, m.length, m.rms_percent, m.max_percent));
+    }
+    summary.push(format!(
+        "  consistent model: {} frames projected onto {} rods ({:.1} Newton-Raphson iterations per frame), largest displacement {:.1} mm{}",
+        points.nrows() - skipped,
+        rods.len(),
+        iterations as f64 / (points.nrows() - skipped).max(1) as f64,
+        1e3 * largest,
+        if skipped > 0 { format!(", {skipped} frames with missing points left raw") } else { String::new() }
+    ));
+    summary.extend(notes);
+    if !unfiltered.is_empty() {
+        summary.push(format!("  not filtered (gaps): {}", unfiltered.join(", ")));
+    }
+    let mut multibody = vec![];
+    let spec = {
+        let primaries: Vec<Vec<(String, Vector3<f64>)>> = frames.iter().map(|(p, _)| p.clone()).collect();
+        let evaluations: Vec<_> = frames.iter().map(|(_, e)| e.clone()).collect();
+        spec_from_script(&primaries, &evaluations)
+    };
+    if let Some(spec) = spec {
+        let spec = spec.map_err(|e| anyhow!("{}: {e}", args.script.display()))?;
+        multibody = crate::compamm_dynamics::run(&args, &spec, &table.time, &mut summary)?;
+    }
     std::fs::create_dir_all(&args.output).with_context(|| format!("creating {}", args.output.display()))?;
     write_table(&points, &args.output.join("points.trc"))?;
     write_table(&consistent, &args.output.join("points_consistent.trc"))?;
@@ -158,31 +232,7 @@ pub fn run(args: CompammArgs) -> Result<()> {
         })
         .collect();
     motus_io::atomic::write_atomic(&args.output.join("member_lengths.svg"), svg("Member lengths: raw trajectories against the consistent model", "s", &panels, 3).as_bytes())?;
-    let mut summary = vec![format!(
-        "{} on {}: {} primary points, {} derived points, {} vectors, {} elements, {} degrees of freedom, {} frames",
-        args.script.display(),
-        args.points.display(),
-        names.len(),
-        first.points.len(),
-        first.vectors.len(),
-        first.elements.len(),
-        first.angles.len(),
-        table.nrows()
-    )];
-    for m in &report {
-        summary.push(format!("  {:<16} {:.4} m  RMS {:.2} %  max {:.2} %", m.name, m.length, m.rms_percent, m.max_percent));
-    }
-    summary.push(format!(
-        "  consistent model: {} frames projected onto {} rods ({:.1} Newton-Raphson iterations per frame), largest displacement {:.1} mm{}",
-        points.nrows() - skipped,
-        rods.len(),
-        iterations as f64 / (points.nrows() - skipped).max(1) as f64,
-        1e3 * largest,
-        if skipped > 0 { format!(", {skipped} frames with missing points left raw") } else { String::new() }
-    ));
-    if !unfiltered.is_empty() {
-        summary.push(format!("  not filtered (gaps): {}", unfiltered.join(", ")));
-    }
+    crate::compamm_dynamics::write_outputs(&args.output, &multibody)?;
     let text = summary.join("\n") + "\n";
     motus_io::atomic::write_atomic(&args.output.join("summary.txt"), text.as_bytes())?;
     print!("{text}");

@@ -3,6 +3,7 @@
 mod analyze;
 mod c3d;
 mod compamm;
+mod compamm_dynamics;
 mod eval;
 mod id;
 mod ik;

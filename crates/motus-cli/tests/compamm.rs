@@ -60,3 +60,64 @@ fn gait2354_markers_give_a_consistent_point_model() {
     assert!(err.contains("line 2") && err.contains("R_ASSIS") && err.contains("frame 1"), "{err}");
     assert!(!dir.path().join("bad_out").exists());
 }
+
+/// Seed 003 figure 9 on real data: the total external force of the inverse dynamics, driven
+/// by the markers of Gait2354 subject01_walk1 (72.6 kg, the mass of OpenSim's scaled model),
+/// against the two force plates of the trial.
+#[test]
+fn gait2354_ground_reaction_follows_the_force_plates() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
+        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap()])
+        .args(["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6", "-o"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("grf_comparison.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 151);
+    let (measured, computed): (Vec<f64>, Vec<f64>) = rows.iter().map(|r| (r[1], r[2])).unzip();
+    let r = motus_signal::pearson(&measured, &computed).unwrap().r;
+    let rms = motus_signal::rms_error(&measured, &computed);
+    assert!(r >= 0.9, "vertical ground reaction r = {r}");
+    assert!(rms < 40.0, "RMS error {rms} N");
+    let mean = computed.iter().sum::<f64>() / computed.len() as f64;
+    assert!((mean / (72.6 * 9.81) - 1.0).abs() < 0.03, "mean vertical force {mean} N against the weight");
+    assert!(dir.path().join("grf_comparison.svg").exists());
+    let summary = std::fs::read_to_string(dir.path().join("summary.txt")).unwrap();
+    assert!(summary.contains("vertical r = ") && summary.contains("21 driven degrees of freedom"), "{summary}");
+    let efforts = motus_io::table::read_table(&dir.path().join("motor_efforts.sto")).unwrap();
+    assert_eq!(efforts.ncols(), 15);
+    assert!(efforts.column("RKnee_moment").is_some() && efforts.column("LHip.1_moment").is_some());
+    let ground = motus_io::table::read_table(&dir.path().join("ground_reaction.sto")).unwrap();
+    let momentum = motus_io::table::read_table(&dir.path().join("momentum.sto")).unwrap();
+    // The ground reaction is the rate of the linear momentum plus the weight (central differences).
+    let (ly, fy) = (momentum.column_values(momentum.column("linear_y").unwrap()), ground.column_values(ground.column("ground_force_vy").unwrap()));
+    let dt = momentum.time[1] - momentum.time[0];
+    for k in (10..140).step_by(13) {
+        let rate = (ly[k + 1] - ly[k - 1]) / (2.0 * dt) + 72.6 * 9.81;
+        assert!((rate - fy[k]).abs() < 0.05 * fy[k], "frame {k}: dL/dt + mg = {rate} N, ground {} N", fy[k]);
+    }
+    for name in ["energy.sto", "joint_reactions.sto", "nc_angles.sto", "nc_points.trc"] {
+        assert!(motus_io::table::read_table(&dir.path().join(name)).unwrap().nrows() == 151, "{name}");
+    }
+}
+
+#[test]
+fn a_bad_joint_is_named_and_nothing_is_written() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let script = std::fs::read_to_string(root.join("examples/compamm/gait2354_markers.rhai")).unwrap().replace("revolute(\"RKnee\", \"RThigh\", \"RShank\", \"RKneeP\", \"RKneeAxisV\");", "revolute(\"RKnee\", \"RThigh\", \"RShank\", \"RAnkleP\", \"RKneeAxisV\");");
+    std::fs::write(dir.path().join("bad_joint.rhai"), script).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
+        .args(["compamm", dir.path().join("bad_joint.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap(), "-o"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("joint 'RKnee'") && err.contains("RThigh") && err.contains("RAnkleP"), "{err}");
+    assert!(!dir.path().join("out").exists(), "no partial output");
+}

@@ -4,7 +4,7 @@
 //! dynamics at every frame.
 
 use super::dynamics::{dynamic_residual, element_states, joint_loads, ElementState, JointLoad};
-use super::mechanism::{Channel, Mechanism, MechanismSpec};
+use super::mechanism::{BodySpec, Channel, ElementSpec, JointSpec, Mechanism, MechanismSpec};
 use super::solve::{KinematicsError, Workspace};
 use motus_core::function::NaturalCubicSpline;
 use nalgebra::Vector3;
@@ -134,4 +134,71 @@ pub fn channel_name(mech: &Mechanism, k: usize) -> String {
         Channel::BasePosition(i) => format!("{base}.{}", ["x", "y", "z"][*i]),
         Channel::BaseRotation(i) => format!("{base}.rot{}", ["x", "y", "z"][*i]),
     }
+}
+
+/// The mechanism a model script declares, with its entities' trajectories over the frames:
+/// `primary[k]` are frame `k`'s measured points and `evaluations[k]` the script's outputs.
+/// Primary points are named by their script identifiers (`R.ASIS` is `R_ASIS`); points and
+/// vectors on no element are left out. `None` when the script declares no floating base.
+pub fn spec_from_script(primary: &[Vec<(String, Vector3<f64>)>], evaluations: &[crate::script::Evaluation]) -> Option<Result<MechanismSpec, String>> {
+    let first = evaluations.first()?;
+    let declared = &first.mechanism;
+    let base = declared.base.clone()?;
+    Some((|| {
+        let mut points: Vec<(String, Vec<Vector3<f64>>)> = primary[0].iter().map(|(n, _)| (crate::script::identifier(n), vec![])).collect();
+        points.extend(first.points.iter().map(|(n, _)| (n.clone(), vec![])));
+        let mut vectors: Vec<(String, Vec<Vector3<f64>>)> = first.vectors.iter().map(|(n, _)| (n.clone(), vec![])).collect();
+        let mut masses: Vec<(usize, Vec<&crate::script::BodyDeclaration>)> = vec![];
+        for (k, (p, e)) in primary.iter().zip(evaluations).enumerate() {
+            if e.points.len() != first.points.len() || e.vectors.len() != first.vectors.len() || e.mechanism.masses.len() != declared.masses.len() {
+                return Err(format!("frame {} declares different points, vectors or bodies than frame 1", k + 1));
+            }
+            for (slot, x) in points.iter_mut().zip(p.iter().map(|(_, x)| *x).chain(e.points.iter().map(|(_, x)| *x))) {
+                slot.1.push(x);
+            }
+            for (slot, (_, x)) in vectors.iter_mut().zip(&e.vectors) {
+                slot.1.push(*x);
+            }
+            for (i, b) in e.mechanism.masses.iter().enumerate() {
+                if k == 0 {
+                    masses.push((i, vec![]));
+                }
+                masses[i].1.push(b);
+            }
+        }
+        let elements = declared
+            .bodies
+            .iter()
+            .map(|(name, pts, vecs)| {
+                let body = masses.iter().find(|(i, _)| declared.masses[*i].element == *name).map(|(_, per_frame)| BodySpec {
+                    mass: per_frame[0].mass,
+                    com: per_frame.iter().map(|b| b.com).collect(),
+                    axis_from: per_frame.iter().map(|b| b.axis_from).collect(),
+                    axis_to: per_frame.iter().map(|b| b.axis_to).collect(),
+                    k_long: per_frame[0].k_long,
+                    k_transverse: per_frame[0].k_transverse,
+                });
+                let ident = |n: &String| points.iter().find(|(p, _)| p == n || *p == crate::script::identifier(n)).map(|(p, _)| p.clone()).unwrap_or_else(|| n.clone());
+                ElementSpec { name: name.clone(), points: pts.iter().map(ident).collect(), vectors: vecs.clone(), body }
+            })
+            .collect();
+        if let Some(b) = declared.masses.iter().find(|b| !declared.bodies.iter().any(|(n, _, _)| *n == b.element)) {
+            return Err(format!("body('{}'): no element of that name", b.element));
+        }
+        let joints = declared
+            .joints
+            .iter()
+            .map(|(name, parent, child, point, axes)| JointSpec { name: name.clone(), elements: (parent.clone(), child.clone()), point: crate::script::identifier(point), axes: axes.clone() })
+            .map(|mut j| {
+                if let Some((p, _)) = points.iter().find(|(p, _)| *p == j.point) {
+                    j.point = p.clone();
+                }
+                j
+            })
+            .collect();
+        let elements: Vec<ElementSpec> = elements;
+        let points = points.into_iter().filter(|(n, _)| elements.iter().any(|e| e.points.contains(n))).collect();
+        let vectors = vectors.into_iter().filter(|(n, _)| elements.iter().any(|e| e.vectors.contains(n))).collect();
+        Ok(MechanismSpec { points, vectors, elements, joints, base })
+    })())
 }

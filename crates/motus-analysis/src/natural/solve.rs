@@ -22,8 +22,8 @@ use num_dual::{Dual2_64, Dual64, DualNum};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum KinematicsError {
     /// The normal matrix is singular: some degree of freedom is not driven or not constrained.
-    #[error("singular constraint Jacobian: the mechanism has an undriven degree of freedom or a degenerate element")]
-    Singular,
+    #[error("singular constraint Jacobian: the mechanism has an undriven degree of freedom or a degenerate element; free motion of {0}")]
+    Singular(String),
     /// Newton-Raphson did not converge.
     #[error("the position problem did not converge (largest constraint residual {0:.3e})")]
     NotConverged(f64),
@@ -167,9 +167,37 @@ impl Workspace {
         }
     }
 
-    fn factor(&mut self) -> Result<(), KinematicsError> {
+    fn factor(&mut self, mech: &Mechanism) -> Result<(), KinematicsError> {
         self.normal.assemble(self.rows.iter().map(|(c, _)| c.as_slice()).zip(&self.jac));
-        self.normal.factor().then_some(()).ok_or(KinematicsError::Singular)
+        if self.normal.factor() {
+            Ok(())
+        } else {
+            Err(KinematicsError::Singular(self.free_motion(mech)))
+        }
+    }
+
+    /// The entities moving most in the null space of `Φ_q` (for the error message).
+    fn free_motion(&self, mech: &Mechanism) -> String {
+        let n = mech.ncoords();
+        let mut j = nalgebra::DMatrix::zeros(self.rows.len().max(n), n);
+        for (k, (cols, _)) in self.rows.iter().enumerate() {
+            for (slot, &i) in cols.iter().enumerate() {
+                j[(k, i)] = self.jac[k][slot];
+            }
+        }
+        let svd = j.svd(false, true);
+        let Some(vt) = svd.v_t else { return "unknown entities".into() };
+        let k = svd.singular_values.imin();
+        let v = vt.row(k);
+        let np = mech.point_names.len();
+        let mut blocks: Vec<(f64, String)> = (0..n / 3)
+            .map(|b| {
+                let w = (v[3 * b].powi(2) + v[3 * b + 1].powi(2) + v[3 * b + 2].powi(2)).sqrt();
+                (w, if b < np { format!("point {}", mech.point_names[b]) } else { format!("vector {}", mech.vector_names[b - np]) })
+            })
+            .collect();
+        blocks.sort_by(|a, b| b.0.total_cmp(&a.0));
+        blocks.iter().take(4).filter(|b| b.0 > 0.05).map(|b| b.1.clone()).collect::<Vec<_>>().join(", ")
     }
 
     /// `rhs ← Φ_qᵀ v`.
@@ -191,7 +219,7 @@ impl Workspace {
         }
         for it in 1..=50 {
             self.assemble(mech, q, c);
-            self.factor()?;
+            self.factor(mech)?;
             let phi = self.phi.clone_owned();
             self.jac_t_times(&phi);
             self.normal.solve(&mut self.rhs);
@@ -200,7 +228,7 @@ impl Workspace {
             }
             if self.rhs.amax() < 1e-12 {
                 self.assemble(mech, q, c);
-                self.factor()?;
+                self.factor(mech)?;
                 return Ok(it);
             }
             if !self.rhs.iter().all(|x| x.is_finite()) {

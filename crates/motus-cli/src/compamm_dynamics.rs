@@ -1,0 +1,178 @@
+//! The multibody part of `motus compamm` (seed 003's kinematic simulation and inverse
+//! dynamics): the script's mechanism is built, driven by its measured angles, and its joint
+//! torques, joint reactions, energies, momentum and total external (ground) reaction are
+//! written; the ground reaction is compared with force plates when given.
+
+use crate::compamm::CompammArgs;
+use crate::plot::{svg, Panel};
+use anyhow::{anyhow, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use motus_analysis::natural::analysis::{analyse, channel_name, Analysis};
+use motus_analysis::natural::{Channel, Mechanism, MechanismSpec};
+use motus_io::atomic::write_atomic;
+use motus_io::table::{read_table, write_table, Table};
+use nalgebra::Vector3;
+use std::path::Path;
+
+/// A result file.
+pub enum Output {
+    /// A table (.sto or .trc by the file name).
+    Table(Table),
+    /// Text.
+    Text(String),
+}
+
+/// Writes the result files into `dir`.
+pub fn write_outputs(dir: &Path, outputs: &[(String, Output)]) -> Result<()> {
+    for (name, o) in outputs {
+        match o {
+            Output::Table(t) => write_table(t, &dir.join(name))?,
+            Output::Text(s) => write_atomic(&dir.join(name), s.as_bytes())?,
+        }
+    }
+    Ok(())
+}
+
+/// Builds the mechanism and runs the analysis; returns the result files and appends to
+/// `summary`.
+pub fn run(args: &CompammArgs, spec: &MechanismSpec, times: &[f64], summary: &mut Vec<String>) -> Result<Vec<(String, Output)>> {
+    let script = args.script.display();
+    let mech = Mechanism::build(spec).map_err(|e| anyhow!("{script}: {e}"))?;
+    let bar = ProgressBar::new(times.len() as u64);
+    bar.set_style(ProgressStyle::with_template("kinematics and inverse dynamics {bar:30} {pos}/{len} frames {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let start = std::time::Instant::now();
+    let result = analyse(&mech, spec, times, &args.gravity, |_| bar.inc(1)).map_err(|e| anyhow!("{script}: {e}"));
+    bar.finish_and_clear();
+    let a = result?;
+    let elapsed = start.elapsed().as_secs_f64();
+    let angle_channels: Vec<usize> = (0..mech.channels.len()).filter(|&k| matches!(mech.channels[k], Channel::Angle { .. } | Channel::BaseRotation(_))).collect();
+    let mut angles = Table::new("driven angles", angle_channels.iter().map(|&k| channel_name(&mech, k)).collect());
+    angles.in_degrees = Some(true);
+    let efforts_labels: Vec<String> = mech.channels.iter().filter_map(|c| if let Channel::Angle { name, .. } = c { Some(format!("{name}_moment")) } else { None }).collect();
+    let mut efforts = Table::new("joint torques (N·m)", efforts_labels);
+    let mut ground = Table::new("total external reaction on the body: force (N), moment about the lab origin (N·m)", ["ground_force_vx", "ground_force_vy", "ground_force_vz", "ground_torque_x", "ground_torque_y", "ground_torque_z"].map(String::from).to_vec());
+    let mut reactions = Table::new(
+        "joint reactions on the child at the joint point, lab frame: force (N), moment (N·m)",
+        mech.joints.iter().flat_map(|j| ["fx", "fy", "fz", "mx", "my", "mz"].map(|c| format!("{}_on_{}_{c}", j.name, mech.elements[j.child].name))).collect(),
+    );
+    let mut energy = Table::new(
+        "energy (J)",
+        mech.elements.iter().flat_map(|e| [format!("{}_kinetic", e.name), format!("{}_potential", e.name)]).chain(["total_kinetic", "total_potential", "total"].map(String::from)).collect(),
+    );
+    let mut momentum = Table::new(
+        "momentum: linear (kg·m/s), angular about the centre of mass (kg·m²/s), centre of mass (m)",
+        ["linear_x", "linear_y", "linear_z", "angular_x", "angular_y", "angular_z", "com_x", "com_y", "com_z"].map(String::from).to_vec(),
+    );
+    let point_labels: Vec<String> = mech.point_names.iter().flat_map(|n| ["x", "y", "z"].map(|c| format!("{n}.{c}"))).collect();
+    let mut points = Table::new("kinematic simulation", point_labels);
+    points.metadata = vec![("Units".into(), "m".into())];
+    let total_mass: f64 = mech.elements.iter().filter_map(|e| e.inertia.as_ref().map(|i| i.mass)).sum();
+    for (k, &t) in times.iter().enumerate() {
+        angles.push_row(t, &angle_channels.iter().map(|&c| a.channels[k][c].to_degrees()).collect::<Vec<_>>());
+        efforts.push_row(t, &a.efforts[k]);
+        let (f, m) = a.ground[k];
+        ground.push_row(t, &[f.x, f.y, f.z, m.x, m.y, m.z]);
+        reactions.push_row(t, &a.joints[k].iter().flat_map(|l| [l.force.x, l.force.y, l.force.z, l.moment.x, l.moment.y, l.moment.z]).collect::<Vec<_>>());
+        let s = &a.elements[k];
+        let (kin, pot): (f64, f64) = (s.iter().map(|e| e.kinetic).sum(), s.iter().map(|e| e.potential).sum());
+        energy.push_row(t, &s.iter().flat_map(|e| [e.kinetic, e.potential]).chain([kin, pot, kin + pot]).collect::<Vec<_>>());
+        let l: Vector3<f64> = s.iter().map(|e| e.momentum).sum();
+        let h: Vector3<f64> = s.iter().map(|e| e.angular_momentum).sum();
+        let com: Vector3<f64> = s.iter().map(|e| e.first).sum::<Vector3<f64>>() / total_mass.max(1e-300);
+        let hg = h - com.cross(&l);
+        momentum.push_row(t, &[l.x, l.y, l.z, hg.x, hg.y, hg.z, com.x, com.y, com.z]);
+        points.push_row(t, &a.q[k][..3 * mech.point_names.len()]);
+    }
+    let mut outputs: Vec<(String, Output)> = [("nc_angles.sto", angles), ("motor_efforts.sto", efforts), ("ground_reaction.sto", ground), ("joint_reactions.sto", reactions), ("energy.sto", energy), ("momentum.sto", momentum), ("nc_points.trc", points)]
+        .into_iter()
+        .map(|(n, t)| (n.to_string(), Output::Table(t)))
+        .collect();
+    let dofs = mech.channels.len();
+    summary.push(format!(
+        "  multibody: {} elements, {} joints, {} driven degrees of freedom, {} coordinates, {} constraint equations, {:.1} kg; {} frames in {:.3} s ({:.0} frames/s, {:.1} Newton-Raphson iterations per frame)",
+        mech.elements.len(),
+        mech.joints.len(),
+        dofs,
+        mech.ncoords(),
+        mech.nconstraints(),
+        total_mass,
+        times.len(),
+        elapsed,
+        times.len() as f64 / elapsed.max(1e-9),
+        a.iterations as f64 / times.len().max(1) as f64
+    ));
+    summary.push(format!("  restitution: measured points against the kinematic simulation, RMS {:.1} mm", 1e3 * restitution_rms(&mech, spec, &a)));
+    if let Some(grf) = &args.grf {
+        outputs.extend(compare_ground(grf, &a, &args.gravity, summary)?);
+    }
+    Ok(outputs)
+}
+
+fn restitution_rms(mech: &Mechanism, spec: &MechanismSpec, a: &Analysis) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for k in 0..a.q.len() {
+        for p in 0..spec.points.len() {
+            let m = spec.points[p].1[k];
+            if m.iter().all(|x| x.is_finite()) && mech.elements.iter().any(|e| e.points.contains(&p)) {
+                sum += (mech.point(&a.q[k], p) - m).norm_squared();
+                n += 1;
+            }
+        }
+    }
+    (sum / n.max(1) as f64).sqrt()
+}
+
+/// Vertical total of the force-plate columns (`…force_v<axis>`) against the computed
+/// external force along `−gravity`.
+fn compare_ground(path: &Path, a: &Analysis, gravity: &Vector3<f64>, summary: &mut Vec<String>) -> Result<Vec<(String, Output)>> {
+    let grf = read_table(path)?;
+    let up = -gravity.normalize();
+    let axis = (0..3).max_by(|&i, &j| up[i].abs().total_cmp(&up[j].abs())).unwrap_or(1);
+    let suffix = format!("force_v{}", ["x", "y", "z"][axis]);
+    let cols: Vec<usize> = (0..grf.ncols()).filter(|&c| grf.labels[c].ends_with(&suffix)).collect();
+    if cols.is_empty() {
+        return Err(anyhow!("{}: no ground force columns ending in '{suffix}' (OpenSim ExternalLoads names, e.g. ground_force_vy)", path.display()));
+    }
+    let measured_at = |t: f64| -> Option<f64> {
+        let k = grf.time.partition_point(|&x| x < t);
+        if k == 0 || k >= grf.nrows() {
+            return (k < grf.nrows() && (grf.time[k] - t).abs() < 1e-9).then(|| cols.iter().map(|&c| grf.row(k)[c]).sum());
+        }
+        let (t0, t1) = (grf.time[k - 1], grf.time[k]);
+        let w = (t - t0) / (t1 - t0);
+        Some(cols.iter().map(|&c| (1.0 - w) * grf.row(k - 1)[c] + w * grf.row(k)[c]).sum())
+    };
+    let sign = up[axis].signum();
+    let pairs: Vec<(f64, f64, f64)> = a.times.iter().zip(&a.ground).filter_map(|(&t, (f, _))| measured_at(t).map(|m| (t, m, sign * f[axis]))).collect();
+    if pairs.len() < 3 {
+        return Err(anyhow!("{}: its times do not overlap the markers' times", path.display()));
+    }
+    let (m, c): (Vec<f64>, Vec<f64>) = pairs.iter().map(|p| (p.1, p.2)).unzip();
+    let r = motus_signal::pearson(&m, &c).map(|x| (x.r, x.p)).unwrap_or((f64::NAN, f64::NAN));
+    let rms = motus_signal::rms_error(&m, &c);
+    let mut csv = String::from("time_s,measured_vertical_N,computed_vertical_N\n");
+    for (t, m, c) in &pairs {
+        csv.push_str(&format!("{t:.6},{m:.3},{c:.3}\n"));
+    }
+
+    let panel = Panel {
+        title: format!("vertical ground reaction: r = {:.3}, RMS {:.0} N", r.0, rms),
+        curves: vec![
+            ("force plates".into(), "#1f77b4", pairs.iter().map(|p| (p.0, p.1)).collect()),
+            ("inverse dynamics".into(), "#d62728", pairs.iter().map(|p| (p.0, p.2)).collect()),
+        ],
+    };
+    let plot = svg("Total ground reaction: force plates against the model (seed 003 figure 9)", "s", &[panel], 1);
+    let peak = |v: &[f64]| v.iter().cloned().fold(f64::MIN, f64::max);
+    summary.push(format!(
+        "  ground reaction vs {}: vertical r = {:.3} (p = {:.1e}), RMS error {:.1} N, peaks {:.0} N measured / {:.0} N computed, {} frames",
+        path.display(),
+        r.0,
+        r.1,
+        rms,
+        peak(&m),
+        peak(&c),
+        pairs.len()
+    ));
+    Ok(vec![("grf_comparison.csv".into(), Output::Text(csv)), ("grf_comparison.svg".into(), Output::Text(plot))])
+}
