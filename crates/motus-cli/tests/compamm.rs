@@ -121,3 +121,27 @@ fn a_bad_joint_is_named_and_nothing_is_written() {
     assert!(err.contains("joint 'RKnee'") && err.contains("RThigh") && err.contains("RAnkleP"), "{err}");
     assert!(!dir.path().join("out").exists(), "no partial output");
 }
+
+/// The shipped 32-element whole-body model (22 primary points, 28 revolute and 3 Cardan
+/// joints, floating pelvis) on the same trial.
+#[test]
+fn whole_body_32_element_model_runs_the_trial() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
+        .args(["compamm", root.join("examples/compamm/whole_body_32.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap()])
+        .args(["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6", "-o"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = std::fs::read_to_string(dir.path().join("summary.txt")).unwrap();
+    assert!(summary.contains("multibody: 32 elements, 31 joints, 40 driven degrees of freedom"), "{summary}");
+    let csv = std::fs::read_to_string(dir.path().join("grf_comparison.csv")).unwrap();
+    let (measured, computed): (Vec<f64>, Vec<f64>) = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>()).map(|r| (r[1], r[2])).unzip();
+    let r = motus_signal::pearson(&measured, &computed).unwrap().r;
+    assert!(r >= 0.9, "vertical ground reaction r = {r}");
+    let efforts = motus_io::table::read_table(&dir.path().join("motor_efforts.sto")).unwrap();
+    assert_eq!(efforts.ncols(), 34, "28 revolute angles and 3 Cardan pairs");
+    assert!(efforts.data.iter().all(|x| x.is_finite()));
+}

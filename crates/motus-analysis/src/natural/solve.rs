@@ -1,7 +1,8 @@
 //! Kinematic simulation and inverse dynamics of a [`Mechanism`] (seed 003 eqs. 1-5).
 //!
 //! With every degree of freedom driven, the constraints `φ(q, c(t)) = 0` fix the motion.
-//! - Positions: Newton-Raphson in the least-squares sense, `Φ_qᵀΦ_q Δq = −Φ_qᵀ φ` (eq. 2).
+//! - Positions: Newton-Raphson in the least-squares sense, `Φ_qᵀΦ_q Δq = −Φ_qᵀ φ` (eq. 2),
+//!   until the step is below 1e-10.
 //! - Velocities: `Φ_q q̇ = −φ_c ċ` (eq. 3 with rheonomic drivers).
 //! - Accelerations: `Φ_q q̈ = −(Φ̇_q q̇ + …) = −(ẋᵀ ∇²φ ẋ + φ_c c̈)`, `x = (q, c)` (eq. 4).
 //! - Inverse dynamics: `M q̈ + Φ_qᵀ λ = Q` (eq. 5), `λ = Φ_q (Φ_qᵀΦ_q)⁻¹ (Q − M q̈)`, the
@@ -9,8 +10,9 @@
 //!   share their load, while the multipliers of the drivers, which remove independent degrees
 //!   of freedom, are unique: they are the joint torques and the base (ground) reaction.
 //!
-//! Constraint derivatives are exact, by forward-mode dual numbers (first order for `Φ_q`,
-//! second order along `ẋ` for the acceleration term). The normal matrix `Φ_qᵀΦ_q` is
+//! Constraint derivatives are exact: closed forms for the dot-product and linear rows, and
+//! forward-mode dual numbers for the drivers (first order for `Φ_q`, second order along `ẋ`
+//! for the acceleration term). The normal matrix `Φ_qᵀΦ_q` is
 //! factored once per frame by a sparse Cholesky decomposition whose symbolic analysis
 //! (pattern, ordering) is done once per mechanism.
 
@@ -137,6 +139,7 @@ pub struct Workspace {
     /// Lagrange multipliers of the last inverse dynamics.
     pub lambda: DVector<f64>,
     work: DVector<f64>,
+    linear_done: bool,
 }
 
 impl Workspace {
@@ -148,7 +151,7 @@ impl Workspace {
         let n = mech.ncoords();
         let m = rows.len();
         let normal = Normal::new(n, rows.iter().map(|(c, _)| c.as_slice()));
-        Self { rows, phi: DVector::zeros(m), jac, jac_c, normal, rhs: DVector::zeros(n), lambda: DVector::zeros(m), work: DVector::zeros(n) }
+        Self { rows, phi: DVector::zeros(m), jac, jac_c, normal, rhs: DVector::zeros(n), lambda: DVector::zeros(m), work: DVector::zeros(n), linear_done: false }
     }
 
     /// `φ`, `Φ_q` and `φ_c` at `(q, c)`.
@@ -156,15 +159,41 @@ impl Workspace {
         for (k, con) in mech.constraints.iter().enumerate() {
             let (cols, chans) = &self.rows[k];
             self.phi[k] = eval(mech, con, &|i| q[i], &|j| c[j]);
-            for (slot, &i) in cols.iter().enumerate() {
-                let x = |j: usize| if j == i { Dual64::new(q[j], 1.0) } else { Dual64::from(q[j]) };
-                self.jac[k][slot] = eval(mech, con, &x, &|j| Dual64::from(c[j])).eps;
+            match *con {
+                // Linear rows have constant gradients, set once.
+                Constraint::Linear { .. } if self.linear_done => {}
+                // ∇(a·b) = bᵀ∇a + aᵀ∇b, with ∇a = ±I on the blocks of a.
+                Constraint::Dot { a, b, .. } => {
+                    let row = &mut self.jac[k];
+                    row.fill(0.0);
+                    let (va, vb) = (mech.dir_value(q, a), mech.dir_value(q, b));
+                    for (d, other) in [(a, vb), (b, va)] {
+                        let (plus, minus) = mech.dir_blocks(d);
+                        for comp in 0..3 {
+                            if let Ok(s) = cols.binary_search(&(plus + comp)) {
+                                row[s] += other[comp];
+                            }
+                            if let Some(m) = minus {
+                                if let Ok(s) = cols.binary_search(&(m + comp)) {
+                                    row[s] -= other[comp];
+                                }
+                            }
+                        }
+                    }
+                }
+                _ => {
+                    for (slot, &i) in cols.iter().enumerate() {
+                        let x = |j: usize| if j == i { Dual64::new(q[j], 1.0) } else { Dual64::from(q[j]) };
+                        self.jac[k][slot] = eval(mech, con, &x, &|j| Dual64::from(c[j])).eps;
+                    }
+                }
             }
             for (slot, &ch) in chans.iter().enumerate() {
                 let y = |j: usize| if j == ch { Dual64::new(c[j], 1.0) } else { Dual64::from(c[j]) };
                 self.jac_c[k][slot] = eval(mech, con, &|j| Dual64::from(q[j]), &y).eps;
             }
         }
+        self.linear_done = true;
     }
 
     fn factor(&mut self, mech: &Mechanism) -> Result<(), KinematicsError> {
@@ -220,15 +249,17 @@ impl Workspace {
         for it in 1..=50 {
             self.assemble(mech, q, c);
             self.factor(mech)?;
-            let phi = self.phi.clone_owned();
+            let phi = std::mem::take(&mut self.phi);
             self.jac_t_times(&phi);
+            self.phi = phi;
             self.normal.solve(&mut self.rhs);
             for (x, d) in q.iter_mut().zip(self.rhs.iter()) {
                 *x -= d;
             }
-            if self.rhs.amax() < 1e-12 {
-                self.assemble(mech, q, c);
-                self.factor(mech)?;
+            // Quadratic convergence: after a step below 1e-10 the residual is O(1e-20), and the
+            // factored Jacobian (at the previous iterate) is exact to O(1e-10) for the linear
+            // problems that follow.
+            if self.rhs.amax() < 1e-10 {
                 return Ok(it);
             }
             if !self.rhs.iter().all(|x| x.is_finite()) {
@@ -273,7 +304,9 @@ impl Workspace {
     /// (after [`Self::positions`]).
     pub fn inverse_dynamics(&mut self, residual: &[f64]) -> &DVector<f64> {
         self.work.copy_from_slice(residual);
-        self.normal.solve(&mut self.work);
+        let mut work = std::mem::take(&mut self.work);
+        self.normal.solve(&mut work);
+        self.work = work;
         for (k, (cols, _)) in self.rows.iter().enumerate() {
             self.lambda[k] = cols.iter().zip(&self.jac[k]).map(|(&i, g)| g * self.work[i]).sum();
         }
@@ -324,25 +357,88 @@ impl Workspace {
     }
 }
 
-/// The normal matrix `Φ_qᵀΦ_q` with its Cholesky factor.
+/// The normal matrix `Φ_qᵀΦ_q` in compressed columns under a fill-reducing permutation,
+/// with its sparse Cholesky factor (symbolic analysis once, numeric refactoring per frame).
 #[derive(Debug, Clone)]
 struct Normal {
-    n: usize,
-    matrix: nalgebra::DMatrix<f64>,
-    factor: Option<nalgebra::Cholesky<f64, nalgebra::Dyn>>,
+    /// `perm[i]`: the position of coordinate `i` in the factored matrix.
+    perm: Vec<usize>,
+    matrix: nalgebra_sparse::CscMatrix<f64>,
+    /// Per constraint row, the value slot of each pair of its columns (row-major).
+    slots: Vec<Vec<usize>>,
+    diagonal: Vec<usize>,
+    factor: Option<nalgebra_sparse::factorization::CscCholesky<f64>>,
+    work: nalgebra::DVector<f64>,
+}
+
+/// A minimum-degree elimination order of the graph with `adjacency` (George & Liu 1989):
+/// eliminating the node of least degree and joining its neighbours keeps the Cholesky fill low;
+/// for the tree-like graphs of mechanisms it is nearly fill-free.
+fn minimum_degree(mut adjacency: Vec<std::collections::BTreeSet<usize>>) -> Vec<usize> {
+    let n = adjacency.len();
+    let mut done = vec![false; n];
+    let mut perm = vec![0; n];
+    for step in 0..n {
+        let Some(v) = (0..n).filter(|&i| !done[i]).min_by_key(|&i| (adjacency[i].len(), i)) else { break };
+        done[v] = true;
+        perm[v] = step;
+        let neighbours: Vec<usize> = adjacency[v].iter().copied().collect();
+        for &a in &neighbours {
+            adjacency[a].remove(&v);
+            for &b in &neighbours {
+                if a != b {
+                    adjacency[a].insert(b);
+                }
+            }
+        }
+        adjacency[v].clear();
+    }
+    perm
 }
 
 impl Normal {
-    fn new<'a>(n: usize, _rows: impl Iterator<Item = &'a [usize]>) -> Self {
-        Self { n, matrix: nalgebra::DMatrix::zeros(n, n), factor: None }
+    fn new<'a>(n: usize, rows: impl Iterator<Item = &'a [usize]> + Clone) -> Self {
+        let mut adjacency = vec![std::collections::BTreeSet::new(); n];
+        for cols in rows.clone() {
+            for &i in cols {
+                for &j in cols {
+                    if i != j {
+                        adjacency[i].insert(j);
+                    }
+                }
+            }
+        }
+        let perm = minimum_degree(adjacency.clone());
+        let mut columns: Vec<Vec<usize>> = (0..n).map(|j| vec![j]).collect();
+        for (i, adj) in adjacency.iter().enumerate() {
+            for &j in adj {
+                columns[perm[j]].push(perm[i]);
+            }
+        }
+        let mut offsets = vec![0];
+        let mut indices = vec![];
+        for c in columns.iter_mut() {
+            c.sort_unstable();
+            c.dedup();
+            indices.extend_from_slice(c);
+            offsets.push(indices.len());
+        }
+        let slot = |row: usize, col: usize| offsets[col] + indices[offsets[col]..offsets[col + 1]].binary_search(&row).unwrap_or(0);
+        let slots = rows.map(|cols| cols.iter().flat_map(|&a| cols.iter().map(move |&b| (a, b))).map(|(a, b)| slot(perm[a], perm[b])).collect()).collect();
+        let diagonal = (0..n).map(|j| slot(j, j)).collect();
+        let nnz = indices.len();
+        let matrix = nalgebra_sparse::CscMatrix::try_from_csc_data(n, n, offsets, indices, vec![0.0; nnz]).unwrap_or_else(|_| nalgebra_sparse::CscMatrix::zeros(n, n));
+        Self { perm, matrix, slots, diagonal, factor: None, work: nalgebra::DVector::zeros(n) }
     }
 
     fn assemble<'a>(&mut self, rows: impl Iterator<Item = (&'a [usize], &'a Vec<f64>)>) {
-        self.matrix.fill(0.0);
-        for (cols, vals) in rows {
-            for (a, &i) in cols.iter().enumerate() {
-                for (b, &j) in cols.iter().enumerate() {
-                    self.matrix[(i, j)] += vals[a] * vals[b];
+        let values = self.matrix.values_mut();
+        values.fill(0.0);
+        for ((cols, vals), slots) in rows.zip(&self.slots) {
+            let m = cols.len();
+            for a in 0..m {
+                for b in 0..m {
+                    values[slots[a * m + b]] += vals[a] * vals[b];
                 }
             }
         }
@@ -351,17 +447,35 @@ impl Normal {
     /// Factors the matrix; a pivot below `1e-12` of the largest diagonal entry means a
     /// rank-deficient Jacobian.
     fn factor(&mut self) -> bool {
-        let largest = (0..self.n).map(|i| self.matrix[(i, i)]).fold(0.0f64, f64::max);
-        self.factor = nalgebra::Cholesky::new(self.matrix.clone());
-        match &self.factor {
-            Some(f) => (0..self.n).all(|i| f.l_dirty()[(i, i)].powi(2) > 1e-12 * largest),
-            None => false,
-        }
+        let values = self.matrix.values();
+        let largest = self.diagonal.iter().map(|&s| values[s]).fold(0.0f64, f64::max);
+        let ok = match &mut self.factor {
+            Some(f) => f.refactor(values).is_ok(),
+            None => {
+                self.factor = nalgebra_sparse::factorization::CscCholesky::factor(&self.matrix).ok();
+                self.factor.is_some()
+            }
+        };
+        let Some(f) = self.factor.as_ref().filter(|_| ok) else {
+            self.factor = None;
+            return false;
+        };
+        let l = f.l();
+        (0..l.ncols()).all(|j| {
+            let col = l.col(j);
+            col.row_indices().first() == Some(&j) && col.values()[0].powi(2) > 1e-12 * largest
+        })
     }
 
-    fn solve(&self, b: &mut DVector<f64>) {
+    fn solve(&mut self, b: &mut DVector<f64>) {
         if let Some(f) = &self.factor {
-            f.solve_mut(b);
+            for (i, &p) in self.perm.iter().enumerate() {
+                self.work[p] = b[i];
+            }
+            f.solve_mut(&mut self.work);
+            for (i, &p) in self.perm.iter().enumerate() {
+                b[i] = self.work[p];
+            }
         }
     }
 }
