@@ -9,6 +9,9 @@
 //! centred and scaled to unit RMS distance; Hartley & Zisserman 2004, §4.4), then scales it to
 //! `P₃₄ = 1`. Reconstruction stacks `(L₁ − uL₉)X + (L₂ − uL₁₀)Y + (L₃ − uL₁₁)Z = u − L₄` and the
 //! `v` row of every camera that sees the point and solves them in the least-squares sense.
+//! Interlaced video (25 Hz frames, 50 Hz fields) and cameras not synchronized to the field are
+//! handled by time stamps: each camera's image track is interpolated to the reconstruction
+//! times ([`field_times`], [`reconstruct_tracks`]).
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix3x4, Vector3, Vector4};
 
@@ -184,4 +187,66 @@ pub fn image_jacobian(cameras: &[Camera], x: &Vector3<f64>) -> DMatrix<f64> {
         }
     }
     j
+}
+
+/// The time stamps of the two fields of interlaced video frames: a frame exposed at `t`
+/// holds the first field at `t` and the second at `t + 1/(2·frame_rate)` (25 Hz frames give
+/// 50 Hz fields). Returns the field times in order.
+pub fn field_times(frame_times: &[f64], frame_rate: f64) -> Vec<f64> {
+    let half = 0.5 / frame_rate;
+    frame_times.iter().flat_map(|&t| [t, t + half]).collect()
+}
+
+/// One camera's image track of a point: time-stamped observations (`None` or NaN when
+/// unseen), e.g. one per video field.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Track {
+    /// Observation times (s), increasing.
+    pub times: Vec<f64>,
+    /// Image coordinates at those times.
+    pub image: Vec<Option<[f64; 2]>>,
+}
+
+impl Track {
+    /// The image coordinates at `t`: cubic Lagrange interpolation on the four nearest seen
+    /// samples when they span at most `max_gap` around `t` (linear on two otherwise), `None`
+    /// when `t` is not bracketed by seen samples closer than `max_gap`.
+    pub fn at(&self, t: f64, max_gap: f64) -> Option<[f64; 2]> {
+        let seen: Vec<(f64, [f64; 2])> = self.times.iter().zip(&self.image).filter_map(|(&s, o)| o.filter(|p| p.iter().all(|x| x.is_finite())).map(|p| (s, p))).collect();
+        let k = seen.partition_point(|(s, _)| *s < t);
+        if let Some((s, p)) = seen.get(k) {
+            if (*s - t).abs() < 1e-12 {
+                return Some(*p);
+            }
+        }
+        if k == 0 || k >= seen.len() || seen[k].0 - seen[k - 1].0 > max_gap {
+            return None;
+        }
+        let window: &[(f64, [f64; 2])] = if k >= 2 && k + 1 < seen.len() && seen[k + 1].0 - seen[k - 2].0 <= 3.0 * max_gap { &seen[k - 2..k + 2] } else { &seen[k - 1..k + 1] };
+        let mut out = [0.0; 2];
+        for (i, (si, pi)) in window.iter().enumerate() {
+            let w: f64 = window.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, (sj, _))| (t - sj) / (si - sj)).product();
+            out[0] += w * pi[0];
+            out[1] += w * pi[1];
+        }
+        Some(out)
+    }
+}
+
+/// Reconstructs a point at `times` from cameras whose observations carry their own time
+/// stamps (field-split interlaced frames, cameras not synchronized to the field): each
+/// camera's track is interpolated to the requested time ([`Track::at`]), then the cameras
+/// seeing it are combined by [`reconstruct`]. A time seen by fewer than two cameras gives
+/// [`DltError::TooFewCameras`].
+pub fn reconstruct_tracks(cameras: &[Camera], tracks: &[Track], times: &[f64], max_gap: f64) -> Result<Vec<Result<Reconstruction, DltError>>, DltError> {
+    if cameras.len() != tracks.len() {
+        return Err(DltError::Size(format!("{} cameras for {} tracks", cameras.len(), tracks.len())));
+    }
+    Ok(times
+        .iter()
+        .map(|&t| {
+            let image: Vec<Option<[f64; 2]>> = tracks.iter().map(|tr| tr.at(t, max_gap)).collect();
+            reconstruct(cameras, &image)
+        })
+        .collect())
 }

@@ -25,6 +25,9 @@
 //! `cardan(name, parent, child, point, parent_axis, child_axis)` joints and `floating(name)`
 //! the base. `BODY_MASS` (kg) is a constant.
 //!
+//! `unit` of a zero vector (coincident points, collinear points in a cross product) is an
+//! error at its line; occluded (NaN) points propagate as NaN.
+//!
 //! Sandbox: no file, network or module access; at most 100 000 operations per frame, call
 //! depth 32, strings of 1 000 characters and arrays of 10 000 entries; errors give the script
 //! line and column.
@@ -157,7 +160,13 @@ impl ModelScript {
         engine.register_fn("dot", |a: V3, b: V3| a.0.dot(&b.0));
         engine.register_fn("cross", |a: V3, b: V3| V3(a.0.cross(&b.0)));
         engine.register_fn("norm", |a: V3| a.0.norm());
-        engine.register_fn("unit", |a: V3| V3(a.0 / a.0.norm()));
+        engine.register_fn("unit", |a: V3| -> Result<V3, Box<EvalAltResult>> {
+            let n = a.0.norm();
+            if n < 1e-12 {
+                return Err("unit(): the vector has zero length (coincident points, or collinear points in a cross product)".into());
+            }
+            Ok(V3(a.0 / n))
+        });
         engine.register_fn("to_string", |a: V3| format!("[{}, {}, {}]", a.0.x, a.0.y, a.0.z));
         engine.register_fn("angle", |a: V3, b: V3, c: V3| {
             let (u, w) = (a.0 - b.0, c.0 - b.0);

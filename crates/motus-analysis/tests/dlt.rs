@@ -2,7 +2,7 @@
 //! without noise, the first-order covariance `σ²(JᵀJ)⁻¹` with 1-pixel noise (Monte Carlo), and
 //! clear errors for too few or coplanar calibration points and points seen by one camera.
 
-use motus_analysis::dlt::{calibrate, image_jacobian, reconstruct, Camera, DltError};
+use motus_analysis::dlt::{calibrate, field_times, image_jacobian, reconstruct, reconstruct_tracks, Camera, DltError, Track};
 use nalgebra::{Matrix3, Matrix3x4, Rotation3, Vector3};
 
 struct Rng(u64);
@@ -120,4 +120,42 @@ fn bad_calibrations_and_observations_are_reported() {
     gappy[0] = [f64::NAN, f64::NAN];
     assert!(calibrate(&frame, &gappy).is_ok(), "NaN samples are skipped");
     assert_eq!(reconstruct(&cameras(), &[Some([1.0, 2.0]), None, Some([f64::NAN, 0.0])]).err(), Some(DltError::TooFewCameras(1)));
+}
+
+/// 25 Hz interlaced cameras give 50 Hz fields; camera 2's clock is 10 ms late and camera 3
+/// misses a field. Interpolating each camera's track to common times restores the point,
+/// where pairing fields by index does not.
+#[test]
+fn field_split_frames_are_reconstructed_by_their_time_stamps() {
+    let cams = cameras();
+    let path = |t: f64| Vector3::new(0.4 * (3.0 * t).sin(), 0.3 * (2.0 * t).cos(), 0.8 + 0.1 * t);
+    let frames: Vec<f64> = (0..25).map(|k| k as f64 / 25.0).collect();
+    let offsets = [0.0, 0.010, 0.004];
+    let tracks: Vec<Track> = cams
+        .iter()
+        .zip(offsets)
+        .enumerate()
+        .map(|(c, (cam, offset))| {
+            let times: Vec<f64> = field_times(&frames, 25.0).iter().map(|t| t + offset).collect();
+            let image = times.iter().enumerate().map(|(k, &t)| if c == 2 && k == 20 { None } else { Some(cam.project(&path(t))) }).collect();
+            Track { times, image }
+        })
+        .collect();
+    assert_eq!(tracks[0].times.len(), 50);
+    assert!((tracks[0].times[1] - 0.02).abs() < 1e-15);
+    let times: Vec<f64> = (4..90).map(|k| k as f64 * 0.01).collect();
+    let out = reconstruct_tracks(&cams, &tracks, &times, 0.021).unwrap();
+    let worst = out.iter().zip(&times).map(|(r, &t)| (r.as_ref().unwrap().point - path(t)).norm()).fold(0.0, f64::max);
+    // Cubic interpolation of 20 ms samples of a motion of ~1.2 m/s: well under a millimetre.
+    assert!(worst < 3e-4, "time-stamped reconstruction error {worst} m");
+    let naive = (2..48)
+        .map(|k| {
+            let image: Vec<Option<[f64; 2]>> = tracks.iter().map(|tr| tr.image[k]).collect();
+            (reconstruct(&cams, &image).unwrap().point - path(tracks[0].times[k])).norm()
+        })
+        .fold(0.0, f64::max);
+    assert!(naive > 20.0 * worst, "pairing fields by index: {naive} m against {worst} m");
+    // Before the first field of every camera, nothing is bracketed.
+    let early = reconstruct_tracks(&cams, &tracks, &[-0.01], 0.021).unwrap();
+    assert!(matches!(early[0], Err(DltError::TooFewCameras(0))));
 }

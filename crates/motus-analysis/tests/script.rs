@@ -64,6 +64,7 @@ fn invalid_scripts_name_their_line_and_column() {
         ("element(\"thigh\", \"LHipP\", \"Nowhere\");\n", 0, "no point 'Nowhere'"),
         ("import \"fs\" as fs;\n", 1, ""),
         ("let f = open(\"/etc/passwd\");\n", 1, "open"),
+        ("let a = LHipP;\n\nvector(\"V\", unit((LHipP - LKneeP) ^ (LHipP - LKneeP) * 2.0));\n", 3, "zero length"),
     ];
     for (src, line, needle) in cases {
         let err = ModelScript::compile(src).and_then(|s| s.evaluate(&primary()).map(|_| ())).unwrap_err();

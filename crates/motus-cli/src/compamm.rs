@@ -35,6 +35,10 @@ pub struct CompammArgs {
     /// Folder for the results.
     #[arg(long, short, default_value = "compamm")]
     pub(crate) output: PathBuf,
+    /// Simulation step (s) of the kinematic simulation and inverse dynamics; the measured
+    /// frames' times when absent.
+    #[arg(long)]
+    pub(crate) step: Option<f64>,
     /// Body mass (kg), the script's BODY_MASS.
     #[arg(long, default_value_t = 75.0)]
     pub(crate) mass: f64,
@@ -68,6 +72,9 @@ fn parse_vector(s: &str) -> Result<Vector3<f64>, String> {
 
 /// Runs `motus compamm`.
 pub fn run(args: CompammArgs) -> Result<()> {
+    if let Some(h) = args.step.filter(|h| !(*h > 0.0 && h.is_finite())) {
+        bail!("--step must be a positive number of seconds, not {h}");
+    }
     if !(args.mass > 0.0 && args.mass.is_finite()) {
         bail!("--mass must be a positive number of kg, not {}", args.mass);
     }

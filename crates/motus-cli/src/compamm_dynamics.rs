@@ -38,10 +38,11 @@ pub fn write_outputs(dir: &Path, outputs: &[(String, Output)]) -> Result<()> {
 pub fn run(args: &CompammArgs, spec: &MechanismSpec, times: &[f64], summary: &mut Vec<String>) -> Result<Vec<(String, Output)>> {
     let script = args.script.display();
     let mech = Mechanism::build(spec).map_err(|e| anyhow!("{script}: {e}"))?;
-    let bar = ProgressBar::new(times.len() as u64);
+    let steps = args.step.map(|h| ((times[times.len() - 1] - times[0]) / h + 1e-9).floor() as usize + 1).unwrap_or(times.len());
+    let bar = ProgressBar::new(steps as u64);
     bar.set_style(ProgressStyle::with_template("kinematics and inverse dynamics {bar:30} {pos}/{len} frames {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
     let start = std::time::Instant::now();
-    let result = analyse(&mech, spec, times, &args.gravity, |_| bar.inc(1)).map_err(|e| anyhow!("{script}: {e}"));
+    let result = analyse(&mech, spec, times, args.step, &args.gravity, |_| bar.inc(1)).map_err(|e| anyhow!("{script}: {e}"));
     bar.finish_and_clear();
     let a = result?;
     let elapsed = start.elapsed().as_secs_f64();
@@ -67,7 +68,7 @@ pub fn run(args: &CompammArgs, spec: &MechanismSpec, times: &[f64], summary: &mu
     let mut points = Table::new("kinematic simulation", point_labels);
     points.metadata = vec![("Units".into(), "m".into())];
     let total_mass: f64 = mech.elements.iter().filter_map(|e| e.inertia.as_ref().map(|i| i.mass)).sum();
-    for (k, &t) in times.iter().enumerate() {
+    for (k, &t) in a.times.iter().enumerate() {
         angles.push_row(t, &angle_channels.iter().map(|&c| a.channels[k][c].to_degrees()).collect::<Vec<_>>());
         efforts.push_row(t, &a.efforts[k]);
         let (f, m) = a.ground[k];
@@ -89,19 +90,21 @@ pub fn run(args: &CompammArgs, spec: &MechanismSpec, times: &[f64], summary: &mu
         .collect();
     let dofs = mech.channels.len();
     summary.push(format!(
-        "  multibody: {} elements, {} joints, {} driven degrees of freedom, {} coordinates, {} constraint equations, {:.1} kg; {} frames in {:.3} s ({:.0} frames/s, {:.1} Newton-Raphson iterations per frame)",
+        "  multibody: {} elements, {} joints, {} driven degrees of freedom, {} coordinates, {} constraint equations, {:.1} kg; {} instants in {:.3} s ({:.0} instants/s, {:.1} Newton-Raphson iterations per instant)",
         mech.elements.len(),
         mech.joints.len(),
         dofs,
         mech.ncoords(),
         mech.nconstraints(),
         total_mass,
-        times.len(),
+        a.times.len(),
         elapsed,
-        times.len() as f64 / elapsed.max(1e-9),
-        a.iterations as f64 / times.len().max(1) as f64
+        a.times.len() as f64 / elapsed.max(1e-9),
+        a.iterations as f64 / a.times.len().max(1) as f64
     ));
-    summary.push(format!("  restitution: measured points against the kinematic simulation, RMS {:.1} mm", 1e3 * restitution_rms(&mech, spec, &a)));
+    if args.step.is_none() {
+        summary.push(format!("  restitution: measured points against the kinematic simulation, RMS {:.1} mm", 1e3 * restitution_rms(&mech, spec, &a)));
+    }
     if let Some(grf) = &args.grf {
         outputs.extend(compare_ground(grf, &a, &args.gravity, summary)?);
     }

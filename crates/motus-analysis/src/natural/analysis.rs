@@ -64,9 +64,11 @@ fn unwrap(values: &mut [f64]) {
     }
 }
 
-/// Runs the kinematic simulation and the inverse dynamics over the measured frames of `spec`
-/// at `times`, with gravity `gravity` (m/s²); `progress` is called after each frame.
-pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], gravity: &Vector3<f64>, mut progress: impl FnMut(usize)) -> Result<Analysis, AnalysisError> {
+/// Runs the kinematic simulation and the inverse dynamics of the measured frames of `spec`
+/// (taken at `times`) at the measured times, or every `step` seconds over them (the driving
+/// splines give values, rates and accelerations between frames), with gravity `gravity`
+/// (m/s²); `progress` is called after each simulated instant.
+pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], step: Option<f64>, gravity: &Vector3<f64>, mut progress: impl FnMut(usize)) -> Result<Analysis, AnalysisError> {
     let frames = times.len();
     let measured: Vec<Vec<f64>> = (0..frames).map(|k| mech.measured_coordinates(spec, k)).collect();
     let nc = mech.channels.len();
@@ -90,18 +92,22 @@ pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], gravity: &
     }
     let n = mech.ncoords();
     let mut ws = Workspace::new(mech);
-    let mut out = Analysis { times: times.to_vec(), ..Default::default() };
+    let simulated: Vec<f64> = match step.filter(|s| *s > 0.0 && s.is_finite()) {
+        Some(h) => (0..).map(|k| times[0] + k as f64 * h).take_while(|t| *t <= times[frames - 1] + 1e-9 * h).collect(),
+        None => times.to_vec(),
+    };
+    let mut out = Analysis { times: simulated.clone(), ..Default::default() };
     let first_seen = measured.iter().position(|q| q.iter().all(|x| x.is_finite())).unwrap_or(0);
     let mut q = measured[first_seen].clone();
     let (mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n]);
     let mut residual = vec![0.0; n];
     let (mut c, mut cd, mut cdd) = (vec![0.0; nc], vec![0.0; nc], vec![0.0; nc]);
-    for (k, &t) in times.iter().enumerate() {
+    for (k, &t) in simulated.iter().enumerate() {
         for (j, s) in splines.iter().enumerate() {
             (c[j], cd[j], cdd[j]) = s.eval(t);
         }
         if k > 0 {
-            let dt = t - times[k - 1];
+            let dt = t - simulated[k - 1];
             for i in 0..n {
                 q[i] += dt * qd[i] + 0.5 * dt * dt * qdd[i];
             }
