@@ -154,22 +154,29 @@ impl HumanBuilder {
     /// massless links between them.
     #[allow(clippy::too_many_arguments)]
     fn chain(&mut self, parent: &str, name: &str, at: Vector3<f64>, axes: &[(&str, Vector3<f64>, [f64; 2])], mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) {
-        let mut prev = parent.to_string();
-        for (k, (coord, axis, range)) in axes.iter().enumerate() {
-            let last = k + 1 == axes.len();
-            let body = if last { name.to_string() } else { format!("{name}_link{}", k + 1) };
-            let offset = if k == 0 { at } else { Vector3::zeros() };
-            self.b.bodies.push(BodySpec {
-                name: body.clone(),
-                parent: prev.clone(),
-                mass: if last { mass } else { 0.0 },
-                com: if last { com } else { Vector3::zeros() },
-                inertia_com: if last { inertia } else { Matrix3::zeros() },
-                massless: !last,
-                joint: revolute(&format!("{coord}_joint"), *axis, offset, coord, *range),
-            });
-            prev = body;
-        }
+        chain(&mut self.b, parent, name, at, axes, mass, com, inertia);
+    }
+}
+
+/// A body on a chain of revolute joints at `at` in `parent` (axes in the parent frame, one
+/// massless link between successive axes; ranges in degrees).
+#[allow(clippy::too_many_arguments)]
+fn chain(b: &mut ModelBuilder, parent: &str, name: &str, at: Vector3<f64>, axes: &[(&str, Vector3<f64>, [f64; 2])], mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) {
+    let mut prev = parent.to_string();
+    for (k, (coord, axis, range)) in axes.iter().enumerate() {
+        let last = k + 1 == axes.len();
+        let body = if last { name.to_string() } else { format!("{name}_link{}", k + 1) };
+        let offset = if k == 0 { at } else { Vector3::zeros() };
+        b.bodies.push(BodySpec {
+            name: body.clone(),
+            parent: prev.clone(),
+            mass: if last { mass } else { 0.0 },
+            com: if last { com } else { Vector3::zeros() },
+            inertia_com: if last { inertia } else { Matrix3::zeros() },
+            massless: !last,
+            joint: revolute(&format!("{coord}_joint"), *axis, offset, coord, *range),
+        });
+        prev = body;
     }
 }
 
@@ -359,19 +366,134 @@ pub fn arm5() -> Model {
     h.b.compile().expect("the built-in arm is valid")
 }
 
-/// Looks up a built-in model by name (`arm2`, `arm5`, `human40`).
+/// Sterno-clavicular joint centre in the thorax frame (m).
+const SC: Vector3<f64> = Vector3::new(0.0075, 0.0028, 0.0257);
+/// Acromio-clavicular joint centre relative to SC.
+const AC_FROM_SC: Vector3<f64> = Vector3::new(-0.02917, 0.02394, 0.11907);
+/// Glenohumeral centre relative to AC.
+const GH_FROM_AC: Vector3<f64> = Vector3::new(0.00416, -0.0337, 0.02527);
+/// The scapula mesh's trigonum spinae and angulus inferior relative to AC (m).
+const SCAPULA_LANDMARKS: [Vector3<f64>; 2] = [Vector3::new(-0.0815, -0.056, -0.0895), Vector3::new(-0.0918, -0.1248, -0.059)];
+
+/// The scapular contact points relative to AC: the landmarks projected radially onto the
+/// thorax ellipsoid at the default posture.
+fn scapula_contacts() -> [Vector3<f64>; 2] {
+    let ac = SC + AC_FROM_SC;
+    SCAPULA_LANDMARKS.map(|p| {
+        let d = ac + p - THORAX_CENTRE;
+        THORAX_CENTRE + d / d.component_div(&THORAX_RADII).norm() - ac
+    })
+}
+/// Thorax ellipsoid centre (thorax frame) and semi-axes along x, y, z (m).
+const THORAX_CENTRE: Vector3<f64> = Vector3::new(-0.0178, -0.1854, 0.0);
+const THORAX_RADII: Vector3<f64> = Vector3::new(0.0926, 0.2122, 0.1478);
+
+/// The 11-DOF right shoulder-arm of seed 000 (thorax, clavicle, scapula, humerus, forearm,
+/// hand): sterno-clavicular elevation and protraction (2), acromio-clavicular (3) and
+/// glenohumeral (3) rotations, elbow flexion, pronation and wrist flexion; the scapula glides
+/// on a thorax ellipsoid through two contact points ([`shoulder11_constraints`], seed 000
+/// appendix B). The clavicle's spin about its own axis is left out: it carries only the bone's
+/// axial inertia (2e-6 kg·m²) and makes the equations stiff.
+///
+/// Sources (derived by `tools/models/shoulder11.py` from OpenSim's Arm26 model, whose
+/// geometry is Holzbaur et al. 2005's): the thorax ellipsoid is a least-squares fit to Arm26's
+/// rib-cage mesh; SC and AC are the ends of its clavicle mesh; the contact points are the
+/// scapula mesh's trigonum spinae and angulus inferior projected radially onto the ellipsoid;
+/// GH is Arm26's shoulder; clavicle and scapula masses and inertias are their closed meshes as
+/// uniform bone (1.8 g/cm³, soft tissue left out); the humerus, the elbow centre and axis are
+/// Arm26's; Arm26's forearm-hand body is split at the wrist (on its long axis, at the radial
+/// styloid's level) with de Leva's (1996) hand mass ratio and segment, keeping the pair's mass
+/// and centre of mass (the forearm keeps Arm26's inertia scaled by its mass share). Frame: the thorax (ground), `x` forward, `y` up, `z` to the
+/// right, gravity −y. Ranges are physiological bounds chosen for simulation. Markers:
+/// `acromion`, `ts`, `ai` (scapula), `elbow`, `wrist`, `hand` (its centre of mass).
+pub fn shoulder11() -> Model {
+    let (x, y, z) = (Vector3::x(), Vector3::y(), Vector3::z());
+    let mut b = ModelBuilder::new("shoulder11");
+    b.gravity = Vector3::new(0.0, -9.81, 0.0);
+    let sym = |m: [[f64; 3]; 3]| Matrix3::new(m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2]);
+    chain(
+        &mut b,
+        "ground",
+        "clavicle",
+        SC,
+        &[("sc_elevation", -x, [-15.0, 45.0]), ("sc_protraction", y, [-30.0, 30.0])],
+        0.0361,
+        Vector3::new(-0.01224, 0.01056, 0.05404),
+        sym([[5.62e-05, 4.4e-06, 1.61e-05], [4.4e-06, 5.91e-05, -1.24e-05], [1.61e-05, -1.24e-05, 1.03e-05]]),
+    );
+    chain(
+        &mut b,
+        "clavicle",
+        "scapula",
+        AC_FROM_SC,
+        &[("ac_protraction", y, [-30.0, 30.0]), ("ac_lateral_rotation", x, [-30.0, 45.0]), ("ac_tilt", z, [-30.0, 30.0])],
+        0.1134,
+        Vector3::new(-0.04104, -0.03697, -0.02675),
+        sym([[1.889e-4, -6.95e-5, -7.59e-5], [-6.95e-5, 1.749e-4, -4.42e-5], [-7.59e-5, -4.42e-5, 2.049e-4]]),
+    );
+    chain(
+        &mut b,
+        "scapula",
+        "humerus",
+        GH_FROM_AC,
+        &[("shoulder_abduction", -x, [-30.0, 150.0]), ("shoulder_flexion", z, [-60.0, 180.0]), ("shoulder_rotation", y, [-90.0, 90.0])],
+        1.864572,
+        Vector3::new(0.0, -0.180496, 0.0),
+        Matrix3::from_diagonal(&Vector3::new(0.01481, 0.004551, 0.013193)),
+    );
+    chain(
+        &mut b,
+        "humerus",
+        "forearm",
+        Vector3::new(0.0061, -0.2904, -0.0123),
+        &[("elbow_flexion", Vector3::new(0.04940001, 0.03660001, 0.99810825).normalize(), [0.0, 130.0]), ("pronation", y, [-90.0, 90.0])],
+        1.11461,
+        Vector3::new(0.0, -0.13546, 0.0),
+        Matrix3::from_diagonal(&Vector3::new(0.0140068, 0.0011413, 0.0145742)),
+    );
+    chain(&mut b, "forearm", "hand", Vector3::new(0.0, -0.23559, 0.0), &[("wrist_flexion", z, [-70.0, 80.0])], 0.4197, Vector3::new(0.0, -0.0681, 0.0), Matrix3::from_diagonal(&Vector3::new(0.00122991, 0.00050147, 0.00082071)));
+    b.markers.push(("acromion".into(), "scapula".into(), Vector3::new(-0.01256, 0.04, 0.17) - SC - AC_FROM_SC));
+    b.markers.push(("ts".into(), "scapula".into(), scapula_contacts()[0]));
+    b.markers.push(("ai".into(), "scapula".into(), scapula_contacts()[1]));
+    b.markers.push(("elbow".into(), "forearm".into(), Vector3::zeros()));
+    b.markers.push(("wrist".into(), "hand".into(), Vector3::zeros()));
+    b.markers.push(("hand".into(), "hand".into(), Vector3::new(0.0, -0.0681, 0.0)));
+    b.compile().expect("the built-in shoulder is valid")
+}
+
+/// The scapulothoracic constraints of [`shoulder11`]: its two scapular contact points on the
+/// thorax ellipsoid (the model's default posture satisfies them).
+pub fn shoulder11_constraints(model: &Model) -> Vec<crate::constraints::Constraint> {
+    let Some(scapula) = model.body_id("scapula") else { return vec![] };
+    scapula_contacts()
+        .iter()
+        .map(|p| crate::constraints::Constraint::PointOnEllipsoid { body: scapula, point: *p, center: THORAX_CENTRE, axes: Matrix3::identity(), radii: THORAX_RADII })
+        .collect()
+}
+
+/// The constraints a built-in model carries (the shoulder's scapulothoracic contact).
+pub fn builtin_constraints(model: &Model) -> Vec<crate::constraints::Constraint> {
+    match model.name.as_str() {
+        "shoulder11" => shoulder11_constraints(model),
+        _ => vec![],
+    }
+}
+
+/// Looks up a built-in model by name (`arm2`, `arm5`, `human40`, `shoulder11`).
 pub fn builtin(name: &str) -> Option<Model> {
     match name {
         "arm2" => Some(arm2()),
         "arm5" => Some(arm5()),
         "human40" => Some(human40()),
+        "shoulder11" => Some(shoulder11()),
         _ => None,
     }
 }
 
 /// Names of the built-in models with one-line descriptions.
-pub const BUILTIN: [(&str, &str); 3] = [
+pub const BUILTIN: [(&str, &str); 4] = [
     ("arm2", "seed-002 two-segment sagittal arm (shoulder and elbow flexion), Winter's ratios, 70 kg, 1.70 m"),
     ("arm5", "seed-000 5-DOF open-chain right arm (shoulder 3, elbow, pronation; hand fixed), human40's segments"),
     ("human40", "40-DOF human: free pelvis and 34 revolute joints, de Leva (1996) segments, 75 kg, 1.75 m"),
+    ("shoulder11", "seed-000 11-DOF right shoulder-arm: clavicle 2, scapula 3 on a thorax ellipsoid, humerus 3, elbow, pronation, wrist (Arm26 geometry)"),
 ];

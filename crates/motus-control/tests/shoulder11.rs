@@ -1,0 +1,102 @@
+//! The built-in 11-DOF shoulder-arm (seed 000 §5 and appendix B): the scapula's two contact
+//! points stay on the thorax ellipsoid within 1e-8 m for 10 s under Lagrange multipliers with
+//! Baumgarte stabilization while computed torque abducts the arm, the penalty scheme
+//! approaches that solution as k grows, and energy is conserved in passive motion.
+
+use motus_control::{simulate_constrained, ComputedTorque, ConstraintSet, Controller, Enforcement, Reference, SimulationOptions};
+use motus_core::models::{shoulder11, shoulder11_constraints};
+use motus_core::{kinetic_energy, potential_energy, Data, Integrator, Model};
+use nalgebra::DMatrix;
+
+struct Passive;
+
+impl Controller for Passive {
+    fn torques(&mut self, _: &Model, _: f64, _: &[f64], _: &[f64], tau: &mut [f64]) {
+        tau.fill(0.0);
+    }
+}
+
+const LAGRANGE: Enforcement = Enforcement::Lagrange { alpha: 20.0, beta: 20.0 };
+
+fn energy(m: &Model, q: &[f64], v: &[f64]) -> f64 {
+    let mut d = Data::new(m);
+    motus_core::forward_kinematics(m, &mut d, q, v, &vec![0.0; m.nv]);
+    kinetic_energy(m, &d) + potential_energy(m, &d)
+}
+
+#[test]
+fn default_posture_is_on_the_thorax() {
+    let m = shoulder11();
+    assert_eq!((m.nq, m.nv), (11, 11));
+    let q0 = m.default_q();
+    let mut set = ConstraintSet::new(&m, shoulder11_constraints(&m), LAGRANGE);
+    let phi = set.violations(&m, &q0);
+    assert_eq!(phi.len(), 2);
+    assert!(phi.iter().all(|x| x.abs() < 1e-12), "{phi:?}");
+    // The clavicle is 0.125 m long, the upper arm hangs: elbow 0.29 m below the shoulder.
+    let mut d = Data::new(&m);
+    motus_core::forward_kinematics_position(&m, &mut d, &q0);
+    let at = |name: &str| {
+        let mk = m.markers.iter().find(|k| k.name == name).unwrap();
+        d.world_from_body[mk.body.unwrap()].transform_point(&mk.offset)
+    };
+    assert!((at("elbow").y - (-0.007 - 0.2904)).abs() < 1e-4);
+    assert!(at("wrist").y < at("elbow").y - 0.2);
+}
+
+#[test]
+fn abduction_keeps_the_scapula_on_the_thorax_for_ten_seconds() {
+    let m = shoulder11();
+    let q0 = m.default_q();
+    let abduction = m.q_index("shoulder_abduction").unwrap();
+    let mut goal = q0.clone();
+    goal[abduction] = 60f64.to_radians();
+    let reference = Reference::MinimumJerk { from: q0.clone(), to: goal.clone(), start: 0.0, duration: 1.0 };
+    let mut ctrl = ComputedTorque::critically_damped(&m, 20.0, reference);
+    let mut set = ConstraintSet::new(&m, shoulder11_constraints(&m), LAGRANGE);
+    let opts = SimulationOptions { duration: 10.0, control_rate: 1000.0, integrator: Integrator::Rk4 { step: 2.5e-4 } };
+    let rec = simulate_constrained(&m, &mut ctrl, Some(&mut set), &q0, &vec![0.0; m.nv], &opts).unwrap();
+    let drift = rec.q.iter().map(|q| set.violations(&m, q).iter().fold(0.0f64, |a, x| a.max(x.abs()))).fold(0.0, f64::max);
+    assert!(drift < 1e-8, "largest |φ| over 10 s: {drift:e}");
+    let error = (rec.q.last().unwrap()[abduction] - goal[abduction]).abs().to_degrees();
+    assert!(error < 0.1, "abduction error {error}°");
+    eprintln!("computed torque: largest |φ| {drift:.1e}, abduction error {error:.4}°");
+}
+
+#[test]
+fn passive_motion_conserves_energy_and_penalty_approaches_multipliers() {
+    let m = shoulder11();
+    let mut q0 = m.default_q();
+    q0[m.q_index("shoulder_abduction").unwrap()] = 0.5;
+    q0[m.q_index("elbow_flexion").unwrap()] = 0.8;
+    let mut set = ConstraintSet::new(&m, shoulder11_constraints(&m), LAGRANGE);
+    // A velocity in the constraints' null space (finite-difference Jacobian).
+    let phi0 = set.violations(&m, &q0);
+    let h = 1e-7;
+    let jac = DMatrix::from_fn(2, m.nv, |r, c| {
+        let mut qp = q0.clone();
+        qp[c] += h;
+        (set.violations(&m, &qp)[r] - phi0[r]) / h
+    });
+    let u = nalgebra::DVector::from_iterator(m.nv, (0..m.nv).map(|k| 0.5 + 0.1 * k as f64));
+    let w = &u - jac.clone().pseudo_inverse(1e-12).unwrap() * (&jac * &u);
+    let v0: Vec<f64> = w.iter().copied().collect();
+    let opts = SimulationOptions { duration: 1.0, control_rate: 1000.0, integrator: Integrator::Rk4 { step: 2.5e-4 } };
+    let rec = simulate_constrained(&m, &mut Passive, Some(&mut set), &q0, &v0, &opts).unwrap();
+    let e0 = energy(&m, &q0, &v0);
+    let de = rec.q.iter().zip(&rec.v).map(|(q, v)| (energy(&m, q, v) - e0).abs()).fold(0.0, f64::max);
+    assert!(de < 1e-4 * (1.0 + e0.abs()), "energy change {de} J of {e0} J");
+    let reference = rec.q.last().unwrap().clone();
+    // The scapula's own inertia is small (1e-4 kg·m²): stiff springs need short steps.
+    let short = SimulationOptions { duration: 0.3, control_rate: 1000.0, integrator: Integrator::Rk4 { step: 2e-5 } };
+    let mut lag = ConstraintSet::new(&m, shoulder11_constraints(&m), LAGRANGE);
+    let ql = simulate_constrained(&m, &mut Passive, Some(&mut lag), &q0, &v0, &short).unwrap().q.last().unwrap().clone();
+    let mut errors = vec![];
+    for k in [1e3, 1e5] {
+        let mut pen = ConstraintSet::new(&m, shoulder11_constraints(&m), Enforcement::Penalty { stiffness: k, damping: 0.005 * k.sqrt() });
+        let q = simulate_constrained(&m, &mut Passive, Some(&mut pen), &q0, &v0, &short).unwrap().q.last().unwrap().clone();
+        errors.push(q.iter().zip(&ql).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max));
+    }
+    assert!(errors[1] < 0.1 * errors[0], "penalty error against the multipliers falls with k: {errors:?}");
+    assert!(reference.iter().all(|x| x.is_finite()));
+}
