@@ -23,7 +23,7 @@ use std::time::Instant;
   [initial]\n  q = { shoulder_flexion = 10, elbow_flexion = 20 }\n\n\
   [controller]                         # one of:\n  kind = \"computed_torque\"  omega = 8          reference = { to = {..}, start = 0.2, duration = 0.8 }\n  kind = \"pid\"  kp = 300  kd = 30  ki = 100     reference = { to = {..} }   (gains: a number or {coordinate = value})\n  kind = \"lqr\"  postures = [{..}, {..}]  q_weight = 100  v_weight = 1  r_weight = 0.01\n  kind = \"torque_program\"  file = \"torques.sto\"  time_scale = 1.0  amplitude = 1.0\n  kind = \"kinematic_task\"  marker = \"hand\"  goal = [x, y, z]  start = 0.1  duration = 1.0  criterion = \"joint_limit_comfort\"\n  kind = \"contact\"  body = \"forearm\"  point = [x, y, z]  goal = [x, y, z]  omega = 6\n  kind = \"none\"                                  (passive: gravity, constraints, external forces)\n  kind = \"nmpc\"  horizon = 5  step = 0.01  torque_bounds = 20   reference = {..}   (seed 002 eqs. 35-41)\n\n\
   A reference without `start`/`duration` holds `to`; with them it moves from the initial posture on a\n  minimum-jerk profile; reference = { file = \"angles.mot\", time_scale = 2, amplitude = 0.8 } plays recorded angles.\n\n\
-  [[constraints]]                      # closed loops and contacts (optional)\n  kind = \"point_on_plane\"  body = \"forearm\"  point = [0, -0.34, 0]  normal = [0, 1, 0]   (offset: from the start)\n  kind = \"point_to_point\"  body = \"link2\"  point = [..]            (pinned where it starts, or other_body/other_point)\n  kind = \"point_on_ellipsoid\"  body = \"scapula\"  point = [..]  radii = [a, b, c]  center = [..]  rotation_deg = [x, y, z]\n  kind = \"coupler\"  dependent = \"q2\"  independent = \"q1\"  ratio = 0.5  offset = 10\n  [enforcement]  kind = \"lagrange\"  alpha = 20  beta = 20     (or kind = \"penalty\"  stiffness = 1e5  damping = 600)\n\n\
+  [[constraints]]                      # closed loops and contacts (optional; builtin:shoulder11 brings its scapulothoracic contact)\n  kind = \"point_on_plane\"  body = \"forearm\"  point = [0, -0.34, 0]  normal = [0, 1, 0]   (offset: from the start)\n  kind = \"point_to_point\"  body = \"link2\"  point = [..]            (pinned where it starts, or other_body/other_point)\n  kind = \"point_on_ellipsoid\"  body = \"scapula\"  point = [..]  radii = [a, b, c]  center = [..]  rotation_deg = [x, y, z]\n  kind = \"coupler\"  dependent = \"q2\"  independent = \"q1\"  ratio = 0.5  offset = 10\n  [enforcement]  kind = \"lagrange\"  alpha = 20  beta = 20     (or kind = \"penalty\"  stiffness = 1e5  damping = 600)\n\n\
   [[external_forces]]                  # force in ground at a body point: constant or from a file (columns fx fy fz)\n  body = \"forearm\"  point = [0, -0.34, 0]  file = \"pushrim.sto\"")]
 pub struct RunArgs {
     /// The experiment file (TOML).
@@ -375,7 +375,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         Some(EnforcementSpec::Lagrange { alpha, beta }) => Enforcement::Lagrange { alpha, beta },
         Some(EnforcementSpec::Penalty { stiffness, damping }) => Enforcement::Penalty { stiffness, damping },
     };
-    let mut constraint_set = ConstraintSet::new(&m, constraints(&m, &exp.constraints, &q0)?, enforcement);
+    let mut all = motus_core::models::builtin_constraints(&m);
+    all.extend(constraints(&m, &exp.constraints, &q0)?);
+    let mut constraint_set = ConstraintSet::new(&m, all, enforcement);
     let options = SimulationOptions { duration: exp.duration, control_rate: exp.control_rate, integrator: Integrator::Rk4 { step: exp.step.min(1.0 / exp.control_rate) } };
     let bar = ProgressBar::new_spinner();
     bar.set_style(ProgressStyle::with_template("run {spinner} {elapsed}").unwrap_or_else(|_| ProgressStyle::default_spinner()));

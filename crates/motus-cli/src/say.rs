@@ -3,7 +3,8 @@
 use crate::run::tables;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
-use motus_control::{simulate, ComputedTorque, Criterion, KinematicTask, Record, Reference, SimulationOptions};
+use motus_control::{simulate_constrained, ComputedTorque, ConstraintSet, Controller, Criterion, Enforcement, KinematicTask, Record, Reference, SimulationOptions};
+use motus_core::SimulationError;
 use motus_core::{CoordinateKind, Integrator, Model};
 use motus_io::table::write_table;
 use motus_lang::{parse, plan, BodyTable};
@@ -13,15 +14,16 @@ use std::path::PathBuf;
 
 /// Arguments of `motus say`.
 #[derive(Args, Debug)]
-#[command(after_long_help = "EXAMPLES:\n  motus say \"abduct the arm rapidly, and flex the elbow\"\n  motus say \"flex the elbow to 90 degrees slowly, then raise the arm moderately\" --model builtin:arm2\n  motus say \"move the wrist to the position 0.3 -0.25 0.35\"\n  motus say \"is the elbow flexed? what is the elbow angle?\"\n  motus say                               # interactive: one order per line, 'history', 'quit'\n\n\
-VOCABULARY:\n  movements  flex/flexion, extend/extension, abduct/abduction, adduct/adduction, rotate ... internally/\n             externally, pronate/supinate, elevate/depress, raise/lower, protract/retract,\n             dorsiflex/plantarflex, invert/evert\n  parts      arm, shoulder, elbow, forearm, wrist, hand, hip, thigh, leg, knee, ankle, foot, trunk, neck\n             (with left/right on two-sided models)\n  amplitude  slightly, moderately (default), strongly, completely   (fuzzy: % of the way to the limit)\n  speed      slowly, normally (default), rapidly                  (fuzzy: peak 30-300 °/s)\n  'and' runs motions together, 'then' in sequence; 'to 90 degrees' gives the angle.\n\n\
+#[command(after_long_help = "EXAMPLES:\n  motus say \"abduct the arm rapidly, and flex the elbow\"\n  motus say \"flex the elbow to 90 degrees slowly, then raise the arm moderately\" --model builtin:arm2\n  motus say \"move the wrist to the position 0.3 -0.25 0.35\"\n  motus say \"abduct the arm rapidly, then flex the elbow\" --model builtin:shoulder11\n  motus say \"is the elbow flexed? what is the elbow angle?\"\n  motus say                               # interactive: one order per line, 'history', 'quit'\n\n\
+VOCABULARY:\n  movements  flex/flexion, extend/extension, abduct/abduction, adduct/adduction, rotate ... internally/\n             externally, pronate/supinate, elevate/depress, raise/lower, protract/retract,\n             dorsiflex/plantarflex, invert/evert\n  parts      arm, shoulder, clavicle, scapula, elbow, forearm, wrist, hand,\n             hip, thigh, leg, knee, ankle, foot, trunk, neck\n             (with left/right on two-sided models)\n  amplitude  slightly, moderately (default), strongly, completely   (fuzzy: % of the way to the limit)\n  speed      slowly, normally (default), rapidly                  (fuzzy: peak 30-300 °/s)\n  'and' runs motions together, 'then' in sequence; 'to 90 degrees' gives the angle.\n\n\
 Joint orders are tracked by computed torque; Cartesian orders by a kinematic task.\n\
 VOCABULARY FILE (--vocabulary, or a [vocabulary] section in a Motus model file):\n  [[joint]]  parts = [\"elbow\"]  movement = \"flexion\"  coordinate = \"r_elbow_flex\"  sign = 1\n  [[point]]  part = \"wrist\"  marker = \"r_radius_styloid\"\n  [fuzzy]    amplitude = { slightly = [0.0, 0.1, 0.25] }  angular_speed_deg_s = [20, 250]\n\n\
 OUTPUT (--output): states.sto, torques.sto, summary.txt")]
 pub struct SayArgs {
     /// The orders; none opens an interactive prompt.
     orders: Option<String>,
-    /// Model: builtin:arm5 (default), builtin:arm2, builtin:human40, or an .osim/.toml file.
+    /// Model: builtin:arm5 (default), builtin:shoulder11 (scapula on the thorax), builtin:arm2,
+    /// builtin:human40, or an .osim/.toml file.
     #[arg(long, default_value = "builtin:arm5")]
     model: String,
     /// Folder for the results.
@@ -38,7 +40,16 @@ pub struct SayArgs {
 }
 
 fn table_for(m: &Model) -> Result<BodyTable> {
-    BodyTable::for_model(m).ok_or_else(|| anyhow!("model '{}' has no body table yet (built in: arm2, arm5, arm26, human40, and OpenSim's gait models)", m.name))
+    BodyTable::for_model(m).ok_or_else(|| anyhow!("model '{}' has no body table yet (built in: arm2, arm5, shoulder11, arm26, human40, and OpenSim's gait models)", m.name))
+}
+
+/// Simulates under the model's built-in constraints (the shoulder's scapulothoracic contact,
+/// Lagrange multipliers with Baumgarte stabilization), if it has any.
+fn simulate(m: &Model, controller: &mut dyn Controller, q: &[f64], v: &[f64], options: &SimulationOptions) -> Result<Record, SimulationError> {
+    let constraints = motus_core::models::builtin_constraints(m);
+    let mut set = ConstraintSet::new(m, constraints, Enforcement::Lagrange { alpha: 20.0, beta: 20.0 });
+    let set = (!set.constraints.is_empty()).then_some(&mut set);
+    simulate_constrained(m, controller, set, q, v, options)
 }
 
 /// Plans and runs `text` from `(q, v)`; appends to `record`; returns the printed report.

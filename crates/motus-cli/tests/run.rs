@@ -57,6 +57,11 @@ fn every_example_experiment_reaches_its_goal() {
     assert_eq!(internals.labels, ["contact_fx_N", "contact_fy_N", "contact_fz_N"]);
     let (_, push, _) = run("hold_against_push.toml", d);
     assert!((push[0] - 45.0).abs() < 0.01 && (push[1] - 30.0).abs() < 0.01, "integral action rejects the 15 N push: {push:?}");
+    let (labels, shoulder, out) = run("shoulder11_abduction.toml", d);
+    let at = |name: &str| shoulder[labels.iter().position(|l| l == name).unwrap()];
+    assert!((at("shoulder_abduction") - 90.0).abs() < 0.01 && (at("elbow_flexion") - 60.0).abs() < 0.01, "{shoulder:?}");
+    let internals = read_table(&out.join("internals.sto")).unwrap();
+    assert!(internals.labels.iter().filter(|l| l.starts_with("constraint_")).count() == 2, "the scapular contacts: {:?}", internals.labels);
     let (_, table, out) = run("hand_on_table.toml", d);
     assert!((hand(&table).y - hand(&[40.0, 60.0]).y).abs() < 1e-8, "the hand stays on the table: {} vs {}", hand(&table).y, hand(&[40.0, 60.0]).y);
     let states = read_table(&out.join("states.sto")).unwrap();

@@ -95,3 +95,47 @@ fn controllers_can_be_chosen_and_out_of_range_targets_are_clamped() {
     let o = motus(&["say", "flex the elbow", "--controller", "magic"], dir.path());
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// The end-to-end checks on the 11-DOF shoulder-arm, whose scapula glides on the
+/// thorax: the joint orders end within 2° of their defuzzified targets, the Cartesian one
+/// within 5 mm, and the scapular contact holds throughout.
+#[test]
+fn orders_run_on_the_eleven_dof_shoulder() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = motus_core::models::shoulder11();
+    let contact_error = |path: &std::path::Path| {
+        let states = motus_io::table::read_table(path).unwrap();
+        let mut set = motus_core::ConstraintSet::new(&m, motus_core::models::shoulder11_constraints(&m), motus_core::Enforcement::Lagrange { alpha: 20.0, beta: 20.0 });
+        (0..states.nrows())
+            .map(|r| {
+                let q: Vec<f64> = m.v_names.iter().map(|n| states.row(r)[states.column(n).unwrap()].to_radians()).collect();
+                set.violations(&m, &q).iter().fold(0.0f64, |a, x| a.max(x.abs()))
+            })
+            .fold(0.0, f64::max)
+    };
+    let o = motus(&["say", "abduct the arm rapidly, then flex the elbow", "--model", "builtin:shoulder11", "-o", "joint"], dir.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let reached = |name: &str| -> (f64, f64) {
+        let line = text.lines().find(|l| l.contains(&format!("→ {name} reached"))).unwrap_or_else(|| panic!("{text}"));
+        let nums: Vec<f64> = line.split(['°', ' ', '(']).filter_map(|w| w.parse().ok()).collect();
+        (nums[0], nums[1])
+    };
+    for name in ["shoulder_abduction", "elbow_flexion"] {
+        let (got, target) = reached(name);
+        assert!((got - target).abs() < 2.0 && target > 20.0, "{name}: {got}° for {target}°\n{text}");
+    }
+    let states = motus_io::table::read_table(&dir.path().join("joint/states.sto")).unwrap();
+    let last = states.row(states.nrows() - 1);
+    assert!((last[states.column("shoulder_abduction").unwrap()] - reached("shoulder_abduction").1).abs() < 2.0);
+    let joint_contact = contact_error(&dir.path().join("joint/states.sto"));
+    assert!(joint_contact < 1e-6, "scapular contact error {joint_contact:e}");
+    let o = motus(&["say", "move the wrist to the position 0.25 -0.25 0.25", "--model", "builtin:shoulder11", "-o", "cart"], dir.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mm: f64 = text.lines().find(|l| l.contains("mm from the target")).and_then(|l| l.split(", ").last()).and_then(|w| w.split(' ').next()).and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("{text}"));
+    assert!(mm < 5.0, "wrist {mm} mm from the target\n{text}");
+    let cart_contact = contact_error(&dir.path().join("cart/states.sto"));
+    assert!(cart_contact < 1e-6, "scapular contact error {cart_contact:e}");
+    eprintln!("contact error: joint orders {joint_contact:.1e}, Cartesian order {cart_contact:.1e}; wrist {mm} mm");
+}

@@ -135,7 +135,7 @@ pub const MOVEMENT_WORDS: &[(&str, Movement)] = &[
 ];
 
 /// Body parts the tables know.
-pub const BODY_PARTS: &[&str] = &["arm", "shoulder", "elbow", "forearm", "wrist", "hand", "hip", "thigh", "knee", "leg", "ankle", "foot", "trunk", "back", "neck", "head"];
+pub const BODY_PARTS: &[&str] = &["arm", "shoulder", "clavicle", "scapula", "elbow", "forearm", "wrist", "hand", "hip", "thigh", "knee", "leg", "ankle", "foot", "trunk", "back", "neck", "head"];
 
 /// Amplitude words and the fuzzy term they name.
 pub const AMPLITUDE_WORDS: &[(&str, &str)] =
@@ -240,7 +240,8 @@ struct FuzzyFile {
 const ARM: &[&str] = &["arm", "shoulder"];
 
 impl BodyTable {
-    /// The built-in table for a model (by its name): `arm2`, `arm5`, `human40`, `arm26`.
+    /// The built-in table for a model (by its name): `arm2`, `arm5`, `shoulder11`, `human40`,
+    /// `arm26`.
     pub fn builtin(model: &str) -> Option<Self> {
         let e = |parts: &'static [&'static str], side: Option<char>, movement: Movement, coordinate: String, sign: f64| Entry { parts: parts.to_vec(), side, movement, coordinate, sign };
         let mut t = BodyTable::default();
@@ -260,6 +261,21 @@ impl BodyTable {
                 t.entries.push(e(ARM, None, Movement::InternalRotation, "shoulder_rotation".into(), 1.0));
                 t.entries.push(e(&["elbow"], None, Movement::Flexion, "elbow_flexion".into(), 1.0));
                 t.entries.push(e(&["forearm", "hand"], None, Movement::Pronation, "pronation".into(), 1.0));
+                for (part, marker) in [("wrist", "wrist"), ("hand", "hand"), ("elbow", "elbow")] {
+                    t.markers.push((part, None, marker.into()));
+                }
+            }
+            "shoulder11" => {
+                t.entries.push(e(ARM, None, Movement::Flexion, "shoulder_flexion".into(), 1.0));
+                t.entries.push(e(&["arm"], None, Movement::Elevation, "shoulder_flexion".into(), 1.0));
+                t.entries.push(e(ARM, None, Movement::Abduction, "shoulder_abduction".into(), 1.0));
+                t.entries.push(e(ARM, None, Movement::InternalRotation, "shoulder_rotation".into(), 1.0));
+                t.entries.push(e(&["shoulder", "clavicle", "scapula"], None, Movement::Elevation, "sc_elevation".into(), 1.0));
+                t.entries.push(e(&["shoulder", "clavicle"], None, Movement::Protraction, "sc_protraction".into(), 1.0));
+                t.entries.push(e(&["scapula"], None, Movement::Protraction, "ac_protraction".into(), 1.0));
+                t.entries.push(e(&["elbow"], None, Movement::Flexion, "elbow_flexion".into(), 1.0));
+                t.entries.push(e(&["forearm"], None, Movement::Pronation, "pronation".into(), 1.0));
+                t.entries.push(e(&["wrist", "hand"], None, Movement::Flexion, "wrist_flexion".into(), 1.0));
                 for (part, marker) in [("wrist", "wrist"), ("hand", "hand"), ("elbow", "elbow")] {
                     t.markers.push((part, None, marker.into()));
                 }
