@@ -1,11 +1,12 @@
 //! The built-in 11-DOF shoulder-arm (seed 000 §5 and appendix B): the scapula's two contact
 //! points stay on the thorax ellipsoid within 1e-8 m for 10 s under Lagrange multipliers with
-//! Baumgarte stabilization while computed torque abducts the arm, the penalty scheme
-//! approaches that solution as k grows, and energy is conserved in passive motion.
+//! Baumgarte stabilization while computed torque abducts the arm, PID abduction reaches its
+//! goal within 1°, the penalty scheme approaches the multipliers as k grows, and energy is
+//! conserved in passive motion.
 
-use motus_control::{simulate_constrained, ComputedTorque, ConstraintSet, Controller, Enforcement, Reference, SimulationOptions};
+use motus_control::{simulate_constrained, ComputedTorque, ConstraintSet, Controller, Enforcement, Pid, Reference, SimulationOptions};
 use motus_core::models::{shoulder11, shoulder11_constraints};
-use motus_core::{kinetic_energy, potential_energy, Data, Integrator, Model};
+use motus_core::{crba, kinetic_energy, potential_energy, Data, Integrator, Model};
 use nalgebra::DMatrix;
 
 struct Passive;
@@ -61,6 +62,33 @@ fn abduction_keeps_the_scapula_on_the_thorax_for_ten_seconds() {
     let error = (rec.q.last().unwrap()[abduction] - goal[abduction]).abs().to_degrees();
     assert!(error < 0.1, "abduction error {error}°");
     eprintln!("computed torque: largest |φ| {drift:.1e}, abduction error {error:.4}°");
+}
+
+/// PID per coordinate, gains scaled by each joint's inertia `Mₖₖ` (ω = 20 rad/s, critically
+/// damped, integral action for gravity). The scapula's own inertia is small (1e-4 kg·m²
+/// against 0.44 for the arm about the shoulder), so the derivative gains of the arm joints
+/// make its counter-rotation modes fast: the servo must run at 20 kHz (at 1 kHz it diverges).
+#[test]
+fn pid_abduction_reaches_its_goal() {
+    let m = shoulder11();
+    let q0 = m.default_q();
+    let abduction = m.q_index("shoulder_abduction").unwrap();
+    let mut goal = q0.clone();
+    goal[abduction] = 60f64.to_radians();
+    let mut data = Data::new(&m);
+    let mass = crba(&m, &mut data, &q0).clone();
+    let kp: Vec<f64> = (0..m.nv).map(|k| 400.0 * mass[(k, k)]).collect();
+    let kd: Vec<f64> = (0..m.nv).map(|k| 40.0 * mass[(k, k)]).collect();
+    let ki: Vec<f64> = kp.iter().map(|k| 2.0 * k).collect();
+    let mut pid = Pid::new(kp, kd, ki, Reference::MinimumJerk { from: q0.clone(), to: goal.clone(), start: 0.0, duration: 1.0 });
+    let mut set = ConstraintSet::new(&m, shoulder11_constraints(&m), LAGRANGE);
+    let opts = SimulationOptions { duration: 3.0, control_rate: 20000.0, integrator: Integrator::Rk4 { step: 5e-5 } };
+    let rec = simulate_constrained(&m, &mut pid, Some(&mut set), &q0, &vec![0.0; m.nv], &opts).unwrap();
+    let error = (rec.q.last().unwrap()[abduction] - goal[abduction]).abs().to_degrees();
+    assert!(error < 1.0, "abduction error at steady state {error}°");
+    let drift = rec.q.iter().step_by(20).map(|q| set.violations(&m, q).iter().fold(0.0f64, |a, x| a.max(x.abs()))).fold(0.0, f64::max);
+    assert!(drift < 1e-8, "largest |φ|: {drift:e}");
+    eprintln!("PID: abduction error {error:.3}°, largest |φ| {drift:.1e}");
 }
 
 #[test]
