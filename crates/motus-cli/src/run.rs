@@ -24,6 +24,7 @@ use std::time::Instant;
   [controller]                         # one of:\n  kind = \"computed_torque\"  omega = 8          reference = { to = {..}, start = 0.2, duration = 0.8 }\n  kind = \"pid\"  kp = 300  kd = 30  ki = 100     reference = { to = {..} }   (gains: a number or {coordinate = value})\n  kind = \"lqr\"  postures = [{..}, {..}]  q_weight = 100  v_weight = 1  r_weight = 0.01\n  kind = \"torque_program\"  file = \"torques.sto\"  time_scale = 1.0  amplitude = 1.0\n  kind = \"kinematic_task\"  marker = \"hand\"  goal = [x, y, z]  start = 0.1  duration = 1.0  criterion = \"joint_limit_comfort\"\n  kind = \"contact\"  body = \"forearm\"  point = [x, y, z]  goal = [x, y, z]  omega = 6\n  kind = \"none\"                                  (passive: gravity, constraints, external forces)\n  kind = \"nmpc\"  horizon = 5  step = 0.01  torque_bounds = 20   reference = {..}   (seed 002 eqs. 35-41)\n\n\
   A reference without `start`/`duration` holds `to`; with them it moves from the initial posture on a\n  minimum-jerk profile; reference = { file = \"angles.mot\", time_scale = 2, amplitude = 0.8 } plays recorded angles.\n\n\
   [[constraints]]                      # closed loops and contacts (optional; builtin:shoulder11 brings its scapulothoracic contact)\n  kind = \"point_on_plane\"  body = \"forearm\"  point = [0, -0.34, 0]  normal = [0, 1, 0]   (offset: from the start)\n  kind = \"point_to_point\"  body = \"link2\"  point = [..]            (pinned where it starts, or other_body/other_point)\n  kind = \"point_on_ellipsoid\"  body = \"scapula\"  point = [..]  radii = [a, b, c]  center = [..]  rotation_deg = [x, y, z]\n  kind = \"coupler\"  dependent = \"q2\"  independent = \"q1\"  ratio = 0.5  offset = 10\n  [enforcement]  kind = \"lagrange\"  alpha = 20  beta = 20     (or kind = \"penalty\"  stiffness = 1e5  damping = 600)\n\n\
+  [muscles]          # models with muscles: muscles.sto with lengths and speeds, and with\n  static_optimization = true  reserve = 1.0   activations and forces (seed 002 eqs. 42-45)\n\n\
   [[external_forces]]                  # force in ground at a body point: constant or from a file (columns fx fy fz)\n  body = \"forearm\"  point = [0, -0.34, 0]  file = \"pushrim.sto\"")]
 pub struct RunArgs {
     /// The experiment file (TOML).
@@ -49,6 +50,24 @@ struct Experiment {
     enforcement: Option<EnforcementSpec>,
     #[serde(default)]
     external_forces: Vec<ForceSpec>,
+    muscles: Option<MuscleSpec>,
+}
+
+/// Muscle quantities in the state database (models with muscles): lengths and lengthening
+/// speeds along the motion, and, with `static_optimization`, the activations and forces that
+/// produce the applied joint torques (seed 002 §2.7.2, eqs. 42-45), with a reserve actuator
+/// per coordinate (N·m per unit control) so that torques the muscles cannot make show up.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MuscleSpec {
+    #[serde(default)]
+    static_optimization: bool,
+    #[serde(default = "default_reserve")]
+    reserve: f64,
+}
+
+fn default_reserve() -> f64 {
+    1.0
 }
 
 #[derive(Debug, Deserialize)]
@@ -362,7 +381,11 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     let dir = args.experiment.parent().unwrap_or(Path::new(".")).to_path_buf();
     let spec = if exp.model.starts_with("builtin:") { exp.model.clone() } else { dir.join(&exp.model).to_string_lossy().into_owned() };
-    let m = motus_io::load_system(&spec).with_context(|| format!("loading the model {spec}"))?.system.model;
+    let system = motus_io::load_system(&spec).with_context(|| format!("loading the model {spec}"))?.system;
+    let m = system.model.clone();
+    if exp.muscles.is_some() && system.muscles.is_empty() {
+        bail!("{}: [muscles] needs a model with muscles (an .osim or Motus model file); '{}' has none", args.experiment.display(), m.name);
+    }
     let q0 = by_name(&m, &exp.initial.q, &m.default_q(), "initial.q")?;
     let v0 = by_name(&m, &exp.initial.v, &vec![0.0; m.nv], "initial.v")?;
     let mut ctrl = controller(&m, &exp.controller, &q0, &dir, exp.control_rate)?;
@@ -392,6 +415,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     write_table(&torques, &out.join("torques.sto"))?;
     write_table(&internals, &out.join("internals.sto"))?;
     motus_io::atomic::write_atomic(&out.join("states.csv"), csv_to_string(&states).as_bytes())?;
+    let muscle_summary = match &exp.muscles {
+        Some(spec) => muscles(&system, spec, &rec, &out)?,
+        None => vec![],
+    };
     let last = rec.q.len() - 1;
     let mut summary = vec![format!("{}: {} on '{}', {} s at {} Hz", args.experiment.display(), controller_name(&exp.controller), m.name, exp.duration, exp.control_rate)];
     for (j, name) in m.v_names.iter().enumerate() {
@@ -405,11 +432,68 @@ pub fn run(args: RunArgs) -> Result<()> {
     for (k, name) in rec.internal_names.iter().enumerate() {
         summary.push(format!("  {name}: final {:.6}", rec.internals[last][k]));
     }
+    summary.extend(muscle_summary);
     summary.push(format!("  {} control instants in {:.3} s; results in {}", rec.time.len(), started.elapsed().as_secs_f64(), out.display()));
     let text = summary.join("\n") + "\n";
     motus_io::atomic::write_atomic(&out.join("summary.txt"), text.as_bytes())?;
     print!("{text}");
     Ok(())
+}
+
+/// Writes `muscles.sto` (lengths m, lengthening speeds m/s, and with static optimization
+/// activations, forces N and reserve torques N·m) and returns summary lines.
+fn muscles(system: &motus_muscle::Musculoskeletal, spec: &MuscleSpec, rec: &Record, out: &Path) -> Result<Vec<String>> {
+    use motus_analysis::{ActuatorKind, IdealActuator, StaticOptimization, StaticOptimizationOptions};
+    let m = &system.model;
+    let names: Vec<&str> = system.muscles.iter().map(|x| x.name.as_str()).collect();
+    let mut labels: Vec<String> = names.iter().flat_map(|n| [format!("{n}_length_m"), format!("{n}_speed_m_s")]).collect();
+    if spec.static_optimization {
+        labels.extend(names.iter().flat_map(|n| [format!("{n}_activation"), format!("{n}_force_N")]));
+        labels.extend(m.v_names.iter().map(|n| format!("{n}_reserve_N_m")));
+    }
+    let mut table = Table::new("Motus experiment muscles", labels);
+    table.in_degrees = Some(false);
+    let reserves: Vec<IdealActuator> = m.v_names.iter().enumerate().map(|(v, n)| IdealActuator { name: format!("{n}_reserve"), kind: ActuatorKind::Coordinate(v), optimal_force: spec.reserve, control_range: [-1e4, 1e4] }).collect();
+    let options = StaticOptimizationOptions { muscle_physiology: true, passive_forces: false, opensim_millard_pennation: false, exponent: 2.0 };
+    let mut so = StaticOptimization::new(system, options);
+    let mut geometry = motus_muscle::MomentArms::new(system);
+    let nm = names.len();
+    let (mut lengths, mut arms) = (vec![0.0; nm], nalgebra::DMatrix::zeros(nm, m.nv));
+    let (mut peak_activation, mut peak_force) = (vec![0.0f64; nm], vec![0.0f64; nm]);
+    let (mut reserve_sq, mut residual) = (0.0, 0.0f64);
+    for (k, &t) in rec.time.iter().enumerate() {
+        let (q, v, tau) = (&rec.q[k], &rec.v[k], &rec.tau[k]);
+        geometry.lengths_and_tension_moment_arms(system, q, Some(&mut lengths), &mut arms).map_err(|e| anyhow!("muscle paths at t = {t} s: {e}"))?;
+        let mut row: Vec<f64> = (0..nm).flat_map(|i| [lengths[i], -(0..m.nv).map(|c| arms[(i, c)] * v[c]).sum::<f64>()]).collect();
+        if spec.static_optimization {
+            let frame = so.solve(system, &reserves, q, v, tau).map_err(|e| anyhow!("static optimization at t = {t} s: {e}"))?;
+            for i in 0..nm {
+                row.extend([frame.controls[i], frame.forces[i]]);
+                peak_activation[i] = peak_activation[i].max(frame.controls[i]);
+                peak_force[i] = peak_force[i].max(frame.forces[i]);
+            }
+            let reserve = &frame.forces[nm..];
+            row.extend(reserve);
+            reserve_sq += reserve.iter().map(|x| x * x).sum::<f64>() / m.nv as f64;
+            for c in 0..m.nv {
+                let produced: f64 = (0..nm).map(|i| arms[(i, c)] * frame.forces[i]).sum::<f64>() + reserve[c];
+                residual = residual.max((produced - tau[c]).abs());
+            }
+        }
+        table.push_row(t, &row);
+    }
+    write_table(&table, &out.join("muscles.sto"))?;
+    let mut lines = vec![format!("  muscles: {nm} ({}) in muscles.sto", names.join(", "))];
+    if spec.static_optimization {
+        for i in 0..nm {
+            lines.push(format!("  {}: peak activation {:.3}, peak force {:.1} N", names[i], peak_activation[i], peak_force[i]));
+        }
+        lines.push(format!(
+            "  static optimization: joint torques reproduced to {residual:.2e} N·m; reserve torques RMS {:.3} N·m",
+            (reserve_sq / rec.time.len().max(1) as f64).sqrt()
+        ));
+    }
+    Ok(lines)
 }
 
 fn controller_name(c: &ControllerSpec) -> &'static str {

@@ -18,7 +18,8 @@ fn run(name: &str, dir: &Path) -> (Vec<String>, Vec<f64>, PathBuf) {
         .map(|l| if l.starts_with("output =") { format!("output = \"{}\"", out.display()) } else { l.to_string() })
         .collect::<Vec<_>>()
         .join("\n")
-        .replace("\"data/", &format!("\"{}/examples/experiments/data/", root().display()));
+        .replace("\"data/", &format!("\"{}/examples/experiments/data/", root().display()))
+        .replace("\"../../tests/", &format!("\"{}/tests/", root().display()));
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_motus")).args(["run", path.to_str().unwrap()]).output().unwrap();
@@ -57,6 +58,22 @@ fn every_example_experiment_reaches_its_goal() {
     assert_eq!(internals.labels, ["contact_fx_N", "contact_fy_N", "contact_fz_N"]);
     let (_, push, _) = run("hold_against_push.toml", d);
     assert!((push[0] - 45.0).abs() < 0.01 && (push[1] - 30.0).abs() < 0.01, "integral action rejects the 15 N push: {push:?}");
+    // Seed 002's second stage on Arm26: static optimization shares the applied torques among
+    // the six muscles, T = Σ rᵢ fᵢ (+ reserves) to 1e-6, 0.01 ≤ a ≤ 1, 0 ≤ f ≤ F₀.
+    let (labels, arm26, out) = run("arm26_reach_muscles.toml", d);
+    let at = |name: &str| arm26[labels.iter().position(|l| l == name).unwrap()];
+    assert!((at("r_shoulder_elev") - 30.0).abs() < 0.01 && (at("r_elbow_flex") - 90.0).abs() < 0.01, "{arm26:?}");
+    let muscles = read_table(&out.join("muscles.sto")).unwrap();
+    let system = motus_io::load_system(root().join("tests/models/opensim/arm26.osim").to_str().unwrap()).unwrap().system;
+    assert_eq!(muscles.ncols(), 6 * 4 + 2);
+    for mu in &system.muscles {
+        let (a, f) = (muscles.column_values(muscles.column(&format!("{}_activation", mu.name)).unwrap()), muscles.column_values(muscles.column(&format!("{}_force_N", mu.name)).unwrap()));
+        assert!(a.iter().all(|x| (0.01 - 1e-9..=1.0 + 1e-9).contains(x)), "{}: activations {a:?}", mu.name);
+        assert!(f.iter().all(|x| *x >= -1e-9 && *x <= mu.max_isometric_force + 1e-6), "{}: forces", mu.name);
+    }
+    let summary = std::fs::read_to_string(out.join("summary.txt")).unwrap();
+    let residual: f64 = summary.split("reproduced to ").nth(1).and_then(|s| s.split(' ').next()).and_then(|x| x.parse().ok()).unwrap();
+    assert!(residual < 1e-6, "{summary}");
     let (labels, shoulder, out) = run("shoulder11_abduction.toml", d);
     let at = |name: &str| shoulder[labels.iter().position(|l| l == name).unwrap()];
     assert!((at("shoulder_abduction") - 90.0).abs() < 0.01 && (at("elbow_flexion") - 60.0).abs() < 0.01, "{shoulder:?}");
