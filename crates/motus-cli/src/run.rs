@@ -5,7 +5,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use motus_control::{
-    simulate_constrained, ComputedTorque, Constraint, ConstraintSet, ContactPoint, Controller, Criterion, Enforcement, ExternalForce, KinematicTask, Lqr, Nmpc, Pid, Record, Reference,
+    simulate_recorded, ComputedTorque, Constraint, ConstraintSet, ContactPoint, Controller, Criterion, Enforcement, ExternalForce, KinematicTask, Lqr, Nmpc, Pid, Record, Reference,
     SimulationOptions, TorqueProgram, WithForces,
 };
 use motus_core::{CoordinateKind, Integrator, Model};
@@ -406,8 +406,13 @@ pub fn run(args: RunArgs) -> Result<()> {
     bar.set_style(ProgressStyle::with_template("run {spinner} {elapsed}").unwrap_or_else(|_| ProgressStyle::default_spinner()));
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
     let set = (!constraint_set.constraints.is_empty()).then_some(&mut constraint_set);
-    let rec = simulate_constrained(&m, ctrl.as_mut(), set, &q0, &v0, &options).map_err(|e| anyhow!("{}: {e}", args.experiment.display()))?;
+    let (rec, failure) = simulate_recorded(&m, ctrl.as_mut(), set, &q0, &v0, &options);
     bar.finish_and_clear();
+    if rec.time.is_empty() {
+        if let Some(e) = failure {
+            bail!("{}: {e}", args.experiment.display());
+        }
+    }
     let (states, torques, internals) = tables(&m, &rec);
     let out = dir.join(&exp.output);
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
@@ -415,6 +420,12 @@ pub fn run(args: RunArgs) -> Result<()> {
     write_table(&torques, &out.join("torques.sto"))?;
     write_table(&internals, &out.join("internals.sto"))?;
     motus_io::atomic::write_atomic(&out.join("states.csv"), csv_to_string(&states).as_bytes())?;
+    if let Some(e) = failure {
+        let t = rec.time.last().copied().unwrap_or(0.0);
+        let text = format!("{}: the simulation stopped: {e}\n  results up to t = {t:.6} s written\n", args.experiment.display());
+        motus_io::atomic::write_atomic(&out.join("summary.txt"), text.as_bytes())?;
+        bail!("{}: the simulation stopped: {e}; results up to t = {t:.6} s are in {}", args.experiment.display(), out.display());
+    }
     let muscle_summary = match &exp.muscles {
         Some(spec) => muscles(&system, spec, &rec, &out)?,
         None => vec![],

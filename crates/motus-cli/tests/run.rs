@@ -131,3 +131,21 @@ fn bad_experiments_fail_cleanly() {
     }
     assert!(!d.join("results").exists());
 }
+
+/// A diverging simulation (a diagonal PID at 1 kHz on the 11-DOF shoulder, whose scapula's
+/// light modes it cannot stabilize) stops with the time and the coordinate, and keeps the
+/// results up to the last completed control instant.
+#[test]
+fn a_diverging_simulation_keeps_its_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let text = "model = \"builtin:shoulder11\"\nduration = 3.0\ncontrol_rate = 1000\noutput = \"div\"\n[controller]\nkind = \"pid\"\nkp = 200\nkd = 20\nki = 100\nreference = { to = { shoulder_abduction = 60 } }\n";
+    std::fs::write(d.join("diverge.toml"), text).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_motus")).args(["run", "diverge.toml"]).current_dir(d).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("at t = ") && err.contains("not finite") && err.contains("results up to t = "), "{err}");
+    let states = read_table(&d.join("div/states.sto")).unwrap();
+    assert!(states.nrows() >= 2 && states.time[states.nrows() - 1] < 3.0);
+    assert!(states.data.iter().all(|x| x.is_finite()));
+}

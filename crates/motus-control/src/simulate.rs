@@ -44,11 +44,27 @@ pub fn simulate(model: &Model, controller: &mut dyn Controller, q0: &[f64], v0: 
 pub fn simulate_constrained(
     model: &Model,
     controller: &mut dyn Controller,
-    mut constraints: Option<&mut ConstraintSet>,
+    constraints: Option<&mut ConstraintSet>,
     q0: &[f64],
     v0: &[f64],
     options: &SimulationOptions,
 ) -> Result<Record, SimulationError> {
+    match simulate_recorded(model, controller, constraints, q0, v0, options) {
+        (record, None) => Ok(record),
+        (_, Some(e)) => Err(e),
+    }
+}
+
+/// As [`simulate_constrained`], but a failure (divergence, singular dynamics) keeps the
+/// record up to the last completed control instant, returned with the error.
+pub fn simulate_recorded(
+    model: &Model,
+    controller: &mut dyn Controller,
+    mut constraints: Option<&mut ConstraintSet>,
+    q0: &[f64],
+    v0: &[f64],
+    options: &SimulationOptions,
+) -> (Record, Option<SimulationError>) {
     let period = 1.0 / options.control_rate;
     let steps = (options.duration * options.control_rate).round() as usize;
     let mut sim = Simulator::new(model, options.integrator);
@@ -78,7 +94,7 @@ pub fn simulate_constrained(
             break;
         }
         let held = tau.clone();
-        match constraints.as_deref_mut() {
+        let step = match constraints.as_deref_mut() {
             Some(c) => sim.simulate(
                 model,
                 t,
@@ -89,9 +105,12 @@ pub fn simulate_constrained(
                     c.add_forces(model, q, v, &held, out);
                 },
                 |_, _| {},
-            )?,
-            None => sim.simulate(model, t, t + period, &mut y, |_, _, _, out| out.copy_from_slice(&held), |_, _| {})?,
+            ),
+            None => sim.simulate(model, t, t + period, &mut y, |_, _, _, out| out.copy_from_slice(&held), |_, _| {}),
         };
+        if let Err(e) = step {
+            return (record, Some(e));
+        }
     }
-    Ok(record)
+    (record, None)
 }

@@ -130,9 +130,13 @@ impl Simulator {
     where
         F: FnMut(f64, &[f64], &[f64], &mut [f64]),
     {
+        Self::check_finite(model, t, y)?;
         let (q, v) = y.split_at(model.nq);
         self.tau.fill(0.0);
         torque(t, q, v, &mut self.tau);
+        if let Some(i) = self.tau.iter().position(|x| !x.is_finite()) {
+            return Err(SimulationError::NotFinite { time: t, coordinate: format!("{} (applied force)", model.v_names[i]) });
+        }
         let ddq = aba(model, &mut self.data, q, v, &self.tau, None)
             .map_err(|source| SimulationError::Dynamics { time: t, source })?;
         let out = &mut self.k[out_index];
