@@ -12,6 +12,9 @@ use motus_core::models::{shoulder11, shoulder11_constraints};
 use motus_core::{crba, Data, Integrator};
 use std::time::Instant;
 
+/// A name, a controller factory, the control rate (Hz) and the RK4 step (s).
+type Case<'a> = (&'a str, Box<dyn Fn() -> Box<dyn Controller> + 'a>, f64, f64);
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let m = shoulder11();
     let q0 = m.default_q();
@@ -24,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let kp: Vec<f64> = (0..m.nv).map(|k| 400.0 * mass[(k, k)]).collect();
     let kd: Vec<f64> = (0..m.nv).map(|k| 40.0 * mass[(k, k)]).collect();
     let ki: Vec<f64> = kp.iter().map(|k| 2.0 * k).collect();
-    let cases: [(&str, Box<dyn Fn() -> Box<dyn Controller>>, f64, f64); 2] = [
+    let cases: [Case; 2] = [
         ("computed torque, 1 kHz, RK4 0.25 ms", Box::new(|| Box::new(ComputedTorque::critically_damped(&m, 20.0, reference.clone()))), 1000.0, 2.5e-4),
         ("PID, 20 kHz, RK4 50 µs", Box::new(|| Box::new(Pid::new(kp.clone(), kd.clone(), ki.clone(), reference.clone()))), 20000.0, 5e-5),
     ];
