@@ -15,6 +15,9 @@ pub enum AnalysisError {
     /// A driving channel is measured at too few frames.
     #[error("driving value '{0}' is measured at {1} frames; at least 4 are needed")]
     TooFewFrames(String, usize),
+    /// The trajectories do not match the times.
+    #[error("{0}")]
+    Frames(String),
     /// A frame failed.
     #[error("frame {frame} (t = {time} s): {source}")]
     Frame {
@@ -70,6 +73,9 @@ fn unwrap(values: &mut [f64]) {
 /// (m/s²); `progress` is called after each simulated instant.
 pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], step: Option<f64>, gravity: &Vector3<f64>, mut progress: impl FnMut(usize)) -> Result<Analysis, AnalysisError> {
     let frames = times.len();
+    if frames < 4 || spec.points.iter().chain(&spec.vectors).any(|(_, t)| t.len() != frames) {
+        return Err(AnalysisError::Frames(format!("{frames} times; every trajectory needs one value per time, and at least 4")));
+    }
     let measured: Vec<Vec<f64>> = (0..frames).map(|k| mech.measured_coordinates(spec, k)).collect();
     let nc = mech.channels.len();
     let mut values: Vec<Vec<f64>> = (0..nc).map(|_| Vec::with_capacity(frames)).collect();
