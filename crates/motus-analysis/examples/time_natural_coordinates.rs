@@ -8,7 +8,7 @@
 //!
 //! Run: cargo run --release -p motus-analysis --example time_natural_coordinates
 
-use motus_analysis::natural::analysis::{analyse, spec_from_script};
+use motus_analysis::natural::analysis::{analyse, spec_from_script, AnalysisOptions};
 use motus_analysis::natural::Mechanism;
 use motus_analysis::script::ModelScript;
 use motus_signal::{Band, Filter};
@@ -52,7 +52,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut iterations = 0;
     for _ in 0..21 {
         let start = Instant::now();
-        let a = analyse(&mech, &spec, &table.time, None, &gravity, |_| {})?;
+        let a = analyse(&mech, &spec, &table.time, &AnalysisOptions { step: None, gravity, loads: None }, |_| {})?;
         rates.push(n as f64 / start.elapsed().as_secs_f64());
         iterations = a.iterations;
     }

@@ -2,8 +2,8 @@
 //! problems against finite differences, inverse dynamics against a closed-form pendulum, the
 //! momentum laws and Newton-Euler joint loads.
 
-use motus_analysis::natural::analysis::analyse;
-use motus_analysis::natural::{dynamic_residual, element_states, joint_loads, BodySpec, ElementSpec, JointSpec, Mechanism, MechanismError, MechanismSpec, Workspace};
+use motus_analysis::natural::analysis::{analyse, AnalysisOptions};
+use motus_analysis::natural::{add_external_loads, dynamic_residual, ExternalLoad, element_states, joint_loads, BodySpec, ElementSpec, JointSpec, Mechanism, MechanismError, MechanismSpec, Workspace};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
 fn rot(axis: Vector3<f64>, angle: f64) -> Matrix3<f64> {
@@ -132,7 +132,7 @@ fn ground_reaction_is_the_rate_of_momentum_and_torques_match_newton_euler() {
     let spec = Leg::spec(&times);
     let mech = Mechanism::build(&spec).expect("mechanism");
     let g = Vector3::new(0.0, -9.81, 0.0);
-    let a = analyse(&mech, &spec, &times, None, &g, |_| {}).expect("analysis");
+    let a = analyse(&mech, &spec, &times, &AnalysisOptions { step: None, gravity: g, loads: None }, |_| {}).expect("analysis");
     let total_mass = 22.5;
     for k in 0..times.len() {
         let (f, m) = a.ground[k];
@@ -209,8 +209,18 @@ fn pendulum_torque_matches_the_closed_form() {
         let kinetic = 0.5 * (m * (k * l_len).powi(2) + m * l * l) * thd * thd;
         assert!((states[1].kinetic - kinetic).abs() < 1e-10, "kinetic {} vs {kinetic}", states[1].kinetic);
         assert!((states[1].potential + m * 9.81 * l * th.cos()).abs() < 1e-10);
-        let loads = joint_loads(&mech, &q, &states, &g);
+        let loads = joint_loads(&mech, &q, &states, &g, &[]);
         assert!((loads[0].moment.z - tau).abs() < 1e-9 * (1.0 + tau.abs()));
+        // A force at the link's end and a free moment change the torque by −(E × F)_z − M_z.
+        let end_point = mech.point(&q, 2);
+        let load = ExternalLoad { element: 1, point: end_point, force: Vector3::new(3.0, -2.0, 0.5), moment: Vector3::new(0.2, -0.1, 0.7) };
+        add_external_loads(&mech, &q, &[load], &mut r);
+        ws.inverse_dynamics(&r);
+        let loaded = ws.motor_efforts(&mech)[0];
+        let expected = tau - end_point.cross(&load.force).z - load.moment.z;
+        assert!((loaded - expected).abs() < 1e-9 * (1.0 + expected.abs()), "with a load: τ = {loaded}, expected {expected}");
+        let loads = joint_loads(&mech, &q, &states, &g, &[load]);
+        assert!((loads[0].moment.z - loaded).abs() < 1e-9 * (1.0 + loaded.abs()), "joint moment {} vs {loaded}", loads[0].moment.z);
     }
 }
 

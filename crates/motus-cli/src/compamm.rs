@@ -19,7 +19,7 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 #[command(after_long_help = "EXAMPLE:\n  motus compamm examples/compamm/gait2354_markers.rhai --points tests/data/opensim/subject01_walk1.trc \\\n      --mass 72.6 --grf tests/data/opensim/subject01_walk1_grf.mot\n\n\
 SCRIPT (Rhai, sandboxed; see motus_analysis::script): primary points are variables named after the\n  markers (R.ASIS -> R_ASIS); point(name, v), vector(name, v), element(name, p, q) declare outputs.\n  A multibody model: element(name, [points], [vectors]), body(name, kg, com, from, to, k_long,\n  k_transverse), revolute(name, parent, child, point, axis), cardan(name, parent, child, point,\n  parent_axis, child_axis), floating(name); BODY_MASS is --mass.\n\n\
-OUTPUT (--output): points.trc (primary and derived points, m), points_consistent.trc (projected onto\n  rods of constant length, seed 003 eq. 2), vectors.csv, angles.sto (the script's dof() values),\n  member_lengths.csv (length m, RMS and max error %), member_lengths.svg, summary.txt.\n  With a multibody model (kinematic simulation and inverse dynamics in natural coordinates):\n  nc_angles.sto (driven angles, deg), nc_points.trc (simulated points, m), motor_efforts.sto (N·m),\n  joint_reactions.sto (N, N·m), ground_reaction.sto (N, N·m), energy.sto (J), momentum.sto;\n  with --grf: grf_comparison.csv and .svg (vertical force, r and RMS in summary.txt)")]
+OUTPUT (--output): points.trc (primary and derived points, m), points_consistent.trc (projected onto\n  rods of constant length, seed 003 eq. 2), vectors.csv, angles.sto (the script's dof() values),\n  member_lengths.csv (length m, RMS and max error %), member_lengths.svg, summary.txt.\n  With a multibody model (kinematic simulation and inverse dynamics in natural coordinates):\n  nc_angles.sto (driven angles, deg), nc_points.trc (simulated points, m), motor_efforts.sto (N·m),\n  joint_reactions.sto (N, N·m), ground_reaction.sto (N, N·m), energy.sto (J), momentum.sto;\n  with --grf: grf_comparison.csv and .svg (vertical force, r and RMS in summary.txt); with\n  --apply-grf the plates act on the feet and the base keeps only the residual")]
 pub struct CompammArgs {
     /// The model script.
     pub(crate) script: PathBuf,
@@ -49,6 +49,12 @@ pub struct CompammArgs {
     /// subject01_walk1_grf.mot) to compare with the computed total external force.
     #[arg(long)]
     pub(crate) grf: Option<PathBuf>,
+    /// Apply the --grf plates to elements in the inverse dynamics, FORCE_ID=ELEMENT (OpenSim
+    /// ExternalLoads identifiers: the point is FORCE_ID with force_v → force_p, the free moment
+    /// with force_v → torque_), e.g. ground_force_v=RFoot,1_ground_force_v=LFoot. The base's
+    /// reaction is then the residual; plates are filtered like the points.
+    #[arg(long, value_delimiter = ',', requires = "grf")]
+    pub(crate) apply_grf: Vec<String>,
 }
 
 /// Uniform frame times when the file's times are the rounding of a constant rate (`rate`, or

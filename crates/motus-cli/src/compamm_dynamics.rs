@@ -7,8 +7,8 @@ use crate::compamm::CompammArgs;
 use crate::plot::{svg, Panel};
 use anyhow::{anyhow, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use motus_analysis::natural::analysis::{analyse, channel_name, Analysis};
-use motus_analysis::natural::{Channel, Mechanism, MechanismSpec};
+use motus_analysis::natural::analysis::{analyse, channel_name, Analysis, AnalysisOptions};
+use motus_analysis::natural::{Channel, ExternalLoad, Mechanism, MechanismSpec};
 use motus_io::atomic::write_atomic;
 use motus_io::table::{read_table, write_table, Table};
 use nalgebra::Vector3;
@@ -42,7 +42,13 @@ pub fn run(args: &CompammArgs, spec: &MechanismSpec, times: &[f64], summary: &mu
     let bar = ProgressBar::new(steps as u64);
     bar.set_style(ProgressStyle::with_template("kinematics and inverse dynamics {bar:30} {pos}/{len} frames {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
     let start = std::time::Instant::now();
-    let result = analyse(&mech, spec, times, args.step, &args.gravity, |_| bar.inc(1)).map_err(|e| anyhow!("{script}: {e}"));
+    let plates = match &args.grf {
+        Some(path) if !args.apply_grf.is_empty() => plates(path, &args.apply_grf, &mech, args)?,
+        _ => vec![],
+    };
+    let loads = |t: f64| -> Vec<ExternalLoad> { plates.iter().map(|p| p.at(t)).collect() };
+    let options = AnalysisOptions { step: args.step, gravity: args.gravity, loads: (!plates.is_empty()).then_some(&loads as &dyn Fn(f64) -> Vec<ExternalLoad>) };
+    let result = analyse(&mech, spec, times, &options, |_| bar.inc(1)).map_err(|e| anyhow!("{script}: {e}"));
     bar.finish_and_clear();
     let a = result?;
     let elapsed = start.elapsed().as_secs_f64();
@@ -105,10 +111,74 @@ pub fn run(args: &CompammArgs, spec: &MechanismSpec, times: &[f64], summary: &mu
     if args.step.is_none() {
         summary.push(format!("  restitution: measured points against the kinematic simulation, RMS {:.1} mm", 1e3 * restitution_rms(&mech, spec, &a)));
     }
-    if let Some(grf) = &args.grf {
+    if !plates.is_empty() {
+        let weight = total_mass * args.gravity.norm();
+        let n = a.ground.len().max(1) as f64;
+        let force = (a.ground.iter().map(|g| g.0.norm_squared()).sum::<f64>() / n).sqrt();
+        let origin = mech.elements[mech.base].points[0];
+        let moment = (a.ground.iter().zip(&a.q).map(|((f, m), q)| (m - mech.point(q, origin).cross(f)).norm_squared()).sum::<f64>() / n).sqrt();
+        summary.push(format!(
+            "  force plates applied to {}: residual force on the base RMS {force:.1} N ({:.1} % of the weight), residual moment about the base origin RMS {moment:.1} N·m",
+            plates.iter().map(|p| mech.elements[p.element].name.as_str()).collect::<Vec<_>>().join(", "),
+            100.0 * force / weight
+        ));
+    } else if let Some(grf) = &args.grf {
         outputs.extend(compare_ground(grf, &a, &args.gravity, summary)?);
     }
     Ok(outputs)
+}
+
+/// A force plate's filtered samples, applied to one element.
+struct Plate {
+    element: usize,
+    times: Vec<f64>,
+    /// Force, point and free moment columns (x, y, z each).
+    columns: [[Vec<f64>; 3]; 3],
+}
+
+impl Plate {
+    fn at(&self, t: f64) -> ExternalLoad {
+        let n = self.times.len();
+        let k = self.times.partition_point(|&x| x < t).clamp(1, n - 1);
+        let (t0, t1) = (self.times[k - 1], self.times[k]);
+        let w = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+        let v = |c: &[Vec<f64>; 3]| Vector3::new((1.0 - w) * c[0][k - 1] + w * c[0][k], (1.0 - w) * c[1][k - 1] + w * c[1][k], (1.0 - w) * c[2][k - 1] + w * c[2][k]);
+        ExternalLoad { element: self.element, force: v(&self.columns[0]), point: v(&self.columns[1]), moment: v(&self.columns[2]) }
+    }
+}
+
+/// Reads the plates named by `--apply-grf` from `path`, filtered with the points' Butterworth.
+fn plates(path: &Path, specs: &[String], mech: &Mechanism, args: &CompammArgs) -> Result<Vec<Plate>> {
+    let grf = read_table(path)?;
+    if grf.nrows() < 4 {
+        return Err(anyhow!("{}: too few rows for force plates", path.display()));
+    }
+    let fs = (grf.nrows() - 1) as f64 / (grf.time[grf.nrows() - 1] - grf.time[0]);
+    let filter = if args.cutoff_hz > 0.0 { Some(motus_signal::Filter::butterworth(args.order, motus_signal::Band::LowPass(args.cutoff_hz), fs).map_err(|e| anyhow!("force-plate filter: {e}"))?) } else { None };
+    specs
+        .iter()
+        .map(|spec| {
+            let (id, element) = spec.split_once('=').ok_or_else(|| anyhow!("--apply-grf '{spec}': expected FORCE_ID=ELEMENT, e.g. ground_force_v=RFoot"))?;
+            let element = mech.elements.iter().position(|e| e.name == element).ok_or_else(|| anyhow!("--apply-grf '{spec}': the model has no element '{element}'"))?;
+            let ids = [id.to_string(), id.replace("force_v", "force_p"), id.replace("force_v", "torque_")];
+            let mut columns: [[Vec<f64>; 3]; 3] = Default::default();
+            for (slot, prefix) in columns.iter_mut().zip(&ids) {
+                for (axis, col) in ["x", "y", "z"].iter().zip(slot.iter_mut()) {
+                    let label = format!("{prefix}{axis}");
+                    let values = match grf.column(&label) {
+                        Some(c) => grf.column_values(c),
+                        None if prefix.contains("torque_") => vec![0.0; grf.nrows()],
+                        None => return Err(anyhow!("{}: no column '{label}' for --apply-grf '{spec}'", path.display())),
+                    };
+                    *col = match &filter {
+                        Some(f) if values.iter().all(|x| x.is_finite()) => f.filtfilt(&values).map_err(|e| anyhow!("{}: filtering {label}: {e}", path.display()))?,
+                        _ => values,
+                    };
+                }
+            }
+            Ok(Plate { element, times: grf.time.clone(), columns })
+        })
+        .collect()
 }
 
 fn restitution_rms(mech: &Mechanism, spec: &MechanismSpec, a: &Analysis) -> f64 {

@@ -145,3 +145,32 @@ fn whole_body_32_element_model_runs_the_trial() {
     assert_eq!(efforts.ncols(), 34, "28 revolute angles and 3 Cardan pairs");
     assert!(efforts.data.iter().all(|x| x.is_finite()));
 }
+
+/// With the force plates applied to the feet, the natural-coordinate inverse dynamics of the
+/// marker model gives joint torques like OpenSim's inverse dynamics of the same trial (its
+/// OutputReference, a different model: Gait2354 scaled and fitted by IK), and the floating
+/// base is left a small residual.
+#[test]
+fn force_plates_on_the_feet_give_opensim_like_joint_torques() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
+        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap()])
+        .args(["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--apply-grf", "ground_force_v=RFoot,1_ground_force_v=LFoot", "--mass", "72.6", "-o"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = std::fs::read_to_string(dir.path().join("summary.txt")).unwrap();
+    let line = summary.lines().find(|l| l.contains("force plates applied")).unwrap_or_else(|| panic!("{summary}"));
+    let percent: f64 = line.split('(').nth(1).and_then(|s| s.split(' ').next()).and_then(|x| x.parse().ok()).unwrap_or_else(|| panic!("{summary}"));
+    assert!(percent < 8.0, "residual force {percent} % of the weight\n{summary}");
+    let ours = motus_io::table::read_table(&dir.path().join("motor_efforts.sto")).unwrap();
+    let opensim = motus_io::table::read_table(&root.join("tests/data/opensim/gait2354_walk1_id_reference.sto")).unwrap();
+    for (a, b, least) in [("RAnkle.1_moment", "ankle_angle_r_moment", 0.98), ("LAnkle.1_moment", "ankle_angle_l_moment", 0.98), ("RKnee_moment", "knee_angle_r_moment", 0.8), ("LKnee_moment", "knee_angle_l_moment", 0.8), ("RHip.1_moment", "hip_flexion_r_moment", 0.75), ("LHip.1_moment", "hip_flexion_l_moment", 0.75)] {
+        let x = motus_signal::resample_linear(&ours.time, &ours.column_values(ours.column(a).unwrap()), &opensim.time);
+        let y = opensim.column_values(opensim.column(b).unwrap());
+        let r = motus_signal::pearson(&x, &y).unwrap().r;
+        assert!(r.abs() >= least, "{a} against OpenSim's {b}: r = {r}");
+    }
+}

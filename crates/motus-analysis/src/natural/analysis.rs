@@ -3,7 +3,7 @@
 //! drive the kinematic simulation (positions, velocities, accelerations) and the inverse
 //! dynamics at every frame.
 
-use super::dynamics::{dynamic_residual, element_states, joint_loads, ElementState, JointLoad};
+use super::dynamics::{add_external_loads, dynamic_residual, element_states, joint_loads, ElementState, ExternalLoad, JointLoad};
 use super::mechanism::{BodySpec, Channel, ElementSpec, JointSpec, Mechanism, MechanismSpec};
 use super::solve::{KinematicsError, Workspace};
 use motus_core::function::NaturalCubicSpline;
@@ -67,11 +67,23 @@ fn unwrap(values: &mut [f64]) {
     }
 }
 
+/// Options of [`analyse`].
+pub struct AnalysisOptions<'a> {
+    /// Simulation step (s); the measured times when `None`.
+    pub step: Option<f64>,
+    /// Gravity (m/s²).
+    pub gravity: Vector3<f64>,
+    /// External loads at a time (s), e.g. force plates on the feet.
+    pub loads: Option<&'a dyn Fn(f64) -> Vec<ExternalLoad>>,
+}
+
 /// Runs the kinematic simulation and the inverse dynamics of the measured frames of `spec`
 /// (taken at `times`) at the measured times, or every `step` seconds over them (the driving
-/// splines give values, rates and accelerations between frames), with gravity `gravity`
-/// (m/s²); `progress` is called after each simulated instant.
-pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], step: Option<f64>, gravity: &Vector3<f64>, mut progress: impl FnMut(usize)) -> Result<Analysis, AnalysisError> {
+/// splines give values, rates and accelerations between frames), under gravity and the
+/// external loads; `progress` is called after each simulated instant. With external loads
+/// the base drivers' reaction is the residual the loads leave unexplained.
+pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], options: &AnalysisOptions, mut progress: impl FnMut(usize)) -> Result<Analysis, AnalysisError> {
+    let (step, gravity) = (options.step, &options.gravity);
     let frames = times.len();
     if frames < 4 || spec.points.iter().chain(&spec.vectors).any(|(_, t)| t.len() != frames) {
         return Err(AnalysisError::Frames(format!("{frames} times; every trajectory needs one value per time, and at least 4")));
@@ -123,11 +135,13 @@ pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], step: Opti
         ws.velocities(&cd, &mut qd);
         ws.accelerations(mech, &q, &qd, [&c, &cd, &cdd], &mut qdd);
         dynamic_residual(mech, &qdd, gravity, &mut residual);
+        let external = options.loads.map(|f| f(t)).unwrap_or_default();
+        add_external_loads(mech, &q, &external, &mut residual);
         ws.inverse_dynamics(&residual);
         out.efforts.push(ws.motor_efforts(mech));
         out.ground.push(ws.constraint_wrench(mech, &q, Workspace::base_drivers(mech)));
         let states = element_states(mech, &q, &qd, &qdd, gravity);
-        out.joints.push(joint_loads(mech, &q, &states, gravity));
+        out.joints.push(joint_loads(mech, &q, &states, gravity, &external));
         out.elements.push(states);
         out.channels.push(c.clone());
         out.q.push(q.clone());

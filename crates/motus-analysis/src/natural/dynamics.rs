@@ -79,6 +79,55 @@ pub fn dynamic_residual(mech: &Mechanism, qdd: &[f64], gravity: &Vector3<f64>, o
     }
 }
 
+/// An external load on an element at one instant (lab frame): a force through a point and a
+/// free moment, e.g. a force plate's reaction at its centre of pressure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExternalLoad {
+    /// Element index.
+    pub element: usize,
+    /// Point of application (m).
+    pub point: Vector3<f64>,
+    /// Force (N).
+    pub force: Vector3<f64>,
+    /// Free moment (N·m).
+    pub moment: Vector3<f64>,
+}
+
+/// Adds the generalized force of a force `f` at the lab point `p` of element `e`: with `p`'s
+/// basis coordinates `c = X⁻¹(p − r₀)` at `q`, `Qₐ += wₐ(c) f` (virtual work `f·δp`).
+fn add_point_force(mech: &Mechanism, q: &[f64], e: usize, p: &Vector3<f64>, f: &Vector3<f64>, out: &mut [f64]) {
+    let el = &mech.elements[e];
+    let x = nalgebra::Matrix3::from_columns(&el.basis.map(|d| mech.dir_value(q, d)));
+    let Some(inverse) = x.try_inverse() else { return };
+    let c = inverse * (p - mech.point(q, el.points[0]));
+    let mut w = [1.0, c[0], c[1], c[2]];
+    for (k, d) in el.basis.iter().enumerate() {
+        if matches!(d, super::mechanism::Dir::Diff(..)) {
+            w[0] -= c[k];
+        }
+    }
+    for (b, wa) in el.basis_blocks(mech).iter().zip(w) {
+        for i in 0..3 {
+            out[b + i] += wa * f[i];
+        }
+    }
+}
+
+/// Adds the generalized forces of external loads. A free moment `M` acts as two couples about
+/// the element origin `P`: `M × x̂` at `P + x̂` against `P` gives `M − (M·x̂)x̂`, and
+/// `(M·x̂)ẑ` at `P + ŷ` against `P` gives `(M·x̂)x̂`.
+pub fn add_external_loads(mech: &Mechanism, q: &[f64], loads: &[ExternalLoad], out: &mut [f64]) {
+    for l in loads {
+        add_point_force(mech, q, l.element, &l.point, &l.force, out);
+        let o = mech.point(q, mech.elements[l.element].points[0]);
+        let couples = [(Vector3::x(), l.moment.cross(&Vector3::x())), (Vector3::y(), Vector3::z() * l.moment.x)];
+        for (arm, f) in couples {
+            add_point_force(mech, q, l.element, &(o + arm), &f, out);
+            add_point_force(mech, q, l.element, &o, &(-f), out);
+        }
+    }
+}
+
 /// The load a joint transmits: force and moment of the parent on the child, at the joint
 /// point, in the global frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,8 +138,9 @@ pub struct JointLoad {
     pub moment: Vector3<f64>,
 }
 
-/// Joint loads from the element states (Newton-Euler on each joint's subtree), in joint order.
-pub fn joint_loads(mech: &Mechanism, q: &[f64], states: &[ElementState], gravity: &Vector3<f64>) -> Vec<JointLoad> {
+/// Joint loads from the element states and the external loads (Newton-Euler on each joint's
+/// subtree), in joint order.
+pub fn joint_loads(mech: &Mechanism, q: &[f64], states: &[ElementState], gravity: &Vector3<f64>, external: &[ExternalLoad]) -> Vec<JointLoad> {
     let n = mech.elements.len();
     let mut force = vec![Vector3::zeros(); n];
     let mut moment = vec![Vector3::zeros(); n];
@@ -101,6 +151,12 @@ pub fn joint_loads(mech: &Mechanism, q: &[f64], states: &[ElementState], gravity
         moment[k] = s.inertial_moment;
         first[k] = s.first;
         mass[k] = mech.elements[k].inertia.as_ref().map(|i| i.mass).unwrap_or(0.0);
+    }
+    // An external load enters the subtree balance as minus an inertial one: F_ext at p adds
+    // −F_ext to Σ∫r̈ dm and −(p × F_ext + M_ext) to Σ∫r × r̈ dm.
+    for l in external {
+        force[l.element] -= l.force;
+        moment[l.element] -= l.point.cross(&l.force) + l.moment;
     }
     let mut loads = vec![JointLoad { force: Vector3::zeros(), moment: Vector3::zeros() }; mech.joints.len()];
     for &e in mech.order.iter().rev() {
