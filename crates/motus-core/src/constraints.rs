@@ -83,7 +83,8 @@ pub enum Enforcement {
     },
 }
 
-/// A set of constraints and a workspace to enforce them.
+/// A set of constraints and a workspace to enforce them; enforcing them allocates nothing
+/// after the first call.
 #[derive(Debug, Clone)]
 pub struct ConstraintSet {
     /// The constraints.
@@ -93,123 +94,190 @@ pub struct ConstraintSet {
     data: Data<f64>,
     /// Last multipliers (one per constraint row; N, N·m or their penalty equivalents).
     pub multipliers: Vec<f64>,
+    work: Work,
 }
 
-struct Rows {
+/// Buffers: rows `Φ`, `Φ_q`, `Φ̇_q q̇`; a point's Jacobian; the mass matrix and the solves.
+#[derive(Debug, Clone)]
+struct Work {
     phi: Vec<f64>,
     jac: DMatrix<f64>,
     bias: Vec<f64>,
+    point_jac: DMatrix<f64>,
+    other_jac: DMatrix<f64>,
+    mass: DMatrix<f64>,
+    minv_jt: DMatrix<f64>,
+    s: DMatrix<f64>,
+    rhs: DVector<f64>,
+    phidot: DVector<f64>,
+    free: DVector<f64>,
+    zero: Vec<f64>,
+}
+
+fn row_count(constraints: &[Constraint]) -> usize {
+    constraints.iter().map(|c| if matches!(c, Constraint::PointToPoint { .. }) { 3 } else { 1 }).sum()
+}
+
+/// World position, point Jacobian (into `jac`, 3 × nv), velocity and acceleration bias of a
+/// body point, after forward kinematics of `(q, v)` in `data`.
+fn point(model: &Model, data: &mut Data<f64>, q: &[f64], v: &[f64], body: BodyId, p: &Vector3<f64>, jac: &mut DMatrix<f64>) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let x = data.world_from_body[body].transform_point(p);
+    let omega = data.world_from_body[body].rotation * data.v[body].angular;
+    let j6 = body_jacobian(model, data, body, ReferenceFrame::World);
+    let mut xdot = Vector3::zeros();
+    for c in 0..model.nv {
+        let col = Vector3::new(j6[(3, c)], j6[(4, c)], j6[(5, c)]) + Vector3::new(j6[(0, c)], j6[(1, c)], j6[(2, c)]).cross(&x);
+        for r in 0..3 {
+            jac[(r, c)] = col[r];
+        }
+        xdot += col * v[c];
+    }
+    let b = jacobian_time_variation_times_v(model, data, q, v, body, ReferenceFrame::World);
+    (x, xdot, b.linear + b.angular.cross(&x) + omega.cross(&xdot))
 }
 
 impl ConstraintSet {
     /// Constraints on `model`.
     pub fn new(model: &Model, constraints: Vec<Constraint>, enforcement: Enforcement) -> Self {
-        Self { constraints, enforcement, data: Data::new(model), multipliers: vec![] }
+        let (m, n) = (row_count(&constraints), model.nv);
+        let work = Work {
+            phi: vec![0.0; m],
+            jac: DMatrix::zeros(m, n),
+            bias: vec![0.0; m],
+            point_jac: DMatrix::zeros(3, n),
+            other_jac: DMatrix::zeros(3, n),
+            mass: DMatrix::zeros(n, n),
+            minv_jt: DMatrix::zeros(n, m),
+            s: DMatrix::zeros(m, m),
+            rhs: DVector::zeros(m),
+            phidot: DVector::zeros(m),
+            free: DVector::zeros(n),
+            zero: vec![0.0; n],
+        };
+        Self { constraints, enforcement, data: Data::new(model), multipliers: Vec::with_capacity(m), work }
     }
 
-    /// World position, point Jacobian (3 × nv), velocity and acceleration bias of a body point.
-    fn point(&mut self, model: &Model, q: &[f64], v: &[f64], body: BodyId, p: &Vector3<f64>) -> (Vector3<f64>, DMatrix<f64>, Vector3<f64>, Vector3<f64>) {
+    /// `Φ`, `Φ_q` and `Φ̇_q q̇` stacked over the constraints, into the workspace.
+    fn rows(&mut self, model: &Model, q: &[f64], v: &[f64]) {
         let n = model.nv;
-        let x = self.data.world_from_body[body].transform_point(p);
-        let omega = self.data.world_from_body[body].rotation * self.data.v[body].angular;
-        let j6 = body_jacobian(model, &mut self.data, body, ReferenceFrame::World).clone();
-        let jac = DMatrix::from_fn(3, n, |r, c| (Vector3::new(j6[(3, c)], j6[(4, c)], j6[(5, c)]) + Vector3::new(j6[(0, c)], j6[(1, c)], j6[(2, c)]).cross(&x))[r]);
-        let xdot = Vector3::from_iterator((&jac * DVector::from_column_slice(v)).iter().copied());
-        let b = jacobian_time_variation_times_v(model, &mut self.data, q, v, body, ReferenceFrame::World);
-        let bias = b.linear + b.angular.cross(&x) + omega.cross(&xdot);
-        (x, jac, xdot, bias)
-    }
-
-    /// `Φ`, `Φ_q` and `Φ̇_q q̇` stacked over the constraints.
-    fn rows(&mut self, model: &Model, q: &[f64], v: &[f64]) -> Rows {
-        let n = model.nv;
-        let zero = vec![0.0; n];
-        forward_kinematics(model, &mut self.data, q, v, &zero);
-        let mut phi = vec![];
-        let mut jrows: Vec<Vec<f64>> = vec![];
-        let mut bias = vec![];
-        let constraints = self.constraints.clone();
-        for c in &constraints {
+        let Self { constraints, data, work, .. } = self;
+        forward_kinematics(model, data, q, v, &work.zero);
+        let mut r = 0;
+        for c in constraints.iter() {
             match c {
-                Constraint::PointOnEllipsoid { body, point, center, axes, radii } => {
-                    let (x, jac, xdot, a0) = self.point(model, q, v, *body, point);
+                Constraint::PointOnEllipsoid { body, point: p, center, axes, radii } => {
+                    let (x, xdot, a0) = point(model, data, q, v, *body, p, &mut work.point_jac);
                     let w = axes * Matrix3::from_diagonal(&radii.map(|r| 1.0 / (r * r))) * axes.transpose();
                     let d = x - center;
-                    phi.push(d.dot(&(w * d)) - 1.0);
                     let g = (w * d) * 2.0;
-                    jrows.push((0..n).map(|k| g.dot(&Vector3::new(jac[(0, k)], jac[(1, k)], jac[(2, k)]))).collect());
-                    bias.push(2.0 * xdot.dot(&(w * xdot)) + g.dot(&a0));
+                    work.phi[r] = d.dot(&(w * d)) - 1.0;
+                    for k in 0..n {
+                        work.jac[(r, k)] = g.dot(&Vector3::new(work.point_jac[(0, k)], work.point_jac[(1, k)], work.point_jac[(2, k)]));
+                    }
+                    work.bias[r] = 2.0 * xdot.dot(&(w * xdot)) + g.dot(&a0);
+                    r += 1;
                 }
                 Constraint::PointToPoint { a, b } => {
-                    let (xa, ja, _, aa) = self.point(model, q, v, a.0, &a.1);
-                    let (xb, jb, ab) = match b.0 {
+                    let (xa, _, aa) = point(model, data, q, v, a.0, &a.1, &mut work.point_jac);
+                    let (xb, ab) = match b.0 {
                         Some(body) => {
-                            let (x, j, _, a0) = self.point(model, q, v, body, &b.1);
-                            (x, j, a0)
+                            let (x, _, a0) = point(model, data, q, v, body, &b.1, &mut work.other_jac);
+                            (x, a0)
                         }
-                        None => (b.1, DMatrix::zeros(3, n), Vector3::zeros()),
+                        None => {
+                            work.other_jac.fill(0.0);
+                            (b.1, Vector3::zeros())
+                        }
                     };
-                    for r in 0..3 {
-                        phi.push(xa[r] - xb[r]);
-                        jrows.push((0..n).map(|k| ja[(r, k)] - jb[(r, k)]).collect());
-                        bias.push(aa[r] - ab[r]);
+                    for i in 0..3 {
+                        work.phi[r] = xa[i] - xb[i];
+                        for k in 0..n {
+                            work.jac[(r, k)] = work.point_jac[(i, k)] - work.other_jac[(i, k)];
+                        }
+                        work.bias[r] = aa[i] - ab[i];
+                        r += 1;
                     }
                 }
-                Constraint::PointOnPlane { body, point, normal, offset } => {
-                    let (x, jac, _, a0) = self.point(model, q, v, *body, point);
-                    phi.push(normal.dot(&x) - offset);
-                    jrows.push((0..n).map(|k| normal.dot(&Vector3::new(jac[(0, k)], jac[(1, k)], jac[(2, k)]))).collect());
-                    bias.push(normal.dot(&a0));
+                Constraint::PointOnPlane { body, point: p, normal, offset } => {
+                    let (x, _, a0) = point(model, data, q, v, *body, p, &mut work.point_jac);
+                    work.phi[r] = normal.dot(&x) - offset;
+                    for k in 0..n {
+                        work.jac[(r, k)] = normal.dot(&Vector3::new(work.point_jac[(0, k)], work.point_jac[(1, k)], work.point_jac[(2, k)]));
+                    }
+                    work.bias[r] = normal.dot(&a0);
+                    r += 1;
                 }
                 Constraint::Coupler { dependent, independent, ratio, offset } => {
-                    phi.push(q[*dependent] - ratio * q[*independent] - offset);
-                    let mut row = vec![0.0; n];
-                    row[*dependent] += 1.0;
-                    row[*independent] -= ratio;
-                    jrows.push(row);
-                    bias.push(0.0);
+                    work.phi[r] = q[*dependent] - ratio * q[*independent] - offset;
+                    for k in 0..n {
+                        work.jac[(r, k)] = 0.0;
+                    }
+                    work.jac[(r, *dependent)] += 1.0;
+                    work.jac[(r, *independent)] -= ratio;
+                    work.bias[r] = 0.0;
+                    r += 1;
                 }
             }
         }
-        let jac = DMatrix::from_fn(jrows.len(), n, |r, c| jrows[r][c]);
-        Rows { phi, jac, bias }
     }
 
     /// Constraint violations `Φ(q)`.
     pub fn violations(&mut self, model: &Model, q: &[f64]) -> Vec<f64> {
-        self.rows(model, q, &vec![0.0; model.nv]).phi
+        let zero = vec![0.0; model.nv];
+        self.rows(model, q, &zero);
+        self.work.phi.clone()
     }
 
     /// The generalized constraint forces `Φ_qᵀλ` at `(q, v)` under the applied torques `tau`
     /// (added to `out`). For Lagrange multipliers,
-    /// `λ = (Φ_q M⁻¹ Φ_qᵀ)⁺ (−Φ̇_q q̇ − 2αΦ̇ − β²Φ − Φ_q q̈_free)`, `q̈_free` = ABA(τ).
+    /// `λ = (Φ_q M⁻¹ Φ_qᵀ)⁻¹ (−Φ̇_q q̇ − 2αΦ̇ − β²Φ − Φ_q q̈_free)`, `q̈_free` = ABA(τ), with
+    /// the pseudo-inverse when the constraints are redundant.
     pub fn add_forces(&mut self, model: &Model, q: &[f64], v: &[f64], tau: &[f64], out: &mut [f64]) {
         if self.constraints.is_empty() {
             return;
         }
-        let rows = self.rows(model, q, v);
-        let vq = DVector::from_column_slice(v);
-        let phidot = &rows.jac * &vq;
-        let lambda: DVector<f64> = match self.enforcement {
-            Enforcement::Penalty { stiffness, damping } => DVector::from_iterator(rows.phi.len(), rows.phi.iter().zip(phidot.iter()).map(|(p, d)| -stiffness * p - damping * d)),
-            Enforcement::Lagrange { alpha, beta } => {
-                let Ok(free) = aba(model, &mut self.data, q, v, tau, None).cloned() else { return };
-                let mass = crate::crba::crba(model, &mut self.data, q).clone();
-                let Some(chol) = mass.cholesky() else { return };
-                let minv_jt = chol.solve(&rows.jac.transpose());
-                let s = &rows.jac * &minv_jt;
-                let target = DVector::from_iterator(rows.phi.len(), (0..rows.phi.len()).map(|r| -rows.bias[r] - 2.0 * alpha * phidot[r] - beta * beta * rows.phi[r]));
-                let rhs = target - &rows.jac * free;
-                match s.pseudo_inverse(1e-12) {
-                    Ok(p) => p * rhs,
-                    Err(_) => return,
+        self.rows(model, q, v);
+        let w = &mut self.work;
+        let vq = nalgebra::DVectorView::from_slice(v, v.len());
+        w.jac.mul_to(&vq, &mut w.phidot);
+        let m = w.phi.len();
+        match self.enforcement {
+            Enforcement::Penalty { stiffness, damping } => {
+                for r in 0..m {
+                    w.rhs[r] = -stiffness * w.phi[r] - damping * w.phidot[r];
                 }
             }
-        };
-        let f = rows.jac.transpose() * &lambda;
-        for (o, x) in out.iter_mut().zip(f.iter()) {
-            *o += x;
+            Enforcement::Lagrange { alpha, beta } => {
+                let Ok(free) = aba(model, &mut self.data, q, v, tau, None) else { return };
+                w.free.copy_from(free);
+                w.mass.copy_from(crate::crba::crba(model, &mut self.data, q));
+                let Some(chol) = nalgebra::Cholesky::new(std::mem::replace(&mut w.mass, DMatrix::zeros(0, 0))) else { return };
+                w.jac.transpose_to(&mut w.minv_jt);
+                chol.solve_mut(&mut w.minv_jt);
+                w.mass = chol.unpack();
+                w.jac.mul_to(&w.minv_jt, &mut w.s);
+                for r in 0..m {
+                    w.rhs[r] = -w.bias[r] - 2.0 * alpha * w.phidot[r] - beta * beta * w.phi[r] - w.jac.row(r).dot(&w.free.transpose());
+                }
+                match nalgebra::Cholesky::new(std::mem::replace(&mut w.s, DMatrix::zeros(0, 0))) {
+                    Some(c) => {
+                        c.solve_mut(&mut w.rhs);
+                        w.s = c.unpack();
+                    }
+                    None => {
+                        // Redundant constraints: the least-norm multipliers (allocates).
+                        w.s = DMatrix::zeros(m, m);
+                        w.jac.mul_to(&w.minv_jt, &mut w.s);
+                        let Ok(p) = w.s.clone().pseudo_inverse(1e-12) else { return };
+                        w.rhs = &p * &w.rhs;
+                    }
+                }
+            }
         }
-        self.multipliers = lambda.iter().copied().collect();
+        for (k, o) in out.iter_mut().enumerate() {
+            *o += (0..m).map(|r| w.jac[(r, k)] * w.rhs[r]).sum::<f64>();
+        }
+        self.multipliers.clear();
+        self.multipliers.extend(w.rhs.iter());
     }
 }
