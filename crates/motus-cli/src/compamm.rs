@@ -104,17 +104,30 @@ pub fn run(args: CompammArgs) -> Result<()> {
     if args.cutoff_hz > 0.0 {
         let fs = (table.nrows() - 1) as f64 / (table.time[table.nrows() - 1] - table.time[0]);
         let filter = Filter::butterworth(args.order, Band::LowPass(args.cutoff_hz), fs).map_err(|e| anyhow!("filter: {e}"))?;
-        for c in 0..table.ncols() {
+        // Each run of seen samples is filtered on its own; gaps stay NaN (occluded).
+        let n = table.ncols();
+        for c in 0..n {
             let col = table.column_values(c);
-            if col.iter().any(|x| !x.is_finite()) {
-                unfiltered.push(table.labels[c].clone());
-                continue;
-            }
-            if let Ok(f) = filter.filtfilt(&col) {
-                for (r, x) in f.iter().enumerate() {
-                    let n = table.ncols();
-                    table.data[r * n + c] = *x;
+            let mut start = 0;
+            let mut short = false;
+            while start < col.len() {
+                if !col[start].is_finite() {
+                    start += 1;
+                    continue;
                 }
+                let end = (start..col.len()).find(|&k| !col[k].is_finite()).unwrap_or(col.len());
+                match filter.filtfilt(&col[start..end]) {
+                    Ok(f) => {
+                        for (k, x) in f.iter().enumerate() {
+                            table.data[(start + k) * n + c] = *x;
+                        }
+                    }
+                    Err(_) => short = true,
+                }
+                start = end;
+            }
+            if short {
+                unfiltered.push(table.labels[c].clone());
             }
         }
     }
@@ -209,7 +222,7 @@ pub fn run(args: CompammArgs) -> Result<()> {
     ));
     summary.extend(notes);
     if !unfiltered.is_empty() {
-        summary.push(format!("  not filtered (gaps): {}", unfiltered.join(", ")));
+        summary.push(format!("  runs too short to filter, left raw: {}", unfiltered.join(", ")));
     }
     let mut multibody = vec![];
     let spec = {

@@ -174,3 +174,45 @@ fn force_plates_on_the_feet_give_opensim_like_joint_torques() {
         assert!(r.abs() >= least, "{a} against OpenSim's {b}: r = {r}");
     }
 }
+
+/// Occluded markers (blank in the .trc for 7 frames): the seen runs are filtered, the frames
+/// without the foot are bridged by the driving splines, and every output stays finite.
+#[test]
+fn occluded_markers_are_bridged() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root.join("tests/data/opensim/subject01_walk1.trc")).unwrap();
+    let lines: Vec<&str> = text.split('\n').collect();
+    let heel = lines[3].split('\t').position(|h| h == "R.Heel").unwrap();
+    let gap: Vec<String> = lines
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            if (56..=62).contains(&k) {
+                let mut f: Vec<&str> = l.split('\t').collect();
+                f[heel..heel + 3].iter_mut().for_each(|x| *x = "");
+                f.join("\t")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    std::fs::write(dir.path().join("gap.trc"), gap.join("\n")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
+        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", dir.path().join("gap.trc").to_str().unwrap()])
+        .args(["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6", "-o"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let points = motus_io::table::read_table(&dir.path().join("out/points.trc")).unwrap();
+    let c = points.column("R.Heel.x").unwrap();
+    assert!(points.row(52)[c].is_nan() && points.row(40)[c].is_finite(), "the gap stays a gap in points.trc");
+    for name in ["motor_efforts.sto", "ground_reaction.sto", "nc_points.trc"] {
+        let t = motus_io::table::read_table(&dir.path().join("out").join(name)).unwrap();
+        assert!(t.data.iter().all(|x| x.is_finite()), "{name}");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("out/grf_comparison.csv")).unwrap();
+    let (measured, computed): (Vec<f64>, Vec<f64>) = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>()).map(|r| (r[1], r[2])).unzip();
+    assert!(motus_signal::pearson(&measured, &computed).unwrap().r >= 0.9);
+}
