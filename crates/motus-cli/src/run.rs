@@ -472,6 +472,7 @@ fn muscles(system: &motus_muscle::Musculoskeletal, spec: &MuscleSpec, rec: &Reco
     let (mut lengths, mut arms) = (vec![0.0; nm], nalgebra::DMatrix::zeros(nm, m.nv));
     let (mut peak_activation, mut peak_force) = (vec![0.0f64; nm], vec![0.0f64; nm]);
     let (mut reserve_sq, mut residual) = (0.0, 0.0f64);
+    let mut activations: Vec<Vec<f64>> = vec![Vec::with_capacity(rec.time.len()); nm];
     for (k, &t) in rec.time.iter().enumerate() {
         let (q, v, tau) = (&rec.q[k], &rec.v[k], &rec.tau[k]);
         geometry.lengths_and_tension_moment_arms(system, q, Some(&mut lengths), &mut arms).map_err(|e| anyhow!("muscle paths at t = {t} s: {e}"))?;
@@ -480,6 +481,7 @@ fn muscles(system: &motus_muscle::Musculoskeletal, spec: &MuscleSpec, rec: &Reco
             let frame = so.solve(system, &reserves, q, v, tau).map_err(|e| anyhow!("static optimization at t = {t} s: {e}"))?;
             for i in 0..nm {
                 row.extend([frame.controls[i], frame.forces[i]]);
+                activations[i].push(frame.controls[i]);
                 peak_activation[i] = peak_activation[i].max(frame.controls[i]);
                 peak_force[i] = peak_force[i].max(frame.forces[i]);
             }
@@ -495,6 +497,18 @@ fn muscles(system: &motus_muscle::Musculoskeletal, spec: &MuscleSpec, rec: &Reco
     }
     write_table(&table, &out.join("muscles.sto"))?;
     let mut lines = vec![format!("  muscles: {nm} ({}) in muscles.sto", names.join(", "))];
+    if spec.static_optimization {
+        // Seed 002 §3.6.2: the correlation matrix of the estimated activations, r and p.
+        let mut csv = String::from("muscle_a,muscle_b,r,p\n");
+        for i in 0..nm {
+            for j in i + 1..nm {
+                let (r, p) = motus_signal::pearson(&activations[i], &activations[j]).map(|c| (c.r, c.p)).unwrap_or((f64::NAN, f64::NAN));
+                csv.push_str(&format!("{},{},{r:.4},{p:.3e}\n", names[i], names[j]));
+            }
+        }
+        motus_io::atomic::write_atomic(&out.join("activation_correlation.csv"), csv.as_bytes())?;
+        lines.push("  activation correlation matrix (r, p) in activation_correlation.csv".into());
+    }
     if spec.static_optimization {
         for i in 0..nm {
             lines.push(format!("  {}: peak activation {:.3}, peak force {:.1} N", names[i], peak_activation[i], peak_force[i]));

@@ -71,6 +71,13 @@ fn every_example_experiment_reaches_its_goal() {
         assert!(a.iter().all(|x| (0.01 - 1e-9..=1.0 + 1e-9).contains(x)), "{}: activations {a:?}", mu.name);
         assert!(f.iter().all(|x| *x >= -1e-9 && *x <= mu.max_isometric_force + 1e-6), "{}: forces", mu.name);
     }
+    let corr = std::fs::read_to_string(out.join("activation_correlation.csv")).unwrap();
+    assert_eq!(corr.lines().count(), 1 + 15, "all 15 pairs of six muscles");
+    for line in corr.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (r, p): (f64, f64) = (f[2].parse().unwrap(), f[3].parse().unwrap());
+        assert!(r.is_nan() || ((-1.0..=1.0).contains(&r) && (0.0..=1.0).contains(&p)), "{line}");
+    }
     let summary = std::fs::read_to_string(out.join("summary.txt")).unwrap();
     let residual: f64 = summary.split("reproduced to ").nth(1).and_then(|s| s.split(' ').next()).and_then(|x| x.parse().ok()).unwrap();
     assert!(residual < 1e-6, "{summary}");
