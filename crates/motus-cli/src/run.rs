@@ -225,7 +225,8 @@ fn reference(m: &Model, spec: &ReferenceSpec, q0: &[f64], dir: &Path) -> Result<
     }
 }
 
-fn controller(m: &Model, spec: &ControllerSpec, q0: &[f64], dir: &Path, control_rate: f64) -> Result<Box<dyn Controller>> {
+/// The experiment's controller; an NMPC also predicts with the experiment's external forces.
+fn controller(m: &Model, spec: &ControllerSpec, q0: &[f64], dir: &Path, control_rate: f64, loads: &[ExternalForce]) -> Result<Box<dyn Controller>> {
     Ok(match spec {
         ControllerSpec::ComputedTorque { omega, reference: r } => Box::new(ComputedTorque::critically_damped(m, *omega, reference(m, r, q0, dir)?)),
         ControllerSpec::Pid { kp, kd, ki, reference: r } => Box::new(Pid::new(gains(m, kp, "kp")?, gains(m, kd, "kd")?, gains(m, ki, "ki")?, reference(m, r, q0, dir)?)),
@@ -272,7 +273,9 @@ fn controller(m: &Model, spec: &ControllerSpec, q0: &[f64], dir: &Path, control_
                 bail!("nmpc: step must be positive and horizon between 1 and 200");
             }
             let bounds = gains(m, torque_bounds, "torque_bounds")?.iter().map(|b| [-b.abs(), b.abs()]).collect();
-            Box::new(Nmpc::new(m, reference(m, r, q0, dir)?, *horizon, *step, bounds))
+            let mut nmpc = Nmpc::new(m, reference(m, r, q0, dir)?, *horizon, *step, bounds);
+            nmpc.known_forces = loads.to_vec();
+            Box::new(nmpc)
         }
         ControllerSpec::None => Box::new(Passive),
     })
@@ -388,8 +391,8 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     let q0 = by_name(&m, &exp.initial.q, &m.default_q(), "initial.q")?;
     let v0 = by_name(&m, &exp.initial.v, &vec![0.0; m.nv], "initial.v")?;
-    let mut ctrl = controller(&m, &exp.controller, &q0, &dir, exp.control_rate)?;
     let loads = forces(&m, &exp.external_forces, &dir)?;
+    let mut ctrl = controller(&m, &exp.controller, &q0, &dir, exp.control_rate, &loads)?;
     if !loads.is_empty() {
         ctrl = Box::new(WithForces::new(&m, ctrl, loads));
     }

@@ -6,14 +6,15 @@
 //! and the rest warm-starts the next instant.
 //!
 //! The prediction holds torque `Tₙ` on `[t + nΔt, t + (n+1)Δt]` and integrates the model with
-//! RK4; the residuals are the errors at `t + (n+1)Δt`, `n = 0 … N_p` (the error at `t` itself
+//! RK4, under the known external forces (`known_forces`, eqs. 29-34's `τ = Jᵀ R_T`); the residuals are the errors at `t + (n+1)Δt`, `n = 0 … N_p` (the error at `t` itself
 //! does not depend on the torques), so `Γ` is square. Eq. 37 writes `ψ = e²`, but eqs. 35-36
 //! sum `e²` = `Σψ²`, so `ψ = e`. `Γ` is by forward differences.
 
 use crate::controller::Controller;
+use crate::external::ExternalForce;
 use crate::reference::Reference;
-use motus_core::{aba, Data, Model};
-use nalgebra::{DMatrix, DVector};
+use motus_core::{aba, body_jacobian, forward_kinematics_position, Data, Model, ReferenceFrame};
+use nalgebra::{DMatrix, DVector, Vector3};
 
 /// An NMPC joint-angle tracker.
 #[derive(Debug, Clone)]
@@ -32,6 +33,9 @@ pub struct Nmpc {
     pub tolerance: f64,
     /// Iteration limit per control instant.
     pub max_iterations: usize,
+    /// External forces the prediction model includes, `τ += Jᵀ f(t)` (seed 002 eqs. 29-34:
+    /// the measured pushrim reaction at the hand).
+    pub known_forces: Vec<ExternalForce>,
     plan: Vec<f64>,
     data: Data<f64>,
     iterations: usize,
@@ -49,6 +53,7 @@ impl Nmpc {
             bounds,
             tolerance: 1e-8,
             max_iterations: 30,
+            known_forces: vec![],
             plan: vec![0.0; model.nv * (horizon + 1)],
             data: Data::new(model),
             iterations: 0,
@@ -71,20 +76,37 @@ impl Nmpc {
         let h = self.step / self.substeps as f64;
         let mut out = Vec::with_capacity(n * (self.horizon + 1));
         let mut data = std::mem::replace(&mut self.data, Data::new(model));
-        let mut accel = |q: &[f64], v: &[f64], tau: &[f64]| -> Vec<f64> { aba(model, &mut data, q, v, tau, None).map_or_else(|_| vec![f64::NAN; n], |a| a.as_slice().to_vec()) };
+        let forces = &self.known_forces;
+        let mut accel = |time: f64, q: &[f64], v: &[f64], tau: &[f64]| -> Vec<f64> {
+            let mut total = tau.to_vec();
+            if !forces.is_empty() {
+                forward_kinematics_position(model, &mut data, q);
+                for f in forces {
+                    let force = f.at(time);
+                    let x = data.world_from_body[f.body].transform_point(&f.point);
+                    let j = body_jacobian(model, &mut data, f.body, ReferenceFrame::World);
+                    for (c, out) in total.iter_mut().enumerate() {
+                        let lin = Vector3::new(j[(3, c)], j[(4, c)], j[(5, c)]) + Vector3::new(j[(0, c)], j[(1, c)], j[(2, c)]).cross(&x);
+                        *out += lin.dot(&force);
+                    }
+                }
+            }
+            aba(model, &mut data, q, v, &total, None).map_or_else(|_| vec![f64::NAN; n], |a| a.as_slice().to_vec())
+        };
         for step in 0..=self.horizon {
             let tau = &plan[step * n..(step + 1) * n];
-            for _ in 0..self.substeps {
-                let a1 = accel(&q, &v, tau);
+            for sub in 0..self.substeps {
+                let t0 = t + step as f64 * self.step + sub as f64 * h;
+                let a1 = accel(t0, &q, &v, tau);
                 let q2: Vec<f64> = (0..n).map(|k| q[k] + 0.5 * h * v[k]).collect();
                 let v2: Vec<f64> = (0..n).map(|k| v[k] + 0.5 * h * a1[k]).collect();
-                let a2 = accel(&q2, &v2, tau);
+                let a2 = accel(t0 + 0.5 * h, &q2, &v2, tau);
                 let q3: Vec<f64> = (0..n).map(|k| q[k] + 0.5 * h * v2[k]).collect();
                 let v3: Vec<f64> = (0..n).map(|k| v[k] + 0.5 * h * a2[k]).collect();
-                let a3 = accel(&q3, &v3, tau);
+                let a3 = accel(t0 + 0.5 * h, &q3, &v3, tau);
                 let q4: Vec<f64> = (0..n).map(|k| q[k] + h * v3[k]).collect();
                 let v4: Vec<f64> = (0..n).map(|k| v[k] + h * a3[k]).collect();
-                let a4 = accel(&q4, &v4, tau);
+                let a4 = accel(t0 + h, &q4, &v4, tau);
                 for k in 0..n {
                     q[k] += h / 6.0 * (v[k] + 2.0 * v2[k] + 2.0 * v3[k] + v4[k]);
                     v[k] += h / 6.0 * (a1[k] + 2.0 * a2[k] + 2.0 * a3[k] + a4[k]);

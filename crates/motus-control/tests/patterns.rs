@@ -225,3 +225,39 @@ fn nmpc_tracks_within_torque_bounds() {
     assert!(results[0].0 < 2e-3, "tracking RMS with loose bounds: {} rad", results[0].0);
     assert!(results[1].0 > results[0].0 && (results[1].1 - 4.0).abs() < 1e-9, "tight bounds saturate and track worse: {results:?}");
 }
+
+/// Seed 002 eqs. 29-34: a known hand force (a push-like profile rising to 40 N forward and 30 N
+/// down over 0.5 s) enters the NMPC's prediction as `τ = Jᵀ f`; the plant feels it either way.
+/// Tracking with the force in the model is far better than treating it as a disturbance.
+#[test]
+fn nmpc_predicts_with_known_hand_forces() {
+    use motus_control::{ExternalForce, Nmpc, WithForces};
+    let m = arm2();
+    let forearm = m.body_id("forearm").unwrap();
+    let push = ExternalForce {
+        body: forearm,
+        point: nalgebra::Vector3::new(0.0, -0.3411, 0.0),
+        times: vec![0.0, 0.2, 0.7, 1.2],
+        forces: vec![nalgebra::Vector3::zeros(), nalgebra::Vector3::new(10.0, -5.0, 0.0), nalgebra::Vector3::new(40.0, -30.0, 0.0), nalgebra::Vector3::zeros()],
+    };
+    let reference = Reference::MinimumJerk { from: vec![0.2, 0.4], to: vec![0.9, 1.3], start: 0.1, duration: 0.8 };
+    let (mut qd, mut vd, mut ad) = (vec![0.0; 2], vec![0.0; 2], vec![0.0; 2]);
+    let opts = SimulationOptions { duration: 1.2, control_rate: 100.0, integrator: Integrator::Rk4 { step: 2.5e-3 } };
+    let mut rms = vec![];
+    for known in [false, true] {
+        let mut nmpc = Nmpc::new(&m, reference.clone(), 5, 0.01, vec![[-60.0, 60.0]; 2]);
+        if known {
+            nmpc.known_forces = vec![push.clone()];
+        }
+        let mut plant = WithForces::new(&m, Box::new(nmpc), vec![push.clone()]);
+        let rec = simulate(&m, &mut plant, &[0.2, 0.4], &[0.0, 0.0], &opts).unwrap();
+        let mut sq = 0.0;
+        for (t, q) in rec.time.iter().zip(&rec.q) {
+            reference.at(*t, &mut qd, &mut vd, &mut ad);
+            sq += (q[0] - qd[0]).powi(2) + (q[1] - qd[1]).powi(2);
+        }
+        rms.push((sq / (2 * rec.time.len()) as f64).sqrt());
+    }
+    eprintln!("NMPC tracking RMS under a hand force: unknown {:.2e} rad, known {:.2e} rad", rms[0], rms[1]);
+    assert!(rms[1] < 2e-3 && rms[1] < 0.2 * rms[0], "known forces {} rad, unknown {} rad", rms[1], rms[0]);
+}
