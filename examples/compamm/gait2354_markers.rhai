@@ -124,3 +124,15 @@ body("RShank", 0.0433 * BODY_MASS, rknee + (rankle - rknee) * 0.4459, rknee, ran
 body("LShank", 0.0433 * BODY_MASS, lknee + (lankle - lknee) * 0.4459, lknee, lankle, 0.103, 0.255);
 body("RFoot", 0.0137 * BODY_MASS, R_Heel + (R_Toe_Tip - R_Heel) * 0.4415, R_Heel, R_Toe_Tip, 0.124, 0.257);
 body("LFoot", 0.0137 * BODY_MASS, L_Heel + (L_Toe_Tip - L_Heel) * 0.4415, L_Heel, L_Toe_Tip, 0.124, 0.257);
+
+// The pelvis' local frame conditioned as in seed 003 figure 6: the triangle's sides averaged
+// over the trial (MeanLength), its height from the two other sides, the points placed about
+// the centroid and the lateral axis along the hip line.
+let a = MeanLength("RHipP", "LHipP");
+let b = MeanLength("RHipP", "PelvisP");
+let c = MeanLength("LHipP", "PelvisP");
+let h = 0.5 * (sqrt(b * b - a * a / 4.0) + sqrt(c * c - a * a / 4.0));
+local_point("Pelvis", "RHipP", a / 2.0, -h / 3.0, 0.0);
+local_point("Pelvis", "LHipP", -a / 2.0, -h / 3.0, 0.0);
+local_point("Pelvis", "PelvisP", 0.0, 2.0 * h / 3.0, 0.0);
+local_vector("Pelvis", "PelvisLatV", 1.0, 0.0, 0.0);

@@ -23,7 +23,12 @@
 //! k_transverse)` its mass (kg), centre of mass and long axis (points, this frame) and radii of
 //! gyration as fractions of the axis length; `revolute(name, parent, child, point, axis)`,
 //! `cardan(name, parent, child, point, parent_axis, child_axis)` joints and `floating(name)`
-//! the base. `BODY_MASS` (kg) is a constant.
+//! the base. `BODY_MASS` (kg) is a constant. Local frames can be conditioned by hand as in
+//! seed 003 figure 6: `mean_length(p, q)` (alias `MeanLength`) is the mean distance of two
+//! points over the trial, and `local_point(element, point, x, y, z)`,
+//! `local_vector(element, vector, x, y, z)` give an element's local coordinates (all of its
+//! points and vectors, in any frame of the element); otherwise they are averaged from the
+//! trajectories.
 //!
 //! `unit` of a zero vector (coincident points, collinear points in a cross product) is an
 //! error at its line; occluded (NaN) points propagate as NaN.
@@ -99,13 +104,20 @@ pub struct MechanismDeclaration {
     pub joints: Vec<(String, String, String, String, Vec<String>)>,
     /// The floating element.
     pub base: Option<String>,
+    /// Local coordinates given by the script (seed 003 figure 6's `LocalPoint` and
+    /// `LocalVector`): element, entity, whether it is a vector, coordinates.
+    pub locals: Vec<(String, String, bool, Vector3<f64>)>,
 }
+
+/// Trajectories by point name, for the trial-wide averages (`mean_length`).
+type Trajectories = Arc<Mutex<std::collections::HashMap<String, Vec<Vector3<f64>>>>>;
 
 /// A compiled model script.
 pub struct ModelScript {
     engine: Engine,
     ast: AST,
     outputs: Arc<Mutex<Outputs>>,
+    trajectories: Trajectories,
 }
 
 impl std::fmt::Debug for ModelScript {
@@ -254,8 +266,42 @@ impl ModelScript {
                 o.mechanism.base = Some(name.to_string());
             }
         });
+        let o = Arc::clone(&outputs);
+        let local = move |vector: bool| {
+            let o = Arc::clone(&o);
+            move |element: &str, name: &str, x: f64, y: f64, z: f64| {
+                if let Ok(mut o) = o.lock() {
+                    o.mechanism.locals.push((element.to_string(), name.to_string(), vector, Vector3::new(x, y, z)));
+                }
+            }
+        };
+        engine.register_fn("local_point", local(false));
+        engine.register_fn("local_vector", local(true));
+        let trajectories: Trajectories = Arc::default();
+        let tr = Arc::clone(&trajectories);
+        let mean_length = move |a: &str, b: &str| -> f64 {
+            let Ok(t) = tr.lock() else { return f64::NAN };
+            match (t.get(a).or_else(|| t.get(&identifier(a))), t.get(b).or_else(|| t.get(&identifier(b)))) {
+                (Some(pa), Some(pb)) => {
+                    let d: Vec<f64> = pa.iter().zip(pb).map(|(x, y)| (x - y).norm()).filter(|d| d.is_finite()).collect();
+                    d.iter().sum::<f64>() / d.len().max(1) as f64
+                }
+                _ => f64::NAN,
+            }
+        };
+        engine.register_fn("mean_length", mean_length.clone());
+        engine.register_fn("MeanLength", mean_length);
         let ast = engine.compile(source).map_err(|e| located(e.position(), e.to_string()))?;
-        Ok(Self { engine, ast, outputs })
+        Ok(Self { engine, ast, outputs, trajectories })
+    }
+
+    /// Gives `mean_length(a, b)` the trial's point trajectories (by point name or script
+    /// identifier): the mean distance over the frames where both are seen. Before this,
+    /// `mean_length` is NaN.
+    pub fn set_trajectories(&self, trajectories: std::collections::HashMap<String, Vec<Vector3<f64>>>) {
+        if let Ok(mut t) = self.trajectories.lock() {
+            *t = trajectories;
+        }
     }
 
     /// Runs the script on one frame's primary points (name, position; NaN where occluded).

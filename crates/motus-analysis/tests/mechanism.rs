@@ -51,9 +51,9 @@ impl Leg {
             points: names.iter().enumerate().map(|(i, n)| (n.to_string(), poses.iter().map(|(p, _)| p[i]).collect())).collect(),
             vectors: vnames.iter().enumerate().map(|(i, n)| (n.to_string(), poses.iter().map(|(_, v)| v[i]).collect())).collect(),
             elements: vec![
-                ElementSpec { name: "Pelvis".into(), points: s(&["O", "Hip"]), vectors: s(&["PelvisV", "HipU"]), body: Some(body(0, 1, 11.0)) },
-                ElementSpec { name: "Thigh".into(), points: s(&["Hip", "Knee"]), vectors: s(&["HipV", "KneeV"]), body: Some(body(1, 2, 8.0)) },
-                ElementSpec { name: "Shank".into(), points: s(&["Knee", "Ankle"]), vectors: s(&["KneeV"]), body: Some(body(2, 3, 3.5)) },
+                ElementSpec { name: "Pelvis".into(), points: s(&["O", "Hip"]), vectors: s(&["PelvisV", "HipU"]), body: Some(body(0, 1, 11.0)), locals: vec![] },
+                ElementSpec { name: "Thigh".into(), points: s(&["Hip", "Knee"]), vectors: s(&["HipV", "KneeV"]), body: Some(body(1, 2, 8.0)), locals: vec![] },
+                ElementSpec { name: "Shank".into(), points: s(&["Knee", "Ankle"]), vectors: s(&["KneeV"]), body: Some(body(2, 3, 3.5)), locals: vec![] },
             ],
             joints: vec![
                 JointSpec { name: "Hip".into(), elements: ("Pelvis".into(), "Thigh".into()), point: "Hip".into(), axes: s(&["HipU", "HipV"]) },
@@ -171,12 +171,14 @@ fn pendulum_torque_matches_the_closed_form() {
         ],
         vectors: vec![("Z".into(), times.iter().map(|_| Vector3::z()).collect())],
         elements: vec![
-            ElementSpec { name: "Ground".into(), points: s(&["O", "X"]), vectors: s(&["Z"]), body: None },
+            ElementSpec { name: "Ground".into(), points: s(&["O", "X"]), vectors: s(&["Z"]), body: None, locals: vec![] },
             ElementSpec {
                 name: "Link".into(),
                 points: s(&["O", "E"]),
                 vectors: s(&["Z"]),
                 body: Some(BodySpec { mass: m, com: times.iter().map(|&t| end(t) / 2.0).collect(), axis_from: times.iter().map(|_| Vector3::zeros()).collect(), axis_to: times.iter().map(|&t| end(t)).collect(), k_long: 0.05, k_transverse: k }),
+                // Local coordinates given by hand (seed 003 figure 6), in a frame of the link's own.
+                locals: vec![("O".into(), false, Vector3::new(0.1, 0.2, 0.0)), ("E".into(), false, Vector3::new(0.1 + l_len, 0.2, 0.0)), ("Z".into(), true, Vector3::new(0.0, 0.0, 2.0))],
             },
         ],
         joints: vec![JointSpec { name: "Pivot".into(), elements: ("Ground".into(), "Link".into()), point: "O".into(), axes: s(&["Z"]) }],

@@ -136,3 +136,20 @@ fn mechanism_declarations_are_collected_and_checked() {
         assert!(err.message.contains(expected), "{source}: {}", err.message);
     }
 }
+
+#[test]
+fn mean_length_and_local_coordinates_condition_a_frame() {
+    let script = ModelScript::compile("let a = MeanLength(\"LHipP\", \"RHipP\");\nlocal_point(\"Pelvis\", \"LHipP\", a / 2.0, 0.0, 0.0);\nlocal_vector(\"Pelvis\", \"V\", 0.0, 0.0, 1.0);\n").unwrap();
+    // Before the trajectories are known, the average is NaN.
+    let first = script.evaluate(&primary()).unwrap();
+    assert!(first.mechanism.locals[0].3.x.is_nan());
+    let mut t = std::collections::HashMap::new();
+    t.insert("LHipP".to_string(), vec![Vector3::new(0.1, 0.0, 1.0), Vector3::new(0.2, 0.0, 1.0), Vector3::repeat(f64::NAN)]);
+    t.insert("RHipP".to_string(), vec![Vector3::new(-0.1, 0.0, 1.0), Vector3::new(-0.2, 0.0, 1.0), Vector3::zeros()]);
+    script.set_trajectories(t);
+    let e = script.evaluate(&primary()).unwrap();
+    let (element, name, vector, x) = &e.mechanism.locals[0];
+    assert_eq!((element.as_str(), name.as_str(), *vector), ("Pelvis", "LHipP", false));
+    assert!((x.x - 0.15).abs() < 1e-15, "mean of 0.2 and 0.4 over the seen frames, halved: {}", x.x);
+    assert!(e.mechanism.locals[1].2);
+}

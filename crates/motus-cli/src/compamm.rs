@@ -143,6 +143,19 @@ pub fn run(args: CompammArgs) -> Result<()> {
         bar.inc(1);
     }
     bar.finish_and_clear();
+    if source.contains("mean_length") || source.contains("MeanLength") {
+        // Trial-wide averages need every frame's points: a second pass with them known.
+        let mut trajectories: std::collections::HashMap<String, Vec<Vector3<f64>>> = std::collections::HashMap::new();
+        for (primary, e) in &frames {
+            for (n, p) in primary.iter().chain(&e.points) {
+                trajectories.entry(n.clone()).or_default().push(*p);
+            }
+        }
+        script.set_trajectories(trajectories);
+        for (r, (primary, e)) in frames.iter_mut().enumerate() {
+            *e = script.evaluate_with(primary, &[("BODY_MASS", args.mass)]).map_err(|e| anyhow!("{}: frame {} (t = {} s): {e}", args.script.display(), r + 1, table.time[r]))?;
+        }
+    }
     let first = &frames[0].1;
     let point_names: Vec<String> = names.iter().cloned().chain(first.points.iter().map(|(n, _)| n.clone())).collect();
     let mut points = Table::new(args.points.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), point_names.iter().flat_map(|n| ["x", "y", "z"].map(|a| format!("{n}.{a}"))).collect());

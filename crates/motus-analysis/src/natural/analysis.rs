@@ -205,7 +205,8 @@ pub fn spec_from_script(primary: &[Vec<(String, Vector3<f64>)>], evaluations: &[
                     k_transverse: per_frame[0].k_transverse,
                 });
                 let ident = |n: &String| points.iter().find(|(p, _)| p == n || *p == crate::script::identifier(n)).map(|(p, _)| p.clone()).unwrap_or_else(|| n.clone());
-                ElementSpec { name: name.clone(), points: pts.iter().map(ident).collect(), vectors: vecs.clone(), body }
+                let locals = declared.locals.iter().filter(|(e, _, _, _)| e == name).map(|(_, n, vector, x)| (if *vector { n.clone() } else { ident(n) }, *vector, *x)).collect();
+                ElementSpec { name: name.clone(), points: pts.iter().map(ident).collect(), vectors: vecs.clone(), body, locals }
             })
             .collect();
         if let Some(b) = declared.masses.iter().find(|b| !declared.bodies.iter().any(|(n, _, _)| *n == b.element)) {

@@ -190,6 +190,9 @@ pub struct ElementSpec {
     pub vectors: Vec<String>,
     /// Mass data.
     pub body: Option<BodySpec>,
+    /// Local coordinates given for every point and vector (name, is a vector, coordinates in
+    /// any frame of the element); empty to average them from the trajectories.
+    pub locals: Vec<(String, bool, Vector3<f64>)>,
 }
 
 /// A joint as declared, by names.
@@ -377,11 +380,25 @@ impl Mechanism {
             let frames_of: Vec<Option<Matrix3<f64>>> = (0..frames).map(|k| if seen.contains(&k) { frame_of(measured(d1, k, &vector_traj), measured(d2, k, &vector_traj)) } else { None }).collect();
             let local_point = |p: usize| -> Vector3<f64> { mean(&seen.iter().filter_map(|&k| frames_of[k].map(|f| f.transpose() * (point_traj[p][k] - point_traj[pts[0]][k]))).collect::<Vec<_>>()) };
             let local_vector = |vt: &[Vec<Vector3<f64>>], v: usize| -> Option<Vector3<f64>> { mean_unit(&seen.iter().filter_map(|&k| frames_of[k].map(|f| f.transpose() * vt[v][k].normalize())).collect::<Vec<_>>()) };
-            let mut local_points: Vec<Vector3<f64>> = pts.iter().map(|&p| local_point(p)).collect();
-            local_points[0] = Vector3::zeros();
-            let mut local_vectors = vec![];
-            for &v in &vecs {
-                local_vectors.push(local_vector(&vector_traj, v).ok_or_else(|| MechanismError::Element(es.name.clone(), format!("vector '{}' has zero length", vector_names[v])))?);
+            let given = !es.locals.is_empty();
+            let (mut local_points, mut local_vectors) = (vec![], vec![]);
+            if given {
+                let find_local = |name: &str, vector: bool| es.locals.iter().find(|(n, v, _)| n == name && *v == vector).map(|(_, _, x)| *x);
+                for &p in &pts {
+                    local_points.push(find_local(&point_names[p], false).ok_or_else(|| MechanismError::Element(es.name.clone(), format!("local coordinates are given, but not for point '{}'", point_names[p])))?);
+                }
+                let origin = local_points[0];
+                local_points.iter_mut().for_each(|x| *x -= origin);
+                for &v in &vecs {
+                    let x = find_local(&vector_names[v], true).ok_or_else(|| MechanismError::Element(es.name.clone(), format!("local coordinates are given, but not for vector '{}'", vector_names[v])))?;
+                    local_vectors.push(x.try_normalize(1e-12).ok_or_else(|| MechanismError::Element(es.name.clone(), format!("local vector '{}' has zero length", vector_names[v])))?);
+                }
+            } else {
+                local_points = pts.iter().map(|&p| local_point(p)).collect();
+                local_points[0] = Vector3::zeros();
+                for &v in &vecs {
+                    local_vectors.push(local_vector(&vector_traj, v).ok_or_else(|| MechanismError::Element(es.name.clone(), format!("vector '{}' has zero length", vector_names[v])))?);
+                }
             }
             let local_of = |d: Dir, lp: &[Vector3<f64>], lv: &[Vector3<f64>], vecs: &[usize]| -> Vector3<f64> {
                 match d {
@@ -408,13 +425,21 @@ impl Mechanism {
                     let v = vector_names.len();
                     vector_names.push(format!("{}.aux", es.name));
                     vector_traj.push((0..frames).map(|k| frames_of[k].map(|f| f.column(2).into_owned()).unwrap_or(Vector3::repeat(f64::NAN))).collect());
+                    let aux = local_of(d1, &local_points, &local_vectors, &vecs).cross(&local_of(d2, &local_points, &local_vectors, &vecs));
                     vecs.push(v);
-                    local_vectors.push(Vector3::z());
+                    local_vectors.push(aux.try_normalize(1e-12).ok_or_else(|| MechanismError::Element(es.name.clone(), "its local directions are parallel".into()))?);
                     [d1, d2, Dir::Unit(v)]
                 }
             };
             let basis_local = Matrix3::from_columns(&basis.map(|d| local_of(d, &local_points, &local_vectors, &vecs)));
             let inverse = basis_local.try_inverse().ok_or_else(|| MechanismError::Element(es.name.clone(), "singular basis".into()))?;
+            // The rotation local → lab at frame k that best maps the local basis onto the
+            // measured one (polar decomposition of X X_L⁻¹).
+            let fitted_frame = |k: usize| -> Option<Matrix3<f64>> {
+                let x = Matrix3::from_columns(&basis.map(|d| measured(d, k, &vector_traj)));
+                let svd = (x * inverse).svd(true, true);
+                Some(svd.u? * svd.v_t?)
+            };
             for i in 0..3 {
                 for j in i..3 {
                     push_dot(&mut constraints, basis[i], basis[j], basis_local.column(i).dot(&basis_local.column(j)));
@@ -442,7 +467,7 @@ impl Mechanism {
                     let to_local = |g: &[Vector3<f64>], direction: bool| -> Vec<Vector3<f64>> {
                         seen.iter()
                             .filter_map(|&k| {
-                                let f = frames_of[k]?;
+                                let f = if given { fitted_frame(k)? } else { frames_of[k]? };
                                 let x = g.get(k)?;
                                 x.iter().all(|v| v.is_finite()).then(|| if direction { f.transpose() * x } else { f.transpose() * (x - point_traj[pts[0]][k]) })
                             })
@@ -461,7 +486,7 @@ impl Mechanism {
                     Some(element_inertia(b.mass, &com, &i_com, &basis, &inverse))
                 }
             };
-            let reference_frame = frames_of[k0].unwrap_or_else(Matrix3::identity);
+            let reference_frame = if given { fitted_frame(k0) } else { frames_of[k0] }.unwrap_or_else(Matrix3::identity);
             elements.push(Element { name: es.name.clone(), points: pts, vectors: vecs, local_points, local_vectors, basis, basis_local, inertia, reference_frame });
         }
         let element_index = |n: &str, owner: &str| elements.iter().position(|e| e.name == n).ok_or_else(|| MechanismError::Unknown(format!("{owner}: no element '{n}'")));
