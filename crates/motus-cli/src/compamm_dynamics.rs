@@ -90,10 +90,32 @@ pub fn run(args: &CompammArgs, spec: &MechanismSpec, times: &[f64], summary: &mu
         momentum.push_row(t, &[l.x, l.y, l.z, hg.x, hg.y, hg.z, com.x, com.y, com.z]);
         points.push_row(t, &a.q[k][..3 * mech.point_names.len()]);
     }
+    let efforts_plot = {
+        let panels: Vec<Panel> = efforts
+            .labels
+            .iter()
+            .enumerate()
+            .map(|(c, label)| Panel { title: format!("{label} (N·m)"), curves: vec![("torque".into(), "#1f77b4", efforts.time.iter().copied().zip(efforts.column_values(c)).collect())] })
+            .collect();
+        svg("Motor efforts at the driven angles (N·m)", "s", &panels, 4)
+    };
+    let energy_plot = {
+        let series = |label: &str| energy.column(label).map(|c| energy.time.iter().copied().zip(energy.column_values(c)).collect::<Vec<_>>()).unwrap_or_default();
+        let mut panels = vec![Panel {
+            title: "whole body (J)".into(),
+            curves: vec![("kinetic".into(), "#1f77b4", series("total_kinetic")), ("potential".into(), "#2ca02c", series("total_potential")), ("total".into(), "#d62728", series("total"))],
+        }];
+        for e in mech.elements.iter().filter(|e| e.inertia.is_some()) {
+            panels.push(Panel { title: format!("{}: kinetic energy (J)", e.name), curves: vec![("kinetic".into(), "#1f77b4", series(&format!("{}_kinetic", e.name)))] });
+        }
+        svg("Energy distribution (seed 003 figure 16)", "s", &panels, 4)
+    };
     let mut outputs: Vec<(String, Output)> = [("nc_angles.sto", angles), ("motor_efforts.sto", efforts), ("ground_reaction.sto", ground), ("joint_reactions.sto", reactions), ("energy.sto", energy), ("momentum.sto", momentum), ("nc_points.trc", points)]
         .into_iter()
         .map(|(n, t)| (n.to_string(), Output::Table(t)))
         .collect();
+    outputs.push(("motor_efforts.svg".into(), Output::Text(efforts_plot)));
+    outputs.push(("energy.svg".into(), Output::Text(energy_plot)));
     let dofs = mech.channels.len();
     summary.push(format!(
         "  multibody: {} elements, {} joints, {} driven degrees of freedom, {} coordinates, {} constraint equations, {:.1} kg; {} instants in {:.3} s ({:.0} instants/s, {:.1} Newton-Raphson iterations per instant)",

@@ -100,6 +100,10 @@ fn gait2354_ground_reaction_follows_the_force_plates() {
         let rate = (ly[k + 1] - ly[k - 1]) / (2.0 * dt) + 72.6 * 9.81;
         assert!((rate - fy[k]).abs() < 0.05 * fy[k], "frame {k}: dL/dt + mg = {rate} N, ground {} N", fy[k]);
     }
+    for name in ["motor_efforts.svg", "energy.svg"] {
+        let svg = std::fs::read_to_string(dir.path().join(name)).unwrap();
+        assert!(svg.starts_with("<svg") && svg.matches("<polyline").count() >= 12, "{name}");
+    }
     for name in ["energy.sto", "joint_reactions.sto", "nc_angles.sto", "nc_points.trc"] {
         assert!(motus_io::table::read_table(&dir.path().join(name)).unwrap().nrows() == 151, "{name}");
     }
