@@ -139,6 +139,7 @@ pub struct Workspace {
     /// Lagrange multipliers of the last inverse dynamics.
     pub lambda: DVector<f64>,
     work: DVector<f64>,
+    row_work: DVector<f64>,
     linear_done: bool,
 }
 
@@ -151,7 +152,7 @@ impl Workspace {
         let n = mech.ncoords();
         let m = rows.len();
         let normal = Normal::new(n, rows.iter().map(|(c, _)| c.as_slice()));
-        Self { rows, phi: DVector::zeros(m), jac, jac_c, normal, rhs: DVector::zeros(n), lambda: DVector::zeros(m), work: DVector::zeros(n), linear_done: false }
+        Self { rows, phi: DVector::zeros(m), jac, jac_c, normal, rhs: DVector::zeros(n), lambda: DVector::zeros(m), work: DVector::zeros(n), row_work: DVector::zeros(m), linear_done: false }
     }
 
     /// `φ`, `Φ_q` and `φ_c` at `(q, c)`.
@@ -272,11 +273,12 @@ impl Workspace {
 
     /// Velocities `q̇` from the channel rates `ċ` (after [`Self::positions`]).
     pub fn velocities(&mut self, cd: &[f64], qd: &mut [f64]) {
-        let mut v = DVector::zeros(self.rows.len());
+        let mut v = std::mem::take(&mut self.row_work);
         for (k, (_, chans)) in self.rows.iter().enumerate() {
             v[k] = -chans.iter().zip(&self.jac_c[k]).map(|(&j, g)| g * cd[j]).sum::<f64>();
         }
         self.jac_t_times(&v);
+        self.row_work = v;
         self.normal.solve(&mut self.rhs);
         qd.copy_from_slice(self.rhs.as_slice());
     }
@@ -285,7 +287,7 @@ impl Workspace {
     /// [`Self::positions`]).
     pub fn accelerations(&mut self, mech: &Mechanism, q: &[f64], qd: &[f64], drive: [&[f64]; 3], qdd: &mut [f64]) {
         let [c, cd, cdd] = drive;
-        let mut v = DVector::zeros(self.rows.len());
+        let mut v = std::mem::take(&mut self.row_work);
         for (k, con) in mech.constraints.iter().enumerate() {
             let chans = &self.rows[k].1;
             let second = if chans.is_empty() && matches!(con, Constraint::Linear { .. }) {
@@ -296,6 +298,7 @@ impl Workspace {
             v[k] = -(second + chans.iter().zip(&self.jac_c[k]).map(|(&j, g)| g * cdd[j]).sum::<f64>());
         }
         self.jac_t_times(&v);
+        self.row_work = v;
         self.normal.solve(&mut self.rhs);
         qdd.copy_from_slice(self.rhs.as_slice());
     }
