@@ -139,6 +139,19 @@ fn skeleton_summary(model: &Model) -> String {
             let _ = writeln!(s, "  {:<22} on {:<18} [{:.4}, {:.4}, {:.4}]", m.name, body, m.offset.x, m.offset.y, m.offset.z);
         }
     }
+    let constraints = motus_core::models::builtin_constraints(model);
+    if !constraints.is_empty() {
+        let _ = writeln!(s, "\nbuilt-in constraints (enforced by motus run and motus say):");
+        for c in &constraints {
+            if let motus_core::Constraint::PointOnEllipsoid { body, point, center, radii, .. } = c {
+                let _ = writeln!(
+                    s,
+                    "  point [{:.4}, {:.4}, {:.4}] of {} on the ellipsoid centred at [{:.4}, {:.4}, {:.4}] m, semi-axes [{:.4}, {:.4}, {:.4}] m",
+                    point.x, point.y, point.z, model.bodies[*body].name, center.x, center.y, center.z, radii.x, radii.y, radii.z
+                );
+            }
+        }
+    }
     s
 }
 

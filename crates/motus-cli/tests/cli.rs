@@ -125,6 +125,9 @@ fn model_info_and_convert_round_trip() {
     let o = motus(&["model", "info", "builtin:human40"], dir.path());
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("nv = 40") && text.contains("knee_flexion_r") && text.contains("deg"), "{text}");
+    let o = motus(&["model", "info", "builtin:shoulder11"], dir.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("nv = 11") && text.matches("of scapula on the ellipsoid").count() == 2, "{text}");
     let o = motus(&["model", "convert", "builtin:human40", "h.toml"], dir.path());
     assert!(o.status.success());
     let input = json!({"quantities": ["inverse_dynamics", "mass_matrix"], "states": [{"q": {"knee_flexion_r": 0.5, "pelvis_free_qx": 0.3}, "v": {"hip_flexion_l": 1.0}}]}).to_string();
