@@ -133,7 +133,9 @@ fn execute(m: &Model, table: &BodyTable, text: &str, q: &mut Vec<f64>, v: &mut V
         for j in &step.joints {
             let qi = m.q_index(&j.name).unwrap_or(j.coordinate);
             let peak = rec.tau.iter().map(|t| t[j.coordinate].abs()).fold(0.0, f64::max);
-            report.push(format!("  → {} reached {:.2}° (target {:.2}°), peak torque {peak:.2} N·m", j.name, q[qi].to_degrees(), j.to.to_degrees()));
+            let limited = (q[qi] - j.to).abs().to_degrees() > 2.0 && !motus_core::models::builtin_constraints(m).is_empty();
+            let note = if limited { " — held back by the model's constraints (e.g. the scapula on the thorax)" } else { "" };
+            report.push(format!("  → {} reached {:.2}° (target {:.2}°), peak torque {peak:.2} N·m{note}", j.name, q[qi].to_degrees(), j.to.to_degrees()));
         }
         for c in &step.cartesian {
             let mut d = motus_core::Data::new(m);

@@ -137,5 +137,10 @@ fn orders_run_on_the_eleven_dof_shoulder() {
     assert!(mm < 5.0, "wrist {mm} mm from the target\n{text}");
     let cart_contact = contact_error(&dir.path().join("cart/states.sto"));
     assert!(cart_contact < 1e-6, "scapular contact error {cart_contact:e}");
+    // Protracting the scapula alone would lift it off the thorax: the contact holds it back,
+    // and the outcome says so.
+    let o = motus(&["say", "protract the scapula", "--model", "builtin:shoulder11", "-o", "scap"], dir.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && text.contains("held back by the model's constraints"), "{text}");
     eprintln!("contact error: joint orders {joint_contact:.1e}, Cartesian order {cart_contact:.1e}; wrist {mm} mm");
 }
