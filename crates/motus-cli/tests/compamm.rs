@@ -220,3 +220,32 @@ fn occluded_markers_are_bridged() {
     let (measured, computed): (Vec<f64>, Vec<f64>) = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>()).map(|r| (r[1], r[2])).unzip();
     assert!(motus_signal::pearson(&measured, &computed).unwrap().r >= 0.9);
 }
+
+/// `--step`: the kinematic simulation and inverse dynamics between the measured frames, from
+/// the driving splines (5 ms here against the markers' 16.7 ms).
+#[test]
+fn a_finer_simulation_step_runs_between_frames() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
+        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap()])
+        .args(["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6", "--step", "0.005", "-o"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let efforts = motus_io::table::read_table(&dir.path().join("motor_efforts.sto")).unwrap();
+    assert_eq!(efforts.nrows(), 501, "2.5 s every 5 ms");
+    assert!((efforts.time[1] - efforts.time[0] - 0.005).abs() < 1e-12);
+    let csv = std::fs::read_to_string(dir.path().join("grf_comparison.csv")).unwrap();
+    let (measured, computed): (Vec<f64>, Vec<f64>) = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>()).map(|r| (r[1], r[2])).unzip();
+    assert_eq!(measured.len(), 501);
+    assert!(motus_signal::pearson(&measured, &computed).unwrap().r >= 0.9);
+    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
+        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap(), "--step=0", "-o"])
+        .arg(dir.path().join("bad"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--step"));
+}
