@@ -180,7 +180,7 @@ fn plates(path: &Path, specs: &[String], mech: &Mechanism, args: &CompammArgs) -
     specs
         .iter()
         .map(|spec| {
-            let (id, element) = spec.split_once('=').ok_or_else(|| anyhow!("--apply-grf '{spec}': expected FORCE_ID=ELEMENT, e.g. ground_force_v=RFoot"))?;
+            let (id, element) = spec.trim().split_once('=').map(|(a, b)| (a.trim(), b.trim())).ok_or_else(|| anyhow!("--apply-grf '{spec}': expected FORCE_ID=ELEMENT, e.g. ground_force_v=RFoot"))?;
             let element = mech.elements.iter().position(|e| e.name == element).ok_or_else(|| anyhow!("--apply-grf '{spec}': the model has no element '{element}'"))?;
             let ids = [id.to_string(), id.replace("force_v", "force_p"), id.replace("force_v", "torque_")];
             let mut columns: [[Vec<f64>; 3]; 3] = Default::default();

@@ -4,15 +4,16 @@
 use std::path::Path;
 use std::process::Command;
 
+/// Runs `motus compamm SCRIPT --points POINTS EXTRA… -o OUT`.
+fn compamm(script: &Path, points: &Path, extra: &[&str], out: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_motus")).arg("compamm").arg(script).arg("--points").arg(points).args(extra).arg("-o").arg(out).output().unwrap()
+}
+
 #[test]
 fn gait2354_markers_give_a_consistent_point_model() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let dir = tempfile::tempdir().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
-        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap(), "-o"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
+    let o = compamm(&root.join("examples/compamm/gait2354_markers.rhai"), &root.join("tests/data/opensim/subject01_walk1.trc"), &[], dir.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let points = motus_io::table::read_table(&dir.path().join("points.trc")).unwrap();
     assert!(points.column("RHipP.x").is_some() && points.column("R.ASIS.x").is_some());
@@ -50,11 +51,7 @@ fn gait2354_markers_give_a_consistent_point_model() {
         assert!(r > 0.9, "{ours} against OpenSim's {theirs}: r = {r}");
     }
     std::fs::write(dir.path().join("bad.rhai"), "point(\"A\", R_ASIS);\npoint(\"B\", R_ASSIS);\n").unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
-        .args(["compamm", dir.path().join("bad.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap(), "-o"])
-        .arg(dir.path().join("bad_out"))
-        .output()
-        .unwrap();
+    let o = compamm(&dir.path().join("bad.rhai"), &root.join("tests/data/opensim/subject01_walk1.trc"), &[], &dir.path().join("bad_out"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2));
     assert!(err.contains("line 2") && err.contains("R_ASSIS") && err.contains("frame 1"), "{err}");
@@ -68,12 +65,7 @@ fn gait2354_markers_give_a_consistent_point_model() {
 fn gait2354_ground_reaction_follows_the_force_plates() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let dir = tempfile::tempdir().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
-        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap()])
-        .args(["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6", "-o"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
+    let o = compamm(&root.join("examples/compamm/gait2354_markers.rhai"), &root.join("tests/data/opensim/subject01_walk1.trc"), &["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6"], dir.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(dir.path().join("grf_comparison.csv")).unwrap();
     let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
@@ -115,11 +107,7 @@ fn a_bad_joint_is_named_and_nothing_is_written() {
     let dir = tempfile::tempdir().unwrap();
     let script = std::fs::read_to_string(root.join("examples/compamm/gait2354_markers.rhai")).unwrap().replace("revolute(\"RKnee\", \"RThigh\", \"RShank\", \"RKneeP\", \"RKneeAxisV\");", "revolute(\"RKnee\", \"RThigh\", \"RShank\", \"RAnkleP\", \"RKneeAxisV\");");
     std::fs::write(dir.path().join("bad_joint.rhai"), script).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
-        .args(["compamm", dir.path().join("bad_joint.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap(), "-o"])
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
+    let o = compamm(&dir.path().join("bad_joint.rhai"), &root.join("tests/data/opensim/subject01_walk1.trc"), &[], &dir.path().join("out"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("joint 'RKnee'") && err.contains("RThigh") && err.contains("RAnkleP"), "{err}");
@@ -132,12 +120,7 @@ fn a_bad_joint_is_named_and_nothing_is_written() {
 fn whole_body_32_element_model_runs_the_trial() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let dir = tempfile::tempdir().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
-        .args(["compamm", root.join("examples/compamm/whole_body_32.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap()])
-        .args(["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6", "-o"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
+    let o = compamm(&root.join("examples/compamm/whole_body_32.rhai"), &root.join("tests/data/opensim/subject01_walk1.trc"), &["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6"], dir.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary = std::fs::read_to_string(dir.path().join("summary.txt")).unwrap();
     assert!(summary.contains("multibody: 32 elements, 31 joints, 40 driven degrees of freedom"), "{summary}");
@@ -158,12 +141,7 @@ fn whole_body_32_element_model_runs_the_trial() {
 fn force_plates_on_the_feet_give_opensim_like_joint_torques() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let dir = tempfile::tempdir().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
-        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap()])
-        .args(["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--apply-grf", "ground_force_v=RFoot,1_ground_force_v=LFoot", "--mass", "72.6", "-o"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
+    let o = compamm(&root.join("examples/compamm/gait2354_markers.rhai"), &root.join("tests/data/opensim/subject01_walk1.trc"), &["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--apply-grf", "ground_force_v=RFoot,1_ground_force_v=LFoot", "--mass", "72.6"], dir.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary = std::fs::read_to_string(dir.path().join("summary.txt")).unwrap();
     let line = summary.lines().find(|l| l.contains("force plates applied")).unwrap_or_else(|| panic!("{summary}"));
@@ -202,12 +180,7 @@ fn occluded_markers_are_bridged() {
         })
         .collect();
     std::fs::write(dir.path().join("gap.trc"), gap.join("\n")).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
-        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", dir.path().join("gap.trc").to_str().unwrap()])
-        .args(["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6", "-o"])
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
+    let o = compamm(&root.join("examples/compamm/gait2354_markers.rhai"), &dir.path().join("gap.trc"), &["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6"], &dir.path().join("out"));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let points = motus_io::table::read_table(&dir.path().join("out/points.trc")).unwrap();
     let c = points.column("R.Heel.x").unwrap();
@@ -227,12 +200,7 @@ fn occluded_markers_are_bridged() {
 fn a_finer_simulation_step_runs_between_frames() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let dir = tempfile::tempdir().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
-        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap()])
-        .args(["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6", "--step", "0.005", "-o"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
+    let o = compamm(&root.join("examples/compamm/gait2354_markers.rhai"), &root.join("tests/data/opensim/subject01_walk1.trc"), &["--grf", root.join("tests/data/opensim/subject01_walk1_grf.mot").to_str().unwrap(), "--mass", "72.6", "--step", "0.005"], dir.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let efforts = motus_io::table::read_table(&dir.path().join("motor_efforts.sto")).unwrap();
     assert_eq!(efforts.nrows(), 501, "2.5 s every 5 ms");
@@ -241,11 +209,7 @@ fn a_finer_simulation_step_runs_between_frames() {
     let (measured, computed): (Vec<f64>, Vec<f64>) = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>()).map(|r| (r[1], r[2])).unzip();
     assert_eq!(measured.len(), 501);
     assert!(motus_signal::pearson(&measured, &computed).unwrap().r >= 0.9);
-    let o = Command::new(env!("CARGO_BIN_EXE_motus"))
-        .args(["compamm", root.join("examples/compamm/gait2354_markers.rhai").to_str().unwrap(), "--points", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap(), "--step=0", "-o"])
-        .arg(dir.path().join("bad"))
-        .output()
-        .unwrap();
+    let o = compamm(&root.join("examples/compamm/gait2354_markers.rhai"), &root.join("tests/data/opensim/subject01_walk1.trc"), &["--step=0"], &dir.path().join("bad"));
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--step"));
 }
