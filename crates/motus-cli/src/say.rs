@@ -114,14 +114,24 @@ fn execute(m: &Model, table: &BodyTable, text: &str, q: &mut Vec<f64>, v: &mut V
                 let kd: Vec<f64> = (0..m.nv).map(|k| 40.0 * mass[(k, k)].max(1e-3)).collect();
                 let ki: Vec<f64> = kp.iter().map(|k| 2.0 * k).collect();
                 let mut pid = motus_control::Pid::new(kp, kd, ki, reference);
-                simulate(m, &mut pid, q, v, &SimulationOptions { duration: options.duration + 1.5, ..options })?
+                // A model with closed loops (the shoulder's scapula) has light modes that a
+                // 1 kHz diagonal PID cannot stabilize: its servo runs at 20 kHz.
+                let fast = !motus_core::models::builtin_constraints(m).is_empty();
+                let (rate, step) = if fast { (20000.0, 5e-5) } else { (options.control_rate, 2.5e-4) };
+                simulate(m, &mut pid, q, v, &SimulationOptions { duration: options.duration + 1.5, control_rate: rate, integrator: Integrator::Rk4 { step } })?
             } else {
                 let mut ct = ComputedTorque::critically_damped(m, 20.0, reference);
                 simulate(m, &mut ct, q, v, &options)?
             }
         };
         let skip = usize::from(!record.time.is_empty());
-        for i in skip..rec.time.len() {
+        // Results are kept at 1 kHz at most (the 20 kHz servo's instants are thinned).
+        let stride = match rec.time.as_slice() {
+            [a, b, ..] => ((1e-3 / (b - a)).round() as usize).max(1),
+            _ => 1,
+        };
+        let last = rec.time.len().saturating_sub(1);
+        for i in (skip..rec.time.len()).filter(|i| i % stride == 0 || *i == last) {
             record.time.push(t0 + rec.time[i]);
             record.q.push(rec.q[i].clone());
             record.v.push(rec.v[i].clone());

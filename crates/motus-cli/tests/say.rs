@@ -137,6 +137,15 @@ fn orders_run_on_the_eleven_dof_shoulder() {
     assert!(mm < 5.0, "wrist {mm} mm from the target\n{text}");
     let cart_contact = contact_error(&dir.path().join("cart/states.sto"));
     assert!(cart_contact < 1e-6, "scapular contact error {cart_contact:e}");
+    // PID on the closed-loop arm: its servo runs at 20 kHz (results kept at 1 kHz).
+    let o = motus(&["say", "abduct the arm", "--model", "builtin:shoulder11", "--controller", "pid", "-o", "pid"], dir.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let line = text.lines().find(|l| l.contains("→ shoulder_abduction reached")).unwrap_or_else(|| panic!("{text}"));
+    let nums: Vec<f64> = line.split(['°', ' ', '(']).filter_map(|w| w.parse().ok()).collect();
+    assert!((nums[0] - nums[1]).abs() < 2.0, "{line}");
+    let states = motus_io::table::read_table(&dir.path().join("pid/states.sto")).unwrap();
+    assert!((states.time[1] - states.time[0] - 1e-3).abs() < 1e-9, "results at 1 kHz");
     // Protracting the scapula alone would lift it off the thorax: the contact holds it back,
     // and the outcome says so.
     let o = motus(&["say", "protract the scapula", "--model", "builtin:shoulder11", "-o", "scap"], dir.path());
