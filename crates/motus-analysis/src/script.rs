@@ -282,10 +282,7 @@ impl ModelScript {
         let mean_length = move |a: &str, b: &str| -> f64 {
             let Ok(t) = tr.lock() else { return f64::NAN };
             match (t.get(a).or_else(|| t.get(&identifier(a))), t.get(b).or_else(|| t.get(&identifier(b)))) {
-                (Some(pa), Some(pb)) => {
-                    let d: Vec<f64> = pa.iter().zip(pb).map(|(x, y)| (x - y).norm()).filter(|d| d.is_finite()).collect();
-                    d.iter().sum::<f64>() / d.len().max(1) as f64
-                }
+                (Some(pa), Some(pb)) => member_length("", &pa.iter().zip(pb).map(|(x, y)| (x - y).norm()).collect::<Vec<_>>()).length,
                 _ => f64::NAN,
             }
         };

@@ -134,11 +134,14 @@ pub fn run(args: CompammArgs) -> Result<()> {
     let cols: Vec<[usize; 3]> = names.iter().map(|n| ["x", "y", "z"].map(|a| table.column(&format!("{n}.{a}")).unwrap_or(0))).collect();
     let bar = ProgressBar::new(table.nrows() as u64);
     bar.set_style(ProgressStyle::with_template("script {bar:40} {pos}/{len} frames {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let evaluate = |primary: &[(String, Vector3<f64>)], r: usize| {
+        script.evaluate_with(primary, &[("BODY_MASS", args.mass)]).map_err(|e| anyhow!("{}: frame {} (t = {} s): {e}", args.script.display(), r + 1, table.time[r]))
+    };
     let mut frames = vec![];
     for r in 0..table.nrows() {
         let row = table.row(r);
         let primary: Vec<(String, Vector3<f64>)> = names.iter().zip(&cols).map(|(n, c)| (n.clone(), Vector3::new(row[c[0]], row[c[1]], row[c[2]]))).collect();
-        let e = script.evaluate_with(&primary, &[("BODY_MASS", args.mass)]).map_err(|e| anyhow!("{}: frame {} (t = {} s): {e}", args.script.display(), r + 1, table.time[r]))?;
+        let e = evaluate(&primary, r)?;
         frames.push((primary, e));
         bar.inc(1);
     }
@@ -153,7 +156,7 @@ pub fn run(args: CompammArgs) -> Result<()> {
         }
         script.set_trajectories(trajectories);
         for (r, (primary, e)) in frames.iter_mut().enumerate() {
-            *e = script.evaluate_with(primary, &[("BODY_MASS", args.mass)]).map_err(|e| anyhow!("{}: frame {} (t = {} s): {e}", args.script.display(), r + 1, table.time[r]))?;
+            *e = evaluate(primary, r)?;
         }
     }
     let first = &frames[0].1;

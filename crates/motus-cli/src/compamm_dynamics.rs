@@ -228,17 +228,13 @@ fn compare_ground(path: &Path, a: &Analysis, gravity: &Vector3<f64>, summary: &m
     if cols.is_empty() {
         return Err(anyhow!("{}: no ground force columns ending in '{suffix}' (OpenSim ExternalLoads names, e.g. ground_force_vy)", path.display()));
     }
-    let measured_at = |t: f64| -> Option<f64> {
-        let k = grf.time.partition_point(|&x| x < t);
-        if k == 0 || k >= grf.nrows() {
-            return (k < grf.nrows() && (grf.time[k] - t).abs() < 1e-9).then(|| cols.iter().map(|&c| grf.row(k)[c]).sum());
-        }
-        let (t0, t1) = (grf.time[k - 1], grf.time[k]);
-        let w = (t - t0) / (t1 - t0);
-        Some(cols.iter().map(|&c| (1.0 - w) * grf.row(k - 1)[c] + w * grf.row(k)[c]).sum())
-    };
+    let total: Vec<f64> = (0..grf.nrows()).map(|r| cols.iter().map(|&c| grf.row(r)[c]).sum()).collect();
+    let (first, last) = (grf.time[0], grf.time[grf.nrows() - 1]);
+    let inside: Vec<usize> = (0..a.times.len()).filter(|&k| (first - 1e-9..=last + 1e-9).contains(&a.times[k])).collect();
+    let at: Vec<f64> = inside.iter().map(|&k| a.times[k]).collect();
+    let measured = motus_signal::resample_linear(&grf.time, &total, &at);
     let sign = up[axis].signum();
-    let pairs: Vec<(f64, f64, f64)> = a.times.iter().zip(&a.ground).filter_map(|(&t, (f, _))| measured_at(t).map(|m| (t, m, sign * f[axis]))).collect();
+    let pairs: Vec<(f64, f64, f64)> = inside.iter().zip(measured).map(|(&k, m)| (a.times[k], m, sign * a.ground[k].0[axis])).collect();
     if pairs.len() < 3 {
         return Err(anyhow!("{}: its times do not overlap the markers' times", path.display()));
     }

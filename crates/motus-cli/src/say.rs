@@ -60,6 +60,7 @@ fn execute(m: &Model, table: &BodyTable, text: &str, q: &mut Vec<f64>, v: &mut V
         bail!("--controller '{bad}': choose computed_torque or pid (joint orders), kinematic_task or contact (Cartesian orders)");
     }
     let sentence = parse(text).map_err(|e| anyhow!("{e}"))?;
+    let constrained = !motus_core::models::builtin_constraints(m).is_empty();
     // Plan everything first so that errors come before any motion, then each step again from
     // the state the previous steps reached (queries see it, amplitudes start from it).
     plan(m, table, &sentence, q, text).map_err(|e| anyhow!("{e}"))?;
@@ -107,17 +108,10 @@ fn execute(m: &Model, table: &BodyTable, text: &str, q: &mut Vec<f64>, v: &mut V
             }
             let reference = Reference::MinimumJerk { from: q.clone(), to, start: 0.0, duration: step.duration };
             if joint_ctrl == "pid" {
-                let mut data = motus_core::Data::new(m);
-                let mass = motus_core::crba(m, &mut data, q).clone();
-                // Gains scaled by each joint's inertia: ω = 20 rad/s, ζ = 1, integral for gravity.
-                let kp: Vec<f64> = (0..m.nv).map(|k| 400.0 * mass[(k, k)].max(1e-3)).collect();
-                let kd: Vec<f64> = (0..m.nv).map(|k| 40.0 * mass[(k, k)].max(1e-3)).collect();
-                let ki: Vec<f64> = kp.iter().map(|k| 2.0 * k).collect();
-                let mut pid = motus_control::Pid::new(kp, kd, ki, reference);
+                let mut pid = motus_control::Pid::scaled_by_inertia(m, q, 20.0, reference);
                 // A model with closed loops (the shoulder's scapula) has light modes that a
                 // 1 kHz diagonal PID cannot stabilize: its servo runs at 20 kHz.
-                let fast = !motus_core::models::builtin_constraints(m).is_empty();
-                let (rate, step) = if fast { (20000.0, 5e-5) } else { (options.control_rate, 2.5e-4) };
+                let (rate, step) = if constrained { (20000.0, 5e-5) } else { (options.control_rate, 2.5e-4) };
                 simulate(m, &mut pid, q, v, &SimulationOptions { duration: options.duration + 1.5, control_rate: rate, integrator: Integrator::Rk4 { step } })?
             } else {
                 let mut ct = ComputedTorque::critically_damped(m, 20.0, reference);
@@ -143,7 +137,7 @@ fn execute(m: &Model, table: &BodyTable, text: &str, q: &mut Vec<f64>, v: &mut V
         for j in &step.joints {
             let qi = m.q_index(&j.name).unwrap_or(j.coordinate);
             let peak = rec.tau.iter().map(|t| t[j.coordinate].abs()).fold(0.0, f64::max);
-            let limited = (q[qi] - j.to).abs().to_degrees() > 2.0 && !motus_core::models::builtin_constraints(m).is_empty();
+            let limited = constrained && (q[qi] - j.to).abs().to_degrees() > 2.0;
             let note = if limited { " — held back by the model's constraints (e.g. the scapula on the thorax)" } else { "" };
             report.push(format!("  → {} reached {:.2}° (target {:.2}°), peak torque {peak:.2} N·m{note}", j.name, q[qi].to_degrees(), j.to.to_degrees()));
         }

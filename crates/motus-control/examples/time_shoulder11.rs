@@ -9,7 +9,7 @@
 
 use motus_control::{simulate_constrained, ComputedTorque, ConstraintSet, Controller, Enforcement, Pid, Reference, SimulationOptions};
 use motus_core::models::{shoulder11, shoulder11_constraints};
-use motus_core::{crba, Data, Integrator};
+use motus_core::Integrator;
 use std::time::Instant;
 
 /// A name, a controller factory, the control rate (Hz) and the RK4 step (s).
@@ -22,14 +22,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut goal = q0.clone();
     goal[abduction] = 60f64.to_radians();
     let reference = Reference::MinimumJerk { from: q0.clone(), to: goal, start: 0.0, duration: 1.0 };
-    let mut data = Data::new(&m);
-    let mass = crba(&m, &mut data, &q0).clone();
-    let kp: Vec<f64> = (0..m.nv).map(|k| 400.0 * mass[(k, k)]).collect();
-    let kd: Vec<f64> = (0..m.nv).map(|k| 40.0 * mass[(k, k)]).collect();
-    let ki: Vec<f64> = kp.iter().map(|k| 2.0 * k).collect();
     let cases: [Case; 2] = [
         ("computed torque, 1 kHz, RK4 0.25 ms", Box::new(|| Box::new(ComputedTorque::critically_damped(&m, 20.0, reference.clone()))), 1000.0, 2.5e-4),
-        ("PID, 20 kHz, RK4 50 µs", Box::new(|| Box::new(Pid::new(kp.clone(), kd.clone(), ki.clone(), reference.clone()))), 20000.0, 5e-5),
+        ("PID, 20 kHz, RK4 50 µs", Box::new(|| Box::new(Pid::scaled_by_inertia(&m, &q0, 20.0, reference.clone()))), 20000.0, 5e-5),
     ];
     for (name, make, rate, step) in &cases {
         let duration = 2.0;

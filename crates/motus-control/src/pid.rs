@@ -27,6 +27,18 @@ impl Pid {
         let n = kp.len();
         Self { kp, kd, ki, reference, integral: vec![0.0; n], last_t: None, desired: (vec![0.0; n], vec![0.0; n], vec![0.0; n]) }
     }
+
+    /// Gains scaled by each joint's inertia `Mₖₖ` at `q` (at least 1e-3 kg·m²): natural
+    /// frequency `omega` (rad/s), critical damping, and integral action `kᵢ = 2 k_p` for gravity.
+    pub fn scaled_by_inertia(model: &Model, q: &[f64], omega: f64, reference: Reference) -> Self {
+        let mut data = motus_core::Data::new(model);
+        let mass = motus_core::crba(model, &mut data, q);
+        let inertia: Vec<f64> = (0..model.nv).map(|k| mass[(k, k)].max(1e-3)).collect();
+        let kp: Vec<f64> = inertia.iter().map(|i| omega * omega * i).collect();
+        let kd = inertia.iter().map(|i| 2.0 * omega * i).collect();
+        let ki = kp.iter().map(|k| 2.0 * k).collect();
+        Self::new(kp, kd, ki, reference)
+    }
 }
 
 impl Controller for Pid {

@@ -6,7 +6,7 @@
 
 use motus_control::{simulate_constrained, ComputedTorque, ConstraintSet, Controller, Enforcement, Pid, Reference, SimulationOptions};
 use motus_core::models::{shoulder11, shoulder11_constraints};
-use motus_core::{crba, kinetic_energy, potential_energy, Data, Integrator, Model};
+use motus_core::{kinetic_energy, potential_energy, Data, Integrator, Model};
 use nalgebra::DMatrix;
 
 struct Passive;
@@ -75,12 +75,7 @@ fn pid_abduction_reaches_its_goal() {
     let abduction = m.q_index("shoulder_abduction").unwrap();
     let mut goal = q0.clone();
     goal[abduction] = 60f64.to_radians();
-    let mut data = Data::new(&m);
-    let mass = crba(&m, &mut data, &q0).clone();
-    let kp: Vec<f64> = (0..m.nv).map(|k| 400.0 * mass[(k, k)]).collect();
-    let kd: Vec<f64> = (0..m.nv).map(|k| 40.0 * mass[(k, k)]).collect();
-    let ki: Vec<f64> = kp.iter().map(|k| 2.0 * k).collect();
-    let mut pid = Pid::new(kp, kd, ki, Reference::MinimumJerk { from: q0.clone(), to: goal.clone(), start: 0.0, duration: 1.0 });
+    let mut pid = Pid::scaled_by_inertia(&m, &q0, 20.0, Reference::MinimumJerk { from: q0.clone(), to: goal.clone(), start: 0.0, duration: 1.0 });
     let mut set = ConstraintSet::new(&m, shoulder11_constraints(&m), LAGRANGE);
     let opts = SimulationOptions { duration: 3.0, control_rate: 20000.0, integrator: Integrator::Rk4 { step: 5e-5 } };
     let rec = simulate_constrained(&m, &mut pid, Some(&mut set), &q0, &vec![0.0; m.nv], &opts).unwrap();

@@ -276,12 +276,14 @@ fn mean(vs: &[Vector3<f64>]) -> Vector3<f64> {
     vs.iter().fold(Vector3::zeros(), |a, v| a + v) / vs.len().max(1) as f64
 }
 
-/// Bryant angles (x, y, z) of a rotation `R = Rx(α) Ry(β) Rz(γ)`.
-pub fn bryant_angles(r: &Matrix3<f64>) -> [f64; 3] {
-    [(-r[(1, 2)]).atan2(r[(2, 2)]), r[(0, 2)].clamp(-1.0, 1.0).asin(), (-r[(0, 1)]).atan2(r[(0, 0)])]
+/// The rotation nearest `m` (polar decomposition `U Vᵀ` of its SVD).
+fn nearest_rotation(m: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let svd = m.svd(true, true);
+    Some(svd.u? * svd.v_t?)
 }
 
-/// `Rx(α) Ry(β) Rz(γ)` in any dual scalar.
+/// `Rx(α) Ry(β) Rz(γ)` ([`motus_core::spatial::rotation_xyz_body`]) in any dual scalar, for
+/// the derivatives of the base drivers.
 pub(crate) fn bryant_matrix<D: DualNum<Primitive = f64> + Copy>(a: D, b: D, g: D) -> [[D; 3]; 3] {
     let (sa, ca) = (a.sin(), a.cos());
     let (sb, cb) = (b.sin(), b.cos());
@@ -437,8 +439,7 @@ impl Mechanism {
             // measured one (polar decomposition of X X_L⁻¹).
             let fitted_frame = |k: usize| -> Option<Matrix3<f64>> {
                 let x = Matrix3::from_columns(&basis.map(|d| measured(d, k, &vector_traj)));
-                let svd = (x * inverse).svd(true, true);
-                Some(svd.u? * svd.v_t?)
+                nearest_rotation(&(x * inverse))
             };
             for i in 0..3 {
                 for j in i..3 {
@@ -661,12 +662,8 @@ impl Mechanism {
         out[first..first + 3].copy_from_slice(&q[o..o + 3]);
         let x = Matrix3::from_columns(&b.basis.map(|d| self.dir_value(q, d)));
         let r = x * b.basis_local.try_inverse().unwrap_or_else(Matrix3::identity);
-        let svd = r.svd(true, true);
-        let rot = match (svd.u, svd.v_t) {
-            (Some(u), Some(vt)) => u * vt,
-            _ => r,
-        };
-        out[first + 3..first + 6].copy_from_slice(&bryant_angles(&(b.reference_frame.transpose() * rot)));
+        let rot = nearest_rotation(&r).unwrap_or(r);
+        out[first + 3..first + 6].copy_from_slice(&motus_core::spatial::xyz_body_from_rotation(&(b.reference_frame.transpose() * rot)));
         out
     }
 

@@ -11,6 +11,6 @@ pub mod rods;
 pub mod solve;
 
 pub use dynamics::{add_external_loads, dynamic_residual, element_states, joint_loads, ElementState, ExternalLoad, JointLoad};
-pub use mechanism::{bryant_angles, BodySpec, Channel, Dir, Element, ElementInertia, ElementSpec, Joint, JointKind, JointSpec, Mechanism, MechanismError, MechanismSpec};
+pub use mechanism::{BodySpec, Channel, Dir, Element, ElementInertia, ElementSpec, Joint, JointKind, JointSpec, Mechanism, MechanismError, MechanismSpec};
 pub use rods::{consistent_positions, consistent_velocities, NaturalError, Rod};
 pub use solve::{KinematicsError, Workspace};

@@ -140,6 +140,7 @@ pub struct Workspace {
     pub lambda: DVector<f64>,
     work: DVector<f64>,
     row_work: DVector<f64>,
+    general: Vec<f64>,
     linear_done: bool,
 }
 
@@ -152,7 +153,7 @@ impl Workspace {
         let n = mech.ncoords();
         let m = rows.len();
         let normal = Normal::new(n, rows.iter().map(|(c, _)| c.as_slice()));
-        Self { rows, phi: DVector::zeros(m), jac, jac_c, normal, rhs: DVector::zeros(n), lambda: DVector::zeros(m), work: DVector::zeros(n), row_work: DVector::zeros(m), linear_done: false }
+        Self { rows, phi: DVector::zeros(m), jac, jac_c, normal, rhs: DVector::zeros(n), lambda: DVector::zeros(m), work: DVector::zeros(n), row_work: DVector::zeros(m), general: vec![0.0; n], linear_done: false }
     }
 
     /// `φ`, `Φ_q` and `φ_c` at `(q, c)`.
@@ -319,8 +320,9 @@ impl Workspace {
     /// The generalized force `−Σ λₖ ∇φₖ` of the constraints selected by `keep`, as the net
     /// force and the net moment about the origin it exerts (a unit vector's generalized
     /// force `f_u` contributes the moment `u × f_u`).
-    pub fn constraint_wrench(&self, mech: &Mechanism, q: &[f64], keep: impl Fn(usize) -> bool) -> (Vector3<f64>, Vector3<f64>) {
-        let mut g = vec![0.0; q.len()];
+    pub fn constraint_wrench(&mut self, mech: &Mechanism, q: &[f64], keep: impl Fn(usize) -> bool) -> (Vector3<f64>, Vector3<f64>) {
+        let g = &mut self.general;
+        g.fill(0.0);
         for (k, (cols, _)) in self.rows.iter().enumerate() {
             if keep(k) {
                 for (slot, &i) in cols.iter().enumerate() {
