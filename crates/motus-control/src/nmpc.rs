@@ -75,47 +75,57 @@ impl Nmpc {
         let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let h = self.step / self.substeps as f64;
         let mut out = Vec::with_capacity(n * (self.horizon + 1));
-        let mut data = std::mem::replace(&mut self.data, Data::new(model));
-        let forces = &self.known_forces;
-        let mut accel = |time: f64, q: &[f64], v: &[f64], tau: &[f64]| -> Vec<f64> {
-            let mut total = tau.to_vec();
+        let Self { data, known_forces: forces, reference, .. } = self;
+        let mut total = vec![0.0; n];
+        // Accelerations at (time, q, v) under `tau` and the known forces, into `a`.
+        let mut accel = |time: f64, q: &[f64], v: &[f64], tau: &[f64], a: &mut [f64]| {
+            total.copy_from_slice(tau);
             if !forces.is_empty() {
-                forward_kinematics_position(model, &mut data, q);
-                for f in forces {
+                forward_kinematics_position(model, data, q);
+                for f in forces.iter() {
                     let force = f.at(time);
                     let x = data.world_from_body[f.body].transform_point(&f.point);
-                    let j = body_jacobian(model, &mut data, f.body, ReferenceFrame::World);
+                    let j = body_jacobian(model, data, f.body, ReferenceFrame::World);
                     for (c, out) in total.iter_mut().enumerate() {
                         let lin = Vector3::new(j[(3, c)], j[(4, c)], j[(5, c)]) + Vector3::new(j[(0, c)], j[(1, c)], j[(2, c)]).cross(&x);
                         *out += lin.dot(&force);
                     }
                 }
             }
-            aba(model, &mut data, q, v, &total, None).map_or_else(|_| vec![f64::NAN; n], |a| a.as_slice().to_vec())
+            match aba(model, data, q, v, &total, None) {
+                Ok(acc) => a.copy_from_slice(acc.as_slice()),
+                Err(_) => a.fill(f64::NAN),
+            }
         };
+        let [mut a1, mut a2, mut a3, mut a4, mut qs, mut v2, mut v3, mut v4] = std::array::from_fn(|_| vec![0.0; n]);
         for step in 0..=self.horizon {
             let tau = &plan[step * n..(step + 1) * n];
             for sub in 0..self.substeps {
                 let t0 = t + step as f64 * self.step + sub as f64 * h;
-                let a1 = accel(t0, &q, &v, tau);
-                let q2: Vec<f64> = (0..n).map(|k| q[k] + 0.5 * h * v[k]).collect();
-                let v2: Vec<f64> = (0..n).map(|k| v[k] + 0.5 * h * a1[k]).collect();
-                let a2 = accel(t0 + 0.5 * h, &q2, &v2, tau);
-                let q3: Vec<f64> = (0..n).map(|k| q[k] + 0.5 * h * v2[k]).collect();
-                let v3: Vec<f64> = (0..n).map(|k| v[k] + 0.5 * h * a2[k]).collect();
-                let a3 = accel(t0 + 0.5 * h, &q3, &v3, tau);
-                let q4: Vec<f64> = (0..n).map(|k| q[k] + h * v3[k]).collect();
-                let v4: Vec<f64> = (0..n).map(|k| v[k] + h * a3[k]).collect();
-                let a4 = accel(t0 + h, &q4, &v4, tau);
+                accel(t0, &q, &v, tau, &mut a1);
+                for k in 0..n {
+                    qs[k] = q[k] + 0.5 * h * v[k];
+                    v2[k] = v[k] + 0.5 * h * a1[k];
+                }
+                accel(t0 + 0.5 * h, &qs, &v2, tau, &mut a2);
+                for k in 0..n {
+                    qs[k] = q[k] + 0.5 * h * v2[k];
+                    v3[k] = v[k] + 0.5 * h * a2[k];
+                }
+                accel(t0 + 0.5 * h, &qs, &v3, tau, &mut a3);
+                for k in 0..n {
+                    qs[k] = q[k] + h * v3[k];
+                    v4[k] = v[k] + h * a3[k];
+                }
+                accel(t0 + h, &qs, &v4, tau, &mut a4);
                 for k in 0..n {
                     q[k] += h / 6.0 * (v[k] + 2.0 * v2[k] + 2.0 * v3[k] + v4[k]);
                     v[k] += h / 6.0 * (a1[k] + 2.0 * a2[k] + 2.0 * a3[k] + a4[k]);
                 }
             }
-            self.reference.at(t + (step + 1) as f64 * self.step, &mut qd, &mut vd, &mut ad);
+            reference.at(t + (step + 1) as f64 * self.step, &mut qd, &mut vd, &mut ad);
             out.extend((0..n).map(|k| q[k] - qd[k]));
         }
-        self.data = data;
         out
     }
 }
