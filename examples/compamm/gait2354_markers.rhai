@@ -1,5 +1,5 @@
 // A whole-body point model from the marker set of OpenSim's Gait2354 walking trial
-// (subject01_walk1.trc), after seed 003: derived joint points, segment vectors and rigid
+// (subject01_walk1.trc), after the COMPAMM paper: derived joint points, segment vectors and rigid
 // elements whose lengths are made constant.
 //   motus compamm examples/compamm/gait2354_markers.rhai --points tests/data/opensim/subject01_walk1.trc
 //
@@ -64,7 +64,7 @@ element("LForearm", "L_Elbow", "LWristP");
 element("Head", "NeckP", "HeadP");
 
 // ---------------------------------------------------------------------------------------
-// The multibody model (seed 003 figures 3-5) for the kinematic simulation and the inverse
+// The multibody model (the COMPAMM paper figures 3-5) for the kinematic simulation and the inverse
 // dynamics: 12 rigid bodies, 21 degrees of freedom. Cardan hips (flexion about the pelvis'
 // lateral axis, then abduction about the thigh's frontal axis), revolute knees about the pelvis'
 // lateral axis as measured (the thigh and shank keep their angles to it within 2.5 degrees
@@ -125,7 +125,7 @@ body("LShank", 0.0433 * BODY_MASS, lknee + (lankle - lknee) * 0.4459, lknee, lan
 body("RFoot", 0.0137 * BODY_MASS, R_Heel + (R_Toe_Tip - R_Heel) * 0.4415, R_Heel, R_Toe_Tip, 0.124, 0.257);
 body("LFoot", 0.0137 * BODY_MASS, L_Heel + (L_Toe_Tip - L_Heel) * 0.4415, L_Heel, L_Toe_Tip, 0.124, 0.257);
 
-// The pelvis' local frame conditioned as in seed 003 figure 6: the triangle's sides averaged
+// The pelvis' local frame conditioned as in the COMPAMM paper figure 6: the triangle's sides averaged
 // over the trial (MeanLength), its height from the two other sides, the points placed about
 // the centroid and the lateral axis along the hip line.
 let a = MeanLength("RHipP", "LHipP");

@@ -1,4 +1,4 @@
-// A whole-body model like seed 003's (figures 3-5): 22 primary points, 32 rigid elements,
+// A whole-body model like the COMPAMM paper's (figures 3-5): 22 primary points, 32 rigid elements,
 // 28 revolute joints, 3 Cardan joints (throat and ankles) and the floating pelvis; 40 driven
 // degrees of freedom. Rotations of a member about itself use two coincident elements (the
 // seed's RArmInt/RArmExt): shoulders and hips are three revolute joints in sequence

@@ -52,7 +52,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut iterations = 0;
     for _ in 0..21 {
         let start = Instant::now();
-        let a = analyse(&mech, &spec, &table.time, &AnalysisOptions { step: None, gravity, loads: None }, |_| {})?;
+        let a = analyse(&mech, &spec, &table.time, &AnalysisOptions { step: None, gravity, loads: None }, |_| true)?;
         rates.push(n as f64 / start.elapsed().as_secs_f64());
         iterations = a.iterations;
     }

@@ -7,14 +7,17 @@
 
 #![warn(clippy::unwrap_used)]
 
+pub mod compamm;
 pub mod dlt;
 pub mod id;
 pub mod ik;
 pub mod jr;
 pub mod natural;
+pub mod pipeline;
 pub mod script;
 pub mod seed002;
 pub mod so;
+pub mod tools;
 pub mod trajectory;
 
 pub use dlt::{calibrate, reconstruct, Calibration, Camera, DltError, Reconstruction};

@@ -132,7 +132,7 @@ fn ground_reaction_is_the_rate_of_momentum_and_torques_match_newton_euler() {
     let spec = Leg::spec(&times);
     let mech = Mechanism::build(&spec).expect("mechanism");
     let g = Vector3::new(0.0, -9.81, 0.0);
-    let a = analyse(&mech, &spec, &times, &AnalysisOptions { step: None, gravity: g, loads: None }, |_| {}).expect("analysis");
+    let a = analyse(&mech, &spec, &times, &AnalysisOptions { step: None, gravity: g, loads: None }, |_| true).expect("analysis");
     let total_mass = 22.5;
     for k in 0..times.len() {
         let (f, m) = a.ground[k];

@@ -1,24 +1,16 @@
 //! `motus ik SETUP.xml`: OpenSim's inverse kinematics from its own setup file.
 
-use anyhow::{anyhow, bail, Context, Result};
+use crate::progress::{cancel_on_interrupt, print_written, Bar};
+use anyhow::Result;
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
-use motus_analysis::{CoordinateTask, InverseKinematics, MarkerTask};
-use motus_core::CoordinateKind;
-use motus_io::setup::{read_ik_setup, CoordinateValue, IkSetup};
-use motus_muscle::Musculoskeletal;
-use motus_io::table::{read_table, write_table, Table};
-use nalgebra::Vector3;
-use std::path::{Path, PathBuf};
-use std::time::Instant;
+use motus_analysis::tools::{inverse_kinematics_tool, BadFrames, IkOverrides};
+use std::path::PathBuf;
 
 /// What to do with frames that cannot be solved (fewer than three observed markers, or a
 /// solution that is not finite).
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum BadFrames {
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BadFramesArg {
     /// Leave them out of the motion.
-    #[default]
     Skip,
     /// Interpolate their coordinates linearly between the solved neighbours.
     Interpolate,
@@ -42,183 +34,21 @@ pub struct IkArgs {
     #[arg(long, short)]
     output: Option<PathBuf>,
     /// Frames with fewer than three observed markers (gaps, NaN) or no finite solution.
-    #[arg(long, value_enum, default_value_t = BadFrames::Skip)]
-    bad_frames: BadFrames,
-}
-
-/// The tasks of an IK setup resolved on a model and a marker trial; also the marker tasks
-/// that have no model marker or no data.
-pub fn tasks(system: &Musculoskeletal, setup: &IkSetup, trial: &Table, setup_path: &Path) -> Result<(Vec<MarkerTask>, Vec<CoordinateTask>, Vec<String>)> {
-    let m = &system.model;
-    let mut markers = vec![];
-    let mut unused = vec![];
-    for t in setup.marker_tasks.iter().filter(|t| t.apply && t.weight > 0.0) {
-        match m.markers.iter().position(|mk| mk.name == t.name) {
-            Some(marker) if trial.column(&format!("{}.x", t.name)).is_some() => markers.push(MarkerTask { marker, weight: t.weight }),
-            _ => unused.push(t.name.clone()),
-        }
-    }
-    let mut coordinates = vec![];
-    for t in setup.coordinate_tasks.iter().filter(|t| t.apply && t.weight > 0.0) {
-        let (Some(v), Some(c)) = (m.v_index(&t.name), m.coordinates().find(|c| c.name == t.name)) else {
-            bail!("{}: coordinate task '{}' names no coordinate of the model", setup_path.display(), t.name);
-        };
-        let target = match t.value {
-            CoordinateValue::Default => c.default,
-            CoordinateValue::Manual(x) if c.kind == CoordinateKind::Rotational => x.to_radians(),
-            CoordinateValue::Manual(x) => x,
-            CoordinateValue::FromFile => bail!("coordinate task '{}': value_type from_file is not supported yet", t.name),
-        };
-        coordinates.push(CoordinateTask { coordinate: v, weight: t.weight, target });
-    }
-    Ok((markers, coordinates, unused))
-}
-
-/// An IK solution over a trial.
-pub struct IkSolution {
-    /// Coordinates over time (OpenSim's layout, rotations in degrees).
-    pub motion: Table,
-    /// Marker errors per frame (total squared m², RMS m, max m).
-    pub errors: Table,
-    /// Mean over frames of the marker RMS (m).
-    pub mean_rms: f64,
-    /// Largest marker error (m).
-    pub max_error: f64,
-    /// Times of the frames that could not be solved (s).
-    pub bad_frames: Vec<f64>,
-}
-
-/// Inverse kinematics of every frame of `trial` inside `time_range`, warm-started from the
-/// previous frame.
-pub fn solve_trial(
-    system: &Musculoskeletal,
-    markers: Vec<MarkerTask>,
-    coordinates: Vec<CoordinateTask>,
-    trial: &Table,
-    time_range: [f64; 2],
-    bad_frames: BadFrames,
-    path: &Path,
-) -> Result<IkSolution> {
-    let m = &system.model;
-    if markers.is_empty() {
-        bail!("{}: no marker task matches both the model's markers and the trial's", path.display());
-    }
-    let columns: Vec<Option<[usize; 3]>> = m
-        .markers
-        .iter()
-        .map(|mk| {
-            let c = ["x", "y", "z"].map(|a| trial.column(&format!("{}.{a}", mk.name)));
-            Some([c[0]?, c[1]?, c[2]?])
-        })
-        .collect();
-    let frames: Vec<usize> = (0..trial.nrows()).filter(|&r| trial.time[r] >= time_range[0] - 1e-9 && trial.time[r] <= time_range[1] + 1e-9).collect();
-    if frames.is_empty() {
-        bail!("{}: no frames in the time range {:?} s", path.display(), time_range);
-    }
-    let order: Vec<usize> = system.coordinate_order.iter().map(|&v| m.q_index(&m.v_names[v]).unwrap_or(v)).collect();
-    let labels: Vec<String> = system.coordinate_order.iter().map(|&v| m.v_names[v].clone()).collect();
-    let rotational: Vec<bool> =
-        labels.iter().map(|l| m.coordinates().find(|c| &c.name == l).is_some_and(|c| c.kind == CoordinateKind::Rotational)).collect();
-    let mut motion = Table::new("Coordinates", labels);
-    motion.in_degrees = Some(true);
-    let mut errors = Table::new("Model Marker Errors from IK", vec!["total_squared_error".into(), "marker_error_RMS".into(), "marker_error_max".into()]);
-    errors.in_degrees = Some(false);
-    let mut ik = InverseKinematics::new(system, markers, coordinates);
-    let mut q = m.default_q();
-    let bar = ProgressBar::new(frames.len() as u64);
-    bar.set_style(ProgressStyle::with_template("IK {bar:40} {pos}/{len} frames {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
-    let (mut rms_sum, mut rms_max, mut solved) = (0.0, 0.0f64, 0usize);
-    let mut row = vec![0.0; order.len()];
-    let mut bad = vec![];
-    let mut pending: Vec<f64> = vec![];
-    let mut last_good: Option<(f64, Vec<f64>)> = None;
-    for &r in &frames {
-        let t = trial.time[r];
-        let observed: Vec<Vector3<f64>> = columns
-            .iter()
-            .map(|c| c.map_or(Vector3::repeat(f64::NAN), |c| Vector3::new(trial.row(r)[c[0]], trial.row(r)[c[1]], trial.row(r)[c[2]])))
-            .collect();
-        let before = q.clone();
-        let res = ik.solve(system, &mut q, &observed);
-        bar.inc(1);
-        if res.markers_observed < 3 || q.iter().any(|x| !x.is_finite()) {
-            q = before;
-            if bad_frames == BadFrames::Fail {
-                bar.finish_and_clear();
-                bail!("{}: frame at t = {t} s has {} observed markers of the tasks; cannot solve it (use --bad-frames skip or interpolate)", path.display(), res.markers_observed);
-            }
-            bad.push(t);
-            pending.push(t);
-            continue;
-        }
-        for (k, &qi) in order.iter().enumerate() {
-            row[k] = if rotational[k] { q[qi].to_degrees() } else { q[qi] };
-        }
-        if bad_frames == BadFrames::Interpolate {
-            for &tp in &pending {
-                let filled: Vec<f64> = match &last_good {
-                    Some((t0, r0)) => r0.iter().zip(&row).map(|(a, b)| a + (b - a) * (tp - t0) / (t - t0)).collect(),
-                    None => row.clone(),
-                };
-                motion.push_row(tp, &filled);
-                errors.push_row(tp, &[f64::NAN, f64::NAN, f64::NAN]);
-            }
-        }
-        pending.clear();
-        motion.push_row(t, &row);
-        errors.push_row(t, &[res.total_squared_error, res.rms, res.max]);
-        last_good = Some((t, row.clone()));
-        rms_sum += res.rms;
-        rms_max = rms_max.max(res.max);
-        solved += 1;
-    }
-    if bad_frames == BadFrames::Interpolate {
-        if let Some((_, r0)) = &last_good {
-            for &tp in &pending {
-                motion.push_row(tp, r0);
-                errors.push_row(tp, &[f64::NAN, f64::NAN, f64::NAN]);
-            }
-        }
-    }
-    bar.finish_and_clear();
-    if solved == 0 {
-        bail!("{}: no frame in {:?} s has three observed markers of the tasks", path.display(), time_range);
-    }
-    Ok(IkSolution { motion, errors, mean_rms: rms_sum / solved as f64, max_error: rms_max, bad_frames: bad })
+    #[arg(long, value_enum, default_value_t = BadFramesArg::Skip)]
+    bad_frames: BadFramesArg,
 }
 
 /// Runs `motus ik`.
 pub fn run(args: IkArgs) -> Result<()> {
-    let start = Instant::now();
-    let setup = read_ik_setup(&args.setup)?;
-    let model_path = args.model.clone().or(setup.model_file.clone()).ok_or_else(|| anyhow!("{}: no model_file; give --model", args.setup.display()))?;
-    let loaded = motus_io::osim::read_file(&model_path).with_context(|| "loading the model")?;
-    let system = loaded.system;
-    let marker_path = args.markers.clone().unwrap_or(setup.marker_file.clone());
-    let trial = read_table(&marker_path)?;
-    let (markers, coordinates, unused) = tasks(&system, &setup, &trial, &args.setup)?;
-    let solution = solve_trial(&system, markers, coordinates, &trial, setup.time_range, args.bad_frames, &marker_path)?;
-    let out = args.output.clone().unwrap_or(setup.output_motion_file.clone());
-    let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ik".into());
-    let errors_path = out.with_file_name(format!("{stem}_marker_errors.sto"));
-    write_table(&solution.motion, &out)?;
-    write_table(&solution.errors, &errors_path)?;
-    println!(
-        "IK of {} on {}: {} frames in {:.2} s; marker RMS mean {:.2} mm, largest marker error {:.2} mm",
-        system.model.name,
-        marker_path.display(),
-        solution.motion.nrows(),
-        start.elapsed().as_secs_f64(),
-        1e3 * solution.mean_rms,
-        1e3 * solution.max_error
-    );
-    if !unused.is_empty() {
-        println!("marker tasks without a model marker or data, not used: {}", unused.join(", "));
-    }
-    if !solution.bad_frames.is_empty() {
-        let verb = if args.bad_frames == BadFrames::Skip { "skipped" } else { "interpolated" };
-        println!("{} frames with fewer than three observed markers, {verb}: t = {:?} s", solution.bad_frames.len(), solution.bad_frames);
-    }
-    println!("wrote {} and {}", out.display(), errors_path.display());
+    let bad_frames = match args.bad_frames {
+        BadFramesArg::Skip => BadFrames::Skip,
+        BadFramesArg::Interpolate => BadFrames::Interpolate,
+        BadFramesArg::Fail => BadFrames::Fail,
+    };
+    let overrides = IkOverrides { model: args.model, markers: args.markers, output: args.output, bad_frames };
+    let outcome = inverse_kinematics_tool(&args.setup, &overrides, &mut Bar::default(), &cancel_on_interrupt())?;
+    let written = outcome.write()?;
+    outcome.lines.iter().for_each(|l| println!("{l}"));
+    print_written(&written);
     Ok(())
 }

@@ -3,17 +3,15 @@
 mod analyze;
 mod c3d;
 mod compamm;
-mod compamm_dynamics;
 mod eval;
 mod id;
 mod ik;
+mod info;
 mod jr;
-mod muscle_drive;
-mod plot;
+mod progress;
+mod report;
 mod run;
 mod say;
-mod seed002;
-mod info;
 mod simulate;
 mod so;
 
@@ -46,14 +44,16 @@ enum Command {
     Jr(jr::JrArgs),
     /// Orders in natural language ("abduct the arm rapidly, and flex the elbow"), planned and run.
     Say(say::SayArgs),
-    /// Run a virtual experiment: a model driven by a controller pattern (PID, computed torque, LQR, torque program, kinematic task, contact point).
+    /// Run a virtual experiment: a model driven by a controller pattern of Multon et al. 1997 (PID, computed torque, LQR, torque program, kinematic task, contact point) or the NMPC of Rusta et al. 2023.
     Run(run::RunArgs),
-    /// Seed 003's point processing: conditioning, a model script of derived points and rigid elements, member-length report.
+    /// the COMPAMM paper's point processing: conditioning, a model script of derived points and rigid elements, member-length report.
     Compamm(compamm::CompammArgs),
     /// Convert a C3D file: markers (.trc), analogs, force-platform ground reactions (.mot).
     C3d(c3d::C3dArgs),
     /// Run a whole pipeline (IK, ID, SO, JR, EMG comparison) described in a TOML file.
     Analyze(analyze::AnalyzeArgs),
+    /// Write one self-contained HTML report of a results folder (run, say, analyze, compamm).
+    Report(report::ReportArgs),
     /// Simulate a model falling under gravity with optional joint damping; writes a .sto file.
     Simulate(simulate::SimulateArgs),
     /// Inspect and convert models.
@@ -88,6 +88,7 @@ fn main() -> ExitCode {
         Command::Compamm(args) => compamm::run(args),
         Command::Run(args) => run::run(args),
         Command::Say(args) => say::run(args),
+        Command::Report(args) => report::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

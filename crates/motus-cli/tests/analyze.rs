@@ -38,7 +38,7 @@ fn pipeline_equals_the_single_tools() {
     let o = motus(&["analyze", p.to_str().unwrap()], d);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = d.join("out");
-    for f in ["ik.mot", "ik_marker_errors.sto", "inverse_dynamics.sto", "static_optimization_activation.sto", "static_optimization_force.sto", "joint_reactions.sto", "summary.txt"] {
+    for f in ["ik.mot", "ik_marker_errors.sto", "inverse_dynamics.sto", "gait10dof_walk_StaticOptimization_activation.sto", "gait10dof_walk_StaticOptimization_force.sto", "gait10dof_walk_JointReaction_ReactionLoads.sto", "stage_times.csv", "summary.txt"] {
         assert!(out.join(f).exists(), "{f}");
     }
     let data = root().join("tests/data/opensim");
@@ -73,7 +73,7 @@ fn pipeline_equals_the_single_tools() {
     std::fs::write(d.join("so.xml"), setup).unwrap();
     let so = motus(&["so", "so.xml", "--results", "single"], d);
     assert!(so.status.success(), "{}", String::from_utf8_lossy(&so.stderr));
-    let diff = max_difference(&out.join("static_optimization_activation.sto"), &d.join("single/walk_StaticOptimization_activation.sto"));
+    let diff = max_difference(&out.join("gait10dof_walk_StaticOptimization_activation.sto"), &d.join("single/walk_StaticOptimization_activation.sto"));
     assert!(diff < 1e-5, "SO in the pipeline and alone (the motion file holds 10 decimals): {diff}");
 }
 

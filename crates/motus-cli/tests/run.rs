@@ -136,7 +136,7 @@ fn every_example_experiment_reaches_its_goal() {
 /// bounds, the six forces reproducing the torques (T = −W F) to 1e-6 N·m within
 /// [0, σ_max PCSA], and the 15-pair activation correlation matrix.
 fn seed002_stages(d: &Path) {
-    let (_, _, out) = run("seed002_nmpc_muscles.toml", d);
+    let (_, _, out) = run("rusta2023_nmpc_muscles.toml", d);
     let summary = std::fs::read_to_string(out.join("summary.txt")).unwrap();
     let rms: Vec<f64> = summary.lines().filter_map(|l| l.split("tracking RMS ").nth(1)).filter_map(|x| x.split(' ').next()?.parse().ok()).collect();
     assert!(rms.len() == 2 && rms.iter().all(|x| *x < 0.5), "{summary}");
@@ -257,8 +257,8 @@ fn bad_experiments_fail_cleanly() {
         ("model = \"builtin:nope\"\nduration = 1\n[controller]\nkind = \"computed_torque\"\nomega = 5\nreference = { to = {} }\n", "nope"),
         ("model = \"builtin:arm2\"\nduration = 1\n[controller]\nkind = \"pid\"\nkp = 5\nomega = 5\nreference = { to = {} }\n", "either kp and kd"),
         ("model = \"builtin:arm2\"\nduration = 1\nintegrator = \"leapfrog\"\n[controller]\nkind = \"none\"\n", "leapfrog"),
-        ("model = \"builtin:arm5\"\nduration = 1\n[controller]\nkind = \"none\"\n[seed002_muscles]\nparameters = \"arm.toml\"\n", "two coordinates"),
-        ("model = \"builtin:arm2\"\nduration = 1\n[controller]\nkind = \"none\"\n[seed002_muscles]\nparameters = \"half.toml\"\n", "missing field `PD`"),
+        ("model = \"builtin:arm5\"\nduration = 1\n[controller]\nkind = \"none\"\n[six_muscle_arm]\nparameters = \"arm.toml\"\n", "two coordinates"),
+        ("model = \"builtin:arm2\"\nduration = 1\n[controller]\nkind = \"none\"\n[six_muscle_arm]\nparameters = \"half.toml\"\n", "missing field `PD`"),
     ] {
         std::fs::write(d.join("bad.toml"), text).unwrap();
         let o = Command::new(env!("CARGO_BIN_EXE_motus")).args(["run", "bad.toml"]).current_dir(d).output().unwrap();

@@ -4,7 +4,7 @@
 //! speeds, accelerations, torques, the controller's internals and the constraint forces.
 
 use crate::controller::Controller;
-use motus_core::{aba, ConstraintSet, Data, Integrator, Model, SimulationError, Simulator};
+use motus_core::{aba, Cancel, ConstraintSet, Data, Integrator, Model, Progress, SimulationError, Silent, Simulator};
 
 /// How to run a closed-loop simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,7 +51,7 @@ pub fn simulate_constrained(
     v0: &[f64],
     options: &SimulationOptions,
 ) -> Result<Record, SimulationError> {
-    match simulate_with_progress(model, controller, constraints, q0, v0, options, &mut |_, _| {}) {
+    match simulate_with_progress(model, controller, constraints, q0, v0, options, &mut Silent, &Cancel::new()) {
         (record, None) => Ok(record),
         (_, Some(e)) => Err(e),
     }
@@ -59,7 +59,9 @@ pub fn simulate_constrained(
 
 /// As [`simulate_constrained`], but a failure (divergence, singular dynamics, a constraint
 /// beyond its tolerance) keeps the record up to the last completed control instant, returned
-/// with the error; `progress(k, n)` is called after control instant `k` of `n`.
+/// with the error. `progress` hears of every control instant (one stage, "simulation");
+/// `cancel` is checked before each instant after the first, and a cancelled run ends with
+/// [`SimulationError::Cancelled`] and the instants done so far.
 pub fn simulate_with_progress(
     model: &Model,
     controller: &mut dyn Controller,
@@ -67,7 +69,8 @@ pub fn simulate_with_progress(
     q0: &[f64],
     v0: &[f64],
     options: &SimulationOptions,
-    progress: &mut dyn FnMut(usize, usize),
+    progress: &mut dyn Progress,
+    cancel: &Cancel,
 ) -> (Record, Option<SimulationError>) {
     let period = 1.0 / options.control_rate;
     let steps = (options.duration * options.control_rate).round() as usize;
@@ -77,8 +80,13 @@ pub fn simulate_with_progress(
     let mut tau = vec![0.0; model.nv];
     let mut acc = vec![0.0; model.nv];
     let mut record = Record::default();
+    progress.stage("simulation", steps as u64 + 1, "control instants");
     for k in 0..=steps {
         let t = k as f64 * period;
+        if k > 0 && cancel.is_cancelled() {
+            progress.finish();
+            return (record, Some(SimulationError::Cancelled { time: (k - 1) as f64 * period }));
+        }
         let (q, v) = y.split_at(model.nq);
         tau.fill(0.0);
         controller.torques(model, t, q, v, &mut tau);
@@ -92,6 +100,7 @@ pub fn simulate_with_progress(
             None => aba(model, &mut data, q, v, &tau, None).map(|a| acc.copy_from_slice(a.as_slice())).map_err(|source| SimulationError::Dynamics { time: t, source }),
         };
         if let Err(e) = dynamics {
+            progress.finish();
             return (record, Some(e));
         }
         if record.internal_names.is_empty() {
@@ -103,7 +112,7 @@ pub fn simulate_with_progress(
         record.a.push(acc.clone());
         record.tau.push(tau.clone());
         record.internals.push(internals.iter().map(|(_, x)| *x).collect());
-        progress(k, steps);
+        progress.advance(k as u64 + 1);
         if k == steps {
             break;
         }
@@ -113,8 +122,10 @@ pub fn simulate_with_progress(
             None => sim.simulate(model, t, t + period, &mut y, |_, _, _, out| out.copy_from_slice(held), |_, _| {}),
         };
         if let Err(e) = step {
+            progress.finish();
             return (record, Some(e));
         }
     }
+    progress.finish();
     (record, None)
 }

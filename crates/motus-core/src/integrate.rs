@@ -64,6 +64,12 @@ pub enum SimulationError {
         /// The tolerance.
         tolerance: f64,
     },
+    /// The caller cancelled the run.
+    #[error("cancelled at t = {time:.6} s")]
+    Cancelled {
+        /// Time of the last completed instant (s).
+        time: f64,
+    },
     /// Forward dynamics failed.
     #[error("at t = {time:.6} s: {source}")]
     Dynamics {

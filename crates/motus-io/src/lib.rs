@@ -22,6 +22,8 @@ pub mod error;
 pub mod model_toml;
 pub mod muscle_toml;
 pub mod osim;
+pub mod plot;
+pub mod results;
 pub mod setup;
 pub mod table;
 pub mod urdf;

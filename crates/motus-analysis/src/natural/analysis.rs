@@ -28,6 +28,9 @@ pub enum AnalysisError {
         /// What failed.
         source: KinematicsError,
     },
+    /// The caller cancelled the analysis.
+    #[error("cancelled at t = {0} s")]
+    Cancelled(f64),
 }
 
 /// Results per frame.
@@ -80,9 +83,10 @@ pub struct AnalysisOptions<'a> {
 /// Runs the kinematic simulation and the inverse dynamics of the measured frames of `spec`
 /// (taken at `times`) at the measured times, or every `step` seconds over them (the driving
 /// splines give values, rates and accelerations between frames), under gravity and the
-/// external loads; `progress` is called after each simulated instant. With external loads
+/// external loads; `progress` is called after each simulated instant and returns whether to
+/// go on. With external loads
 /// the base drivers' reaction is the residual the loads leave unexplained.
-pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], options: &AnalysisOptions, mut progress: impl FnMut(usize)) -> Result<Analysis, AnalysisError> {
+pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], options: &AnalysisOptions, mut progress: impl FnMut(usize) -> bool) -> Result<Analysis, AnalysisError> {
     let (step, gravity) = (options.step, &options.gravity);
     let frames = times.len();
     if frames < 4 || spec.points.iter().chain(&spec.vectors).any(|(_, t)| t.len() != frames) {
@@ -147,7 +151,9 @@ pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], options: &
         out.q.push(q.clone());
         out.qd.push(qd.clone());
         out.qdd.push(qdd.clone());
-        progress(k);
+        if !progress(k) {
+            return Err(AnalysisError::Cancelled(t));
+        }
     }
     Ok(out)
 }

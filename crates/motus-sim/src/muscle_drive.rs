@@ -1,6 +1,6 @@
-//! Muscle-actuated experiments: the loop of seed 000 (figure 2) with its actuation stage.
+//! Muscle-actuated experiments: the loop of Multon et al. 1997 (figure 2) with its actuation stage.
 //! At each control instant the pattern's controller asks for joint torques; static
-//! optimization (seed 002 eqs. 42-45) turns them into target activations `a*`; the
+//! optimization (Rusta et al. 2023, eqs. 42-45) turns them into target activations `a*`; the
 //! excitations `u` are those that bring the first-order activation dynamics (Thelen 2003)
 //! from `a` to `a*` over one control period `h`, inverting `a(t + h) = u + (a − u) e^{−h/τ}`
 //! as computed muscle control does (Thelen & Anderson 2006), clamped to `[0, 1]`; the

@@ -1,14 +1,16 @@
-//! Seed 002's muscle stage in experiments (`[seed002_muscles]`): the six-muscle arm's
-//! parameter file, and the forces, activations and activation correlations at every
+//! The muscle stage of Rusta et al. 2023 in experiments (`[six_muscle_arm]`): the six-muscle
+//! arm's parameter file, and the forces, activations and activation correlations at every
 //! recorded instant (`motus_analysis::seed002`, eqs. 42-45).
 
+use crate::muscle_stage::activation_correlation;
 use anyhow::{anyhow, bail, Context, Result};
 use motus_control::Record;
-use motus_io::table::{write_table, Table};
+use motus_io::results::ResultFile;
+use motus_io::table::Table;
 use serde::Deserialize;
 use std::path::Path;
 
-/// The parameter file of seed 002's six-muscle arm.
+/// The parameter file of the six-muscle arm of Rusta et al. 2023.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Seed002File {
@@ -43,8 +45,8 @@ struct Seed002MuscleFile {
     viscosity: f64,
 }
 
-/// Reads and checks a seed-002 arm file.
-pub(crate) fn seed002_arm(path: &Path) -> Result<motus_analysis::Seed002Arm> {
+/// Reads and checks a six-muscle arm file.
+pub(crate) fn six_muscle_arm(path: &Path) -> Result<motus_analysis::Seed002Arm> {
     let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let f: Seed002File = toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
     let list = [&f.ad, &f.pd, &f.pm, &f.lbb, &f.lotb, &f.latb];
@@ -62,20 +64,20 @@ pub(crate) fn seed002_arm(path: &Path) -> Result<motus_analysis::Seed002Arm> {
     })
 }
 
-/// Seed 002's muscle stage at every recorded instant: muscles.sto (lengths, contraction
-/// speeds, forces, activations), the activation correlation matrix (r, p) of its §3.6.2,
-/// and summary lines.
-pub(crate) fn seed002_muscles(arm: &motus_analysis::Seed002Arm, rec: &Record, out: &Path) -> Result<Vec<String>> {
+/// The muscle stage at every recorded instant: `muscles.sto` (lengths, contraction speeds,
+/// forces, activations), the activation correlation matrix (r, p) of Rusta et al. 2023
+/// §3.6.2 in `activation_correlation.csv`, and summary lines.
+pub(crate) fn six_muscle_stage(arm: &motus_analysis::Seed002Arm, rec: &Record) -> Result<(Vec<(String, ResultFile)>, Vec<String>)> {
     let names = motus_muscle::seed_models::Seed002Geometry::MUSCLES;
     let labels = names.iter().flat_map(|n| [format!("{n}_length_m"), format!("{n}_speed_m_s"), format!("{n}_force_N"), format!("{n}_activation")]).collect();
-    let mut table = Table::new("Motus seed 002 muscle stage", labels);
+    let mut table = Table::new("Motus six-muscle arm stage (Rusta et al. 2023)", labels);
     table.in_degrees = Some(false);
     let mut work = motus_analysis::Seed002Workspace::default();
     let (mut residual, mut peak_force, mut peak_activation) = (0.0f64, [0.0f64; 6], [0.0f64; 6]);
     let mut activations: Vec<Vec<f64>> = (0..6).map(|_| Vec::with_capacity(rec.time.len())).collect();
     for (k, &t) in rec.time.iter().enumerate() {
         let (q, v, tau) = ([rec.q[k][0], rec.q[k][1]], [rec.v[k][0], rec.v[k][1]], [rec.tau[k][0], rec.tau[k][1]]);
-        let frame = arm.solve(&mut work, q, v, tau).map_err(|e| anyhow!("seed 002 muscle stage at t = {t} s: {e}"))?;
+        let frame = arm.solve(&mut work, q, v, tau).map_err(|e| anyhow!("muscle stage at t = {t} s: {e}"))?;
         let lengths = arm.geometry.lengths(q);
         let row: Vec<f64> = (0..6).flat_map(|i| [lengths[i], frame.speeds[i], frame.forces[i], frame.activations[i]]).collect();
         table.push_row(t, &row);
@@ -86,12 +88,11 @@ pub(crate) fn seed002_muscles(arm: &motus_analysis::Seed002Arm, rec: &Record, ou
             activations[i].push(frame.activations[i]);
         }
     }
-    write_table(&table, &out.join("muscles.sto"))?;
-    crate::run::write_activation_correlation(&names, &activations, out)?;
-    let mut lines = vec![format!("  seed 002 muscles ({}) in muscles.sto; activation correlation matrix (r, p) in activation_correlation.csv", names.join(", "))];
+    let files = vec![("muscles.sto".to_string(), ResultFile::Table(table)), ("activation_correlation.csv".to_string(), ResultFile::Text(activation_correlation(&names, &activations)))];
+    let mut lines = vec![format!("  six-muscle arm (Rusta et al. 2023): {} in muscles.sto; activation correlation matrix (r, p) in activation_correlation.csv", names.join(", "))];
     for i in 0..6 {
         lines.push(format!("  {}: peak force {:.1} N of {:.1} N (σ_max·PCSA), peak activation {:.3}", names[i], peak_force[i], arm.muscles[i].max_force, peak_activation[i]));
     }
-    lines.push(format!("  seed 002 muscle stage: joint torques reproduced to {residual:.2e} N·m (T = −W F)"));
-    Ok(lines)
+    lines.push(format!("  muscle stage: joint torques reproduced to {residual:.2e} N·m (T = −W F)"));
+    Ok((files, lines))
 }

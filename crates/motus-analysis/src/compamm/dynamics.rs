@@ -1,46 +1,36 @@
-//! The multibody part of `motus compamm` (seed 003's kinematic simulation and inverse
-//! dynamics): the script's mechanism is built, driven by its measured angles, and its joint
-//! torques, joint reactions, energies, momentum and total external (ground) reaction are
-//! written; the ground reaction is compared with force plates when given.
+//! The multibody part of the COMPAMM method: the script's mechanism in natural
+//! coordinates is built, driven by its measured angles (kinematic simulation by
+//! Newton-Raphson), and its joint torques, joint reactions, energies, momentum and total
+//! external (ground) reaction are computed; the ground reaction is compared with force
+//! plates when given, or the plates are applied to the feet.
 
-use crate::compamm::CompammArgs;
-use crate::plot::{svg, Panel};
+use super::options::CompammOptions;
+use crate::natural::analysis::{analyse, channel_name, Analysis as NcAnalysis, AnalysisOptions};
+use crate::natural::{Channel, ExternalLoad, Mechanism, MechanismSpec};
 use anyhow::{anyhow, Result};
-use indicatif::{ProgressBar, ProgressStyle};
-use motus_analysis::natural::analysis::{analyse, channel_name, Analysis, AnalysisOptions};
-use motus_analysis::natural::{Channel, ExternalLoad, Mechanism, MechanismSpec};
-use motus_io::atomic::write_atomic;
-use motus_io::table::{read_table, write_table, Table};
+use motus_core::{Cancel, Progress};
+use motus_io::plot::{svg, Panel};
+use motus_io::results::ResultFile;
+use motus_io::table::{read_table, Table};
 use nalgebra::Vector3;
 use std::path::Path;
 
-/// A result file.
-pub enum Output {
-    /// A table (.sto or .trc by the file name).
-    Table(Table),
-    /// Text.
-    Text(String),
-}
-
-/// Writes the result files into `dir`.
-pub fn write_outputs(dir: &Path, outputs: &[(String, Output)]) -> Result<()> {
-    for (name, o) in outputs {
-        match o {
-            Output::Table(t) => write_table(t, &dir.join(name))?,
-            Output::Text(s) => write_atomic(&dir.join(name), s.as_bytes())?,
-        }
+/// A p-value for people: `p < 1e-300` below what a double holds.
+pub fn p_text(p: f64) -> String {
+    if p < 1e-300 {
+        "p < 1e-300".into()
+    } else {
+        format!("p = {p:.1e}")
     }
-    Ok(())
 }
 
 /// Builds the mechanism and runs the analysis; returns the result files and appends to
 /// `summary`.
-pub fn run(args: &CompammArgs, spec: &MechanismSpec, times: &[f64], summary: &mut Vec<String>) -> Result<Vec<(String, Output)>> {
+pub fn run(args: &CompammOptions, spec: &MechanismSpec, times: &[f64], summary: &mut Vec<String>, progress: &mut dyn Progress, cancel: &Cancel) -> Result<Vec<(String, ResultFile)>> {
     let script = args.script.display();
     let mech = Mechanism::build(spec).map_err(|e| anyhow!("{script}: {e}"))?;
     let steps = args.step.map(|h| ((times[times.len() - 1] - times[0]) / h + 1e-9).floor() as usize + 1).unwrap_or(times.len());
-    let bar = ProgressBar::new(steps as u64);
-    bar.set_style(ProgressStyle::with_template("kinematics and inverse dynamics {bar:30} {pos}/{len} frames {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    progress.stage("kinematics and inverse dynamics", steps as u64, "instants");
     let start = std::time::Instant::now();
     let plates = match &args.grf {
         Some(path) if !args.apply_grf.is_empty() => plates(path, &args.apply_grf, &mech, args)?,
@@ -48,8 +38,12 @@ pub fn run(args: &CompammArgs, spec: &MechanismSpec, times: &[f64], summary: &mu
     };
     let loads = |t: f64| -> Vec<ExternalLoad> { plates.iter().map(|p| p.at(t)).collect() };
     let options = AnalysisOptions { step: args.step, gravity: args.gravity, loads: (!plates.is_empty()).then_some(&loads as &dyn Fn(f64) -> Vec<ExternalLoad>) };
-    let result = analyse(&mech, spec, times, &options, |_| bar.inc(1)).map_err(|e| anyhow!("{script}: {e}"));
-    bar.finish_and_clear();
+    let result = analyse(&mech, spec, times, &options, |k| {
+        progress.advance(k as u64 + 1);
+        !cancel.is_cancelled()
+    })
+    .map_err(|e| anyhow!("{script}: {e}"));
+    progress.finish();
     let a = result?;
     let elapsed = start.elapsed().as_secs_f64();
     let angle_channels: Vec<usize> = (0..mech.channels.len()).filter(|&k| matches!(mech.channels[k], Channel::Angle { .. } | Channel::BaseRotation(_))).collect();
@@ -97,7 +91,7 @@ pub fn run(args: &CompammArgs, spec: &MechanismSpec, times: &[f64], summary: &mu
             .enumerate()
             .map(|(c, label)| Panel { title: format!("{label} (N·m)"), curves: vec![("torque".into(), "#1f77b4", efforts.time.iter().copied().zip(efforts.column_values(c)).collect())] })
             .collect();
-        svg("Motor efforts at the driven angles (N·m)", "s", &panels, 4)
+        svg("Motor efforts at the driven angles (N·m)", "time (s)", &panels, 4)
     };
     let energy_plot = {
         let series = |label: &str| energy.column(label).map(|c| energy.time.iter().copied().zip(energy.column_values(c)).collect::<Vec<_>>()).unwrap_or_default();
@@ -108,14 +102,14 @@ pub fn run(args: &CompammArgs, spec: &MechanismSpec, times: &[f64], summary: &mu
         for e in mech.elements.iter().filter(|e| e.inertia.is_some()) {
             panels.push(Panel { title: format!("{}: kinetic energy (J)", e.name), curves: vec![("kinetic".into(), "#1f77b4", series(&format!("{}_kinetic", e.name)))] });
         }
-        svg("Energy distribution (seed 003 figure 16)", "s", &panels, 4)
+        svg("Energy distribution (the COMPAMM paper, figure 16)", "time (s)", &panels, 4)
     };
-    let mut outputs: Vec<(String, Output)> = [("nc_angles.sto", angles), ("motor_efforts.sto", efforts), ("ground_reaction.sto", ground), ("joint_reactions.sto", reactions), ("energy.sto", energy), ("momentum.sto", momentum), ("nc_points.trc", points)]
+    let mut outputs: Vec<(String, ResultFile)> = [("nc_angles.sto", angles), ("motor_efforts.sto", efforts), ("ground_reaction.sto", ground), ("joint_reactions.sto", reactions), ("energy.sto", energy), ("momentum.sto", momentum), ("nc_points.trc", points)]
         .into_iter()
-        .map(|(n, t)| (n.to_string(), Output::Table(t)))
+        .map(|(n, t)| (n.to_string(), ResultFile::Table(t)))
         .collect();
-    outputs.push(("motor_efforts.svg".into(), Output::Text(efforts_plot)));
-    outputs.push(("energy.svg".into(), Output::Text(energy_plot)));
+    outputs.push(("motor_efforts.svg".into(), ResultFile::Text(efforts_plot)));
+    outputs.push(("energy.svg".into(), ResultFile::Text(energy_plot)));
     let dofs = mech.channels.len();
     summary.push(format!(
         "  multibody: {} elements, {} joints, {} driven degrees of freedom, {} coordinates, {} constraint equations, {:.1} kg; {} instants in {:.3} s ({:.0} instants/s, {:.1} Newton-Raphson iterations per instant)",
@@ -170,7 +164,7 @@ impl Plate {
 }
 
 /// Reads the plates named by `--apply-grf` from `path`, filtered with the points' Butterworth.
-fn plates(path: &Path, specs: &[String], mech: &Mechanism, args: &CompammArgs) -> Result<Vec<Plate>> {
+fn plates(path: &Path, specs: &[String], mech: &Mechanism, args: &CompammOptions) -> Result<Vec<Plate>> {
     let grf = read_table(path)?;
     if grf.nrows() < 4 {
         return Err(anyhow!("{}: too few rows for force plates", path.display()));
@@ -203,7 +197,7 @@ fn plates(path: &Path, specs: &[String], mech: &Mechanism, args: &CompammArgs) -
         .collect()
 }
 
-fn restitution_rms(mech: &Mechanism, spec: &MechanismSpec, a: &Analysis) -> f64 {
+fn restitution_rms(mech: &Mechanism, spec: &MechanismSpec, a: &NcAnalysis) -> f64 {
     let (mut sum, mut n) = (0.0, 0usize);
     for k in 0..a.q.len() {
         for p in 0..spec.points.len() {
@@ -219,7 +213,7 @@ fn restitution_rms(mech: &Mechanism, spec: &MechanismSpec, a: &Analysis) -> f64 
 
 /// Vertical total of the force-plate columns (`…force_v<axis>`) against the computed
 /// external force along `−gravity`.
-fn compare_ground(path: &Path, a: &Analysis, gravity: &Vector3<f64>, summary: &mut Vec<String>) -> Result<Vec<(String, Output)>> {
+fn compare_ground(path: &Path, a: &NcAnalysis, gravity: &Vector3<f64>, summary: &mut Vec<String>) -> Result<Vec<(String, ResultFile)>> {
     let grf = read_table(path)?;
     let up = -gravity.normalize();
     let axis = (0..3).max_by(|&i, &j| up[i].abs().total_cmp(&up[j].abs())).unwrap_or(1);
@@ -253,17 +247,17 @@ fn compare_ground(path: &Path, a: &Analysis, gravity: &Vector3<f64>, summary: &m
             ("inverse dynamics".into(), "#d62728", pairs.iter().map(|p| (p.0, p.2)).collect()),
         ],
     };
-    let plot = svg("Total ground reaction: force plates against the model (seed 003 figure 9)", "s", &[panel], 1);
+    let plot = svg("Total ground reaction: force plates against the model (the COMPAMM paper, figure 9)", "time (s)", &[panel], 1);
     let peak = |v: &[f64]| v.iter().cloned().fold(f64::MIN, f64::max);
     summary.push(format!(
-        "  ground reaction vs {}: vertical r = {:.3} (p = {:.1e}), RMS error {:.1} N, peaks {:.0} N measured / {:.0} N computed, {} frames",
+        "  ground reaction vs {}: vertical r = {:.3} ({}), RMS error {:.1} N, peaks {:.0} N measured / {:.0} N computed, {} frames",
         path.display(),
         r.0,
-        r.1,
+        p_text(r.1),
         rms,
         peak(&m),
         peak(&c),
         pairs.len()
     ));
-    Ok(vec![("grf_comparison.csv".into(), Output::Text(csv)), ("grf_comparison.svg".into(), Output::Text(plot))])
+    Ok(vec![("grf_comparison.csv".into(), ResultFile::Text(csv)), ("grf_comparison.svg".into(), ResultFile::Text(plot))])
 }

@@ -1,0 +1,30 @@
+//! What a COMPAMM analysis is given: the model script, the measured points, the conditioning
+//! filter, the body mass, gravity, and optionally force plates to compare with or to apply.
+
+use nalgebra::Vector3;
+use std::path::PathBuf;
+
+/// The inputs of [`super::Analysis`].
+#[derive(Debug, Clone)]
+pub struct CompammOptions {
+    /// The model script (Rhai).
+    pub script: PathBuf,
+    /// Measured points (.trc, .c3d markers, or a table with NAME.x/y/z columns).
+    pub points: PathBuf,
+    /// Low-pass cut-off of the two-pass Butterworth filter (Hz); 0 for none.
+    pub cutoff_hz: f64,
+    /// Filter order (the COMPAMM paper uses 3).
+    pub order: usize,
+    /// Results folder.
+    pub output: PathBuf,
+    /// Simulation step (s); the measured frames' times when absent.
+    pub step: Option<f64>,
+    /// Body mass (kg), the script's `BODY_MASS`.
+    pub mass: f64,
+    /// Gravity in the lab frame (m/s²).
+    pub gravity: Vector3<f64>,
+    /// Measured ground reactions (OpenSim ExternalLoads columns) to compare with.
+    pub grf: Option<PathBuf>,
+    /// Plates applied to elements, `FORCE_ID=ELEMENT`.
+    pub apply_grf: Vec<String>,
+}

@@ -1,0 +1,245 @@
+//! The point stage of the COMPAMM method: measured points conditioned by a zero-phase
+//! Butterworth filter, the model script's derived points, vectors and rigid elements frame by
+//! frame, the member-length report (each element's constant length and the error against
+//! it), and the consistent model (points projected onto rods of constant length).
+
+use super::options::CompammOptions;
+use crate::natural::analysis::spec_from_script;
+use crate::natural::{consistent_positions, MechanismSpec, Rod};
+use crate::script::{member_length, ModelScript};
+use anyhow::{anyhow, bail, Context, Result};
+use motus_core::{Cancel, Progress};
+use motus_io::plot::{svg, Panel};
+use motus_io::results::ResultFile;
+use motus_io::table::{read_table, Table};
+use motus_signal::{Band, Filter};
+use nalgebra::Vector3;
+
+/// What the point stage produced.
+pub struct PointStage {
+    /// Result files by name.
+    pub files: Vec<(String, ResultFile)>,
+    /// Summary lines.
+    pub summary: Vec<String>,
+    /// The script's multibody model, if it declares one.
+    pub spec: Option<MechanismSpec>,
+    /// The frames' times (s).
+    pub times: Vec<f64>,
+}
+
+/// Uniform frame times when the file's times are the rounding of a constant rate (`rate`, or
+/// the mean step): rounded times make spline accelerations jitter.
+fn uniform_times(time: &[f64], rate: Option<f64>) -> Option<Vec<f64>> {
+    let n = time.len();
+    let mean_step = (time[n - 1] - time[0]) / (n - 1) as f64;
+    let step = rate.filter(|r| *r > 0.0 && (1.0 / r - mean_step).abs() < 1e-3 * mean_step).map(|r| 1.0 / r).unwrap_or(mean_step);
+    let uniform: Vec<f64> = (0..n).map(|k| time[0] + k as f64 * step).collect();
+    let off = time.iter().zip(&uniform).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    (off > 1e-9 && off < 0.05 * step).then_some(uniform)
+}
+
+/// The point stage: conditioning, the script over every frame, the member-length report and
+/// the consistent model; the script's mechanism when it declares one.
+pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Cancel) -> Result<PointStage> {
+    if let Some(h) = args.step.filter(|h| !(*h > 0.0 && h.is_finite())) {
+        bail!("--step must be a positive number of seconds, not {h}");
+    }
+    if !(args.mass > 0.0 && args.mass.is_finite()) {
+        bail!("--mass must be a positive number of kg, not {}", args.mass);
+    }
+    let source = std::fs::read_to_string(&args.script).with_context(|| format!("reading {}", args.script.display()))?;
+    let script = ModelScript::compile(&source).map_err(|e| anyhow!("{}: {e}", args.script.display()))?;
+    let mut table = if args.points.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("c3d")) {
+        motus_io::c3d::read_c3d(&args.points)?.markers
+    } else {
+        read_table(&args.points)?
+    };
+    let names: Vec<String> = table.markers().iter().map(|s| s.to_string()).collect();
+    if names.is_empty() || table.nrows() < 2 {
+        bail!("{}: no marker trajectories (NAME.x, NAME.y, NAME.z columns)", args.points.display());
+    }
+    let mut notes = vec![];
+    if let Some(uniform) = uniform_times(&table.time, table.meta("DataRate").and_then(|r| r.trim().parse::<f64>().ok())) {
+        notes.push(format!("  times: the file's times are rounded; frames are taken {:.6} s apart from {} s", uniform[1] - uniform[0], uniform[0]));
+        table.time = uniform;
+    }
+    let mut unfiltered = vec![];
+    if args.cutoff_hz > 0.0 {
+        let fs = (table.nrows() - 1) as f64 / (table.time[table.nrows() - 1] - table.time[0]);
+        if args.cutoff_hz >= 0.5 * fs {
+            bail!("{}: the filter cut-off {} Hz must be below the Nyquist frequency {:.1} Hz of the {:.1} Hz points", args.points.display(), args.cutoff_hz, 0.5 * fs, fs);
+        }
+        let filter = Filter::butterworth(args.order, Band::LowPass(args.cutoff_hz), fs).map_err(|e| anyhow!("filter: {e}"))?;
+        // Each run of seen samples is filtered on its own; gaps stay NaN (occluded).
+        let n = table.ncols();
+        for c in 0..n {
+            let col = table.column_values(c);
+            let mut start = 0;
+            let mut short = false;
+            while start < col.len() {
+                if !col[start].is_finite() {
+                    start += 1;
+                    continue;
+                }
+                let end = (start..col.len()).find(|&k| !col[k].is_finite()).unwrap_or(col.len());
+                match filter.filtfilt(&col[start..end]) {
+                    Ok(f) => {
+                        for (k, x) in f.iter().enumerate() {
+                            table.data[(start + k) * n + c] = *x;
+                        }
+                    }
+                    Err(_) => short = true,
+                }
+                start = end;
+            }
+            if short {
+                unfiltered.push(table.labels[c].clone());
+            }
+        }
+    }
+    let cols: Vec<[usize; 3]> = names.iter().map(|n| ["x", "y", "z"].map(|a| table.column(&format!("{n}.{a}")).unwrap_or(0))).collect();
+    progress.stage("model script", table.nrows() as u64, "frames");
+    let evaluate = |primary: &[(String, Vector3<f64>)], r: usize| {
+        script.evaluate_with(primary, &[("BODY_MASS", args.mass)]).map_err(|e| anyhow!("{}: frame {} (t = {} s): {e}", args.script.display(), r + 1, table.time[r]))
+    };
+    let mut frames = vec![];
+    for r in 0..table.nrows() {
+        let row = table.row(r);
+        let primary: Vec<(String, Vector3<f64>)> = names.iter().zip(&cols).map(|(n, c)| (n.clone(), Vector3::new(row[c[0]], row[c[1]], row[c[2]]))).collect();
+        let e = evaluate(&primary, r)?;
+        frames.push((primary, e));
+        progress.advance(r as u64 + 1);
+        if cancel.is_cancelled() {
+            progress.finish();
+            bail!("cancelled at t = {} s; nothing was written", table.time[r]);
+        }
+    }
+    progress.finish();
+    if source.contains("mean_length") || source.contains("MeanLength") {
+        // Trial-wide averages need every frame's points: a second pass with them known.
+        let mut trajectories: std::collections::HashMap<String, Vec<Vector3<f64>>> = std::collections::HashMap::new();
+        for (primary, e) in &frames {
+            for (n, p) in primary.iter().chain(&e.points) {
+                trajectories.entry(n.clone()).or_default().push(*p);
+            }
+        }
+        script.set_trajectories(trajectories);
+        for (r, (primary, e)) in frames.iter_mut().enumerate() {
+            *e = evaluate(primary, r)?;
+        }
+    }
+    let first = &frames[0].1;
+    let point_names: Vec<String> = names.iter().cloned().chain(first.points.iter().map(|(n, _)| n.clone())).collect();
+    let mut points = Table::new(args.points.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), point_names.iter().flat_map(|n| ["x", "y", "z"].map(|a| format!("{n}.{a}"))).collect());
+    points.metadata = vec![("Units".into(), "m".into())];
+    let mut angles = Table::new("degrees of freedom", first.angles.iter().map(|(n, _)| n.clone()).collect());
+    angles.in_degrees = Some(true);
+    let mut vectors = Table::new("derived vectors", first.vectors.iter().flat_map(|(n, _)| ["x", "y", "z"].map(|a| format!("{n}.{a}"))).collect());
+    let mut lengths: Vec<(String, Vec<f64>)> = first.elements.iter().map(|(n, _, _)| (n.clone(), vec![])).collect();
+    for (r, (primary, e)) in frames.iter().enumerate() {
+        let find = |name: &str| -> Option<Vector3<f64>> {
+            e.points.iter().find(|(n, _)| n == name).map(|(_, p)| *p).or_else(|| primary.iter().find(|(n, _)| n == name || crate::script::identifier(n) == name).map(|(_, p)| *p))
+        };
+        if e.points.len() != first.points.len() || e.vectors.len() != first.vectors.len() || e.elements.len() != first.elements.len() || e.angles.len() != first.angles.len() {
+            bail!("{}: frame {} defines different outputs than frame 1 (outputs must not depend on the data)", args.script.display(), r + 1);
+        }
+        let row: Vec<f64> = primary.iter().map(|(_, p)| *p).chain(e.points.iter().map(|(_, p)| *p)).flat_map(|p| [p.x, p.y, p.z]).collect();
+        points.push_row(table.time[r], &row);
+        vectors.push_row(table.time[r], &e.vectors.iter().flat_map(|(_, v)| [v.x, v.y, v.z]).collect::<Vec<_>>());
+        angles.push_row(table.time[r], &e.angles.iter().map(|(_, a)| a.to_degrees()).collect::<Vec<_>>());
+        for (k, (_, p, q)) in e.elements.iter().enumerate() {
+            let d = match (find(p), find(q)) {
+                (Some(a), Some(b)) => (a - b).norm(),
+                _ => f64::NAN,
+            };
+            lengths[k].1.push(d);
+        }
+    }
+    let report: Vec<_> = lengths.iter().map(|(n, l)| member_length(n, l)).collect();
+    // The consistent model: every frame's points projected onto rods of constant length.
+    let index = |name: &str| point_names.iter().position(|n| n == name || crate::script::identifier(n) == name);
+    let rods: Vec<Rod> = first
+        .elements
+        .iter()
+        .zip(&report)
+        .filter_map(|((_, p, q), m)| Some(Rod { a: index(p)?, b: index(q)?, length: m.length }))
+        .filter(|r| r.length.is_finite() && r.a != r.b)
+        .collect();
+    let mut consistent = Table::new(points.name.clone(), points.labels.clone());
+    consistent.metadata = points.metadata.clone();
+    let (mut skipped, mut largest, mut iterations) = (0usize, 0.0f64, 0usize);
+    for r in 0..points.nrows() {
+        let row = points.row(r);
+        let measured: Vec<Vector3<f64>> = (0..point_names.len()).map(|k| Vector3::new(row[3 * k], row[3 * k + 1], row[3 * k + 2])).collect();
+        match consistent_positions(&measured, &rods) {
+            Ok((q, it)) => {
+                iterations += it;
+                largest = q.iter().zip(&measured).filter(|(_, m)| m.iter().all(|x| x.is_finite())).map(|(a, b)| (a - b).norm()).fold(largest, f64::max);
+                consistent.push_row(points.time[r], &q.iter().flat_map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>());
+            }
+            Err(_) => {
+                skipped += 1;
+                consistent.push_row(points.time[r], row);
+            }
+        }
+    }
+    let mut summary = vec![format!(
+        "{} on {}: {} primary points, {} derived points, {} vectors, {} elements, {} measured angles, {} frames",
+        args.script.display(),
+        args.points.display(),
+        names.len(),
+        first.points.len(),
+        first.vectors.len(),
+        first.elements.len(),
+        first.angles.len(),
+        table.nrows()
+    )];
+    for m in &report {
+        summary.push(format!("  {:<16} {:.4} m  RMS {:.2} %  max {:.2} %", m.name, m.length, m.rms_percent, m.max_percent));
+    }
+    summary.push(format!(
+        "  consistent model: {} frames projected onto {} rods ({:.1} Newton-Raphson iterations per frame), largest displacement {:.1} mm{}",
+        points.nrows() - skipped,
+        rods.len(),
+        iterations as f64 / (points.nrows() - skipped).max(1) as f64,
+        1e3 * largest,
+        if skipped > 0 { format!(", {skipped} frames with missing points left raw") } else { String::new() }
+    ));
+    summary.extend(notes);
+    if !unfiltered.is_empty() {
+        summary.push(format!("  runs too short to filter, left raw: {}", unfiltered.join(", ")));
+    }
+    let spec = {
+        let primaries: Vec<Vec<(String, Vector3<f64>)>> = frames.iter().map(|(p, _)| p.clone()).collect();
+        let evaluations: Vec<_> = frames.iter().map(|(_, e)| e.clone()).collect();
+        spec_from_script(&primaries, &evaluations)
+    };
+    let spec = spec.transpose().map_err(|e| anyhow!("{}: {e}", args.script.display()))?;
+    let mut files = vec![("points.trc".to_string(), ResultFile::Table(points)), ("points_consistent.trc".to_string(), ResultFile::Table(consistent))];
+    if angles.ncols() > 0 {
+        files.push(("angles.sto".into(), ResultFile::Table(angles)));
+    }
+    if vectors.ncols() > 0 {
+        files.push(("vectors.csv".into(), ResultFile::Text(motus_io::table::csv_to_string(&vectors))));
+    }
+    if !report.is_empty() {
+        let mut csv = String::from("element,length_m,rms_error_percent,max_error_percent,frames\n");
+        for m in &report {
+            csv.push_str(&format!("{},{:.5},{:.3},{:.3},{}\n", m.name, m.length, m.rms_percent, m.max_percent, m.frames));
+        }
+        files.push(("member_lengths.csv".into(), ResultFile::Text(csv)));
+        let panels: Vec<Panel> = lengths
+            .iter()
+            .zip(&report)
+            .map(|((n, l), m)| Panel {
+                title: format!("{n}: {:.3} m, RMS {:.2} %", m.length, m.rms_percent),
+                curves: vec![
+                    ("measured length (m)".into(), "#1f77b4", table.time.iter().copied().zip(l.iter().copied()).collect()),
+                    ("constant (m)".into(), "#d62728", table.time.iter().map(|t| (*t, m.length)).collect()),
+                ],
+            })
+            .collect();
+        files.push(("member_lengths.svg".into(), ResultFile::Text(svg("Member lengths: conditioned trajectories against the consistent model", "time (s)", &panels, 3))));
+    }
+    Ok(PointStage { files, summary, spec, times: table.time.clone() })
+}

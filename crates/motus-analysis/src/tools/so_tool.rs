@@ -1,0 +1,100 @@
+//! OpenSim's StaticOptimization (an AnalyzeTool analysis): muscle activations and actuator
+//! controls at every frame that make the inverse-dynamics generalized forces.
+
+use super::outcome::{tick, ToolOutcome};
+use super::inputs::{analysis_frames, prepare, Prepared};
+use crate::{InverseDynamics, StaticOptimization, StaticOptimizationOptions};
+use anyhow::{anyhow, bail, Result};
+use motus_core::{Cancel, Progress};
+use motus_io::results::ResultFile;
+use motus_io::table::Table;
+use std::path::{Path, PathBuf};
+
+/// Static optimization over `frames`: the activation and force tables, OpenSim's layout.
+pub fn static_optimization(p: &Prepared, frames: &[f64], opensim_pennation: bool, progress: &mut dyn Progress, cancel: &Cancel) -> Result<(Table, Table)> {
+    let so_spec = p.setup.static_optimization.as_ref().ok_or_else(|| anyhow!("the setup has no StaticOptimization analysis that is on"))?;
+    if so_spec.activation_exponent.is_nan() || so_spec.activation_exponent < 1.0 {
+        bail!("activation_exponent {} must be at least 1", so_spec.activation_exponent);
+    }
+    if !so_spec.use_model_force_set {
+        bail!("use_model_force_set = false (one ideal actuator per coordinate) is not supported yet");
+    }
+    let m = &p.system.model;
+    let labels: Vec<String> = p.system.muscles.iter().map(|mu| mu.name.clone()).chain(p.actuators.iter().map(|a| a.name.clone())).collect();
+    let mut activations = Table::new("Static Optimization", labels.clone());
+    activations.in_degrees = Some(false);
+    let mut forces = Table::new("Static Optimization Forces", labels);
+    forces.in_degrees = Some(false);
+    let options = StaticOptimizationOptions {
+        muscle_physiology: so_spec.use_muscle_physiology,
+        passive_forces: false,
+        opensim_millard_pennation: opensim_pennation,
+        exponent: so_spec.activation_exponent,
+    };
+    let mut so = StaticOptimization::new(&p.system, options);
+    let mut id = InverseDynamics::new(m);
+    let (mut q, mut v, mut a) = (m.default_q(), vec![0.0; m.nv], vec![0.0; m.nv]);
+    let mut applied = vec![];
+    progress.stage("SO", frames.len() as u64, "frames");
+    for (done, &t) in frames.iter().enumerate() {
+        p.trajectories.state(t, &mut q, &mut v, &mut a);
+        p.system.apply_coupler_motion(&mut q, &mut v, &mut a);
+        applied.clear();
+        applied.extend(p.loads.iter().map(|l| l.at(t)));
+        let tau = id.solve(m, &q, &v, &a, &applied).as_slice().to_vec();
+        let frame = so.solve(&p.system, &p.actuators, &q, &v, &tau).map_err(|e| anyhow!("static optimization at t = {t} s: {e}"))?;
+        activations.push_row(t, &frame.controls);
+        forces.push_row(t, &frame.forces);
+        tick(progress, cancel, done as u64 + 1, t)?;
+    }
+    progress.finish();
+    Ok((activations, forces))
+}
+
+
+/// Overrides of an AnalyzeTool setup's files (what `motus so` and `motus jr` take).
+#[derive(Debug, Clone, Default)]
+pub struct AnalyzeOverrides {
+    /// Use this model instead of the setup's `model_file`.
+    pub model: Option<PathBuf>,
+    /// Use this coordinates file instead of the setup's `coordinates_file`.
+    pub coordinates: Option<PathBuf>,
+    /// Write into this folder instead of the setup's `results_directory`.
+    pub results: Option<PathBuf>,
+}
+
+/// The largest absolute actuator (non-muscle) force or torque of a force table whose
+/// first `muscles` columns are muscles.
+pub fn largest_actuator_force(forces: &Table, muscles: usize) -> f64 {
+    (0..forces.nrows()).flat_map(|r| forces.row(r)[muscles..].iter().map(|x| x.abs())).fold(0.0, f64::max)
+}
+
+/// Runs an AnalyzeTool setup's StaticOptimization: `NAME_StaticOptimization_activation.sto`
+/// and `NAME_StaticOptimization_force.sto` in the results folder.
+pub fn static_optimization_tool(setup_path: &Path, overrides: &AnalyzeOverrides, opensim_pennation: bool, progress: &mut dyn Progress, cancel: &Cancel) -> Result<ToolOutcome> {
+    let start = std::time::Instant::now();
+    let p = prepare(setup_path, overrides.model.as_deref(), overrides.coordinates.as_deref())?;
+    let so_spec = p.setup.static_optimization.clone().ok_or_else(|| anyhow!("{}: no StaticOptimization analysis that is on", setup_path.display()))?;
+    let frames = analysis_frames(&p, so_spec.time_range, so_spec.step_interval);
+    let (activations, forces) = static_optimization(&p, &frames, opensim_pennation, progress, cancel)?;
+    let dir = overrides.results.clone().unwrap_or(p.setup.results_directory.clone());
+    let nm = p.system.muscles.len();
+    let mut lines = vec![format!(
+        "SO of {} on {}: {} muscles, {} actuators, {} frames in {:.3} s; largest actuator force {:.2} (N or N·m)",
+        p.system.model.name,
+        p.coordinates_path.display(),
+        nm,
+        p.actuators.len(),
+        frames.len(),
+        start.elapsed().as_secs_f64(),
+        largest_actuator_force(&forces, nm)
+    )];
+    if !p.unsupported.is_empty() {
+        lines.push(format!("force set entries not used: {}", p.unsupported.join(", ")));
+    }
+    let files = vec![
+        (dir.join(format!("{}_StaticOptimization_activation.sto", p.setup.name)), ResultFile::Table(activations)),
+        (dir.join(format!("{}_StaticOptimization_force.sto", p.setup.name)), ResultFile::Table(forces)),
+    ];
+    Ok(ToolOutcome { files, lines })
+}
