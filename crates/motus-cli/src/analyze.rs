@@ -19,6 +19,9 @@ OUTPUT (results; NAME is the pipeline file's name): ik.mot, ik_marker_errors.sto
 pub struct AnalyzeArgs {
     /// The pipeline file (TOML).
     pipeline: PathBuf,
+    /// Write the results here instead of the pipeline's `results` folder.
+    #[arg(long)]
+    results: Option<PathBuf>,
     /// Also write report.html into the results folder.
     #[arg(long)]
     report: bool,
@@ -26,7 +29,10 @@ pub struct AnalyzeArgs {
 
 /// Runs `motus analyze`.
 pub fn run(args: AnalyzeArgs) -> Result<()> {
-    let pipeline = Pipeline::from_file(&args.pipeline)?;
+    let mut pipeline = Pipeline::from_file(&args.pipeline)?;
+    if let Some(results) = args.results {
+        pipeline.spec.results = std::env::current_dir()?.join(results);
+    }
     motus_io::results::check_folder(&pipeline.results())?;
     let outcome = pipeline.run(&mut Bar::default(), &cancel_on_interrupt())?;
     let written = outcome.write()?;

@@ -20,6 +20,9 @@ use std::path::PathBuf;
 pub struct RunArgs {
     /// The experiment file (TOML).
     experiment: PathBuf,
+    /// Write the results here instead of the experiment's `output` folder.
+    #[arg(long, short)]
+    output: Option<PathBuf>,
     /// Also write report.html (summary, plots, tables) into the results folder.
     #[arg(long)]
     report: bool,
@@ -27,7 +30,10 @@ pub struct RunArgs {
 
 /// Runs `motus run`.
 pub fn run(args: RunArgs) -> Result<()> {
-    let experiment = Experiment::from_file(&args.experiment)?;
+    let mut experiment = Experiment::from_file(&args.experiment)?;
+    if let Some(out) = args.output {
+        experiment.spec.output = std::env::current_dir()?.join(out);
+    }
     let out = experiment.prepare_output()?;
     let outcome = experiment.run(&mut Bar::default(), &cancel_on_interrupt())?;
     let written = outcome.write()?;

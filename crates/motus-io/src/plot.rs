@@ -24,16 +24,27 @@ fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
-/// An SVG document with `panels` in a grid of `columns`, x axis labelled `x_label`, y axis
-/// spanning 0 and every value of each panel.
+/// A `<text>` element that fits in `room` pixels: squeezed (SVG `textLength`) when the
+/// estimated width of `text` at `size` px is larger.
+fn fitted_text(x: f64, y: f64, size: f64, room: f64, anchor: &str, text: &str) -> String {
+    let estimate = 0.58 * size * text.chars().count() as f64;
+    let fit = if estimate > room { format!(r#" textLength="{room:.0}" lengthAdjust="spacingAndGlyphs""#) } else { String::new() };
+    format!(r#"<text x="{x:.1}" y="{y:.1}" font-size="{size}" text-anchor="{anchor}"{fit}>{}</text>"#, escape(text))
+}
+
+/// An SVG document with `panels` in a grid of `columns`, x axis labelled `x_label` (with its
+/// unit, e.g. "time (s)"), y axis spanning 0 and every value of each panel; panel titles
+/// carry the y unit. Nothing is clipped: tick labels have room for their sign, and titles
+/// and legends are squeezed to fit.
 pub fn svg(title: &str, x_label: &str, panels: &[Panel], columns: usize) -> String {
-    let (w, h, margin) = (320.0, 200.0, 40.0);
-    let columns = columns.max(1);
+    let (w, h) = (if panels.len() == 1 { 640.0 } else { 340.0 }, 210.0);
+    let (left, right, top, bottom) = (62.0, 12.0, 36.0, 38.0);
+    let columns = columns.max(1).min(panels.len().max(1));
     let rows = panels.len().div_ceil(columns);
     let (width, height) = (columns as f64 * w, rows as f64 * h + 40.0);
     let mut out = String::new();
-    let _ = writeln!(out, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" font-family="sans-serif" font-size="11">"#);
-    let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/><text x="10" y="22" font-size="15">{}</text>"#, escape(title));
+    let _ = writeln!(out, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="11">"#);
+    let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/>{}"#, fitted_text(10.0, 24.0, 15.0, width - 20.0, "start", title));
     for (k, p) in panels.iter().enumerate() {
         let (ox, oy) = ((k % columns) as f64 * w, 40.0 + (k / columns) as f64 * h);
         let points = p.curves.iter().flat_map(|c| c.2.iter());
@@ -51,20 +62,23 @@ pub fn svg(title: &str, x_label: &str, panels: &[Panel], columns: usize) -> Stri
         }
         let y0 = if y0 > -1e-6 * y1.abs().max(1.0) { 0.0 } else { y0 };
         let y1 = if y1 > y0 { y1 } else { y0 + 1.0 };
-        let (pw, ph) = (w - 1.5 * margin, h - 2.0 * margin);
-        let px = |x: f64| ox + margin + (x - x0) / (x1 - x0) * pw;
-        let py = |y: f64| oy + margin + ph - (y - y0) / (y1 - y0) * ph;
-        let _ = writeln!(out, r#"<text x="{}" y="{}">{}</text>"#, ox + margin, oy + margin - 8.0, escape(&p.title));
-        let _ = writeln!(out, r#"<rect x="{}" y="{}" width="{pw}" height="{ph}" fill="none" stroke="gray"/>"#, ox + margin, oy + margin);
-        let _ = writeln!(out, r#"<text x="{}" y="{}" text-anchor="end">{}</text><text x="{}" y="{}" text-anchor="end">{}</text>"#, ox + margin - 3.0, oy + margin + 8.0, tick(y1), ox + margin - 3.0, oy + margin + ph, tick(y0));
+        let (pw, ph) = (w - left - right, h - top - bottom);
+        let (bx, by) = (ox + left, oy + top);
+        let px = |x: f64| bx + (x - x0) / (x1 - x0) * pw;
+        let py = |y: f64| by + ph - (y - y0) / (y1 - y0) * ph;
+        let _ = writeln!(out, "{}", fitted_text(bx, by - 8.0, 11.0, pw, "start", &p.title));
+        let _ = writeln!(out, r#"<rect x="{bx}" y="{by}" width="{pw}" height="{ph}" fill="none" stroke="gray"/>"#);
+        let _ = writeln!(out, r#"<text x="{}" y="{}" text-anchor="end">{}</text><text x="{}" y="{}" text-anchor="end">{}</text>"#, bx - 4.0, by + 8.0, tick(y1), bx - 4.0, by + ph, tick(y0));
         if y0 < 0.0 && y1 > 0.0 {
-            let _ = writeln!(out, r#"<line x1="{}" y1="{2:.1}" x2="{}" y2="{2:.1}" stroke="lightgray" stroke-dasharray="3,3"/>"#, ox + margin, ox + margin + pw, py(0.0));
+            let _ = writeln!(out, r#"<line x1="{bx}" y1="{0:.1}" x2="{1}" y2="{0:.1}" stroke="lightgray" stroke-dasharray="3,3"/><text x="{2}" y="{3:.1}" text-anchor="end">0</text>"#, py(0.0), bx + pw, bx - 4.0, py(0.0) + 4.0);
         }
-        let _ = writeln!(out, r#"<text x="{}" y="{}">{x0:.2}</text><text x="{}" y="{}" text-anchor="end">{x1:.2} {}</text>"#, ox + margin, oy + margin + ph + 13.0, ox + margin + pw, oy + margin + ph + 13.0, escape(x_label));
+        let _ = writeln!(out, r#"<text x="{bx}" y="{0}">{1}</text><text x="{2}" y="{0}" text-anchor="end">{3}</text>"#, by + ph + 13.0, tick(x0), bx + pw, tick(x1));
+        let _ = writeln!(out, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, bx + 0.5 * pw, by + ph + 27.0, escape(x_label));
         for (i, (label, colour, data)) in p.curves.iter().enumerate() {
             let path: Vec<String> = data.iter().filter(|(x, y)| x.is_finite() && y.is_finite()).map(|&(x, y)| format!("{:.1},{:.1}", px(x), py(y))).collect();
             let _ = writeln!(out, r#"<polyline fill="none" stroke="{colour}" stroke-width="1.3" points="{}"/>"#, path.join(" "));
-            let _ = writeln!(out, r#"<text x="{}" y="{}" fill="{colour}">{}</text>"#, ox + margin + pw - 90.0, oy + margin + 12.0 + 12.0 * i as f64, escape(label));
+            let legend = fitted_text(bx + pw - 4.0, by + 12.0 + 12.0 * i as f64, 10.0, 0.6 * pw, "end", label);
+            let _ = writeln!(out, "{}", legend.replacen("<text ", &format!(r#"<text fill="{colour}" "#), 1));
         }
     }
     out.push_str("</svg>\n");

@@ -186,8 +186,26 @@ impl StateDatabase {
         self.table("Motus experiment torques", &[Group::Torque])
     }
 
+    /// Every channel's name, unit, group and file, as CSV (`channels.csv`).
+    pub fn channels_csv(&self) -> String {
+        let file = |g: Group| match g {
+            Group::Coordinate | Group::Speed => "states.sto",
+            Group::Acceleration => "accelerations.sto",
+            Group::Torque => "torques.sto",
+            Group::Internal | Group::ConstraintForce => "internals.sto",
+            Group::Muscle => "muscles.sto",
+        };
+        let mut csv = String::from("channel,unit,group,file\n");
+        for c in &self.channels {
+            let group = serde_json::to_value(c.group).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+            csv.push_str(&format!("{},{},{group},{}\n", c.name, c.unit, file(c.group)));
+        }
+        csv
+    }
+
     /// The files of the database: `states.sto`, `accelerations.sto`, `torques.sto`,
-    /// `internals.sto` (controller signals and constraint multipliers) and `states.csv`.
+    /// `internals.sto` (controller signals and constraint multipliers), `states.csv`, and
+    /// `channels.csv` (every channel's unit).
     pub fn files(&self) -> Vec<(String, ResultFile)> {
         let states = self.states();
         vec![
@@ -196,6 +214,7 @@ impl StateDatabase {
             ("torques.sto".into(), ResultFile::Table(self.torques())),
             ("internals.sto".into(), ResultFile::Table(self.table("Motus controller internals", &[Group::Internal, Group::ConstraintForce]))),
             ("states.csv".into(), ResultFile::Text(csv_to_string(&states))),
+            ("channels.csv".into(), ResultFile::Text(self.channels_csv())),
         ]
     }
 }

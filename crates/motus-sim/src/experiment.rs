@@ -57,6 +57,10 @@ impl Outcome {
     /// database, plots, muscle tables and `summary.txt`; returns the paths written.
     pub fn write(&self) -> Result<Vec<PathBuf>> {
         let mut files = self.database.files();
+        if let Some(k) = files.iter().position(|(n, _)| n == "channels.csv") {
+            // Written last among the database files, after the muscle stage added its channels.
+            files[k].1 = ResultFile::Text(self.database.channels_csv());
+        }
         files.extend(self.files.iter().cloned());
         files.push(("summary.txt".into(), ResultFile::Text(self.summary.join("\n") + "\n")));
         Ok(write_results(&self.output, &files)?)

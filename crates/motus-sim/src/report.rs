@@ -182,22 +182,30 @@ pub fn build_report(dir: &Path) -> Result<String> {
     r.section("files", "Files in this folder", &format!("<ul>{}</ul>\n", names.iter().map(|n| format!("<li>{}</li>", escape(n))).collect::<String>()));
     let toc: String = r.sections.iter().map(|(id, t)| format!("<li><a href=\"#{id}\">{}</a></li>", escape(t))).collect();
     Ok(format!(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{title}: {folder}</title>\n<style>body{{font-family:sans-serif;max-width:1300px;margin:1em auto;padding:0 1em;color:#222}}pre{{background:#f5f5f5;padding:.8em;overflow-x:auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;text-align:right}}figure{{margin:1em 0;overflow-x:auto}}svg{{max-width:100%;height:auto}}</style></head>\n<body><h1>{title}</h1><p>Results in <code>{folder}</code>.</p><nav><ol>{toc}</ol></nav>\n{body}</body></html>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{title}: {folder}</title>\n<style>body{{font-family:sans-serif;max-width:1300px;margin:1em auto;padding:0 1em;color:#222}}pre{{background:#f5f5f5;padding:.8em;white-space:pre-wrap}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;text-align:right}}figure{{margin:1em 0;overflow-x:auto}}svg{{max-width:100%;height:auto}}</style></head>\n<body><h1>{title}</h1><p>Results in <code>{folder}</code>.</p><nav><ol>{toc}</ol></nav>\n{body}</body></html>\n",
         title = escape(kind.title()),
         folder = escape(&dir.display().to_string()),
         body = r.body
     ))
 }
 
+/// The units of `channels.csv` (written with a state database), by channel name.
+fn channel_units(dir: &Path) -> std::collections::HashMap<String, String> {
+    let text = std::fs::read_to_string(dir.join("channels.csv")).unwrap_or_default();
+    text.lines().skip(1).filter_map(|l| { let mut f = l.split(','); Some((f.next()?.to_string(), f.next()?.to_string())) }).collect()
+}
+
 fn experiment_sections(dir: &Path, kind: Kind, summary: &str, r: &mut Report) {
+    let units = channel_units(dir);
+    let unit_of = |l: &str, degrees: bool| units.get(l).cloned().unwrap_or_else(|| experiment_unit(l, degrees));
     if let Some(states) = load(dir, "states.sto") {
         let deg = states.in_degrees.unwrap_or(false);
-        let unit = |l: &str| experiment_unit(l, deg);
+        let unit = |l: &str| unit_of(l, deg);
         let coordinates: Vec<usize> = (0..states.ncols()).filter(|&c| !states.labels[c].ends_with("_speed")).collect();
         r.section("coordinates", "Coordinates", &figure(&states, "states.sto", "Coordinates", &coordinates, 4, &unit));
     }
     if let Some(torques) = load(dir, "torques.sto") {
-        r.section("torques", "Joint torques", &figure(&torques, "torques.sto", "Joint torques", &all_columns(&torques), 4, &|l| experiment_unit(l, false)));
+        r.section("torques", "Joint torques", &figure(&torques, "torques.sto", "Joint torques", &all_columns(&torques), 4, &|l| unit_of(l, false)));
     }
     let tracking: Vec<&str> = summary.lines().filter(|l| l.contains("tracking RMS") || l.contains("reached") || l.contains("from the target")).collect();
     if !tracking.is_empty() {
@@ -206,9 +214,11 @@ fn experiment_sections(dir: &Path, kind: Kind, summary: &str, r: &mut Report) {
     }
     if let Some(internals) = load(dir, "internals.sto") {
         let pick = |f: &dyn Fn(&str) -> bool| (0..internals.ncols()).filter(|&c| f(&internals.labels[c])).collect::<Vec<_>>();
-        let muscles = pick(&|l| l.ends_with("_activation") || l.ends_with("_excitation"));
+        let driven: Vec<String> = internals.labels.iter().filter_map(|l| l.strip_suffix("_excitation").map(str::to_string)).collect();
+        let of_muscle = |l: &str| driven.iter().any(|m| l.strip_prefix(m.as_str()).is_some_and(|rest| ["_excitation", "_activation", "_target_activation", "_force_N"].contains(&rest)));
+        let muscles = pick(&|l| of_muscle(l));
         if !muscles.is_empty() {
-            r.section("muscles", "Muscle excitations and activations", &figure(&internals, "internals.sto", "Muscle excitations and activations", &muscles, 4, &|l| experiment_unit(l, false)));
+            r.section("muscles", "Muscle excitations, activations and forces", &figure(&internals, "internals.sto", "Muscle excitations, activations and forces", &muscles, 4, &|l| unit_of(l, false)));
         }
         let constraints = pick(&|l| l.starts_with("constraint_"));
         if !constraints.is_empty() {
@@ -216,15 +226,15 @@ fn experiment_sections(dir: &Path, kind: Kind, summary: &str, r: &mut Report) {
             let html = format!("<p>{}</p>{}", escape(&worst.join("; ")), figure(&internals, "internals.sto", "Constraint multipliers", &constraints, 4, &|_| "N per unit of Φ".into()));
             r.section("constraints", "Constraint forces and violations", &html);
         }
-        let rest = pick(&|l| !(l.starts_with("constraint_") || l.ends_with("_activation") || l.ends_with("_excitation")));
+        let rest = pick(&|l| !(l.starts_with("constraint_") || of_muscle(l)));
         if !rest.is_empty() {
-            r.section("internals", "Controller signals", &figure(&internals, "internals.sto", "Controller signals", &rest, 4, &|l| experiment_unit(l, true)));
+            r.section("internals", "Controller signals", &figure(&internals, "internals.sto", "Controller signals", &rest, 4, &|l| unit_of(l, true)));
         }
     }
     if let Some(muscles) = load(dir, "muscles.sto") {
         let forces: Vec<usize> = (0..muscles.ncols()).filter(|&c| muscles.labels[c].ends_with("_force_N") || muscles.labels[c].ends_with("_activation")).collect();
         if !forces.is_empty() {
-            r.section("muscle-forces", "Muscle activations and forces", &figure(&muscles, "muscles.sto", "Muscle activations and forces", &forces, 4, &|l| experiment_unit(l, false)));
+            r.section("muscle-forces", "Muscle activations and forces", &figure(&muscles, "muscles.sto", "Muscle activations and forces", &forces, 4, &|l| unit_of(l, false)));
         }
     }
     if let Ok(csv) = std::fs::read_to_string(dir.join("activation_correlation.csv")) {

@@ -287,6 +287,7 @@ impl Session {
         vec![
             ("states.sto".into(), ResultFile::Table(db.states())),
             ("torques.sto".into(), ResultFile::Table(db.torques())),
+            ("channels.csv".into(), ResultFile::Text(db.channels_csv())),
             ("summary.txt".into(), ResultFile::Text(summary.to_string())),
         ]
     }
