@@ -112,9 +112,24 @@ fn simulate_writes_a_sto_with_conserved_energy() {
     for r in &rows {
         assert!((r[columns.len() - 1] - e0).abs() < 1e-6 * e0.abs().max(1.0));
     }
-    assert!((rows[0][1] - 45f64.to_radians()).abs() < 1e-9);
+    assert!(text.contains("inDegrees=yes") && (rows[0][1] - 45.0).abs() < 1e-9, "angles in degrees, as the header says");
     let o = motus(&["simulate", "--duration", "-1"], dir.path());
     assert_eq!(o.status.code(), Some(2));
+    for (bad, word) in [("--damping=-0.5", "damping"), ("--duration=1e12", "duration"), ("--sample=1e-12", "sampling")] {
+        let o = motus(&["simulate", bad], dir.path());
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        assert!(stderr(&o).contains(word), "{bad}: {}", stderr(&o));
+    }
+    let o = motus(&["simulate", "builtin:shoulder11", "--duration", "1", "--output", "shoulder.sto"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("2 built-in constraints"));
+    let t = motus_io::table::read_table(&dir.path().join("shoulder.sto")).unwrap();
+    let m = motus_core::models::shoulder11();
+    let mut set = motus_core::ConstraintSet::new(&m, motus_core::models::builtin_constraints(&m), motus_core::Enforcement::Lagrange { alpha: 20.0, beta: 20.0 });
+    for r in 0..t.nrows() {
+        let q: Vec<f64> = t.row(r)[..m.nq].iter().map(|x| x.to_radians()).collect();
+        assert!(set.largest_violation(&m, &q) < 1e-6, "the scapula stays on the thorax at t = {}", t.time[r]);
+    }
     let o = motus(&["simulate", "--set", "knee=3"], dir.path());
     assert!(stderr(&o).contains("'knee' is not a coordinate"));
 }

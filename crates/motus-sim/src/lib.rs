@@ -16,7 +16,10 @@
 
 mod assemble;
 pub mod database;
+pub mod eval;
 pub mod experiment;
+pub mod free_motion;
+pub mod model_info;
 mod muscle_drive;
 mod muscle_stage;
 pub mod plots;
