@@ -11,7 +11,7 @@
 use crate::aba::DynamicsError;
 use crate::crba::crba_at_poses;
 use crate::data::Data;
-use crate::integrate::SimulationError;
+use crate::simulation_error::SimulationError;
 use crate::kinematics::forward_kinematics;
 use crate::linalg::{ltdl_in_place, ltdl_inverse_rows, ltdl_solve_in_place};
 use crate::model::{BodyId, Model};

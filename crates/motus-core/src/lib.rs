@@ -49,6 +49,7 @@ pub mod models;
 pub mod progress;
 pub mod rnea;
 pub mod scalar;
+pub mod simulation_error;
 pub mod spatial;
 
 pub use aba::{aba, DynamicsError};
@@ -58,7 +59,8 @@ pub use crba::crba;
 pub use data::Data;
 pub use derivatives::DynamicsDerivatives;
 pub use function::{FmmSpline, Function, FunctionError, NaturalCubicSpline};
-pub use integrate::{Integrator, SimulationError, SimulationStats, Simulator};
+pub use integrate::{Integrator, SimulationStats, Simulator};
+pub use simulation_error::SimulationError;
 pub use progress::{Cancel, Progress, Silent};
 pub use jacobian::{body_jacobian, jacobian_time_variation_times_v, ReferenceFrame};
 pub use joint::{CustomJoint, JointModel, TransformAxis};

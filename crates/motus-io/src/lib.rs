@@ -26,6 +26,7 @@ pub mod plot;
 pub mod results;
 pub mod setup;
 pub mod table;
+mod toml_common;
 pub mod urdf;
 
 pub use error::IoError;

@@ -50,14 +50,11 @@
 //! reproduce the matrix bit for bit.
 
 use crate::atomic::write_atomic;
+use crate::toml_common::{function_from, function_to, is_false, rotation_from, rotation_to, FunctionFile, Located};
 use crate::muscle_toml::{from_system, to_system, ActuatorFile, CouplerFile, MuscleFile, Sections, WrapObjectFile};
 use motus_muscle::Musculoskeletal;
 use crate::IoError;
-use motus_core::spatial::{rotation_xyz_body, xyz_body_from_rotation};
-use motus_core::{
-    BodySpec, Coordinate, CoordinateKind, CustomJoint, Function, JointKind, JointSpec, Model, ModelBuilder,
-    NaturalCubicSpline, Pose, TransformAxis,
-};
+use motus_core::{BodySpec, Coordinate, CoordinateKind, CustomJoint, JointKind, JointSpec, Model, ModelBuilder, Pose, TransformAxis};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -105,10 +102,6 @@ struct BodyFile {
     #[serde(default, skip_serializing_if = "is_false")]
     massless: bool,
     joint: JointFile,
-}
-
-pub(crate) fn is_false(b: &bool) -> bool {
-    !*b
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -166,17 +159,6 @@ struct AxisFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     coordinate: Option<String>,
     function: FunctionFile,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-pub(crate) enum FunctionFile {
-    Constant { value: f64 },
-    Linear { slope: f64, intercept: f64 },
-    NaturalCubicSpline { x: Vec<f64>, y: Vec<f64> },
-    FmmSpline { x: Vec<f64>, y: Vec<f64> },
-    Polynomial { coefficients: Vec<f64> },
-    Multiplier { scale: f64, function: Box<FunctionFile> },
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -288,63 +270,8 @@ fn line_of_element(text: &str, element: &str) -> Option<usize> {
     .map(|k| k + 1)
 }
 
-/// A result whose error names the element and what is wrong with it.
-pub(crate) type Located<T> = Result<T, (String, String)>;
-
 fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
-}
-
-pub(crate) fn function_from(f: &FunctionFile, element: &str) -> Located<Function> {
-    Ok(match f {
-        FunctionFile::Constant { value } => Function::Constant(*value),
-        FunctionFile::Linear { slope, intercept } => Function::Linear { slope: *slope, intercept: *intercept },
-        FunctionFile::NaturalCubicSpline { x, y } => Function::NaturalCubicSpline(
-            NaturalCubicSpline::new(x.clone(), y.clone()).map_err(|e| (element.to_string(), e.to_string()))?,
-        ),
-        FunctionFile::FmmSpline { x, y } => Function::FmmSpline(
-            motus_core::FmmSpline::new(x.clone(), y.clone()).map_err(|e| (element.to_string(), e.to_string()))?,
-        ),
-        FunctionFile::Polynomial { coefficients } => Function::Polynomial(coefficients.clone()),
-        FunctionFile::Multiplier { scale, function } => {
-            Function::Multiplier { scale: *scale, function: Box::new(function_from(function, element)?) }
-        }
-    })
-}
-
-pub(crate) fn function_to(f: &Function) -> FunctionFile {
-    match f {
-        Function::Constant(value) => FunctionFile::Constant { value: *value },
-        Function::Linear { slope, intercept } => FunctionFile::Linear { slope: *slope, intercept: *intercept },
-        Function::NaturalCubicSpline(s) => FunctionFile::NaturalCubicSpline { x: s.x().to_vec(), y: s.y().to_vec() },
-        Function::FmmSpline(s) => FunctionFile::FmmSpline { x: s.x().to_vec(), y: s.y().to_vec() },
-        Function::Polynomial(c) => FunctionFile::Polynomial { coefficients: c.clone() },
-        Function::Multiplier { scale, function } => {
-            FunctionFile::Multiplier { scale: *scale, function: Box::new(function_to(function)) }
-        }
-    }
-}
-
-pub(crate) fn rotation_from(angles: Option<[f64; 3]>, matrix: Option<[[f64; 3]; 3]>, prefix: &str, element: &str) -> Located<Matrix3<f64>> {
-    match (angles, matrix) {
-        (Some(_), Some(_)) => Err((element.to_string(), format!("give `{prefix}rotation` or `{prefix}rotation_matrix`, not both"))),
-        (Some(r), None) => Ok(rotation_xyz_body(&r)),
-        (None, Some(m)) => Ok(Matrix3::from_fn(|r, c| m[r][c])),
-        (None, None) => Ok(Matrix3::identity()),
-    }
-}
-
-/// The file form of a rotation: none for the identity, Euler angles when they reproduce the
-/// matrix exactly, else the matrix rows.
-pub(crate) fn rotation_to(r: &Matrix3<f64>) -> (Option<[f64; 3]>, Option<[[f64; 3]; 3]>) {
-    let angles = xyz_body_from_rotation(r);
-    if r == &Matrix3::identity() {
-        (None, None)
-    } else if &rotation_xyz_body(&angles) == r {
-        (Some(angles), None)
-    } else {
-        (None, Some([[r[(0, 0)], r[(0, 1)], r[(0, 2)]], [r[(1, 0)], r[(1, 1)], r[(1, 2)]], [r[(2, 0)], r[(2, 1)], r[(2, 2)]]]))
-    }
 }
 
 fn to_builder(file: &ModelFile) -> Located<ModelBuilder> {

@@ -69,7 +69,7 @@
 //! ```
 
 use motus_muscle::millard::MillardCurves;
-use crate::model_toml::{function_from, function_to, is_false, rotation_from, rotation_to, FunctionFile, Located};
+use crate::toml_common::{function_from, function_to, is_false, rotation_from, rotation_to, FunctionFile, Located};
 use motus_core::{BodyId, Model, Pose};
 use motus_muscle::{
     CoordinateActuator, CoordinateCoupler, GeometryPath, Muscle, MuscleCurves, MuscleKind, Musculoskeletal, PathPoint, PathWrap,
