@@ -23,11 +23,14 @@ pub struct IdArgs {
     /// Write the generalized forces here instead of results_directory/output_gen_force_file.
     #[arg(long, short)]
     output: Option<PathBuf>,
+    /// Use this OpenSim ExternalLoads file instead of the setup's external_loads_file.
+    #[arg(long)]
+    external_loads: Option<PathBuf>,
 }
 
 /// Runs `motus id`.
 pub fn run(args: IdArgs) -> Result<()> {
-    let overrides = IdOverrides { model: args.model, coordinates: args.coordinates, output: args.output };
+    let overrides = IdOverrides { model: args.model, coordinates: args.coordinates, output: args.output, external_loads: args.external_loads };
     let outcome = inverse_dynamics_tool(&args.setup, &overrides, &mut Bar::default(), &cancel_on_interrupt())?;
     let written = outcome.write()?;
     outcome.lines.iter().for_each(|l| println!("{l}"));

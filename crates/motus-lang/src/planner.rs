@@ -60,6 +60,16 @@ pub struct Plan {
     pub steps: Vec<Step>,
 }
 
+/// An angle (rad) in degrees with one decimal, without a sign on a rounded zero.
+pub fn deg(x: f64) -> String {
+    let s = format!("{:.1}°", x.to_degrees());
+    if s == "-0.0°" {
+        "0.0°".into()
+    } else {
+        s
+    }
+}
+
 fn coordinate_of(model: &Model, table: &BodyTable, part: &str, side: Option<char>, movement: Movement, text: &str) -> Result<(usize, String, f64), LangError> {
     let Some((name, sign)) = table.lookup(part, side, movement) else {
         return Err(LangError::at(text, (0, text.len()), format!("model '{}' has no {} of the {part}", model.name, movement.noun())));
@@ -95,7 +105,7 @@ pub fn plan(model: &Model, table: &BodyTable, sentence: &Sentence, q: &[f64], te
                     let to = match angle {
                         Some(x) if *x < c.range[0] || *x > c.range[1] => {
                             let clamped = (*x).clamp(c.range[0], c.range[1]);
-                            note = format!("; {:.1}° is outside {name}'s range [{:.1}°, {:.1}°], clamped", x.to_degrees(), c.range[0].to_degrees(), c.range[1].to_degrees());
+                            note = format!("; {} is outside {name}'s range [{}, {}], clamped", deg(*x), deg(c.range[0]), deg(c.range[1]));
                             clamped
                         }
                         Some(x) => *x,
@@ -104,7 +114,7 @@ pub fn plan(model: &Model, table: &BodyTable, sentence: &Sentence, q: &[f64], te
                     let s = speed.defuzzify(s);
                     let peak = (w0 + (w1 - w0) * s).to_radians();
                     let duration = (1.875 * (to - from).abs() / peak).max(0.2);
-                    let unit = |x: f64| if c.kind == CoordinateKind::Rotational { format!("{:.1}°", x.to_degrees()) } else { format!("{x:.3} m") };
+                    let unit = |x: f64| if c.kind == CoordinateKind::Rotational { deg(x) } else { format!("{x:.3} m") };
                     let how = match angle {
                         Some(_) => "to the angle given".to_string(),
                         None => format!("{:.0} % of the way to its limit", 100.0 * fraction),
@@ -168,7 +178,7 @@ pub fn answer(model: &Model, table: &BodyTable, query: &Query, q: &[f64], text: 
                 }
                 seen.push(e.coordinate.clone());
                 let k = model.q_index(&e.coordinate).unwrap_or(0);
-                parts.push(format!("{} {:.1}°", e.coordinate, q[k].to_degrees()));
+                parts.push(format!("{} {}", e.coordinate, deg(q[k])));
             }
             Ok(format!("the {part}: {}", parts.join(", ")))
         }
@@ -183,9 +193,9 @@ pub fn answer(model: &Model, table: &BodyTable, query: &Query, q: &[f64], text: 
             let grade = amplitude.terms.iter().map(|(n, t)| (*n, t.membership(fraction))).max_by(|a, b| a.1.total_cmp(&b.1)).map_or("not", |(n, _)| n);
             let past = participle(*movement);
             Ok(if fraction > 0.05 {
-                format!("yes, the {part} is {grade} {past} ({name} {:.1}°, {:.0} % of its range in that direction)", q[k].to_degrees(), 100.0 * fraction)
+                format!("yes, the {part} is {grade} {past} ({name} {}, {:.0} % of its range in that direction)", deg(q[k]), 100.0 * fraction)
             } else {
-                format!("no, the {part} is not {past} ({name} {:.1}°)", q[k].to_degrees())
+                format!("no, the {part} is not {past} ({name} {})", deg(q[k]))
             })
         }
     }

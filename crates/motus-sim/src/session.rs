@@ -241,7 +241,7 @@ impl Session {
             let peak = rec.tau.iter().map(|t| t[j.coordinate].abs()).fold(0.0, f64::max);
             let limited = constrained && (self.q[qi] - j.to).abs().to_degrees() > 2.0;
             let note = if limited { " — held back by the model's constraints (e.g. the scapula on the thorax)" } else { "" };
-            lines.push(format!("{} reached {:.2}° (target {:.2}°), peak torque {peak:.2} N·m{note}", j.name, self.q[qi].to_degrees(), j.to.to_degrees()));
+            lines.push(format!("{} reached {} (target {}), peak torque {peak:.2} N·m{note}", j.name, degrees2(self.q[qi]), degrees2(j.to)));
         }
         for c in &step.cartesian {
             let mut d = motus_core::Data::new(m);
@@ -263,7 +263,7 @@ impl Session {
             .map(|(j, n)| {
                 let x = self.q[m.q_index(n).unwrap_or(j)];
                 if rot[j] {
-                    format!("{n} {}°", one_decimal(x.to_degrees()))
+                    format!("{n} {}", motus_lang::planner::deg(x))
                 } else {
                     format!("{n} {x:.3} m")
                 }
@@ -302,11 +302,11 @@ impl Session {
     }
 }
 
-/// One decimal, without a sign on a rounded zero.
-fn one_decimal(x: f64) -> String {
-    let s = format!("{x:.1}");
-    if s == "-0.0" {
-        "0.0".into()
+/// An angle (rad) in degrees with two decimals, without a sign on a rounded zero.
+fn degrees2(x: f64) -> String {
+    let s = format!("{:.2}°", x.to_degrees());
+    if s == "-0.00°" {
+        "0.00°".into()
     } else {
         s
     }

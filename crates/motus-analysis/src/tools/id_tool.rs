@@ -56,6 +56,8 @@ pub struct IdOverrides {
     pub coordinates: Option<PathBuf>,
     /// Write the generalized forces here instead of `results_directory/output_gen_force_file`.
     pub output: Option<PathBuf>,
+    /// Use this ExternalLoads file instead of the setup's `external_loads_file`.
+    pub external_loads: Option<PathBuf>,
 }
 
 /// Runs an InverseDynamicsTool setup: the generalized forces (`.sto`, OpenSim's layout).
@@ -69,7 +71,7 @@ pub fn inverse_dynamics_tool(setup_path: &Path, overrides: &IdOverrides, progres
     let motion = read_table(&coordinates_path)?;
     let columns = coordinate_columns(m, &motion, &coordinates_path)?;
     let traj = CoordinateTrajectories::new(m, &motion.time, &columns, setup.lowpass_cutoff_hz).map_err(|e| anyhow!("{}: {e}", coordinates_path.display()))?;
-    let loads = match &setup.external_loads_file {
+    let loads = match overrides.external_loads.as_ref().or(setup.external_loads_file.as_ref()) {
         Some(p) => external_loads(m, p)?,
         None => vec![],
     };
