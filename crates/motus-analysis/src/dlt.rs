@@ -1,4 +1,4 @@
-//! Direct linear transformation (Abdel-Aziz & Karara 1971; seed 003 §2): camera calibration
+//! Direct linear transformation (Abdel-Aziz & Karara 1971; the COMPAMM paper §2): camera calibration
 //! from a structure of known 3-D points, and 3-D reconstruction from two or more calibrated
 //! cameras by linear least squares.
 //!

@@ -85,7 +85,7 @@ pub struct InverseKinematics {
 impl InverseKinematics {
     /// A solver for `system` with these tasks; locked coordinates and coupler-driven ones are
     /// not solved for, and clamped coordinates stay within their ranges (each Levenberg-
-    /// Marquardt step is projected onto them, as seed 002's bounded LM does).
+    /// Marquardt step is projected onto them, as Rusta et al. 2023's bounded LM does).
     pub fn new(system: &Musculoskeletal, markers: Vec<MarkerTask>, coordinates: Vec<CoordinateTask>) -> Self {
         let model = &system.model;
         let dependent: Vec<usize> =

@@ -1,7 +1,7 @@
 //! # motus-analysis
 //!
 //! Motion analysis on a [`motus_muscle::Musculoskeletal`] model: inverse kinematics from
-//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]) and seed 002's six-muscle stage ([`seed002`]), joint reaction loads ([`jr`]), DLT camera calibration and 3-D reconstruction ([`dlt`]), the sandboxed model script of
+//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]) and Rusta et al. 2023's six-muscle stage ([`seed002`]), joint reaction loads ([`jr`]), DLT camera calibration and 3-D reconstruction ([`dlt`]), the sandboxed model script of
 //! derived points, vectors and rigid elements ([`script`]), consistent positions and velocities
 //! in natural coordinates ([`natural`]).
 

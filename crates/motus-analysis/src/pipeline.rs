@@ -324,11 +324,11 @@ impl Pipeline {
             stage_times.push(("SO".to_string(), so_time));
             let nm = system.muscles.len();
             summary.push(format!(
-                "SO: {} muscles, {} actuators, {:.3} ms per frame, largest actuator force {:.2} (N or N·m)",
+                "SO: {} muscles, {} actuators, {:.3} ms per frame, largest actuator force {}",
                 nm,
                 prepared.actuators.len(),
                 1e3 * so_time / frames.len() as f64,
-                largest_actuator_force(&force, nm)
+                largest_actuator_force(&prepared, &force)
             ));
             if let Some(jr) = &pipe.jr {
                 let spec = JointReactionSpec { forces_file: None, joint_names: jr.joints.clone(), apply_on_bodies: vec![jr.on.clone()], express_in_frame: vec![jr.expressed_in.clone()], time_range: range };

@@ -1,4 +1,4 @@
-//! The model script (seed 003's symbolic manipulator): a small sandboxed language, Rhai
+//! The model script (the COMPAMM paper's symbolic manipulator): a small sandboxed language, Rhai
 //! (C-like syntax, `if`/`for`/`while`, functions), with 3-vectors mixed with scalars, that
 //! defines derived points and vectors from the measured (primary) points, frame by frame.
 //!
@@ -13,18 +13,18 @@
 //! `^` (cross product), `dot`, `unit`, `norm`, `vec3(x, y, z)`, `.x .y .z`; the math library
 //! (`sin`, `cos`, `sqrt`, `abs`, …) is Rhai's. `point(name, v)` and `vector(name, v)` declare
 //! outputs, `element(name, p, q)` a rigid member between two points whose length is made
-//! constant (its mean over the trial, seed 003 figure 6's `MeanLength`). Degrees of freedom:
+//! constant (its mean over the trial, the COMPAMM paper figure 6's `MeanLength`). Degrees of freedom:
 //! `angle(a, b, c)` is the angle at `b` between `a − b` and `c − b` (from the dot and cross
 //! products, in [0, π]); `signed_angle(a, b, c, axis)` takes its sign from `(a − b) × (c − b)`
 //! along `axis`; `dof(name, value)` declares one (rad).
 //!
-//! The multibody mechanism (seed 003 figures 3-5): `element(name, [points], [vectors])` a
+//! The multibody mechanism (the COMPAMM paper figures 3-5): `element(name, [points], [vectors])` a
 //! rigid body (its first point is its origin); `body(name, mass, com, from, to, k_long,
 //! k_transverse)` its mass (kg), centre of mass and long axis (points, this frame) and radii of
 //! gyration as fractions of the axis length; `revolute(name, parent, child, point, axis)`,
 //! `cardan(name, parent, child, point, parent_axis, child_axis)` joints and `floating(name)`
 //! the base. `BODY_MASS` (kg) is a constant. Local frames can be conditioned by hand as in
-//! seed 003 figure 6: `mean_length(p, q)` (alias `MeanLength`) is the mean distance of two
+//! the COMPAMM paper figure 6: `mean_length(p, q)` (alias `MeanLength`) is the mean distance of two
 //! points over the trial, and `local_point(element, point, x, y, z)`,
 //! `local_vector(element, vector, x, y, z)` give an element's local coordinates (all of its
 //! points and vectors, in any frame of the element); otherwise they are averaged from the
@@ -104,7 +104,7 @@ pub struct MechanismDeclaration {
     pub joints: Vec<(String, String, String, String, Vec<String>)>,
     /// The floating element.
     pub base: Option<String>,
-    /// Local coordinates given by the script (seed 003 figure 6's `LocalPoint` and
+    /// Local coordinates given by the script (the COMPAMM paper figure 6's `LocalPoint` and
     /// `LocalVector`): element, entity, whether it is a vector, coordinates.
     pub locals: Vec<(String, String, bool, Vector3<f64>)>,
 }
@@ -345,7 +345,7 @@ impl ModelScript {
 }
 
 /// Length statistics of a rigid element over a trial: the constant length (the mean over
-/// frames where both ends are seen) and the raw trajectories' error against it (seed 003
+/// frames where both ends are seen) and the raw trajectories' error against it (the COMPAMM paper
 /// figure 11), in percent.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MemberLength {

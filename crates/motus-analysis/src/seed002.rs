@@ -1,4 +1,4 @@
-//! Seed 002's muscle stage (§2.7.2): at each instant, the six muscle forces of the sagittal
+//! Rusta et al. 2023's muscle stage (§2.7.2): at each instant, the six muscle forces of the sagittal
 //! arm minimizing `½ Σ fᵢ²` (eq. 42) subject to `T = −W(θ) F` (eq. 43, `W = ∂l/∂θ` from the
 //! lengths of eq. 1) and `0 ≤ fᵢ ≤ σ_max PCSAᵢ` (eq. 44): the quadratic program of eq. 45
 //! (`P = I`, `Q = 0`), solved by Clarabel's interior-point method. The activations follow by
@@ -8,7 +8,7 @@
 use crate::so::{Actuator, AllocationError, Allocator};
 use motus_muscle::seed_models::{Seed002Geometry, ViscoHill};
 
-/// The six-muscle arm of seed 002: the attachments of eq. 1 and one Hill law per muscle
+/// The six-muscle arm of Rusta et al. 2023: the attachments of eq. 1 and one Hill law per muscle
 /// (AD, PD, PM, LBB, LOTB, LATB), each with `max_force = σ_max · PCSA`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Seed002Arm {

@@ -1,7 +1,7 @@
 //! Static optimization: at each instant, actuator controls `x` minimizing
 //! `Σᵢ wᵢ xᵢ²` subject to `Σᵢ xᵢ cᵢ = τ` (the generalized forces each actuator produces per
 //! unit control must add up to the inverse-dynamics forces) and `lᵢ ≤ xᵢ ≤ uᵢ`
-//! (Crowninshield & Brand 1981; OpenSim's `StaticOptimization` with exponent 2; seed 002
+//! (Crowninshield & Brand 1981; OpenSim's `StaticOptimization` with exponent 2; Rusta et al. 2023
 //! eqs. 42-45), solved as a quadratic program by Clarabel (an interior-point solver).
 //!
 //! For muscles the control is the activation and `cᵢ` the tension moment arms times the

@@ -177,7 +177,7 @@ fn pendulum_torque_matches_the_closed_form() {
                 points: s(&["O", "E"]),
                 vectors: s(&["Z"]),
                 body: Some(BodySpec { mass: m, com: times.iter().map(|&t| end(t) / 2.0).collect(), axis_from: times.iter().map(|_| Vector3::zeros()).collect(), axis_to: times.iter().map(|&t| end(t)).collect(), k_long: 0.05, k_transverse: k }),
-                // Local coordinates given by hand (seed 003 figure 6), in a frame of the link's own.
+                // Local coordinates given by hand (the COMPAMM paper figure 6), in a frame of the link's own.
                 locals: vec![("O".into(), false, Vector3::new(0.1, 0.2, 0.0)), ("E".into(), false, Vector3::new(0.1 + l_len, 0.2, 0.0)), ("Z".into(), true, Vector3::new(0.0, 0.0, 2.0))],
             },
         ],

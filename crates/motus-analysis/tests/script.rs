@@ -23,7 +23,7 @@ fn get(list: &[(String, Vector3<f64>)], name: &str) -> Vector3<f64> {
 fn valid_scripts_compute_their_points_and_vectors() {
     let s = ModelScript::compile(
         r#"
-        // seed 003's examples
+        // the COMPAMM paper's examples
         point("CentreTrunkP", (-LowerNeckP + LHipP/2.0 + RHipP/2.0)*0.75 + LowerNeckP);
         vector("LKneeV", unit((LHipP - LKneeP) ^ (LAnkleP - LKneeP)));
         let mid = (LHipP + RHipP) / 2.0;

@@ -1,4 +1,4 @@
-//! Seed 002's muscle stage (eqs. 42-45) on an illustrative six-muscle arm (attachment
+//! Rusta et al. 2023's muscle stage (eqs. 42-45) on an illustrative six-muscle arm (attachment
 //! distances and PCSAs of plausible size, not the seed's table 2, which its text does not
 //! give): the forces reproduce the torques, `T = −W F`, to 1e-6 N·m and stay within
 //! `[0, σ_max PCSA]`; they satisfy the QP's optimality conditions, derived here independently
@@ -65,7 +65,7 @@ fn forces_reproduce_the_torques_optimally_within_bounds() {
     }
     assert!(worst.1 < 1e-4, "largest departure from the optimality conditions {:e} of F₀", worst.1);
     assert!(worst.2 < 1e-9, "Hill law round trip {:e} N", worst.2);
-    eprintln!("seed 002 muscle stage: |T + W F| ≤ {:.1e} N·m; KKT {:.1e} of F₀; Hill round trip {:.1e} N", worst.0, worst.1, worst.2);
+    eprintln!("Rusta et al. 2023 muscle stage: |T + W F| ≤ {:.1e} N·m; KKT {:.1e} of F₀; Hill round trip {:.1e} N", worst.0, worst.1, worst.2);
 }
 
 #[test]

@@ -24,7 +24,7 @@ use std::process::ExitCode;
 /// (`builtin:arm2`, `builtin:human40`). Units are SI throughout: metres, kilograms,
 /// seconds, radians, newtons.
 #[derive(Parser, Debug)]
-#[command(name = "motus", version, about, long_about = None, propagate_version = true)]
+#[command(name = "motus", version, about = "Motus: virtual experiments on human motion. OpenSim's tools (IK, ID, SO, JR) on OpenSim's files, controller patterns and orders in natural language (Multon et al. 1997), NMPC and muscle stages (Rusta et al. 2023), whole-body analysis in natural coordinates (the COMPAMM method), HTML reports.", long_about = None, propagate_version = true, after_help = "Start with: motus say \"abduct the arm rapidly, and flex the elbow\"   or   motus run examples/experiments/reach_computed_torque.toml --report\nEvery command has examples and the method it follows in `motus COMMAND --help`.")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -46,7 +46,7 @@ enum Command {
     Say(say::SayArgs),
     /// Run a virtual experiment: a model driven by a controller pattern of Multon et al. 1997 (PID, computed torque, LQR, torque program, kinematic task, contact point) or the NMPC of Rusta et al. 2023.
     Run(run::RunArgs),
-    /// the COMPAMM paper's point processing: conditioning, a model script of derived points and rigid elements, member-length report.
+    /// Whole-body analysis in natural coordinates from marker trajectories (the COMPAMM method): joint angles, torques, reactions, energy, ground reaction against force plates.
     Compamm(compamm::CompammArgs),
     /// Convert a C3D file: markers (.trc), analogs, force-platform ground reactions (.mot).
     C3d(c3d::C3dArgs),

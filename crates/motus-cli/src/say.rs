@@ -40,6 +40,7 @@ pub struct SayArgs {
 /// Runs `motus say`.
 pub fn run(args: SayArgs) -> Result<()> {
     let mut session = Session::new(&args.model, args.vocabulary.as_deref())?;
+    motus_io::results::check_folder(&args.output)?;
     session.controllers = Controllers::from_names(&args.controller)?;
     let cancel = Cancel::new();
     let mut stopped = None;

@@ -1,5 +1,5 @@
 //! `motus analyze`: the whole pipeline in one process gives what the single tools give, and
-//! the EMG comparison of seed 002 §2.8 runs on the Rajagopal walking trial.
+//! the EMG comparison of Rusta et al. 2023 §2.8 runs on the Rajagopal walking trial.
 
 use motus_io::table::read_table;
 use std::path::{Path, PathBuf};

@@ -71,7 +71,7 @@ fn gait2354_markers_give_a_consistent_point_model() {
     assert!(!dir.path().join("bad_out").exists());
 }
 
-/// Seed 003 figure 9 on real data: the total external force of the inverse dynamics, driven
+/// The COMPAMM paper figure 9 on real data: the total external force of the inverse dynamics, driven
 /// by the markers of Gait2354 subject01_walk1 (72.6 kg, the mass of OpenSim's scaled model),
 /// against the two force plates of the trial.
 #[test]

@@ -62,7 +62,7 @@ fn every_example_experiment_reaches_its_goal() {
     assert_eq!(internals.labels, ["contact_fx_N", "contact_fy_N", "contact_fz_N"]);
     let (_, push, _) = run("hold_against_push.toml", d);
     assert!((push[0] - 45.0).abs() < 0.01 && (push[1] - 30.0).abs() < 0.01, "integral action rejects the 15 N push: {push:?}");
-    // Seed 002's second stage on Arm26: static optimization shares the applied torques among
+    // Rusta et al. 2023's second stage on Arm26: static optimization shares the applied torques among
     // the six muscles, T = Σ rᵢ fᵢ (+ reserves) to 1e-6, 0.01 ≤ a ≤ 1, 0 ≤ f ≤ F₀.
     let (labels, arm26, out) = run("arm26_reach_muscles.toml", d);
     let at = |name: &str| arm26[labels.iter().position(|l| l == name).unwrap()];
@@ -89,7 +89,9 @@ fn every_example_experiment_reaches_its_goal() {
     let at = |name: &str| shoulder[labels.iter().position(|l| l == name).unwrap()];
     assert!((at("shoulder_abduction") - 90.0).abs() < 0.01 && (at("elbow_flexion") - 60.0).abs() < 0.01, "{shoulder:?}");
     let internals = read_table(&out.join("internals.sto")).unwrap();
-    assert!(internals.labels.iter().filter(|l| l.starts_with("constraint_")).count() == 2, "the scapular contacts: {:?}", internals.labels);
+    assert!(internals.labels.iter().filter(|l| l.starts_with("constraint_") && *l != "constraint_violation").count() == 2, "the scapular contacts: {:?}", internals.labels);
+    let c = internals.column("constraint_violation").expect("violation channel");
+    assert!(internals.column_values(c).iter().all(|v| *v < 1e-6), "the scapula stays on the thorax");
     muscle_driven_reach(d);
     seed002_stages(d);
     let (labels, pid, out) = run("shoulder11_pid.toml", d);
@@ -132,7 +134,7 @@ fn every_example_experiment_reaches_its_goal() {
     }
 }
 
-/// Seed 002's NMPC and muscle stage: tracking within 0.5° RMS, torques within the NMPC's
+/// Rusta et al. 2023's NMPC and muscle stage: tracking within 0.5° RMS, torques within the NMPC's
 /// bounds, the six forces reproducing the torques (T = −W F) to 1e-6 N·m within
 /// [0, σ_max PCSA], and the 15-pair activation correlation matrix.
 fn seed002_stages(d: &Path) {

@@ -1,4 +1,4 @@
-//! Times seed 002's NMPC (eqs. 35-41: bounded Levenberg-Marquardt over a receding horizon) on
+//! Times Rusta et al. 2023's NMPC (eqs. 35-41: bounded Levenberg-Marquardt over a receding horizon) on
 //! the built-in two-segment arm with a horizon of Np = 10 steps of 10 ms, tracking a 0.8 s
 //! minimum-jerk reach at a 100 Hz control rate; ±20 N·m bounds. Timed: every controller call
 //! (the optimization) over the 1.2 s motion, repeated 5 times; the plant integration is

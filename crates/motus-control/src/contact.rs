@@ -1,4 +1,4 @@
-//! Constraint-based control (seed 000 §3.4, figure 8): a virtual contact point on a body is
+//! Constraint-based control (Multon et al. 1997 §3.4, figure 8): a virtual contact point on a body is
 //! driven to a Cartesian goal as a constraint on the motion. By Gauss's principle the
 //! constrained acceleration is the free one corrected in the mass metric,
 //! `q̈ = q̈_free + M⁻¹Jᵀλ`, `λ = (JM⁻¹Jᵀ)⁻¹(ẍ_d − J̇q̇ − J q̈_free)`, with the desired point

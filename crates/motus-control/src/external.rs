@@ -1,6 +1,6 @@
-//! External forces on the model during an experiment (e.g. seed 002's pushrim reaction at the
+//! External forces on the model during an experiment (e.g. Rusta et al. 2023's pushrim reaction at the
 //! hand): a force in ground at a body point, sampled over time, applied as `τ += Jᵀf`; or a
-//! pushrim reaction given by its radial and tangential components (seed 002 eqs. 30-32):
+//! pushrim reaction given by its radial and tangential components (Rusta et al. 2023 eqs. 30-32):
 //! `R_x = R_r cos φ − R_t sin φ`, `R_y = R_r sin φ + R_t cos φ`, with `φ` the angle of the
 //! point about the wheel's axle in the ground's x-y plane.
 

@@ -1,4 +1,4 @@
-//! The kinematic-task pattern (seed 000 §3.2): a marker follows a Cartesian path through the
+//! The kinematic-task pattern (Multon et al. 1997 §3.2): a marker follows a Cartesian path through the
 //! damped pseudo-inverse of its Jacobian, with a secondary criterion in the null space,
 //! `Δq = J⁺Δx + α (I − J⁺J) ∇C(q)`, `J⁺ = Jᵀ(JJᵀ + λ²I)⁻¹` (Liégeois 1977; Nakamura 1991);
 //! the resulting joint path is tracked by computed torque.

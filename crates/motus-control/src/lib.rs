@@ -1,6 +1,6 @@
 //! # motus-control
 //!
-//! The controller design patterns of seed 000 (§3) for virtual experiments: every controller
+//! The controller design patterns of Multon et al. 1997 (§3) for virtual experiments: every controller
 //! turns the time and state into joint torques through [`Controller`], and
 //! [`simulate`] runs one in closed loop with the multibody dynamics at a control rate
 //! (zero-order hold), recording a state database.
@@ -17,7 +17,7 @@
 //! - [`contact`]: a virtual contact point driven to a goal as a constraint (Gauss's
 //!   principle), reporting the joint torques `Jᵀλ` that produce the constrained motion.
 //! - [`external`]: force profiles at body points (e.g. a pushrim reaction) added as `Jᵀf`.
-//! - [`nmpc`]: seed 002's nonlinear model predictive control of joint angles by bounded
+//! - [`nmpc`]: Rusta et al. 2023's nonlinear model predictive control of joint angles by bounded
 //!   Levenberg-Marquardt (eqs. 35-41).
 //! - [`lqr`]: discrete LQR (H2) gains on linearizations `(A, B)` from the dynamics
 //!   derivatives at operating points, scheduled by the nearest operating point.

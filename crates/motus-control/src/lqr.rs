@@ -1,5 +1,5 @@
 //! LQR (H2-optimal state feedback) on linearized dynamics, with gain scheduling between
-//! operating points (seed 000 §3.3).
+//! operating points (Multon et al. 1997 §3.3).
 //!
 //! At an operating point `(q₀, v₀, τ₀)` the dynamics `ẋ = f(x, τ)`, `x = (q, v)`, linearize to
 //! `δẋ = A δx + B δτ` with `A = [0 I; ∂a/∂q ∂a/∂v]`, `B = [0; M⁻¹]` (the ABA derivatives).

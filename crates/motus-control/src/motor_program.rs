@@ -1,4 +1,4 @@
-//! Motor-program playback (seed 000 §3.1): recorded joint torques replayed with time and
+//! Motor-program playback (Multon et al. 1997 §3.1): recorded joint torques replayed with time and
 //! amplitude scaling; the dynamics act as the filter that turns them into a motion.
 
 use crate::controller::Controller;

@@ -1,4 +1,4 @@
-//! Nonlinear model predictive control of joint angles (seed 002 §2.7.1, eqs. 35-41): at every
+//! Nonlinear model predictive control of joint angles (Rusta et al. 2023 §2.7.1, eqs. 35-41): at every
 //! control instant the joint torques over a horizon of `N_p + 1` steps of `Δt` minimize the
 //! predicted tracking error `Σₙ Σᵢ (θ̂ᵢ(t + nΔt) − θ̄ᵢ(t + nΔt))²` within torque bounds, by
 //! Levenberg-Marquardt with the `λ diag(ΓᵀΓ)` damping of eq. 38, the bound projection `Ω` of
@@ -33,7 +33,7 @@ pub struct Nmpc {
     pub tolerance: f64,
     /// Iteration limit per control instant.
     pub max_iterations: usize,
-    /// External forces the prediction model includes, `τ += Jᵀ f(t)` (seed 002 eqs. 29-34:
+    /// External forces the prediction model includes, `τ += Jᵀ f(t)` (Rusta et al. 2023 eqs. 29-34:
     /// the measured pushrim reaction at the hand).
     pub known_forces: Vec<ExternalForce>,
     plan: Vec<f64>,

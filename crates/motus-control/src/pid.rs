@@ -1,4 +1,4 @@
-//! PID servoing per coordinate, with the derivative on the measurement (seed 000 §3.3):
+//! PID servoing per coordinate, with the derivative on the measurement (Multon et al. 1997 §3.3):
 //! `τ = k_p (θ_d − θ) − k_d θ̇ + k_i ∫ (θ_d − θ) dt`.
 //!
 //! With [`Pid::stable`], the proportional and derivative terms act on the state predicted one

@@ -1,4 +1,4 @@
-//! The closed loop of seed 000 (figure 2): at every control instant the controller reads the
+//! The closed loop of Multon et al. 1997 (figure 2): at every control instant the controller reads the
 //! state and sets the torques, held constant (zero-order hold) while the multibody dynamics
 //! are integrated to the next instant; the state database records time, coordinates,
 //! speeds, accelerations, torques, the controller's internals and the constraint forces.

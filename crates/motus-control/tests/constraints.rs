@@ -1,6 +1,6 @@
 //! Closed loops and contacts: constraint drift and energy conservation of passive constrained
 //! systems (constraint forces do no work), the penalty scheme converging to the multipliers as
-//! the stiffness grows (seed 000 eq. 2), on a point-on-plane, a four-bar loop, a point on an
+//! the stiffness grows (Multon et al. 1997 eq. 2), on a point-on-plane, a four-bar loop, a point on an
 //! ellipse of an ellipsoid, and a coupler.
 
 use motus_control::{simulate_constrained, Constraint, ConstraintSet, Controller, Enforcement, SimulationOptions};
@@ -75,7 +75,7 @@ fn tip_on_a_plane_conserves_energy_without_drift() {
     let v0 = consistent_velocity(&m, &mut set, &q0, 1.0);
     let (drift, de, reference) = passive(&m, &mut set, &q0, &v0, 2.0);
     assert!(drift < 1e-7 && de < 1e-5, "drift {drift} m, energy change {de} J");
-    // Penalty springs approach the multipliers as k grows (seed 000 eq. 2).
+    // Penalty springs approach the multipliers as k grows (Multon et al. 1997 eq. 2).
     let mut errors = vec![];
     for k in [1e4, 1e6] {
         let mut pen = ConstraintSet::new(&m, vec![constraint.clone()], Enforcement::Penalty { stiffness: k, damping: 2.0 * k.sqrt() });

@@ -235,7 +235,7 @@ fn nmpc_tracks_within_torque_bounds() {
     assert!(results[1].0 > results[0].0 && (results[1].1 - 4.0).abs() < 1e-9, "tight bounds saturate and track worse: {results:?}");
 }
 
-/// Seed 002 eqs. 29-34: a known hand force (a push-like profile rising to 40 N forward and 30 N
+/// Rusta et al. 2023 eqs. 29-34: a known hand force (a push-like profile rising to 40 N forward and 30 N
 /// down over 0.5 s) enters the NMPC's prediction as `τ = Jᵀ f`; the plant feels it either way.
 /// Tracking with the force in the model is far better than treating it as a disturbance.
 #[test]
@@ -272,7 +272,7 @@ fn nmpc_predicts_with_known_hand_forces() {
     assert!(rms[1] < 2e-3 && rms[1] < 0.2 * rms[0], "known forces {} rad, unknown {} rad", rms[1], rms[0]);
 }
 
-/// Seed 002 eqs. 29-32: a pushrim reaction given by its radial and tangential components is
+/// Rusta et al. 2023 eqs. 29-32: a pushrim reaction given by its radial and tangential components is
 /// rotated by the hand's angle `φ` about the axle (`R_x = R_r cos φ − R_t sin φ`,
 /// `R_y = R_r sin φ + R_t cos φ`), and its joint torques are those of that ground force.
 #[test]

@@ -1,4 +1,4 @@
-//! The built-in 11-DOF shoulder-arm (seed 000 §5 and appendix B): the scapula's two contact
+//! The built-in 11-DOF shoulder-arm (Multon et al. 1997 §5 and appendix B): the scapula's two contact
 //! points stay on the thorax ellipsoid within 1e-8 m for 10 s under Lagrange multipliers with
 //! Baumgarte stabilization while computed torque abducts the arm, PID abduction reaches its
 //! goal within 1° (the plain servo at 20 kHz, the stable PD at 50 Hz), the penalty scheme approaches the multipliers as k grows, and energy is

@@ -1,4 +1,4 @@
-//! Closed kinematic loops and contact-like constraints (seed 000 §2, eqs. 1-2): holonomic
+//! Closed kinematic loops and contact-like constraints (Multon et al. 1997 §2, eqs. 1-2): holonomic
 //! constraints `Φ(q) = 0` enforced either by Lagrange multipliers with Baumgarte
 //! stabilization, `Φ_q q̈ = −Φ̇_q q̇ − 2αΦ̇ − β²Φ` (Baumgarte 1972), or by a penalty spring
 //! `λ = −kΦ − cΦ̇` (eq. 2, equivalent to the multipliers as `k → ∞`). Both act as generalized
@@ -22,7 +22,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 /// One holonomic constraint.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Constraint {
-    /// A point of a body on an ellipsoid fixed in ground (seed 000 appendix B, eq. 7:
+    /// A point of a body on an ellipsoid fixed in ground (Multon et al. 1997 appendix B, eq. 7:
     /// `x_e²/a² + y_e²/b² + z_e²/c² − 1 = 0` in the ellipsoid's principal frame).
     PointOnEllipsoid {
         /// Body carrying the point.

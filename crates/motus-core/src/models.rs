@@ -1,4 +1,4 @@
-//! Built-in models: the seed-002 sagittal arm and a 40-DOF human.
+//! Built-in models: the Rusta et al. 2023 sagittal arm and a 40-DOF human.
 
 use crate::model::{BodySpec, Coordinate, CoordinateKind, JointKind, JointSpec, Model, ModelBuilder};
 use crate::spatial::Pose;
@@ -62,7 +62,7 @@ fn revolute(name: &str, axis: Vector3<f64>, at: Vector3<f64>, coord: &str, range
     }
 }
 
-/// The seed-002 two-segment sagittal arm (70 kg, 1.70 m adult, Winter's ratios): shoulder and
+/// The Rusta et al. 2023 two-segment sagittal arm (70 kg, 1.70 m adult, Winter's ratios): shoulder and
 /// elbow flexion about `z`, angles from the downward vertical, gravity `(0, −9.81, 0)`, a
 /// marker `hand` at the end point. The axial (long-axis) inertia of each segment, absent from
 /// the planar model, is set to a tenth of the transverse one.
@@ -315,7 +315,7 @@ pub fn human40() -> Model {
     h.b.compile().expect("the built-in human is valid")
 }
 
-/// The 5-DOF open-chain right arm of seed 000 §5 (no closed loop): shoulder flexion,
+/// The 5-DOF open-chain right arm of Multon et al. 1997 §5 (no closed loop): shoulder flexion,
 /// adduction and rotation, elbow flexion, pronation, with the hand fixed to the forearm.
 /// Segments, axes, ranges and the shoulder's place are those of [`human40`]'s right arm
 /// (de Leva 1996, 75 kg, 1.75 m); the trunk is fixed in ground, standing upright, `z` up, the
@@ -388,10 +388,10 @@ fn scapula_contacts() -> [Vector3<f64>; 2] {
 const THORAX_CENTRE: Vector3<f64> = Vector3::new(-0.0178, -0.1854, 0.0);
 const THORAX_RADII: Vector3<f64> = Vector3::new(0.0926, 0.2122, 0.1478);
 
-/// The 11-DOF right shoulder-arm of seed 000 (thorax, clavicle, scapula, humerus, forearm,
+/// The 11-DOF right shoulder-arm of Multon et al. 1997 (thorax, clavicle, scapula, humerus, forearm,
 /// hand): sterno-clavicular elevation and protraction (2), acromio-clavicular (3) and
 /// glenohumeral (3) rotations, elbow flexion, pronation and wrist flexion; the scapula glides
-/// on a thorax ellipsoid through two contact points ([`shoulder11_constraints`], seed 000
+/// on a thorax ellipsoid through two contact points ([`shoulder11_constraints`], Multon et al. 1997
 /// appendix B). The clavicle's spin about its own axis is left out: it carries only the bone's
 /// axial inertia (2e-6 kg·m²) and makes the equations stiff.
 ///
@@ -492,8 +492,8 @@ pub fn builtin(name: &str) -> Option<Model> {
 
 /// Names of the built-in models with one-line descriptions.
 pub const BUILTIN: [(&str, &str); 4] = [
-    ("arm2", "seed-002 two-segment sagittal arm (shoulder and elbow flexion), Winter's ratios, 70 kg, 1.70 m"),
-    ("arm5", "seed-000 5-DOF open-chain right arm (shoulder 3, elbow, pronation; hand fixed), human40's segments"),
+    ("arm2", "Rusta et al. 2023 two-segment sagittal arm (shoulder and elbow flexion), Winter's ratios, 70 kg, 1.70 m"),
+    ("arm5", "Multon et al. 1997 5-DOF open-chain right arm (shoulder 3, elbow, pronation; hand fixed), human40's segments"),
     ("human40", "40-DOF human: free pelvis and 34 revolute joints, de Leva (1996) segments, 75 kg, 1.75 m"),
-    ("shoulder11", "seed-000 11-DOF right shoulder-arm: clavicle 2, scapula 3 on a thorax ellipsoid, humerus 3, elbow, pronation, wrist (Arm26 geometry)"),
+    ("shoulder11", "Multon et al. 1997 11-DOF right shoulder-arm: clavicle 2, scapula 3 on a thorax ellipsoid, humerus 3, elbow, pronation, wrist (Arm26 geometry)"),
 ];

@@ -1,4 +1,4 @@
-//! Seed 002, appendix A: M(θ), C(θ, θ̇)θ̇ and G(θ) of the two-segment arm in closed form
+//! Rusta et al. 2023, appendix A: M(θ), C(θ, θ̇)θ̇ and G(θ) of the two-segment arm in closed form
 //! against CRBA and RNEA on the built-in model.
 
 mod common;

@@ -252,7 +252,7 @@ fn truncated_and_mutated_osim_files_never_panic() {
     }
 }
 
-/// Seed 004's point forces: applied to the skeleton through the body Jacobians they give the
+/// Roller et al.'s point forces: applied to the skeleton through the body Jacobians they give the
 /// generalized force `r · F` (virtual work), for every muscle whose points are fixed on their
 /// bodies and whose path does not wrap (wrapped paths: see the next test).
 fn check_point_forces(name: &str, tol: f64) {

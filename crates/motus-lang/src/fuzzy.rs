@@ -1,4 +1,4 @@
-//! Fuzzy qualifiers (seed 000 §4, figure 6): each term is a triangular membership function on
+//! Fuzzy qualifiers (Multon et al. 1997 §4, figure 6): each term is a triangular membership function on
 //! a normalized universe; the qualifiers of an order are combined (maximum of the clipped
 //! memberships) and defuzzified by the centroid, `x* = ∫x μ(x)dx / ∫μ(x)dx`.
 

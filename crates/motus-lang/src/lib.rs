@@ -1,6 +1,6 @@
 //! # motus-lang
 //!
-//! Orders in natural language (seed 000 §4): "abduct the arm rapidly, and flex the elbow",
+//! Orders in natural language (Multon et al. 1997 §4): "abduct the arm rapidly, and flex the elbow",
 //! "move the wrist to the position 0.3 -0.2 0.4", "is the elbow flexed?". The text goes
 //! through lexical analysis ([`lexer`]), a grammar of orders and queries ([`parser`]) over a
 //! medical movement vocabulary ([`vocabulary`]), and semantic analysis against a model's

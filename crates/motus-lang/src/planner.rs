@@ -1,4 +1,4 @@
-//! The planner (seed 000 §4): orders become elementary motions with numbers. An articular
+//! The planner (Multon et al. 1997 §4): orders become elementary motions with numbers. An articular
 //! order's amplitude is the defuzzified fraction of the way from the current angle to the
 //! range limit in the movement's direction (or the angle said); its duration comes from the
 //! defuzzified speed, a peak angular speed between 30 and 300 °/s by default, with a

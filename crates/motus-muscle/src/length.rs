@@ -327,7 +327,7 @@ impl MomentArms {
         Ok(())
     }
 
-    /// The forces a tension `tension` (N) in muscle `m` applies at `q`, as in seed 004 §2.1: at
+    /// The forces a tension `tension` (N) in muscle `m` applies at `q`, as in Roller et al. §2.1: at
     /// every path point, the tension pulls toward each neighbouring point; where the path
     /// runs over a wrap surface, the surface's body receives the tension along the straight
     /// segments at the two tangent points (the resultant and moment of the contact pressure).
@@ -465,7 +465,7 @@ impl MomentArms {
         Ok(())
     }
 
-    /// The anatomy matrix of seed 000 (appendix A, after Meek et al. 1990), as muscles × nv:
+    /// The anatomy matrix of Multon et al. 1997 (appendix A, after Meek et al. 1990), as muscles × nv:
     /// `A[k, j] = Σᵢ ((xᵢ − z_j) × l̂ᵢ) · u_j` over the points `xᵢ` of muscle `k` distal to
     /// joint axis `j` (unit vector `u_j` through `z_j`), `l̂ᵢ` the unit lines of action toward
     /// the neighbouring points. Defined for rotational degrees of freedom; columns of

@@ -1,13 +1,13 @@
 //! The simple muscle models of the seed studies.
 //!
-//! - [`Seed002Geometry`], seed 002 §2.6.1: the six muscle lengths of the sagittal arm as
+//! - [`Seed002Geometry`], Rusta et al. 2023 §2.6.1: the six muscle lengths of the sagittal arm as
 //!   closed-form functions of the shoulder and elbow angles (its eq. 1), `W = ∂l/∂θ` (eq. 4)
 //!   and the joint torques `T = −W F` (eq. 8).
-//! - [`ViscoHill`], seed 002 (wheelchair propulsion, §2.6.2, eqs. 9-12):
+//! - [`ViscoHill`], Rusta et al. 2023 (wheelchair propulsion, §2.6.2, eqs. 9-12):
 //!   `f = p (1 − c v) α f₀ − p c₀ v` with `p = 0.9 l₀ / (0.9 l₀ + |v|)` and
 //!   `c = 0.25 / (0.9 l₀)` for `v ≥ 0`, `2.25 / (0.9 l₀)` for `v < 0`, where `v` is the
 //!   contraction (shortening) speed, `α` the activation and `c₀` the intrinsic viscosity.
-//! - [`PathHill`], seed 004 (digital human braking, §2.1, eqs. 1-2):
+//! - [`PathHill`], Roller et al. (digital human braking, §2.1, eqs. 1-2):
 //!   `F = f_l(l) f_v(l̇) u F_max + k (l − l₀)` on a piecewise-linear path. The paper gives
 //!   `f_l` and `f_v` only as plots; here `f_l` is the parabola through `(l₀, 0)`, `(l_opt, 1)`
 //!   and `(2 l_opt − l₀, 0)` (zero outside), `f_v` is Hill's hyperbola
@@ -15,7 +15,7 @@
 //!   `l̇ = v_max < 0`) and `1 + 0.8 l̇ / (l̇ + κ |v_max|)` when lengthening (tending to 1.8),
 //!   and the parallel spring acts only when stretched beyond `l₀`.
 
-/// The attachment parameters of seed 002's eq. 1 (m): for each of AD, PD, PM, LBB, LOTB and
+/// The attachment parameters of Rusta et al. 2023's eq. 1 (m): for each of AD, PD, PM, LBB, LOTB and
 /// LATB the two distances `(x̌₁, x̌₂)` of its table 2, and the upper-arm length `L₁`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Seed002Geometry {
@@ -64,7 +64,7 @@ impl Seed002Geometry {
     }
 }
 
-/// Seed 002's visco-elastic Hill law.
+/// Rusta et al. 2023's visco-elastic Hill law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ViscoHill {
     /// Maximum isometric force f₀ (N).
@@ -101,7 +101,7 @@ use motus_core::Real;
 
 const KAPPA: f64 = 0.25;
 
-/// Seed 004's Hill law on a point-to-point path.
+/// Roller et al.'s Hill law on a point-to-point path.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathHill {
     /// Maximum isometric force F_max (N).

@@ -1,4 +1,4 @@
-//! EMG and cycle processing (seed 002 §2.8): full-wave rectification, linear envelope,
+//! EMG and cycle processing (Rusta et al. 2023 §2.8): full-wave rectification, linear envelope,
 //! normalization, cycles where a force exceeds a threshold, and 0-100 % time normalization
 //! with the mean and standard deviation over cycles.
 
@@ -11,7 +11,7 @@ pub fn rectify(x: &[f64]) -> Vec<f64> {
 }
 
 /// The linear envelope of a raw EMG: band-pass (`band` Hz, 4th order Butterworth), full-wave
-/// rectification, then a zero-phase low-pass at `cutoff` Hz (4th order), as in seed 002.
+/// rectification, then a zero-phase low-pass at `cutoff` Hz (4th order), as in Rusta et al. 2023.
 pub fn linear_envelope(raw: &[f64], fs: f64, band: (f64, f64), cutoff: f64) -> Result<Vec<f64>, FilterError> {
     let bp = Filter::butterworth(2, Band::BandPass(band.0, band.1), fs)?;
     let rect = rectify(&bp.filtfilt(raw)?);
@@ -51,7 +51,7 @@ pub struct Cycle {
 }
 
 /// The maximal runs of samples where `force > threshold` lasting at least `min_samples`
-/// (seed 002: the push phase while the pushrim force exceeds 1 N).
+/// (Rusta et al. 2023: the push phase while the pushrim force exceeds 1 N).
 pub fn cycles_above(force: &[f64], threshold: f64, min_samples: usize) -> Vec<Cycle> {
     let mut out = vec![];
     let mut start = None;

@@ -12,7 +12,7 @@
 //! ```
 
 use crate::assemble::{by_name, constraints, controller, forces, reference};
-use crate::database::{rotational, Group, StateDatabase};
+use crate::database::{rotational, Channel, Group, StateDatabase};
 use crate::muscle_drive::MuscleDrive;
 use crate::muscle_stage::muscle_stage;
 use crate::plots::{motion_plot, muscle_plot};
@@ -191,7 +191,9 @@ impl Experiment {
         let mut summary = vec![format!("{label}: {} on '{}', {} s at {} Hz", spec.controller.name(), m.name, spec.duration, spec.control_rate)];
         summary.extend(coordinate_lines(m, &database, &rec, tracked.as_ref()));
         if !constraint_set.constraints.is_empty() {
-            let worst = rec.q.iter().map(|q| constraint_set.largest_violation(m, q)).fold(0.0, f64::max);
+            let violation: Vec<f64> = rec.q.iter().map(|q| constraint_set.largest_violation(m, q)).collect();
+            let worst = violation.iter().copied().fold(0.0, f64::max);
+            database.channels.push(Channel { name: "constraint_violation".into(), unit: "m, rad or 1 (ellipsoid)".into(), group: Group::ConstraintForce, values: violation });
             summary.push(format!("  {} constraints, largest violation {worst:.3e} (m, rad, or unitless for ellipsoids)", constraint_set.constraints.len()));
         }
         for c in database.group(Group::Internal).chain(database.group(Group::ConstraintForce)) {

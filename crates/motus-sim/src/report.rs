@@ -220,10 +220,14 @@ fn experiment_sections(dir: &Path, kind: Kind, summary: &str, r: &mut Report) {
         if !muscles.is_empty() {
             r.section("muscles", "Muscle excitations, activations and forces", &figure(&internals, "internals.sto", "Muscle excitations, activations and forces", &muscles, 4, &|l| unit_of(l, false)));
         }
-        let constraints = pick(&|l| l.starts_with("constraint_"));
+        let constraints = pick(&|l| l.starts_with("constraint_") && l != "constraint_violation");
+        let violation = pick(&|l| l == "constraint_violation");
         if !constraints.is_empty() {
             let worst: Vec<&str> = summary.lines().filter(|l| l.contains("largest violation")).collect();
-            let html = format!("<p>{}</p>{}", escape(&worst.join("; ")), figure(&internals, "internals.sto", "Constraint multipliers", &constraints, 4, &|_| "N per unit of Φ".into()));
+            let mut html = format!("<p>{}</p>{}", escape(&worst.join("; ")), figure(&internals, "internals.sto", "Constraint multipliers", &constraints, 4, &|_| "N per unit of Φ".into()));
+            if !violation.is_empty() {
+                html.push_str(&figure(&internals, "internals.sto", "Largest constraint violation |Φ|", &violation, 1, &|_| "m, rad or 1".into()));
+            }
             r.section("constraints", "Constraint forces and violations", &html);
         }
         let rest = pick(&|l| !(l.starts_with("constraint_") || of_muscle(l)));

@@ -1,4 +1,4 @@
-//! Seed 003's analysis of a measured motion: the driving values (joint angles, base position
+//! The COMPAMM paper's analysis of a measured motion: the driving values (joint angles, base position
 //! and Bryant angles) are measured on the trajectories, fitted by natural cubic splines, and
 //! drive the kinematic simulation (positions, velocities, accelerations) and the inverse
 //! dynamics at every frame.

@@ -22,7 +22,7 @@
 //!   measured orientation `R₀`, away from their singularity at β = ±90°).
 //!
 //! Element geometry (the local coordinates of the consistent model) is the average over the
-//! frames of the measured entities in each element's own frame, the generalization of seed 003
+//! frames of the measured entities in each element's own frame, the generalization of the COMPAMM paper
 //! figure 6's `MeanLength` conditioning.
 
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};

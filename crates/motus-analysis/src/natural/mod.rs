@@ -1,7 +1,7 @@
-//! Natural coordinates (seed 003; García de Jalón & Bayo 1994): consistent point positions
+//! Natural coordinates (the COMPAMM paper; García de Jalón & Bayo 1994): consistent point positions
 //! on rods ([`rods`]), and a full multibody mechanism of points and unit vectors with
 //! revolute, Cardan and floating joints ([`mechanism`]), its kinematic simulation and inverse
-//! dynamics with Lagrange multipliers ([`solve`], [`dynamics`]), and the whole seed 003
+//! dynamics with Lagrange multipliers ([`solve`], [`dynamics`]), and the whole the COMPAMM paper
 //! analysis from measured trajectories ([`analysis`]).
 
 pub mod analysis;

@@ -1,8 +1,8 @@
-//! Consistent positions on rods (seed 003 eq. 2): the coordinates are
+//! Consistent positions on rods (the COMPAMM paper eq. 2): the coordinates are
 //! the points themselves, and rigid elements are constraints `Φₖ(q) = |pᵢ − pⱼ|² − Lₖ² = 0`
 //! with the constant lengths `Lₖ` of the consistent model.
 //!
-//! The positions at each frame solve the constrained least-squares problem of seed 003 eq. 2,
+//! The positions at each frame solve the constrained least-squares problem of the COMPAMM paper eq. 2,
 //! `min ½‖q − q_m‖²  s.t.  Φ(q) = 0`. Newton-Raphson runs on its optimality conditions, with
 //! the Gauss-Newton step
 //! `[I Φ_qᵀ; Φ_q 0] [Δq; λ] = [q_m − q; −Φ(q)]`, until the step vanishes; there the

@@ -1,4 +1,4 @@
-//! Kinematic simulation and inverse dynamics of a [`Mechanism`] (seed 003 eqs. 1-5).
+//! Kinematic simulation and inverse dynamics of a [`Mechanism`] (the COMPAMM paper eqs. 1-5).
 //!
 //! With every degree of freedom driven, the constraints `φ(q, c(t)) = 0` fix the motion.
 //! - Positions: Newton-Raphson in the least-squares sense, `Φ_qᵀΦ_q Δq = −Φ_qᵀ φ` (eq. 2),

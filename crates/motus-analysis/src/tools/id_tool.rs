@@ -1,7 +1,7 @@
 //! OpenSim's InverseDynamicsTool: generalized forces over a motion's frames under external
 //! loads, in OpenSim 4's layout.
 
-use super::outcome::{tick, ToolOutcome};
+use super::outcome::{check_parent, tick, ToolOutcome};
 use super::inputs::{coordinate_columns, external_loads, frames_in_range, tree_order};
 use crate::{CoordinateTrajectories, ExternalLoadTrajectory, InverseDynamics};
 use anyhow::{anyhow, bail, Context, Result};
@@ -79,8 +79,9 @@ pub fn inverse_dynamics_tool(setup_path: &Path, overrides: &IdOverrides, progres
     if frames.is_empty() {
         bail!("{}: no frames in the time range", setup_path.display());
     }
-    let forces = generalized_forces(&system, &traj, &loads, &frames, progress, cancel)?;
     let out = overrides.output.clone().unwrap_or(setup.output_gen_force_file.clone());
+    check_parent(&out)?;
+    let forces = generalized_forces(&system, &traj, &loads, &frames, progress, cancel)?;
     let filter = setup.lowpass_cutoff_hz.map_or_else(|| "unfiltered".to_string(), |f| format!("low-pass {f} Hz"));
     let mut lines = vec![format!(
         "ID of {} on {} ({filter}, {} external loads): {} frames, {:.3} to {:.3} s, in {:.3} s",

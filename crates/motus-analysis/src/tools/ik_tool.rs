@@ -1,7 +1,7 @@
 //! OpenSim's InverseKinematicsTool: its setup's marker and coordinate tasks resolved on a
 //! model and a marker trial, and the trial solved frame by frame, warm-started.
 
-use super::outcome::{tick, ToolOutcome};
+use super::outcome::{check_parent, tick, ToolOutcome};
 use crate::{CoordinateTask, InverseKinematics, MarkerTask};
 use anyhow::{anyhow, bail, Context, Result};
 use motus_core::{Cancel, CoordinateKind, Progress};
@@ -192,8 +192,9 @@ pub fn inverse_kinematics_tool(setup_path: &Path, overrides: &IkOverrides, progr
     let marker_path = overrides.markers.clone().unwrap_or(setup.marker_file.clone());
     let trial = read_table(&marker_path)?;
     let (markers, coordinates, unused) = tasks(&system, &setup, &trial, setup_path)?;
-    let solution = solve_trial(&system, markers, coordinates, &trial, setup.time_range, overrides.bad_frames, &marker_path, progress, cancel)?;
     let out = overrides.output.clone().unwrap_or(setup.output_motion_file.clone());
+    check_parent(&out)?;
+    let solution = solve_trial(&system, markers, coordinates, &trial, setup.time_range, overrides.bad_frames, &marker_path, progress, cancel)?;
     let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ik".into());
     let errors_path = out.with_file_name(format!("{stem}_marker_errors.sto"));
     let mut lines = vec![format!(

@@ -129,8 +129,9 @@ pub fn joint_reaction_tool(setup_path: &Path, overrides: &AnalyzeOverrides, forc
         bail!("{}: no rows", forces_path.display());
     }
     let frames = analysis_frames(&p, spec.time_range, 1);
-    let (reactions, missing) = joint_reactions(&p, &spec, &table, &frames, progress, cancel)?;
     let dir = overrides.results.clone().unwrap_or(p.setup.results_directory.clone());
+    motus_io::results::check_folder(&dir)?;
+    let (reactions, missing) = joint_reactions(&p, &spec, &table, &frames, progress, cancel)?;
     let mut lines = vec![format!(
         "JR of {} on {}: {} reactions, {} frames in {:.3} s",
         p.system.model.name,

@@ -41,6 +41,14 @@ impl ToolOutcome {
     }
 }
 
+/// Checks before any work that the folder of `path` can be made and written.
+pub(crate) fn check_parent(path: &std::path::Path) -> Result<()> {
+    match path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(dir) => Ok(motus_io::results::check_folder(dir)?),
+        None => Ok(motus_io::results::check_folder(std::path::Path::new("."))?),
+    }
+}
+
 /// Reports frame `done` of the current stage and stops if the caller cancelled (at frame
 /// time `t`, s): a cancelled tool writes nothing.
 pub(crate) fn tick(progress: &mut dyn Progress, cancel: &Cancel, done: u64, t: f64) -> Result<()> {

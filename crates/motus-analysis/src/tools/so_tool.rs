@@ -3,7 +3,8 @@
 
 use super::outcome::{tick, ToolOutcome};
 use super::inputs::{analysis_frames, prepare, Prepared};
-use crate::{InverseDynamics, StaticOptimization, StaticOptimizationOptions};
+use crate::{ActuatorKind, InverseDynamics, StaticOptimization, StaticOptimizationOptions};
+use motus_core::CoordinateKind;
 use anyhow::{anyhow, bail, Result};
 use motus_core::{Cancel, Progress};
 use motus_io::results::ResultFile;
@@ -63,10 +64,27 @@ pub struct AnalyzeOverrides {
     pub results: Option<PathBuf>,
 }
 
-/// The largest absolute actuator (non-muscle) force or torque of a force table whose
-/// first `muscles` columns are muscles.
-pub fn largest_actuator_force(forces: &Table, muscles: usize) -> f64 {
-    (0..forces.nrows()).flat_map(|r| forces.row(r)[muscles..].iter().map(|x| x.abs())).fold(0.0, f64::max)
+/// The largest actuator (non-muscle) force or torque of a force table whose first columns
+/// are the muscles of `p`, with its unit and the actuator's name: `55.64 N·m (hip_flexion_r_reserve)`.
+pub fn largest_actuator_force(p: &Prepared, forces: &Table) -> String {
+    let nm = p.system.muscles.len();
+    let m = &p.system.model;
+    let mut best: Option<(f64, usize)> = None;
+    for r in 0..forces.nrows() {
+        for (k, x) in forces.row(r)[nm..].iter().enumerate() {
+            if best.is_none_or(|(b, _)| x.abs() > b) {
+                best = Some((x.abs(), k));
+            }
+        }
+    }
+    let Some((value, k)) = best else { return "none (no actuators)".into() };
+    let actuator = &p.actuators[k];
+    let unit = match actuator.kind {
+        ActuatorKind::Coordinate(v) if m.coordinates().find(|c| c.name == m.v_names[v]).is_some_and(|c| c.kind != CoordinateKind::Rotational) => "N",
+        ActuatorKind::Coordinate(_) | ActuatorKind::Torque { .. } => "N·m",
+        ActuatorKind::Point { .. } => "N",
+    };
+    format!("{value:.2} {unit} ({})", actuator.name)
 }
 
 /// Runs an AnalyzeTool setup's StaticOptimization: `NAME_StaticOptimization_activation.sto`
@@ -76,18 +94,19 @@ pub fn static_optimization_tool(setup_path: &Path, overrides: &AnalyzeOverrides,
     let p = prepare(setup_path, overrides.model.as_deref(), overrides.coordinates.as_deref())?;
     let so_spec = p.setup.static_optimization.clone().ok_or_else(|| anyhow!("{}: no StaticOptimization analysis that is on", setup_path.display()))?;
     let frames = analysis_frames(&p, so_spec.time_range, so_spec.step_interval);
-    let (activations, forces) = static_optimization(&p, &frames, opensim_pennation, progress, cancel)?;
     let dir = overrides.results.clone().unwrap_or(p.setup.results_directory.clone());
+    motus_io::results::check_folder(&dir)?;
+    let (activations, forces) = static_optimization(&p, &frames, opensim_pennation, progress, cancel)?;
     let nm = p.system.muscles.len();
     let mut lines = vec![format!(
-        "SO of {} on {}: {} muscles, {} actuators, {} frames in {:.3} s; largest actuator force {:.2} (N or N·m)",
+        "SO of {} on {}: {} muscles, {} actuators, {} frames in {:.3} s; largest actuator force {}",
         p.system.model.name,
         p.coordinates_path.display(),
         nm,
         p.actuators.len(),
         frames.len(),
         start.elapsed().as_secs_f64(),
-        largest_actuator_force(&forces, nm)
+        largest_actuator_force(&p, &forces)
     )];
     if !p.unsupported.is_empty() {
         lines.push(format!("force set entries not used: {}", p.unsupported.join(", ")));
