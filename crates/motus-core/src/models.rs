@@ -183,8 +183,11 @@ fn chain(b: &mut ModelBuilder, parent: &str, name: &str, at: Vector3<f64>, axes:
 /// A 40-DOF human (75 kg, 1.75 m): free-floating pelvis and 34 revolute joints (lumbar 3,
 /// thoracic 2, neck 3, each arm 7: shoulder 3, elbow, pronation, wrist 2; each leg 6: hip 3,
 /// knee, ankle 2). Segment masses, centres of mass and radii of gyration from de Leva (1996),
-/// lengths scaled by height from its 1.741 m reference. Standing posture; `z` up, `x`
-/// forward, `y` to the left; multi-axis joints are revolute chains through massless links.
+/// lengths scaled by height from its 1.741 m reference. Standing posture, palms forward; `z`
+/// up, `x` forward, `y` to the left; multi-axis joints are revolute chains through massless
+/// links. Every coordinate is positive in the motion its name says, on both sides: flexion,
+/// adduction, internal rotation, pronation, dorsiflexion, inversion, extension of the trunk
+/// and neck (checked against the geometry in `motus-lang/tests/anatomy.rs`).
 pub fn human40() -> Model {
     let (x, y, z) = (Vector3::x(), Vector3::y(), Vector3::z());
     let mut h = HumanBuilder { b: ModelBuilder::new("human40"), mass: 75.0, scale: 1.75 / 1.741 };
@@ -205,7 +208,7 @@ pub fn human40() -> Model {
         "pelvis",
         "middle_trunk",
         Vector3::new(0.0, 0.0, lt),
-        &[("lumbar_extension", y, [-90.0, 30.0]), ("lumbar_bending", x, [-30.0, 30.0]), ("lumbar_rotation", z, [-45.0, 45.0])],
+        &[("lumbar_extension", -y, [-90.0, 30.0]), ("lumbar_bending", x, [-30.0, 30.0]), ("lumbar_rotation", z, [-45.0, 45.0])],
         m,
         Vector3::new(0.0, 0.0, (1.0 - MIDDLE_TRUNK.com_fraction) * mt),
         i,
@@ -216,7 +219,7 @@ pub fn human40() -> Model {
         "middle_trunk",
         "upper_trunk",
         Vector3::new(0.0, 0.0, mt),
-        &[("thorax_extension", y, [-30.0, 20.0]), ("thorax_bending", x, [-20.0, 20.0])],
+        &[("thorax_extension", -y, [-30.0, 20.0]), ("thorax_bending", x, [-20.0, 20.0])],
         m,
         Vector3::new(0.0, 0.0, (1.0 - UPPER_TRUNK.com_fraction) * ut),
         i,
@@ -227,7 +230,7 @@ pub fn human40() -> Model {
         "upper_trunk",
         "head",
         Vector3::new(0.0, 0.0, ut),
-        &[("neck_extension", y, [-60.0, 60.0]), ("neck_bending", x, [-45.0, 45.0]), ("neck_rotation", z, [-80.0, 80.0])],
+        &[("neck_extension", -y, [-60.0, 60.0]), ("neck_bending", x, [-45.0, 45.0]), ("neck_rotation", z, [-80.0, 80.0])],
         m,
         Vector3::new(0.0, 0.0, (1.0 - HEAD.com_fraction) * hd),
         i,
@@ -241,8 +244,8 @@ pub fn human40() -> Model {
             Vector3::new(0.0, s * 0.19 * h.scale, ut - 0.03 * h.scale),
             &[
                 (&format!("shoulder_flexion_{side}"), -y, [-90.0, 180.0]),
-                (&format!("shoulder_adduction_{side}"), x * s, [-180.0, 45.0]),
-                (&format!("shoulder_rotation_{side}"), z * s, [-90.0, 90.0]),
+                (&format!("shoulder_adduction_{side}"), -x * s, [-180.0, 45.0]),
+                (&format!("shoulder_rotation_{side}"), -z * s, [-90.0, 90.0]),
             ],
             m,
             Vector3::new(0.0, 0.0, -UPPER_ARM.com_fraction * ua),
@@ -254,7 +257,7 @@ pub fn human40() -> Model {
             &format!("upper_arm_{side}"),
             &format!("forearm_{side}"),
             Vector3::new(0.0, 0.0, -ua),
-            &[(&format!("elbow_flexion_{side}"), -y, [0.0, 150.0]), (&format!("pronation_{side}"), z * s, [-90.0, 90.0])],
+            &[(&format!("elbow_flexion_{side}"), -y, [0.0, 150.0]), (&format!("pronation_{side}"), -z * s, [-90.0, 90.0])],
             m,
             Vector3::new(0.0, 0.0, -FOREARM.com_fraction * fa),
             i,
@@ -265,7 +268,7 @@ pub fn human40() -> Model {
             &format!("forearm_{side}"),
             &format!("hand_{side}"),
             Vector3::new(0.0, 0.0, -fa),
-            &[(&format!("wrist_flexion_{side}"), y, [-70.0, 70.0]), (&format!("wrist_deviation_{side}"), x * s, [-25.0, 35.0])],
+            &[(&format!("wrist_flexion_{side}"), -y, [-70.0, 70.0]), (&format!("wrist_deviation_{side}"), x * s, [-25.0, 35.0])],
             m,
             Vector3::new(0.0, 0.0, -HAND.com_fraction * hl),
             i,
@@ -278,8 +281,8 @@ pub fn human40() -> Model {
             Vector3::new(0.0, s * 0.085 * h.scale, 0.0),
             &[
                 (&format!("hip_flexion_{side}"), -y, [-30.0, 120.0]),
-                (&format!("hip_adduction_{side}"), x * s, [-50.0, 30.0]),
-                (&format!("hip_rotation_{side}"), z * s, [-40.0, 40.0]),
+                (&format!("hip_adduction_{side}"), -x * s, [-50.0, 30.0]),
+                (&format!("hip_rotation_{side}"), -z * s, [-40.0, 40.0]),
             ],
             m,
             Vector3::new(0.0, 0.0, -THIGH.com_fraction * th),
@@ -302,7 +305,7 @@ pub fn human40() -> Model {
             &format!("shank_{side}"),
             &format!("foot_{side}"),
             Vector3::new(0.0, 0.0, -sh),
-            &[(&format!("ankle_dorsiflexion_{side}"), -y, [-40.0, 30.0]), (&format!("subtalar_inversion_{side}"), x * s, [-20.0, 20.0])],
+            &[(&format!("ankle_dorsiflexion_{side}"), -y, [-40.0, 30.0]), (&format!("subtalar_inversion_{side}"), -x * s, [-20.0, 20.0])],
             m,
             Vector3::new(-0.05 * h.scale + FOOT.com_fraction * ft, 0.0, -0.05 * h.scale),
             i,
@@ -333,7 +336,7 @@ pub fn arm5() -> Model {
         "ground",
         "upper_arm",
         Vector3::new(0.0, s * 0.19 * h.scale, shoulder),
-        &[("shoulder_flexion", -y, [-90.0, 180.0]), ("shoulder_adduction", x * s, [-180.0, 45.0]), ("shoulder_rotation", z * s, [-90.0, 90.0])],
+        &[("shoulder_flexion", -y, [-90.0, 180.0]), ("shoulder_adduction", -x * s, [-180.0, 45.0]), ("shoulder_rotation", -z * s, [-90.0, 90.0])],
         m,
         Vector3::new(0.0, 0.0, -UPPER_ARM.com_fraction * ua),
         i,
@@ -344,7 +347,7 @@ pub fn arm5() -> Model {
         "upper_arm",
         "forearm",
         Vector3::new(0.0, 0.0, -ua),
-        &[("elbow_flexion", -y, [0.0, 150.0]), ("pronation", z * s, [-90.0, 90.0])],
+        &[("elbow_flexion", -y, [0.0, 150.0]), ("pronation", -z * s, [-90.0, 90.0])],
         m,
         Vector3::new(0.0, 0.0, -FOREARM.com_fraction * fa),
         i,

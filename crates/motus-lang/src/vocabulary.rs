@@ -191,6 +191,9 @@ pub struct BodyTable {
     pub markers: Vec<(&'static str, Option<char>, String)>,
     /// Fuzzy sets and speed ranges.
     pub tuning: Tuning,
+    /// The side of a one-sided model's rows (the built-in arms and Arm26 are right arms);
+    /// `None` for models whose rows name their side, or a midline model.
+    pub side: Option<char>,
 }
 
 #[derive(Debug, serde::Deserialize)]
@@ -247,6 +250,7 @@ impl BodyTable {
         let mut t = BodyTable::default();
         match model {
             "arm2" => {
+                t.side = Some('r');
                 t.entries.push(e(ARM, None, Movement::Flexion, "shoulder_flexion".into(), 1.0));
                 t.entries.push(e(ARM, None, Movement::Elevation, "shoulder_flexion".into(), 1.0));
                 t.entries.push(e(&["elbow", "forearm"], None, Movement::Flexion, "elbow_flexion".into(), 1.0));
@@ -255,6 +259,7 @@ impl BodyTable {
                 t.markers.push(("elbow", None, "elbow".into()));
             }
             "arm5" => {
+                t.side = Some('r');
                 t.entries.push(e(ARM, None, Movement::Flexion, "shoulder_flexion".into(), 1.0));
                 t.entries.push(e(ARM, None, Movement::Elevation, "shoulder_flexion".into(), 1.0));
                 t.entries.push(e(ARM, None, Movement::Abduction, "shoulder_adduction".into(), -1.0));
@@ -266,6 +271,7 @@ impl BodyTable {
                 }
             }
             "shoulder11" => {
+                t.side = Some('r');
                 t.entries.push(e(ARM, None, Movement::Flexion, "shoulder_flexion".into(), 1.0));
                 t.entries.push(e(&["arm"], None, Movement::Elevation, "shoulder_flexion".into(), 1.0));
                 t.entries.push(e(ARM, None, Movement::Abduction, "shoulder_abduction".into(), 1.0));
@@ -281,6 +287,7 @@ impl BodyTable {
                 }
             }
             "arm26" => {
+                t.side = Some('r');
                 t.entries.push(e(ARM, None, Movement::Flexion, "r_shoulder_elev".into(), 1.0));
                 t.entries.push(e(ARM, None, Movement::Elevation, "r_shoulder_elev".into(), 1.0));
                 t.entries.push(e(&["elbow", "forearm"], None, Movement::Flexion, "r_elbow_flex".into(), 1.0));
