@@ -4,7 +4,6 @@ use crate::progress::{print_written, Bar};
 use anyhow::Result;
 use clap::Args;
 use motus_sim::{Cancel, Controllers, Session};
-use std::io::{BufRead, Write};
 use std::path::PathBuf;
 
 /// Arguments of `motus say`.
@@ -42,41 +41,12 @@ pub fn run(args: SayArgs) -> Result<()> {
     let mut session = Session::new(&args.model, args.vocabulary.as_deref())?;
     motus_io::results::check_folder(&args.output)?;
     session.controllers = Controllers::from_names(&args.controller)?;
-    let cancel = Cancel::new();
-    let mut stopped = None;
-    let summary = match &args.orders {
-        Some(text) => {
-            let reply = session.say(text, &mut Bar::default(), &cancel)?;
-            let summary = format!("{text} on '{}':\n{}\nfinal: {}\n", session.model.name, reply.text(), session.state_text());
-            print!("{summary}");
-            stopped = reply.stopped;
-            summary
-        }
-        None => {
-            let mut log = String::new();
-            print!("motus> ");
-            std::io::stdout().flush().ok();
-            for line in std::io::stdin().lock().lines() {
-                let line = line?;
-                match line.trim() {
-                    "" => {}
-                    "quit" | "exit" => break,
-                    "history" => session.history.iter().enumerate().for_each(|(k, (order, _))| println!("{:3}  {order}", k + 1)),
-                    order => match session.say(order, &mut Bar::default(), &cancel) {
-                        Ok(reply) => {
-                            println!("{}", reply.text());
-                            log.push_str(&format!("> {order}\n{}\n", reply.text()));
-                        }
-                        Err(e) => println!("{e}"),
-                    },
-                }
-                print!("motus> ");
-                std::io::stdout().flush().ok();
-            }
-            println!();
-            log
-        }
-    };
+    let Some(text) = &args.orders else { return interactive(&mut session, &args) };
+    let reply = session.say(text, &mut Bar::default(), &Cancel::new())?;
+    let notes: String = session.notes.iter().map(|n| format!("note: {n}\n")).collect();
+    let summary = format!("{text} on '{}':\n{notes}{}\nfinal: {}\n", session.model.name, reply.text(), session.state_text());
+    print!("{summary}");
+    let stopped = reply.stopped;
     let written = session.write(&args.output, &summary)?;
     print_written(&written);
     if args.report && !written.is_empty() {
@@ -86,4 +56,85 @@ pub fn run(args: SayArgs) -> Result<()> {
         Some(why) => anyhow::bail!("the motion stopped: {why}; the motion before it is in {}", args.output.display()),
         None => Ok(()),
     }
+}
+
+const PROMPT_HELP: &str = "orders     flex the elbow to 90 degrees slowly, then raise the arm a little
+           abduct both arms rapidly; move the hand 10 cm up; lower it
+questions  what is the elbow angle? is the knee flexed? where is the hand?
+commands   help, history, undo (the last order), reset (back to the start), save [FOLDER], quit
+Ctrl-C stops a running motion and keeps what it did; Ctrl-D or quit leaves.";
+
+/// The interactive prompt: line editing and history (rustyline), one order or command per
+/// line, results written after every order that moves.
+fn interactive(session: &mut Session, args: &SayArgs) -> Result<()> {
+    let cancel = crate::progress::cancel_on_interrupt();
+    let m = &session.model;
+    println!("Motus orders on '{}' ({} coordinates: {}).", m.name, m.nv, m.v_names.join(", "));
+    session.notes.iter().for_each(|n| println!("Note: {n}."));
+    println!("Type an order or a question, or 'help'. Results go to {} after every order.", args.output.display());
+    let mut editor = rustyline::DefaultEditor::new()?;
+    let mut log = String::new();
+    let mut named = false;
+    loop {
+        let line = match editor.readline("motus> ") {
+            Ok(line) => line,
+            Err(rustyline::error::ReadlineError::Interrupted) => {
+                println!("(nothing is moving; type quit or press Ctrl-D to leave)");
+                continue;
+            }
+            Err(rustyline::error::ReadlineError::Eof) => break,
+            Err(e) => return Err(e.into()),
+        };
+        let line = line.trim().to_string();
+        if !line.is_empty() {
+            let _ = editor.add_history_entry(&line);
+        }
+        let (command, rest) = line.split_once(' ').map_or((line.as_str(), ""), |(c, r)| (c, r.trim()));
+        match command {
+            "" => {}
+            "quit" | "exit" => break,
+            "help" | "?" => println!("{PROMPT_HELP}"),
+            "history" => session.history.iter().enumerate().for_each(|(k, (order, _))| println!("{:3}  {order}", k + 1)),
+            "undo" => match session.undo() {
+                Ok(text) => println!("{text}"),
+                Err(e) => println!("{e}"),
+            },
+            "reset" => {
+                session.reset();
+                println!("back to the start: {}", session.state_text());
+            }
+            "save" => {
+                let dir = if rest.is_empty() { args.output.clone() } else { PathBuf::from(rest) };
+                match session.write(&dir, &log) {
+                    Ok(written) if written.is_empty() => println!("nothing has moved yet; nothing to save"),
+                    Ok(written) => print_written(&written),
+                    Err(e) => println!("{e}"),
+                }
+            }
+            _ => {
+                cancel.reset();
+                match session.say(&line, &mut Bar::default(), &cancel) {
+                    Ok(reply) => {
+                        println!("{}", reply.text());
+                        log.push_str(&format!("> {line}\n{}\n", reply.text()));
+                        match session.write(&args.output, &log) {
+                            Ok(written) if !written.is_empty() && !named => {
+                                print_written(&written);
+                                named = true;
+                            }
+                            Ok(_) => {}
+                            Err(e) => println!("{e}"),
+                        }
+                    }
+                    Err(e) => println!("{e}"),
+                }
+            }
+        }
+    }
+    let written = session.write(&args.output, &log)?;
+    print_written(&written);
+    if args.report && !written.is_empty() {
+        crate::report::write_for(&args.output)?;
+    }
+    Ok(())
 }

@@ -79,11 +79,13 @@ fn vocabulary_from_a_file_or_the_model_file() {
 }
 
 #[test]
-fn controllers_can_be_chosen_and_out_of_range_targets_are_clamped() {
+fn controllers_can_be_chosen_and_out_of_range_targets_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let o = motus(&["say", "flex the elbow to 200 degrees", "-o", "a"], dir.path());
-    let text = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && text.contains("outside elbow_flexion's range") && text.contains("reached 150.00°"), "{text}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("to 200.0° is out of range: elbow_flexion allows 0.0° to 150.0° of flexion"), "{err}");
+    assert!(!dir.path().join("a").exists(), "nothing moved, nothing written");
     let o = motus(&["say", "flex the elbow to 60 degrees", "--controller", "pid", "-o", "b"], dir.path());
     let text = String::from_utf8_lossy(&o.stdout);
     let reached: f64 = text.split("reached ").nth(1).unwrap().split('°').next().unwrap().parse().unwrap();

@@ -187,6 +187,46 @@ pub struct Model {
 }
 
 impl Model {
+    /// The builder that compiles into this model (bodies, joints, coordinates, markers).
+    pub fn to_builder(&self) -> ModelBuilder {
+        let parent_name = |b: Option<BodyId>| b.map_or_else(|| "ground".to_string(), |p| self.bodies[p].name.clone());
+        ModelBuilder {
+            name: self.name.clone(),
+            gravity: self.gravity,
+            bodies: self
+                .bodies
+                .iter()
+                .zip(&self.joints)
+                .map(|(b, j)| BodySpec {
+                    name: b.name.clone(),
+                    parent: parent_name(b.parent),
+                    mass: b.mass,
+                    com: b.com,
+                    inertia_com: b.inertia_com,
+                    massless: b.massless,
+                    joint: JointSpec { name: j.name.clone(), kind: j.kind.clone(), placement: j.placement, child_placement: j.child_placement, coordinates: j.coordinates.clone() },
+                })
+                .collect(),
+            markers: self.markers.iter().map(|m| (m.name.clone(), parent_name(m.body), m.offset)).collect(),
+        }
+    }
+
+    /// This model with every free joint to ground welded where its default configuration
+    /// puts it (the base held, as for orders to the limbs of a floating human); `None` when
+    /// no joint is free.
+    pub fn with_fixed_base(&self) -> Option<Model> {
+        let mut b = self.to_builder();
+        let mut changed = false;
+        for body in &mut b.bodies {
+            if body.parent == "ground" && body.joint.kind == JointKind::Free {
+                body.joint.kind = JointKind::Weld;
+                body.joint.coordinates.clear();
+                changed = true;
+            }
+        }
+        changed.then(|| b.compile().ok()).flatten()
+    }
+
     /// Number of bodies (ground excluded).
     pub fn nbodies(&self) -> usize {
         self.bodies.len()

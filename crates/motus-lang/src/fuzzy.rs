@@ -67,12 +67,18 @@ impl Fuzzy {
     }
 
     /// Centroid of the union of the named terms (each with full strength), on 2001 samples.
+    /// A name "very TERM" is Zadeh's concentration of TERM, `μ²`, which moves the centroid
+    /// toward the term's peak; "very" of a term at the end of the universe goes further out.
     pub fn defuzzify(&self, names: &[&str]) -> f64 {
-        let terms: Vec<Term> = if names.is_empty() { self.term(self.default).into_iter().collect() } else { names.iter().filter_map(|n| self.term(n)).collect() };
+        let resolved: Vec<(Term, bool)> = if names.is_empty() {
+            self.term(self.default).into_iter().map(|t| (t, false)).collect()
+        } else {
+            names.iter().filter_map(|n| match n.strip_prefix("very ") { Some(base) => self.term(base).map(|t| (t, true)), None => self.term(n).map(|t| (t, false)) }).collect()
+        };
         let (mut num, mut den) = (0.0, 0.0);
         for k in 0..=2000 {
             let x = k as f64 / 2000.0;
-            let mu = terms.iter().map(|t| t.membership(x)).fold(0.0, f64::max);
+            let mu = resolved.iter().map(|(t, very)| if *very { t.membership(x).powi(2) } else { t.membership(x) }).fold(0.0, f64::max);
             num += x * mu;
             den += mu;
         }

@@ -41,6 +41,11 @@ pub fn tokenize(text: &str) -> Result<Vec<Spanned>, LangError> {
             i += 1;
             continue;
         }
+        if c == '°' {
+            out.push(Spanned { token: Token::Word("degrees".into()), span: (start, start + c.len_utf8()) });
+            i += 1;
+            continue;
+        }
         if c == '?' {
             out.push(Spanned { token: Token::Question, span: (start, start + 1) });
             i += 1;

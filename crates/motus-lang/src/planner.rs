@@ -5,10 +5,11 @@
 //! minimum-jerk profile (peak speed `1.875 Δ/T`). A Cartesian order moves a marker at a peak
 //! speed between 0.1 and 1.0 m/s by default. A vocabulary can tune both ranges and the terms. Queries are answered from the state.
 
-use crate::parser::{Clause, Order, Query, Sentence};
+use crate::parser::{Amount, Clause, Direction, Order, Query, Sentence};
 use crate::vocabulary::{BodyTable, Movement};
 use crate::LangError;
 use motus_core::{forward_kinematics_position, CoordinateKind, Data, Model};
+use nalgebra::Vector3;
 
 /// A joint motion: one coordinate to a target.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,6 +61,15 @@ pub struct Plan {
     pub steps: Vec<Step>,
 }
 
+/// A coordinate value with its unit: degrees for rotations, metres for translations.
+fn unit_of(x: f64, kind: CoordinateKind) -> String {
+    if kind == CoordinateKind::Rotational {
+        deg(x)
+    } else {
+        format!("{x:.3} m")
+    }
+}
+
 /// An angle (rad) in degrees with one decimal, without a sign on a rounded zero.
 pub fn deg(x: f64) -> String {
     let s = format!("{:.1}°", x.to_degrees());
@@ -72,7 +82,14 @@ pub fn deg(x: f64) -> String {
 
 fn coordinate_of(model: &Model, table: &BodyTable, part: &str, side: Option<char>, movement: Movement, text: &str) -> Result<(usize, String, f64), LangError> {
     let Some((name, sign)) = table.lookup(part, side, movement) else {
-        return Err(LangError::at(text, (0, text.len()), format!("model '{}' has no {} of the {part}", model.name, movement.noun())));
+        let at = text.find(part).map_or((0, text.len()), |k| (k, k + part.len()));
+        if let Some(why) = table.wrong_side(part, side) {
+            return Err(LangError::at(text, at, format!("model '{}': {why}", model.name)));
+        }
+        let mut can: Vec<String> = table.entries.iter().filter(|e| e.parts.contains(&part) && table.side_matches(e, side)).map(|e| format!("{}/{}", e.movement.noun(), e.movement.opposite().noun())).collect();
+        can.dedup();
+        let offer = if can.is_empty() { format!("it has no {part} in its body table") } else { format!("the {part} can do {}", can.join(", ")) };
+        return Err(LangError::at(text, at, format!("model '{}' has no {} of the {part}; {offer}", model.name, movement.noun())));
     };
     let v = model.v_index(&name).ok_or_else(|| LangError::at(text, (0, text.len()), format!("the body table names '{name}', which is not a coordinate of '{}'", model.name)))?;
     Ok((v, name, sign))
@@ -101,57 +118,76 @@ pub fn plan(model: &Model, table: &BodyTable, sentence: &Sentence, q: &[f64], te
                     if step.joints.iter().any(|j| j.coordinate == v) {
                         return Err(LangError::at(text, (0, text.len()), format!("contradictory orders: {name} is moved twice in one step (use 'then' to sequence them)")));
                     }
-                    let mut note = String::new();
                     let to = match angle {
-                        Some(x) if *x < c.range[0] || *x > c.range[1] => {
-                            let clamped = (*x).clamp(c.range[0], c.range[1]);
-                            note = format!("; {} is outside {name}'s range [{}, {}], clamped", deg(*x), deg(c.range[0]), deg(c.range[1]));
-                            clamped
-                        }
-                        Some(x) => *x,
+                        Some(Amount::To(x)) => sign * x,
+                        Some(Amount::By(x)) => from + sign * x,
                         None => from + fraction * (limit - from),
                     };
+                    if angle.is_some() && (to < c.range[0] - 1e-9 || to > c.range[1] + 1e-9) {
+                        let (most, least) = if sign > 0.0 { (c.range[1], -c.range[0]) } else { (-c.range[0], c.range[1]) };
+                        let said = match angle {
+                            Some(Amount::By(x)) => format!("by {} (to {} from {})", unit_of(*x, c.kind), unit_of(sign * to, c.kind), unit_of(sign * from, c.kind)),
+                            _ => format!("to {}", unit_of(sign * to, c.kind)),
+                        };
+                        let range = match (most > 0.0, least > 0.0) {
+                            (true, true) => format!("{} of {} and {} of {}", unit_of(most, c.kind), movement.noun(), unit_of(least, c.kind), movement.opposite().noun()),
+                            (true, false) => format!("{} to {} of {}", unit_of(-least, c.kind), unit_of(most, c.kind), movement.noun()),
+                            (false, _) => format!("no {} at all (its range is [{}, {}])", movement.noun(), unit_of(c.range[0], c.kind), unit_of(c.range[1], c.kind)),
+                        };
+                        return Err(LangError::at(text, (0, text.len()), format!("{} of the {part} {said} is out of range: {name} allows {range}", movement.noun())));
+                    }
                     let s = speed.defuzzify(s);
                     let peak = (w0 + (w1 - w0) * s).to_radians();
                     let duration = (1.875 * (to - from).abs() / peak).max(0.2);
-                    let unit = |x: f64| if c.kind == CoordinateKind::Rotational { deg(x) } else { format!("{x:.3} m") };
+                    let unit = |x: f64| unit_of(x, c.kind);
                     let how = match angle {
-                        Some(_) => "to the angle given".to_string(),
+                        Some(Amount::To(_)) => format!("{} of {} from neutral", unit_of(sign * to, c.kind), movement.noun()),
+                        Some(Amount::By(x)) => format!("{} more {}", unit_of(*x, c.kind), movement.noun()),
                         None => format!("{:.0} % of the way to its limit", 100.0 * fraction),
                     };
-                    let description = format!("{} of the {part}: {name} {} → {} ({how}), {duration:.2} s (peak {:.0}°/s){note}", movement.noun(), unit(from), unit(to), (w0 + (w1 - w0) * s));
+                    let description = format!("{} of the {part}: {name} {} → {} ({how}), {duration:.2} s (peak {:.0}°/s)", movement.noun(), unit(from), unit(to), (w0 + (w1 - w0) * s));
                     q[qi] = to;
                     step.duration = step.duration.max(duration);
                     step.joints.push(JointMotion { coordinate: v, name, from, to, duration, description });
                 }
-                Clause::Order(Order::Cartesian { part, side, target, frame, speed: s }) => {
+                Clause::Order(order @ (Order::Cartesian { part, side, speed: s, .. } | Order::Shift { part, side, speed: s, .. })) => {
                     let marker_name = table.marker(part, *side).ok_or_else(|| LangError::at(text, (0, text.len()), format!("model '{}' has no point for the {part}", model.name)))?;
                     let marker = model.markers.iter().position(|m| m.name == marker_name).ok_or_else(|| LangError::at(text, (0, text.len()), format!("no marker '{marker_name}'")))?;
                     let mut data = Data::new(model);
                     forward_kinematics_position(model, &mut data, &q);
-                    let target = match frame {
-                        None => *target,
-                        Some(name) => {
+                    let mk = &model.markers[marker];
+                    let start = mk.body.map_or(mk.offset, |b| data.world_from_body[b].transform_point(&mk.offset));
+                    let target = match order {
+                        Order::Cartesian { target, frame: None, .. } => Vector3::from(*target),
+                        Order::Cartesian { target, frame: Some(name), .. } => {
                             let b = model.body_id(name).ok_or_else(|| {
                                 let bodies: Vec<&str> = model.bodies.iter().map(|b| b.name.as_str()).collect();
                                 LangError::at(text, (0, text.len()), format!("no frame '{name}' in '{}' (ground or a body: {})", model.name, bodies.join(", ")))
                             })?;
-                            let x = data.world_from_body[b].transform_point(&nalgebra::Vector3::from(*target));
-                            [x.x, x.y, x.z]
+                            data.world_from_body[b].transform_point(&Vector3::from(*target))
                         }
+                        Order::Shift { distance, direction, .. } => start + *distance * lab_direction(model, *direction),
+                        Order::Articular { .. } => continue,
                     };
-                    let target = &target;
-                    let mk = &model.markers[marker];
-                    let start = mk.body.map_or(mk.offset, |b| data.world_from_body[b].transform_point(&mk.offset));
-                    let distance = (nalgebra::Vector3::from(*target) - start).norm();
+                    if let Some((origin, reach, joint)) = reach_of(model, &data, marker) {
+                        let d = (target - origin).norm();
+                        if d > reach * (1.0 + 1e-9) {
+                            return Err(LangError::at(
+                                text,
+                                (0, text.len()),
+                                format!("out of reach: the {part} (marker {marker_name}) reaches at most {reach:.2} m from the joint '{joint}', and [{:.3}, {:.3}, {:.3}] m is {d:.2} m from it", target.x, target.y, target.z),
+                            ));
+                        }
+                    }
+                    let distance = (target - start).norm();
                     let peak = l0 + (l1 - l0) * speed.defuzzify(s);
                     let duration = (1.875 * distance / peak).max(0.3);
                     let description = format!(
                         "move the {part} (marker {marker_name}) from [{:.3}, {:.3}, {:.3}] to [{:.3}, {:.3}, {:.3}] m, {duration:.2} s (peak {peak:.2} m/s)",
-                        start.x, start.y, start.z, target[0], target[1], target[2]
+                        start.x, start.y, start.z, target.x, target.y, target.z
                     );
                     step.duration = step.duration.max(duration);
-                    step.cartesian.push(CartesianMotion { marker, target: *target, duration, description });
+                    step.cartesian.push(CartesianMotion { marker, target: [target.x, target.y, target.z], duration, description });
                 }
                 Clause::Query(query) => step.answers.push(answer(model, table, query, &q, text)?),
             }
@@ -161,12 +197,56 @@ pub fn plan(model: &Model, table: &BodyTable, sentence: &Sentence, q: &[f64], te
     Ok(Plan { steps })
 }
 
+/// A unit direction of the lab's anatomical frame: anterior `+x`, superior against gravity,
+/// left = superior × anterior.
+pub fn lab_direction(model: &Model, direction: Direction) -> Vector3<f64> {
+    let up = if model.gravity.norm() > 0.0 { -model.gravity.normalize() } else { Vector3::z() };
+    let forward = Vector3::x();
+    let left = up.cross(&forward);
+    match direction {
+        Direction::Up => up,
+        Direction::Down => -up,
+        Direction::Forward => forward,
+        Direction::Backward => -forward,
+        Direction::Left => left,
+        Direction::Right => -left,
+    }
+}
+
+/// How far a marker can get from the first moving joint of its chain: the origin of that
+/// joint (world), the reach (the sum of the segment lengths below it), and its name.
+pub fn reach_of(model: &Model, data: &Data<f64>, marker: usize) -> Option<(Vector3<f64>, f64, String)> {
+    let mk = &model.markers[marker];
+    let mut chain = vec![];
+    let mut b = mk.body;
+    while let Some(x) = b {
+        chain.push(x);
+        b = model.bodies[x].parent;
+    }
+    let top = chain.iter().rposition(|&b| model.joints[b].nv > 0)?;
+    let mut reach = mk.offset.norm();
+    for &b in &chain[..top] {
+        reach += model.joints[b].placement.translation.norm() + model.joints[b].child_placement.translation.norm();
+    }
+    let t = chain[top];
+    reach += model.joints[t].child_placement.translation.norm();
+    let parent_pose = model.bodies[t].parent.map(|p| data.world_from_body[p].transform_point(&model.joints[t].placement.translation)).unwrap_or(model.joints[t].placement.translation);
+    Some((parent_pose, reach, model.joints[t].name.clone()))
+}
+
 /// Answers a query at configuration `q`.
 pub fn answer(model: &Model, table: &BodyTable, query: &Query, q: &[f64], text: &str) -> Result<String, LangError> {
     match query {
+        Query::Position { part, side } => {
+            let marker_name = table.marker(part, *side).ok_or_else(|| LangError::at(text, (0, text.len()), format!("model '{}' has no point for the {part}", model.name)))?;
+            let mk = model.markers.iter().find(|m| m.name == marker_name).ok_or_else(|| LangError::at(text, (0, text.len()), format!("no marker '{marker_name}'")))?;
+            let mut data = Data::new(model);
+            forward_kinematics_position(model, &mut data, q);
+            let x = mk.body.map_or(mk.offset, |b| data.world_from_body[b].transform_point(&mk.offset));
+            Ok(format!("the {part} (marker {marker_name}) is at [{:.3}, {:.3}, {:.3}] m in the lab frame (x forward)", x.x, x.y, x.z))
+        }
         Query::Angle { part, side } => {
-            let entries: Vec<&crate::vocabulary::Entry> =
-                table.entries.iter().filter(|e| e.parts.contains(&part.as_str()) && (e.side == *side || (side.is_none() && (e.side.is_none() || e.side == Some('r'))))).collect();
+            let entries: Vec<&crate::vocabulary::Entry> = table.entries.iter().filter(|e| e.parts.contains(&part.as_str()) && table.side_matches(e, *side)).collect();
             if entries.is_empty() {
                 return Err(LangError::at(text, (0, text.len()), format!("model '{}' has no angle for the {part}", model.name)));
             }

@@ -57,6 +57,29 @@ impl Movement {
         }
     }
 
+    /// The other movement of the pair (extension for flexion, ...).
+    pub fn opposite(self) -> Movement {
+        use Movement::*;
+        match self {
+            Flexion => Extension,
+            Extension => Flexion,
+            Abduction => Adduction,
+            Adduction => Abduction,
+            InternalRotation => ExternalRotation,
+            ExternalRotation => InternalRotation,
+            Pronation => Supination,
+            Supination => Pronation,
+            Elevation => Depression,
+            Depression => Elevation,
+            Protraction => Retraction,
+            Retraction => Protraction,
+            Dorsiflexion => Plantarflexion,
+            Plantarflexion => Dorsiflexion,
+            Inversion => Eversion,
+            Eversion => Inversion,
+        }
+    }
+
     /// The English noun.
     pub fn noun(self) -> &'static str {
         use Movement::*;
@@ -429,16 +452,42 @@ impl BodyTable {
         Ok(())
     }
 
-    /// The coordinate and sign for a movement of a body part (side `None` matches a one-sided
-    /// model, or the right side of a two-sided one).
+    /// Whether a row (or point) of side `row` answers for side `said`: the same side; no side
+    /// said on a one-sided or midline row, or on the right side; the side of a one-sided model.
+    fn side_ok(&self, row: Option<char>, said: Option<char>) -> bool {
+        match (row, said) {
+            (r, s) if r == s => true,
+            (None, None) | (Some('r'), None) => true,
+            (None, Some(s)) => self.side.is_none_or(|own| own == s),
+            _ => false,
+        }
+    }
+
+    /// Whether row `e` answers for side `said` (see [`BodyTable::lookup`]).
+    pub fn side_matches(&self, e: &Entry, said: Option<char>) -> bool {
+        self.side_ok(e.side, said)
+    }
+
+    /// The coordinate and sign for a movement of a body part. No side said means the model's
+    /// only side, or the right side of a two-sided model; the side of a one-sided model (the
+    /// built-in arms are right arms) may be said.
     pub fn lookup(&self, part: &str, side: Option<char>, movement: Movement) -> Option<(String, f64)> {
         let (canonical, sign) = movement.canonical();
-        let side_ok = |e: &Entry| e.side == side || (side.is_none() && (e.side.is_none() || e.side == Some('r')));
-        self.entries.iter().find(|e| e.parts.contains(&part) && side_ok(e) && e.movement == canonical).map(|e| (e.coordinate.clone(), sign * e.sign))
+        self.entries.iter().find(|e| e.parts.contains(&part) && self.side_ok(e.side, side) && e.movement == canonical).map(|e| (e.coordinate.clone(), sign * e.sign))
+    }
+
+    /// Why `lookup` found nothing for `part` on side `side`, when the side is at fault: the
+    /// model has only the other side.
+    pub fn wrong_side(&self, part: &str, side: Option<char>) -> Option<String> {
+        let said = side?;
+        let other = self.entries.iter().any(|e| e.parts.contains(&part) && !self.side_ok(e.side, Some(said)));
+        let any = self.entries.iter().any(|e| e.parts.contains(&part) && self.side_ok(e.side, Some(said)));
+        let name = |c: char| if c == 'r' { "right" } else { "left" };
+        (other && !any).then(|| format!("this model has no {} {part}; it has the {} one only", name(said), self.side.map_or(if said == 'r' { "left" } else { "right" }, name)))
     }
 
     /// The marker a Cartesian order on `part` moves.
     pub fn marker(&self, part: &str, side: Option<char>) -> Option<String> {
-        self.markers.iter().find(|(p, s, _)| *p == part && (*s == side || (side.is_none() && (s.is_none() || *s == Some('r'))))).map(|(_, _, m)| m.clone())
+        self.markers.iter().find(|(p, s, _)| *p == part && self.side_ok(*s, side)).map(|(_, _, m)| m.clone())
     }
 }

@@ -29,12 +29,18 @@ fn seed_orders_parse_into_steps() {
         }
         other => panic!("{other:?}"),
     }
-    let s = parse("Flex the left knee slightly, then extend it... ").err();
-    assert!(s.is_some(), "'it' is not a body part");
+    let mut s = parse("Flex the left knee slightly, then extend it... ").unwrap();
+    assert_eq!(s.resolve_pronouns(None, "").unwrap(), Some(("knee".into(), Some('l'))), "'it' is the limb named before");
+    match &s.steps[1][0] {
+        Clause::Order(Order::Articular { movement: Movement::Extension, part, side: Some('l'), .. }) => assert_eq!(part, "knee"),
+        other => panic!("{other:?}"),
+    }
+    let mut s = parse("lower it").unwrap();
+    assert!(s.resolve_pronouns(None, "lower it").unwrap_err().message.contains("no limb was named"));
     let s = parse("flexion of the right elbow to 90 degrees, then move the wrist to the position 0.3 -0.2 0.4").unwrap();
     assert_eq!(s.steps.len(), 2);
     match &s.steps[0][0] {
-        Clause::Order(Order::Articular { angle: Some(a), side: Some('r'), .. }) => assert!((a - 90f64.to_radians()).abs() < 1e-12),
+        Clause::Order(Order::Articular { angle: Some(motus_lang::parser::Amount::To(a)), side: Some('r'), .. }) => assert!((a - 90f64.to_radians()).abs() < 1e-12),
         other => panic!("{other:?}"),
     }
     assert!(matches!(&s.steps[1][0], Clause::Order(Order::Cartesian { target, .. }) if *target == [0.3, -0.2, 0.4]));
@@ -162,9 +168,12 @@ fn cartesian_targets_in_a_named_frame() {
     let expect = d.world_from_body[m.body_id("upper_arm").unwrap()].transform_point(&nalgebra::Vector3::new(0.1, 0.0, -0.2));
     let got = nalgebra::Vector3::from(p.steps[0].cartesian[0].target);
     assert!((got - expect).norm() < 1e-12, "{got:?} vs {expect:?}");
+    let text = format!("move the wrist to the position {} {} {} in ground", expect.x, expect.y, expect.z);
+    let p = plan(&m, &t, &parse(&text).unwrap(), &q, &text).unwrap();
+    assert_eq!(p.steps[0].cartesian[0].target, [expect.x, expect.y, expect.z]);
     let text = "move the wrist to the position 0.1 0.0 -0.2 in ground";
-    let p = plan(&m, &t, &parse(text).unwrap(), &q, text).unwrap();
-    assert_eq!(p.steps[0].cartesian[0].target, [0.1, 0.0, -0.2]);
+    let e = plan(&m, &t, &parse(text).unwrap(), &q, text).unwrap_err();
+    assert!(e.message.contains("out of reach") && e.message.contains("at most 0.55 m from the joint 'shoulder_flexion_joint'"), "{e}");
     let text = "move the wrist to 0 0 0 in the tibia frame";
     assert!(plan(&m, &t, &parse(text).unwrap(), &q, text).unwrap_err().message.contains("no frame 'tibia'"));
 }
@@ -234,7 +243,7 @@ fn corpus_of_sentences() {
         ("flex the elbow to", "expected a number"),
         ("flex the elbow to ninety degrees", "expected a number"),
         ("move the wrist to 1 2", "expected a number"),
-        ("move the wrist 1 2 3", "expected 'to'"),
+        ("move the wrist 1 2 3", "expected a direction"),
         ("is the elbow", "expected a state"),
         ("flex the elbow, and extend the elbow", "contradictory"),
         ("flex and extend the elbow", "not expected here"),

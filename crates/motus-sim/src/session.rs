@@ -99,15 +99,27 @@ pub struct Session {
     pub controllers: Controllers,
     /// The orders that ran, with their replies.
     pub history: Vec<(String, String)>,
+    /// What was done to load the model for orders (e.g. its free base held), for people.
+    pub notes: Vec<String>,
+    /// The limb the last order named, for "it".
+    last_limb: Option<(String, Option<char>)>,
+    /// The state before each order, for `undo`: (q, v, instants recorded, orders in history).
+    checkpoints: Vec<(Vec<f64>, Vec<f64>, usize, usize)>,
 }
 
 impl Session {
     /// A session on `model` (`builtin:NAME` or a model file) with its body table, extended
     /// by a Motus model file's own `[vocabulary]` and by `vocabulary`.
     pub fn new(model: &str, vocabulary: Option<&Path>) -> Result<Self> {
-        let m = motus_io::load_system(model).with_context(|| format!("loading the model {model}"))?.system.model;
+        let mut m = motus_io::load_system(model).with_context(|| format!("loading the model {model}"))?.system.model;
+        let mut notes = vec![];
+        if let Some(fixed) = m.with_fixed_base() {
+            notes.push(format!("the floating base of '{}' is held where it stands; orders move the limbs", m.name));
+            m = fixed;
+        }
         if m.nq != m.nv {
-            bail!("model '{}' has quaternion joints; orders need one configuration entry per coordinate (try builtin:arm5)", m.name);
+            let balls: Vec<&str> = m.joints.iter().filter(|j| j.nq != j.nv).map(|j| j.name.as_str()).collect();
+            bail!("model '{}' has ball joints ({}); orders name single-axis coordinates (flexion, abduction, rotation), which a ball joint does not have", m.name, balls.join(", "));
         }
         let own_vocabulary = model.ends_with(".toml");
         let mut table = match BodyTable::for_model(&m) {
@@ -128,14 +140,20 @@ impl Session {
             bail!("model '{}' has no body table: give a vocabulary file", m.name);
         }
         let (q, v) = (m.default_q(), vec![0.0; m.nv]);
-        Ok(Self { model: m, table, q, v, record: Record::default(), controllers: Controllers::default(), history: vec![] })
+        Ok(Self { model: m, table, q, v, record: Record::default(), controllers: Controllers::default(), history: vec![], notes, last_limb: None, checkpoints: vec![] })
     }
 
     /// Understands, plans and runs `text` from the current state. Every step is planned
     /// before anything moves, so that a mistake anywhere in the order moves nothing.
     pub fn say(&mut self, text: &str, progress: &mut dyn Progress, cancel: &Cancel) -> Result<Reply> {
-        let sentence = parse(text).map_err(|e| anyhow!("{e}"))?;
-        plan(&self.model, &self.table, &sentence, &self.q, text).map_err(|e| anyhow!("{e}"))?;
+        let mut sentence = parse(text).map_err(|e| anyhow!("{e}"))?;
+        let last_limb = sentence.resolve_pronouns(self.last_limb.clone(), text).map_err(|e| anyhow!("{e}"))?;
+        let whole = plan(&self.model, &self.table, &sentence, &self.q, text).map_err(|e| anyhow!("{e}"))?;
+        if whole.steps.iter().any(|st| st.cartesian.len() > 1 || (!st.cartesian.is_empty() && !st.joints.is_empty())) {
+            bail!("a step can hold one Cartesian motion and nothing else (use 'then')");
+        }
+        self.last_limb = last_limb;
+        self.checkpoints.push((self.q.clone(), self.v.clone(), self.record.time.len(), self.history.len()));
         let mut reply = Reply::default();
         for clauses in &sentence.steps {
             let single = motus_lang::Sentence { steps: vec![clauses.clone()] };
@@ -144,9 +162,6 @@ impl Session {
             reply.answers.extend(step.answers.iter().cloned());
             if step.joints.is_empty() && step.cartesian.is_empty() {
                 continue;
-            }
-            if step.cartesian.len() > 1 || (!step.cartesian.is_empty() && !step.joints.is_empty()) {
-                bail!("a step can hold one Cartesian motion and nothing else (use 'then')");
             }
             let planned = step.joints.iter().map(|j| j.description.clone()).chain(step.cartesian.iter().map(|c| c.description.clone())).collect();
             let (rec, stopped) = self.run_step(step, progress, cancel);
@@ -162,6 +177,30 @@ impl Session {
         }
         self.history.push((text.to_string(), reply.text()));
         Ok(reply)
+    }
+
+    /// Goes back to the state before the last order, dropping its motion; says what it undid.
+    pub fn undo(&mut self) -> Result<String> {
+        let Some((q, v, instants, orders)) = self.checkpoints.pop() else { bail!("nothing to undo") };
+        self.q = q;
+        self.v = v;
+        for column in [&mut self.record.q, &mut self.record.v, &mut self.record.a, &mut self.record.tau, &mut self.record.internals] {
+            column.truncate(instants);
+        }
+        self.record.time.truncate(instants);
+        let undone = self.history.get(orders).map(|(o, _)| o.clone()).unwrap_or_default();
+        self.history.truncate(orders);
+        Ok(format!("undid \"{undone}\"; back to {}", self.state_text()))
+    }
+
+    /// Back to the model's default posture at rest, with no motion recorded.
+    pub fn reset(&mut self) {
+        self.q = self.model.default_q();
+        self.v = vec![0.0; self.model.nv];
+        self.record = Record::default();
+        self.history.clear();
+        self.checkpoints.clear();
+        self.last_limb = None;
     }
 
     /// Runs one planned step from the current state.
