@@ -221,7 +221,8 @@ impl Cursor<'_> {
     fn unknown(&self) -> LangError {
         let words: Vec<&str> = self.tokens.iter().filter_map(|t| if let Token::Word(w) = &t.token { Some(w.as_str()) } else { None }).collect();
         let english = words.iter().filter(|w| known_words().contains(w) && !FOREIGN_WORDS.contains(w)).count();
-        if !words.is_empty() && (english == 0 || words.iter().filter(|w| FOREIGN_WORDS.contains(w)).count() * 2 > words.len()) {
+        let foreign = words.iter().filter(|w| FOREIGN_WORDS.contains(w) || !w.is_ascii()).count();
+        if foreign > 0 && (english == 0 || foreign * 2 > words.len()) {
             return self.error("only English orders are understood, e.g. 'flex the elbow to 90 degrees' or 'raise the arm slowly'".into());
         }
         match self.word() {
@@ -549,7 +550,11 @@ impl Cursor<'_> {
     }
 
     fn modifiers_before(&mut self, amplitude: &mut Vec<&'static str>, speed: &mut Vec<&'static str>) {
-        while self.qualifier(amplitude, speed) {}
+        while self.qualifier(amplitude, speed) {
+            if self.word() == Some("and") && self.word_at(self.pos + 1).is_some_and(|w| is_qualifier(w) || w == "very" || w == "a") {
+                self.pos += 1;
+            }
+        }
     }
 
     /// After "and": another limb for the previous articular order ("the left knee and the
@@ -564,7 +569,17 @@ impl Cursor<'_> {
             return None;
         }
         let side = self.side();
-        Some(self.part().map(|part| Clause::Order(Order::Articular { movement: *movement, part, side, amplitude: amplitude.clone(), speed: speed.clone(), angle: *angle })))
+        let part = match self.part() {
+            Ok(p) => p,
+            Err(e) => return Some(Err(e)),
+        };
+        let (mut own_amplitude, mut own_speed, mut own_angle) = (vec![], vec![], None);
+        if let Err(e) = self.modifiers(&mut own_amplitude, &mut own_speed, &mut own_angle) {
+            return Some(Err(e));
+        }
+        let amplitude = if own_amplitude.is_empty() { amplitude.clone() } else { own_amplitude };
+        let speed = if own_speed.is_empty() { speed.clone() } else { own_speed };
+        Some(Ok(Clause::Order(Order::Articular { movement: *movement, part, side, amplitude, speed, angle: own_angle.or(*angle) })))
     }
 }
 
@@ -604,6 +619,19 @@ pub fn parse(text: &str) -> Result<Sentence, LangError> {
             None => c.clause()?,
         };
         if let Some(s) = steps.last_mut() {
+            // "flex the left knee and the right knee to 30 degrees": a trailing angle or
+            // qualifier said for the last limb holds for the limbs of the same movement before.
+            if let Some(Clause::Order(Order::Articular { movement, angle: Some(a), amplitude, speed, .. })) = more.last() {
+                for c in s.iter_mut() {
+                    if let Clause::Order(Order::Articular { movement: m, angle: earlier @ None, amplitude: am, speed: sp, .. }) = c {
+                        if m == movement && am.is_empty() && sp.is_empty() {
+                            *earlier = Some(*a);
+                            am.clone_from(amplitude);
+                            sp.clone_from(speed);
+                        }
+                    }
+                }
+            }
             s.extend(more);
         }
         and_before = false;

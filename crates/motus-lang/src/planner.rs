@@ -70,6 +70,16 @@ fn unit_of(x: f64, kind: CoordinateKind) -> String {
     }
 }
 
+/// A length (m) to the millimetre, without a sign on a rounded zero.
+fn mm(x: f64) -> String {
+    let s = format!("{x:.3}");
+    if s == "-0.000" {
+        "0.000".into()
+    } else {
+        s
+    }
+}
+
 /// An angle (rad) in degrees with one decimal, without a sign on a rounded zero.
 pub fn deg(x: f64) -> String {
     let s = format!("{:.1}°", x.to_degrees());
@@ -183,8 +193,8 @@ pub fn plan(model: &Model, table: &BodyTable, sentence: &Sentence, q: &[f64], te
                     let peak = l0 + (l1 - l0) * speed.defuzzify(s);
                     let duration = (1.875 * distance / peak).max(0.3);
                     let description = format!(
-                        "move the {part} (marker {marker_name}) from [{:.3}, {:.3}, {:.3}] to [{:.3}, {:.3}, {:.3}] m, {duration:.2} s (peak {peak:.2} m/s)",
-                        start.x, start.y, start.z, target.x, target.y, target.z
+                        "move the {part} (marker {marker_name}) from [{}, {}, {}] to [{}, {}, {}] m, {duration:.2} s (peak {peak:.2} m/s)",
+                        mm(start.x), mm(start.y), mm(start.z), mm(target.x), mm(target.y), mm(target.z)
                     );
                     step.duration = step.duration.max(duration);
                     step.cartesian.push(CartesianMotion { marker, target: [target.x, target.y, target.z], duration, description });
@@ -243,7 +253,7 @@ pub fn answer(model: &Model, table: &BodyTable, query: &Query, q: &[f64], text: 
             let mut data = Data::new(model);
             forward_kinematics_position(model, &mut data, q);
             let x = mk.body.map_or(mk.offset, |b| data.world_from_body[b].transform_point(&mk.offset));
-            Ok(format!("the {part} (marker {marker_name}) is at [{:.3}, {:.3}, {:.3}] m in the lab frame (x forward)", x.x, x.y, x.z))
+            Ok(format!("the {part} (marker {marker_name}) is at [{}, {}, {}] m in the lab frame (x forward)", mm(x.x), mm(x.y), mm(x.z)))
         }
         Query::Angle { part, side } => {
             let entries: Vec<&crate::vocabulary::Entry> = table.entries.iter().filter(|e| e.parts.contains(&part.as_str()) && table.side_matches(e, *side)).collect();

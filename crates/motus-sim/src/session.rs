@@ -153,7 +153,9 @@ impl Session {
             bail!("a step can hold one Cartesian motion and nothing else (use 'then')");
         }
         self.last_limb = last_limb;
-        self.checkpoints.push((self.q.clone(), self.v.clone(), self.record.time.len(), self.history.len()));
+        if whole.steps.iter().any(|st| !st.joints.is_empty() || !st.cartesian.is_empty()) {
+            self.checkpoints.push((self.q.clone(), self.v.clone(), self.record.time.len(), self.history.len()));
+        }
         let mut reply = Reply::default();
         for clauses in &sentence.steps {
             let single = motus_lang::Sentence { steps: vec![clauses.clone()] };
@@ -190,6 +192,7 @@ impl Session {
         self.record.time.truncate(instants);
         let undone = self.history.get(orders).map(|(o, _)| o.clone()).unwrap_or_default();
         self.history.truncate(orders);
+        self.last_limb = None;
         Ok(format!("undid \"{undone}\"; back to {}", self.state_text()))
     }
 
