@@ -14,6 +14,7 @@ mod run;
 mod say;
 mod simulate;
 mod so;
+mod studio;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -52,6 +53,8 @@ enum Command {
     C3d(c3d::C3dArgs),
     /// Run a whole pipeline (IK, ID, SO, JR, EMG comparison) described in a TOML file.
     Analyze(analyze::AnalyzeArgs),
+    /// The interactive platform in a browser: 3D view, order box, live plots, runs and results.
+    Studio(studio::StudioArgs),
     /// Write one self-contained HTML report of a results folder (run, say, analyze, compamm).
     Report(report::ReportArgs),
     /// Simulate a model falling under gravity with optional joint damping; writes a .sto file.
@@ -89,6 +92,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Say(args) => say::run(args),
         Command::Report(args) => report::run(args),
+        Command::Studio(args) => studio::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

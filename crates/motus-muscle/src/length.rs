@@ -60,6 +60,13 @@ pub struct Entry<T: Real> {
     surface: T,
 }
 
+impl<T: Real> Entry<T> {
+    /// The point's position in ground (m).
+    pub fn world(&self) -> Vector3<T> {
+        self.world
+    }
+}
+
 fn pose_of<'a, T: Real>(poses: &'a [Pose<T>], body: Option<BodyId>, ground: &'a Pose<T>) -> &'a Pose<T> {
     match body {
         Some(b) => &poses[b],
