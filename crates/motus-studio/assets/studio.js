@@ -10,8 +10,8 @@ window.motusStudio = state;
 
 // ---------- 3D view ----------
 const view = $("view3d");
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-renderer.setPixelRatio(window.devicePixelRatio || 1);
+const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true, powerPreference: "high-performance" });
+renderer.setPixelRatio(1);
 view.appendChild(renderer.domElement);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0xf7f8fa);
@@ -40,7 +40,7 @@ window.addEventListener("resize", resize);
 function cylinder(a, b, radius, material) {
   const from = new THREE.Vector3(...a), to = new THREE.Vector3(...b);
   const length = from.distanceTo(to);
-  const mesh = new THREE.Mesh(new THREE.CylinderGeometry(radius, radius, Math.max(length, 1e-4), 12), material);
+  const mesh = new THREE.Mesh(new THREE.CylinderGeometry(radius, radius, Math.max(length, 1e-4), 8, 1, true), material);
   mesh.position.copy(from.clone().add(to).multiplyScalar(0.5));
   if (length > 1e-9) mesh.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), to.clone().sub(from).normalize());
   return mesh;
@@ -55,7 +55,7 @@ function build(shape, pose) {
   bodies = shape.bodies.map((b) => {
     const g = new THREE.Group();
     const massive = b.mass > 1e-6;
-    g.add(new THREE.Mesh(new THREE.SphereGeometry(massive ? 0.018 : 0.008, 12, 8), massive ? boneMaterial : linkMaterial));
+    g.add(new THREE.Mesh(new THREE.SphereGeometry(massive ? 0.018 : 0.008, 8, 6), massive ? boneMaterial : linkMaterial));
     for (const end of b.segments) g.add(cylinder([0, 0, 0], end, massive ? 0.012 : 0.004, massive ? boneMaterial : linkMaterial));
     const axes = new THREE.AxesHelper(0.06);
     axes.visible = $("frames").checked;
@@ -65,12 +65,16 @@ function build(shape, pose) {
     return g;
   });
   markers = shape.markers.map(() => {
-    const m = new THREE.Mesh(new THREE.SphereGeometry(0.008, 8, 6), markerMaterial);
+    const m = new THREE.Mesh(new THREE.SphereGeometry(0.008, 6, 4), markerMaterial);
     world.add(m);
     return m;
   });
   muscles = shape.muscles.map(() => {
-    const line = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0xcc3333 }));
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute("position", new THREE.BufferAttribute(new Float32Array(3 * 64), 3).setUsage(THREE.DynamicDrawUsage));
+    geometry.setDrawRange(0, 0);
+    const line = new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: 0xcc3333 }));
+    line.frustumCulled = false;
     world.add(line);
     return line;
   });
@@ -105,7 +109,11 @@ function applyPose(pose, values) {
   pose.markers.forEach((p, i) => markers[i] && markers[i].position.set(...p));
   pose.muscles.forEach((path, i) => {
     if (!muscles[i]) return;
-    muscles[i].geometry.setFromPoints(path.map((p) => new THREE.Vector3(...p)));
+    const position = muscles[i].geometry.attributes.position;
+    const n = Math.min(path.length, position.count);
+    for (let k = 0; k < n; k++) position.setXYZ(k, path[k][0], path[k][1], path[k][2]);
+    position.needsUpdate = true;
+    muscles[i].geometry.setDrawRange(0, n);
     const a = activationOf(state.shape.muscles[i], values);
     if (a !== null) muscles[i].material.color.setRGB(0.3 + 0.7 * a, 0.2 * (1 - a), 0.6 * (1 - a));
   });
