@@ -69,12 +69,27 @@ test("an order streams frames, moves the 3D pose and fills the plot", async () =
   await page.close();
 });
 
+test("OpenSim's meshes are drawn on their bodies", async () => {
+  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  await page.goto(url);
+  await page.waitForFunction(() => window.motusStudio?.shape?.bodies?.length > 0, null, { timeout: 20000 });
+  await page.evaluate(() => window.motusStudio.send({ type: "load", model: "tests/models/opensim/arm26.osim" }));
+  await page.waitForFunction(() => window.motusStudio.meshCount === 4, null, { timeout: 20000 });
+  await page.fill("#order", "flex the elbow to 90 degrees");
+  await page.click("#orderform button[type=submit]");
+  await page.waitForFunction(() => window.motusStudio.done > 0, null, { timeout: 30000 });
+  assert.match(await page.textContent("#status"), /4 meshes/);
+  await page.screenshot({ path: `${output}/arm26_meshes.png` });
+  await page.close();
+});
+
 test("a result file plays in 3D and the page reports its rendering rate", async () => {
   const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
   await page.goto(url);
   await page.waitForFunction(() => window.motusStudio?.shape?.bodies?.length > 0, null, { timeout: 20000 });
   await page.evaluate(() => window.motusStudio.send({ type: "play", file: "tests/data/opensim/gait10dof_walk_ik.mot", model: "tests/models/opensim/gait10dof18musc_subject01.osim", speed: 4 }));
   await page.waitForFunction(() => window.motusStudio.done > 0, null, { timeout: 60000 });
+  await page.waitForFunction(() => window.motusStudio.fps > 0, null, { timeout: 5000 });
   const s = await page.evaluate(() => ({ frames: window.motusStudio.frames.length, muscles: window.motusStudio.shape.muscles.length, fps: window.motusStudio.fps }));
   assert.ok(s.frames > 25, `frames ${s.frames}`);
   assert.equal(s.muscles, 18);

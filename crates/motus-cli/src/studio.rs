@@ -23,6 +23,10 @@ pub struct StudioArgs {
     /// The folder whose models, experiments and results the page may open.
     #[arg(long, default_value = ".")]
     workspace: PathBuf,
+    /// Another folder of OpenSim display geometry (.vtp meshes), e.g. OpenSim's Geometry;
+    /// a model's own Geometry folder and the workspace's are searched first.
+    #[arg(long)]
+    geometry: Vec<PathBuf>,
     /// Open the page in the default browser.
     #[arg(long)]
     open: bool,
@@ -31,7 +35,7 @@ pub struct StudioArgs {
 /// Runs `motus studio`.
 pub fn run(args: StudioArgs) -> Result<()> {
     let host = args.host.unwrap_or(IpAddr::V4(Ipv4Addr::LOCALHOST));
-    let workspace = motus_studio::workspace::Workspace::new(&args.workspace)?;
+    let workspace = motus_studio::workspace::Workspace::new(&args.workspace)?.with_geometry(args.geometry.clone());
     let settings = motus_studio::Settings { workspace, exposed: !host.is_loopback() };
     if settings.exposed {
         eprintln!("warning: listening on {host}: anyone who can reach this machine can use the studio and read the workspace");

@@ -19,6 +19,7 @@
 pub mod atomic;
 pub mod c3d;
 pub mod error;
+pub mod geometry;
 pub mod model_toml;
 pub mod muscle_toml;
 pub mod osim;

@@ -64,6 +64,17 @@ function build(shape, pose) {
     world.add(g);
     return g;
   });
+  const meshMaterial = new THREE.MeshStandardMaterial({ color: 0xe8dcc4, roughness: 0.8 });
+  for (const m of shape.meshes || []) {
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute("position", new THREE.BufferAttribute(new Float32Array(m.points), 3));
+    geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(m.triangles), 1));
+    geometry.computeVertexNormals();
+    const mesh = new THREE.Mesh(geometry, meshMaterial);
+    mesh.scale.set(...m.scale);
+    (m.body === null ? world : bodies[m.body]).add(mesh);
+  }
+  state.meshCount = (shape.meshes || []).length;
   markers = shape.markers.map(() => {
     const m = new THREE.Mesh(new THREE.SphereGeometry(0.008, 6, 4), markerMaterial);
     world.add(m);
@@ -83,13 +94,13 @@ function build(shape, pose) {
   trailPoints = [];
   trail = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0x2ca02c }));
   world.add(trail);
-  world.add(new THREE.GridHelper(2, 20, 0xbbbbbb, 0xdddddd).rotateX(up.z > 0.5 ? Math.PI / 2 : 0));
   applyPose(pose);
   const box = new THREE.Box3().setFromObject(world);
+  world.add(new THREE.GridHelper(2, 20, 0xbbbbbb, 0xdddddd).rotateX(up.z > 0.5 ? Math.PI / 2 : 0));
   const centre = box.getCenter(new THREE.Vector3());
-  const size = Math.max(box.getSize(new THREE.Vector3()).length(), 0.5);
+  const size = Math.max(box.getSize(new THREE.Vector3()).length(), 0.3);
   const side = up.z > 0.5 ? new THREE.Vector3(1.2, -1.2, 0.4) : new THREE.Vector3(1.2, 0.4, 1.2);
-  camera.position.copy(centre.clone().add(side.multiplyScalar(size)));
+  camera.position.copy(centre.clone().add(side.multiplyScalar(0.9 * size)));
   controls.target.copy(centre);
   controls.update();
 }
@@ -233,7 +244,7 @@ socket.addEventListener("message", (event) => {
       state.frames = [];
       build(m.shape, m.pose);
       setChannels(m.channels);
-      $("status").textContent = `${m.name}: ${m.coordinates.length} coordinates${m.notes.length ? " — " + m.notes.join("; ") : ""}`;
+      $("status").textContent = `${m.name}: ${m.coordinates.length} coordinates${m.shape.meshes.length ? `, ${m.shape.meshes.length} meshes` : ""}${m.shape.missing_meshes.length ? ` (${m.shape.missing_meshes.length} mesh files not found)` : ""}${m.notes.length ? " — " + m.notes.join("; ") : ""}`;
       break;
     case "plan":
       state.lastPlan = m;

@@ -51,6 +51,7 @@ struct Tab {
     session: Session,
     system: Musculoskeletal,
     model_spec: String,
+    shape: crate::scene::SceneShape,
 }
 
 /// Progress of a run, sent to the page as it goes.
@@ -83,14 +84,19 @@ fn load(workspace: &Workspace, spec: &str) -> anyhow::Result<Tab> {
     if system.model.nq != session.model.nq {
         system.model = session.model.clone();
     }
-    Ok(Tab { session, system, model_spec: spec.to_string() })
+    let mut scene = shape(&system);
+    if resolved.ends_with(".osim") {
+        let file = std::path::Path::new(&resolved);
+        (scene.meshes, scene.missing_meshes) = crate::scene::meshes(&system, file, &workspace.geometry_folders(file));
+    }
+    Ok(Tab { session, system, model_spec: spec.to_string(), shape: scene })
 }
 
 fn model_message(tab: &Tab) -> Value {
     let db = channels_of(&tab.session);
     let channels: Vec<Value> = db.channels.iter().map(channel_json).collect();
     let pose = Poser::new(&tab.system).pose(&tab.system, &tab.session.q);
-    json!({"type": "model", "name": tab.session.model.name, "spec": tab.model_spec, "shape": shape(&tab.system), "channels": channels, "notes": tab.session.notes, "pose": pose, "coordinates": tab.session.model.v_names})
+    json!({"type": "model", "name": tab.session.model.name, "spec": tab.model_spec, "shape": tab.shape, "channels": channels, "notes": tab.session.notes, "pose": pose, "coordinates": tab.session.model.v_names})
 }
 
 /// The session's channels (names, units), with one instant at the current state before
@@ -308,13 +314,13 @@ async fn handle(request: Request, tab: &mut Option<Tab>, workspace: &Workspace, 
                 Ok(t) => t,
                 Err(e) => return send(sink, error(format!("{file}: {e:#}"))).await,
             };
-            let system = match model {
+            let (system, scene) = match model {
                 Some(spec) => match load(workspace, &spec) {
-                    Ok(t) => t.system,
+                    Ok(t) => (t.system, t.shape),
                     Err(e) => return send(sink, error(format!("{spec}: {e:#}"))).await,
                 },
                 None => match tab.as_ref() {
-                    Some(t) => t.system.clone(),
+                    Some(t) => (t.system.clone(), t.shape.clone()),
                     None => return send(sink, error("load a model first, or name one to play the file on")).await,
                 },
             };
@@ -323,7 +329,7 @@ async fn handle(request: Request, tab: &mut Option<Tab>, workspace: &Workspace, 
                 return send(sink, error(format!("{file}: no column names a coordinate of '{}'", system.model.name))).await;
             }
             let qs = configurations(&system, &db);
-            send(sink, json!({"type": "model", "name": system.model.name, "spec": file, "shape": shape(&system), "channels": db.channels.iter().map(channel_json).collect::<Vec<_>>(), "notes": [], "pose": Poser::new(&system).pose(&system, &qs[0]), "coordinates": system.model.v_names})).await?;
+            send(sink, json!({"type": "model", "name": system.model.name, "spec": file, "shape": scene, "channels": db.channels.iter().map(channel_json).collect::<Vec<_>>(), "notes": [], "pose": Poser::new(&system).pose(&system, &qs[0]), "coordinates": system.model.v_names})).await?;
             let finished = stream(sink, inbox, &system, &db, &qs, 0, speed).await?;
             send(sink, json!({"type": "done", "reply": format!("played {file}"), "stopped": null, "complete": finished})).await
         }

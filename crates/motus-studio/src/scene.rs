@@ -29,6 +29,54 @@ pub struct SceneShape {
     pub muscles: Vec<String>,
     /// The lab's up direction (against gravity).
     pub up: [f64; 3],
+    /// Display meshes (OpenSim `.vtp` geometry) found for the bodies.
+    pub meshes: Vec<MeshShape>,
+    /// Mesh files the model names that were not found or not read.
+    pub missing_meshes: Vec<String>,
+}
+
+/// A mesh on a body (or on ground), drawn in place of the body's segments.
+#[derive(Debug, Clone, Serialize)]
+pub struct MeshShape {
+    /// The body index, `None` for ground.
+    pub body: Option<usize>,
+    /// Scale factors along the body axes.
+    pub scale: [f64; 3],
+    /// Vertex coordinates, x y z per vertex (m).
+    pub points: Vec<f32>,
+    /// Triangles, three vertex indices each.
+    pub triangles: Vec<u32>,
+}
+
+/// Most vertices sent for one model, so that a page loads in reasonable time.
+pub const MAX_MESH_POINTS: usize = 400_000;
+
+/// The meshes an `.osim` model attaches to its bodies, found in `folders` (the first that
+/// holds the file wins); the files not found or not read are listed.
+pub fn meshes(system: &Musculoskeletal, model_file: &std::path::Path, folders: &[std::path::PathBuf]) -> (Vec<MeshShape>, Vec<String>) {
+    let (mut found, mut missing, mut total) = (vec![], vec![], 0usize);
+    let Ok(refs) = motus_io::geometry::attached_meshes(model_file) else { return (found, missing) };
+    for r in refs {
+        let body = match &r.body {
+            Some(name) => match system.model.body_id(name) {
+                Some(b) => Some(b),
+                None => continue,
+            },
+            None => None,
+        };
+        let Some(path) = folders.iter().map(|f| f.join(&r.file)).find(|p| p.is_file()) else {
+            missing.push(r.file);
+            continue;
+        };
+        match motus_io::geometry::read_vtp(&path) {
+            Ok(mesh) if total + mesh.points.len() <= MAX_MESH_POINTS => {
+                total += mesh.points.len();
+                found.push(MeshShape { body, scale: r.scale, points: mesh.points.iter().flatten().copied().collect(), triangles: mesh.triangles.iter().flatten().copied().collect() });
+            }
+            _ => missing.push(r.file),
+        }
+    }
+    (found, missing)
 }
 
 /// One frame of a scene in the lab frame.
@@ -57,7 +105,7 @@ pub fn shape(system: &Musculoskeletal) -> SceneShape {
         })
         .collect();
     let up = if m.gravity.norm() > 0.0 { -m.gravity.normalize() } else { nalgebra::Vector3::z() };
-    SceneShape { bodies, markers: m.markers.iter().map(|k| k.name.clone()).collect(), muscles: system.muscles.iter().map(|k| k.name.clone()).collect(), up: up.into() }
+    SceneShape { bodies, markers: m.markers.iter().map(|k| k.name.clone()).collect(), muscles: system.muscles.iter().map(|k| k.name.clone()).collect(), up: up.into(), meshes: vec![], missing_meshes: vec![] }
 }
 
 /// Reusable buffers for posing a scene.

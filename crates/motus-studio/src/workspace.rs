@@ -10,6 +10,7 @@ use std::path::{Component, Path, PathBuf};
 #[derive(Debug, Clone)]
 pub struct Workspace {
     root: PathBuf,
+    geometry: Vec<PathBuf>,
 }
 
 /// A file of the workspace, by kind.
@@ -33,7 +34,22 @@ impl Workspace {
         if !root.is_dir() {
             bail!("{}: not a folder", root.display());
         }
-        Ok(Self { root })
+        Ok(Self { root, geometry: vec![] })
+    }
+
+    /// Also looks for model display geometry (`.vtp` meshes) in `folders`.
+    pub fn with_geometry(mut self, folders: Vec<PathBuf>) -> Self {
+        self.geometry = folders;
+        self
+    }
+
+    /// Where the meshes of the model file `model` are looked for: its folder's `Geometry`,
+    /// its folder, the workspace's `Geometry`, then the folders given.
+    pub fn geometry_folders(&self, model: &Path) -> Vec<PathBuf> {
+        let dir = model.parent().unwrap_or(Path::new(".")).to_path_buf();
+        let mut out = vec![dir.join("Geometry"), dir, self.root.join("Geometry")];
+        out.extend(self.geometry.iter().cloned());
+        out
     }
 
     /// The workspace folder.

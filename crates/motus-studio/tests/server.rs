@@ -186,3 +186,18 @@ async fn an_experiment_runs_with_progress_and_plays() {
     let (code, _) = get(addr, &format!("/api/report?dir={}", done["results"].as_str().expect("folder"))).await;
     assert!(code == 303 || code == 302 || code == 307, "the report is written and opened: {code}");
 }
+
+#[tokio::test]
+async fn opensim_meshes_are_sent_where_their_files_are_found() {
+    let addr = start(&repo()).await;
+    let mut ws = connect(addr).await;
+    let mut seen = vec![];
+    send(&mut ws, json!({"type": "load", "model": "tests/models/opensim/arm26.osim"})).await;
+    let model = until(&mut ws, "model", &mut seen).await;
+    let meshes = model["shape"]["meshes"].as_array().expect("meshes");
+    assert_eq!(meshes.len(), 4, "humerus, ulna, radius and clavicle are in tests/models/opensim/Geometry");
+    assert_eq!(model["shape"]["missing_meshes"].as_array().expect("missing").len(), 32, "the other 32 are named as missing");
+    let names: Vec<&str> = model["shape"]["bodies"].as_array().expect("bodies").iter().map(|b| b["name"].as_str().expect("name")).collect();
+    let humerus = names.iter().position(|n| *n == "r_humerus").expect("humerus");
+    assert!(meshes.iter().any(|m| m["body"] == humerus && m["triangles"].as_array().expect("triangles").len() % 3 == 0));
+}
