@@ -83,6 +83,24 @@ test("OpenSim's meshes are drawn on their bodies", async () => {
   await page.close();
 });
 
+test("an experiment opened from the workspace, edited and run, with force arrows", async () => {
+  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  await page.goto(url);
+  await page.waitForFunction(() => window.motusStudio?.shape?.bodies?.length > 0, null, { timeout: 20000 });
+  await page.click("li[data-path='examples/experiments/hold_against_push.toml']");
+  await page.waitForFunction(() => document.querySelector("#editortext").value.includes("[[external_forces]]"), null, { timeout: 10000 });
+  const edited = (await page.inputValue("#editortext")).replace(/^duration = [0-9.]+/m, "duration = 0.5").replace(/^output = .*$/m, 'output = "results/studio_edited"');
+  await page.fill("#editortext", edited);
+  await page.click("#runedited");
+  await page.waitForFunction(() => window.motusStudio.done > 0, null, { timeout: 60000 });
+  const s = await page.evaluate(() => ({ arrows: window.motusStudio.arrowCount, t: window.motusStudio.frames.at(-1).t, reply: document.querySelector("#reply").textContent }));
+  assert.equal(s.arrows, 1, "the push is drawn");
+  assert.ok(Math.abs(s.t - 0.5) < 1e-6, `the edited duration ran: ${s.t}`);
+  assert.match(s.reply, /open the report/);
+  await page.screenshot({ path: `${output}/experiment.png` });
+  await page.close();
+});
+
 test("a result file plays in 3D and the page reports its rendering rate", async () => {
   const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
   await page.goto(url);

@@ -27,7 +27,7 @@ const boneMaterial = new THREE.MeshStandardMaterial({ color: 0xd9c7a7, roughness
 const linkMaterial = new THREE.MeshStandardMaterial({ color: 0x9aa4b2 });
 const markerMaterial = new THREE.MeshStandardMaterial({ color: 0x1f77b4 });
 const comMaterial = new THREE.MeshStandardMaterial({ color: 0xd62728 });
-let bodies = [], markers = [], muscles = [], frames = [], com = null, trail = null, trailPoints = [];
+let bodies = [], markers = [], muscles = [], frames = [], arrows = [], com = null, trail = null, trailPoints = [];
 
 function resize() {
   const w = view.clientWidth, h = Math.max(view.clientHeight, 200);
@@ -46,7 +46,7 @@ function cylinder(a, b, radius, material) {
   return mesh;
 }
 
-function build(shape, pose) {
+function build(shape, pose, arrowSpecs) {
   scene.remove(world);
   world = new THREE.Group();
   scene.add(world);
@@ -89,6 +89,12 @@ function build(shape, pose) {
     world.add(line);
     return line;
   });
+  arrows = (arrowSpecs || []).map((a) => {
+    const arrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0x2ca02c);
+    world.add(arrow);
+    return { spec: a, arrow };
+  });
+  state.arrowCount = arrows.length;
   com = new THREE.Mesh(new THREE.SphereGeometry(0.02, 12, 8), comMaterial);
   world.add(com);
   trailPoints = [];
@@ -129,6 +135,19 @@ function applyPose(pose, values) {
     if (a !== null) muscles[i].material.color.setRGB(0.3 + 0.7 * a, 0.2 * (1 - a), 0.6 * (1 - a));
   });
   com.position.set(...pose.com);
+  for (const { spec, arrow } of arrows) {
+    if (!values) continue;
+    const f = new THREE.Vector3(...spec.channels.map((k) => values[k]));
+    const body = bodies[spec.body];
+    body.updateMatrixWorld();
+    arrow.position.copy(new THREE.Vector3(...spec.point).applyMatrix4(body.matrixWorld));
+    const n = f.length();
+    arrow.visible = n > 1e-6;
+    if (n > 1e-6) {
+      arrow.setDirection(f.clone().normalize());
+      arrow.setLength(n / 200, 0.03, 0.015);
+    }
+  }
   if ($("trail").checked && pose.markers.length) {
     trailPoints.push(new THREE.Vector3(...pose.markers[pose.markers.length - 1]));
     if (trailPoints.length > 2000) trailPoints.shift();
@@ -242,7 +261,7 @@ socket.addEventListener("message", (event) => {
     case "model":
       state.shape = m.shape;
       state.frames = [];
-      build(m.shape, m.pose);
+      build(m.shape, m.pose, m.arrows);
       setChannels(m.channels);
       $("status").textContent = `${m.name}: ${m.coordinates.length} coordinates${m.shape.meshes.length ? `, ${m.shape.meshes.length} meshes` : ""}${m.shape.missing_meshes.length ? ` (${m.shape.missing_meshes.length} mesh files not found)` : ""}${m.notes.length ? " — " + m.notes.join("; ") : ""}`;
       break;
@@ -313,6 +332,19 @@ $("scrub").addEventListener("input", (e) => {
 $("frames").addEventListener("change", (e) => frames.forEach((a) => (a.visible = e.target.checked)));
 $("model").addEventListener("change", (e) => sendMessage({ type: "load", model: e.target.value }));
 
+async function openEditor(path) {
+  const text = await (await fetch(`/files/${path}`)).text();
+  $("editor").hidden = false;
+  $("editor").dataset.path = path;
+  $("editorname").textContent = `${path} (edit, then Run; the file itself is not changed)`;
+  $("editortext").value = text;
+}
+$("runedited").addEventListener("click", () => {
+  $("error").hidden = true;
+  sendMessage({ type: "run", experiment: $("editor").dataset.path, text: $("editortext").value, speed: Number($("speed").value) });
+});
+$("closeeditor").addEventListener("click", () => ($("editor").hidden = true));
+
 function listFiles(files) {
   const list = $("files");
   list.innerHTML = "";
@@ -322,7 +354,7 @@ function listFiles(files) {
     li.dataset.path = f.path;
     li.dataset.kind = f.kind;
     li.addEventListener("click", () => {
-      if (f.kind === "experiment") sendMessage({ type: "run", experiment: f.path, speed: Number($("speed").value) });
+      if (f.kind === "experiment" || f.kind === "pipeline") openEditor(f.path);
       else if (f.kind === "motion") sendMessage({ type: "play", file: f.path, speed: Number($("speed").value) });
       else if (f.kind === "report") window.open(`/files/${f.path}`, "_blank");
       else if (f.kind === "model") sendMessage({ type: "load", model: f.path });

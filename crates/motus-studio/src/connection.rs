@@ -36,7 +36,7 @@ enum Request {
     Say { text: String, #[serde(default = "one")] speed: f64 },
     Undo,
     Reset,
-    Run { experiment: String, #[serde(default = "one")] speed: f64 },
+    Run { experiment: String, text: Option<String>, #[serde(default = "one")] speed: f64 },
     Play { file: String, model: Option<String>, #[serde(default = "one")] speed: f64 },
     Cancel,
     List,
@@ -273,21 +273,14 @@ async fn handle(request: Request, tab: &mut Option<Tab>, workspace: &Workspace, 
             *tab = Some(t);
             result
         }
-        Request::Run { experiment, speed } => {
+        Request::Run { experiment, text, speed } => {
             let path = match workspace.resolve(&experiment) {
                 Ok(p) => p,
                 Err(e) => return send(sink, error(e)).await,
             };
             cancel.reset();
             let (c, (ptx, mut prx)) = (cancel.clone(), mpsc::unbounded_channel());
-            let worker = tokio::task::spawn_blocking(move || -> anyhow::Result<(motus_sim::Outcome, Musculoskeletal)> {
-                let e = motus_sim::Experiment::from_file(&path)?;
-                let model = if e.spec.model.starts_with("builtin:") { e.spec.model.clone() } else { e.dir.join(&e.spec.model).to_string_lossy().into_owned() };
-                let system = motus_io::load_system(&model)?.system;
-                let outcome = e.run(&mut Forward(ptx, Instant::now()), &c)?;
-                outcome.write()?;
-                Ok((outcome, system))
-            });
+            let worker = tokio::task::spawn_blocking(move || run_file(&path, text.as_deref(), &mut Forward(ptx, Instant::now()), &c));
             tokio::pin!(worker);
             let joined = loop {
                 tokio::select! {
@@ -295,18 +288,18 @@ async fn handle(request: Request, tab: &mut Option<Tab>, workspace: &Workspace, 
                     Some(p) = prx.recv() => send(sink, p).await?,
                 }
             };
-            match joined {
-                Ok(Ok((outcome, system))) => {
-                    let channels: Vec<Value> = outcome.database.channels.iter().map(channel_json).collect();
-                    send(sink, json!({"type": "model", "name": system.model.name, "spec": experiment, "shape": shape(&system), "channels": channels, "notes": [], "pose": Poser::new(&system).pose(&system, &system.model.default_q()), "coordinates": system.model.v_names})).await?;
-                    let qs = configurations(&system, &outcome.database);
-                    let finished = stream(sink, inbox, &system, &outcome.database, &qs, 0, speed).await?;
-                    let folder = outcome.output.strip_prefix(workspace.root()).map(|p| p.to_string_lossy().into_owned()).unwrap_or_default();
-                    send(sink, json!({"type": "done", "reply": outcome.summary.join("\n"), "stopped": outcome.stopped.map(|e| e.to_string()), "complete": finished, "results": folder})).await
-                }
-                Ok(Err(e)) => send(sink, error(format!("{e:#}"))).await,
-                Err(e) => send(sink, error(e)).await,
-            }
+            let ran = match joined {
+                Ok(Ok(ran)) => ran,
+                Ok(Err(e)) => return send(sink, error(format!("{e:#}"))).await,
+                Err(e) => return send(sink, error(e)).await,
+            };
+            let channels: Vec<Value> = ran.database.channels.iter().map(channel_json).collect();
+            let qs = configurations(&ran.system, &ran.database);
+            let first = qs.first().cloned().unwrap_or_else(|| ran.system.model.default_q());
+            send(sink, json!({"type": "model", "name": ran.system.model.name, "spec": experiment, "shape": shape(&ran.system), "channels": channels, "notes": [], "pose": Poser::new(&ran.system).pose(&ran.system, &first), "coordinates": ran.system.model.v_names, "arrows": ran.arrows})).await?;
+            let finished = stream(sink, inbox, &ran.system, &ran.database, &qs, 0, speed).await?;
+            let folder = ran.output.strip_prefix(workspace.root()).map(|p| p.to_string_lossy().into_owned()).unwrap_or_default();
+            send(sink, json!({"type": "done", "reply": ran.summary.join("\n"), "stopped": ran.stopped, "complete": finished, "results": folder})).await
         }
         Request::Play { file, model, speed } => {
             let resolved = workspace.resolve(&file).and_then(|p| Ok(motus_io::table::read_table(&p)?));
@@ -369,6 +362,65 @@ fn configurations(system: &Musculoskeletal, db: &StateDatabase) -> Vec<Vec<f64>>
                 q[*k] = if *rotational { c.values[i].to_radians() } else { c.values[i] };
             }
             q
+        })
+        .collect()
+}
+
+/// A finished run of an experiment or a pipeline, as the page plays it.
+struct Ran {
+    system: Musculoskeletal,
+    database: StateDatabase,
+    summary: Vec<String>,
+    stopped: Option<String>,
+    output: std::path::PathBuf,
+    arrows: Vec<Value>,
+}
+
+/// Runs the experiment or pipeline file at `path` (with `text` in place of its content when
+/// the page edited it) and writes its results.
+fn run_file(path: &std::path::Path, text: Option<&str>, progress: &mut dyn Progress, cancel: &Cancel) -> anyhow::Result<Ran> {
+    let source = match text {
+        Some(t) => t.to_string(),
+        None => std::fs::read_to_string(path)?,
+    };
+    let dir = path.parent().unwrap_or(std::path::Path::new(".")).to_path_buf();
+    let label = path.display().to_string();
+    let value: toml::Table = toml::from_str(&source).map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
+    if value.contains_key("controller") {
+        let e = motus_sim::Experiment::from_toml(&source, dir.clone(), label)?;
+        let model = if e.spec.model.starts_with("builtin:") { e.spec.model.clone() } else { e.dir.join(&e.spec.model).to_string_lossy().into_owned() };
+        let system = motus_io::load_system(&model)?.system;
+        let outcome = e.run(progress, cancel)?;
+        outcome.write()?;
+        let arrows = force_arrows(&system, &e.spec, &outcome.database);
+        return Ok(Ran { system, summary: outcome.summary, stopped: outcome.stopped.map(|e| e.to_string()), output: outcome.output, database: outcome.database, arrows });
+    }
+    let spec: motus_analysis::pipeline::PipelineSpec = toml::from_str(&source).map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
+    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "pipeline".into());
+    let pipeline = motus_analysis::pipeline::Pipeline { spec, dir, label, name };
+    let outcome = pipeline.run(progress, cancel)?;
+    outcome.write()?;
+    let system = motus_io::load_system(&pipeline.dir.join(&pipeline.spec.model).to_string_lossy())?.system;
+    let motion = match (outcome.table("ik.mot"), &pipeline.spec.motion) {
+        (Some(t), _) => t.clone(),
+        (None, Some(m)) => motus_io::table::read_table(&pipeline.dir.join(m))?,
+        (None, None) => anyhow::bail!("{}: the pipeline made no motion to play", pipeline.label),
+    };
+    let database = motion_database(&system, &motion);
+    Ok(Ran { system, database, summary: outcome.summary, stopped: None, output: outcome.results, arrows: vec![] })
+}
+
+/// The experiment's external forces as arrows: the body, the point on it, and the channels
+/// of the applied force (`external_K_fx_N`, ...).
+fn force_arrows(system: &Musculoskeletal, spec: &motus_sim::ExperimentSpec, db: &StateDatabase) -> Vec<Value> {
+    let names: Vec<&str> = db.names().collect();
+    spec.external_forces
+        .iter()
+        .enumerate()
+        .filter_map(|(k, f)| {
+            let body = system.model.body_id(&f.body)?;
+            let channels: Vec<usize> = ["fx", "fy", "fz"].iter().map(|a| names.iter().position(|n| *n == format!("external_{k}_{a}_N"))).collect::<Option<_>>()?;
+            Some(json!({"body": body, "point": f.point, "channels": channels}))
         })
         .collect()
 }
