@@ -101,6 +101,22 @@ test("an experiment opened from the workspace, edited and run, with force arrows
   await page.close();
 });
 
+test("a pipeline plays with its ground reactions, and a marker file plays as measured points", async () => {
+  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  await page.goto(url);
+  await page.waitForFunction(() => window.motusStudio?.shape?.bodies?.length > 0, null, { timeout: 20000 });
+  await page.evaluate(() => window.motusStudio.send({ type: "run", experiment: "examples/pipelines/gait10dof_walk.toml", speed: 0 }));
+  await page.waitForFunction(() => window.motusStudio.done > 0, null, { timeout: 60000 });
+  const loads = await page.evaluate(() => Math.max(...window.motusStudio.frames.map((f) => (f.loads || []).filter((l) => Math.hypot(l[3], l[4], l[5]) > 100).length)));
+  assert.ok(loads >= 1, "the force plates' reactions are drawn");
+  await page.evaluate(() => window.motusStudio.send({ type: "play", file: "tests/data/opensim/gait10dof_walk.trc", speed: 0 }));
+  await page.waitForFunction(() => window.motusStudio.done > 1, null, { timeout: 60000 });
+  const m = await page.evaluate(() => window.motusStudio.measuredCount);
+  assert.ok(m > 10, `measured markers: ${m}`);
+  await page.screenshot({ path: `${output}/walk_markers.png` });
+  await page.close();
+});
+
 test("a result file plays in 3D and the page reports its rendering rate", async () => {
   const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
   await page.goto(url);

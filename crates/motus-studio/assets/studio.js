@@ -27,7 +27,8 @@ const boneMaterial = new THREE.MeshStandardMaterial({ color: 0xd9c7a7, roughness
 const linkMaterial = new THREE.MeshStandardMaterial({ color: 0x9aa4b2 });
 const markerMaterial = new THREE.MeshStandardMaterial({ color: 0x1f77b4 });
 const comMaterial = new THREE.MeshStandardMaterial({ color: 0xd62728 });
-let bodies = [], markers = [], muscles = [], frames = [], arrows = [], com = null, trail = null, trailPoints = [];
+let bodies = [], markers = [], muscles = [], frames = [], arrows = [], loadArrows = [], measured = [], com = null, trail = null, trailPoints = [];
+const measuredMaterial = new THREE.MeshStandardMaterial({ color: 0x2ca02c });
 
 function resize() {
   const w = view.clientWidth, h = Math.max(view.clientHeight, 200);
@@ -95,17 +96,23 @@ function build(shape, pose, arrowSpecs) {
     return { spec: a, arrow };
   });
   state.arrowCount = arrows.length;
+  loadArrows = [];
+  measured = [];
   com = new THREE.Mesh(new THREE.SphereGeometry(0.02, 12, 8), comMaterial);
   world.add(com);
   trailPoints = [];
   trail = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0x2ca02c }));
   world.add(trail);
   applyPose(pose);
-  const box = new THREE.Box3().setFromObject(world);
+  fitCamera(new THREE.Box3().setFromObject(world));
   world.add(new THREE.GridHelper(2, 20, 0xbbbbbb, 0xdddddd).rotateX(up.z > 0.5 ? Math.PI / 2 : 0));
+  state.fitMeasured = true;
+}
+
+function fitCamera(box) {
   const centre = box.getCenter(new THREE.Vector3());
   const size = Math.max(box.getSize(new THREE.Vector3()).length(), 0.3);
-  const side = up.z > 0.5 ? new THREE.Vector3(1.2, -1.2, 0.4) : new THREE.Vector3(1.2, 0.4, 1.2);
+  const side = camera.up.z > 0.5 ? new THREE.Vector3(1.2, -1.2, 0.4) : new THREE.Vector3(1.2, 0.4, 1.2);
   camera.position.copy(centre.clone().add(side.multiplyScalar(0.9 * size)));
   controls.target.copy(centre);
   controls.update();
@@ -114,6 +121,46 @@ function build(shape, pose, arrowSpecs) {
 function activationOf(name, values) {
   const k = state.channels.findIndex((c) => c.name === `${name}_activation`);
   return k >= 0 && values ? values[k] : null;
+}
+
+/// Ground reactions and other external loads (point and force in the lab, 1 m per 1000 N)
+/// and measured markers, as a frame brings them.
+function applyExtras(frame) {
+  const loads = frame.loads || [];
+  while (loadArrows.length < loads.length) {
+    const a = new THREE.ArrowHelper(new THREE.Vector3(0, 1, 0), new THREE.Vector3(), 0.1, 0x9467bd);
+    world.add(a);
+    loadArrows.push(a);
+  }
+  loadArrows.forEach((a, i) => {
+    const l = loads[i];
+    const f = l ? new THREE.Vector3(l[3], l[4], l[5]) : new THREE.Vector3();
+    a.visible = f.length() > 5;
+    if (a.visible) {
+      a.position.set(l[0], l[1], l[2]);
+      a.setDirection(f.clone().normalize());
+      a.setLength(f.length() / 1000, 0.04, 0.02);
+    }
+  });
+  state.loadCount = loads.filter((l) => Math.hypot(l[3], l[4], l[5]) > 5).length;
+  const points = frame.measured || [];
+  while (measured.length < points.length) {
+    const m = new THREE.Mesh(new THREE.SphereGeometry(0.01, 6, 4), measuredMaterial);
+    world.add(m);
+    measured.push(m);
+  }
+  measured.forEach((m, i) => {
+    const p = points[i];
+    m.visible = !!p && p.every(Number.isFinite);
+    if (m.visible) m.position.set(p[0], p[1], p[2]);
+  });
+  state.measuredCount = points.length;
+  if (state.fitMeasured && measured.some((m) => m.visible)) {
+    state.fitMeasured = false;
+    const box = new THREE.Box3();
+    measured.filter((m) => m.visible).forEach((m) => box.expandByPoint(m.position));
+    fitCamera(box);
+  }
 }
 
 function applyPose(pose, values) {
@@ -184,6 +231,7 @@ function show(i) {
   const f = state.frames[i];
   if (!f) return;
   applyPose(f.pose, f.values);
+  applyExtras(f);
   $("scrub").value = i;
   $("time").textContent = `t = ${f.t.toFixed(3)} s`;
 }

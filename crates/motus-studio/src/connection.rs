@@ -124,7 +124,15 @@ async fn send(sink: &mut Sink, v: Value) -> Result<(), axum::Error> {
 /// Streams the instants `from..` of `db` (configurations `qs`) as frames, at least
 /// [`FRAME_RATE`] per second of model time, paced at `speed` times real time (0: as fast as
 /// the socket takes them); a `cancel` from the page stops it. Returns whether it ran to the end.
-async fn stream(sink: &mut Sink, inbox: &mut Inbox, system: &Musculoskeletal, db: &StateDatabase, qs: &[Vec<f64>], from: usize, speed: f64) -> Result<bool, axum::Error> {
+/// What a frame shows besides the model: ground reactions and other external loads (point
+/// and force in the lab frame, per instant) and measured markers (per instant).
+#[derive(Default)]
+struct Extras {
+    loads: Vec<Vec<[f64; 6]>>,
+    measured: Vec<Vec<[f64; 3]>>,
+}
+
+async fn stream(sink: &mut Sink, inbox: &mut Inbox, system: &Musculoskeletal, db: &StateDatabase, qs: &[Vec<f64>], from: usize, speed: f64, extras: &Extras) -> Result<bool, axum::Error> {
     let mut poser = Poser::new(system);
     let mut next_t = f64::NEG_INFINITY;
     let start = Instant::now();
@@ -153,7 +161,14 @@ async fn stream(sink: &mut Sink, inbox: &mut Inbox, system: &Musculoskeletal, db
         }
         let values: Vec<f64> = db.channels.iter().map(|c| c.values[k]).collect();
         let pose = poser.pose(system, &qs[k]);
-        send(sink, json!({"type": "frame", "t": t, "pose": pose, "values": values})).await?;
+        let mut frame = json!({"type": "frame", "t": t, "pose": pose, "values": values});
+        if let Some(l) = extras.loads.get(k) {
+            frame["loads"] = json!(l);
+        }
+        if let Some(m) = extras.measured.get(k) {
+            frame["measured"] = json!(m);
+        }
+        send(sink, frame).await?;
     }
     Ok(true)
 }
@@ -266,7 +281,7 @@ async fn handle(request: Request, tab: &mut Option<Tab>, workspace: &Workspace, 
                     send(sink, json!({"type": "plan", "text": text, "steps": steps, "answers": reply.answers})).await?;
                     let db = t.session.database();
                     let from = from.saturating_sub(1).min(db.len());
-                    let finished = stream(sink, inbox, &t.system, &db, &t.session.record.q, from, speed).await?;
+                    let finished = stream(sink, inbox, &t.system, &db, &t.session.record.q, from, speed, &Extras::default()).await?;
                     send(sink, json!({"type": "done", "reply": reply.text(), "stopped": reply.stopped, "complete": finished, "state": t.session.state_text()})).await
                 }
             };
@@ -297,7 +312,7 @@ async fn handle(request: Request, tab: &mut Option<Tab>, workspace: &Workspace, 
             let qs = configurations(&ran.system, &ran.database);
             let first = qs.first().cloned().unwrap_or_else(|| ran.system.model.default_q());
             send(sink, json!({"type": "model", "name": ran.system.model.name, "spec": experiment, "shape": shape(&ran.system), "channels": channels, "notes": [], "pose": Poser::new(&ran.system).pose(&ran.system, &first), "coordinates": ran.system.model.v_names, "arrows": ran.arrows})).await?;
-            let finished = stream(sink, inbox, &ran.system, &ran.database, &qs, 0, speed).await?;
+            let finished = stream(sink, inbox, &ran.system, &ran.database, &qs, 0, speed, &ran.extras).await?;
             let folder = ran.output.strip_prefix(workspace.root()).map(|p| p.to_string_lossy().into_owned()).unwrap_or_default();
             send(sink, json!({"type": "done", "reply": ran.summary.join("\n"), "stopped": ran.stopped, "complete": finished, "results": folder})).await
         }
@@ -317,13 +332,21 @@ async fn handle(request: Request, tab: &mut Option<Tab>, workspace: &Workspace, 
                     None => return send(sink, error("load a model first, or name one to play the file on")).await,
                 },
             };
-            let db = motion_database(&system, &table);
-            if db.channels.is_empty() {
-                return send(sink, error(format!("{file}: no column names a coordinate of '{}'", system.model.name))).await;
+            let mut extras = Extras::default();
+            let db = if table.markers().is_empty() {
+                motion_database(&system, &table)
+            } else {
+                let names: Vec<String> = table.markers().iter().map(|s| s.to_string()).collect();
+                let columns: Vec<[usize; 3]> = names.iter().filter_map(|n| Some([table.column(&format!("{n}.x"))?, table.column(&format!("{n}.y"))?, table.column(&format!("{n}.z"))?])).collect();
+                extras.measured = (0..table.nrows()).map(|r| columns.iter().map(|c| [table.row(r)[c[0]], table.row(r)[c[1]], table.row(r)[c[2]]]).collect()).collect();
+                StateDatabase { time: table.time.clone(), channels: vec![] }
+            };
+            if db.channels.is_empty() && extras.measured.is_empty() {
+                return send(sink, error(format!("{file}: no column names a coordinate of '{}', and no marker columns (NAME.x, NAME.y, NAME.z)", system.model.name))).await;
             }
-            let qs = configurations(&system, &db);
+            let qs = if db.channels.is_empty() { vec![system.model.default_q(); db.len()] } else { configurations(&system, &db) };
             send(sink, json!({"type": "model", "name": system.model.name, "spec": file, "shape": scene, "channels": db.channels.iter().map(channel_json).collect::<Vec<_>>(), "notes": [], "pose": Poser::new(&system).pose(&system, &qs[0]), "coordinates": system.model.v_names})).await?;
-            let finished = stream(sink, inbox, &system, &db, &qs, 0, speed).await?;
+            let finished = stream(sink, inbox, &system, &db, &qs, 0, speed, &extras).await?;
             send(sink, json!({"type": "done", "reply": format!("played {file}"), "stopped": null, "complete": finished})).await
         }
     }
@@ -368,6 +391,7 @@ fn configurations(system: &Musculoskeletal, db: &StateDatabase) -> Vec<Vec<f64>>
 
 /// A finished run of an experiment or a pipeline, as the page plays it.
 struct Ran {
+    extras: Extras,
     system: Musculoskeletal,
     database: StateDatabase,
     summary: Vec<String>,
@@ -393,7 +417,7 @@ fn run_file(path: &std::path::Path, text: Option<&str>, progress: &mut dyn Progr
         let outcome = e.run(progress, cancel)?;
         outcome.write()?;
         let arrows = force_arrows(&system, &e.spec, &outcome.database);
-        return Ok(Ran { system, summary: outcome.summary, stopped: outcome.stopped.map(|e| e.to_string()), output: outcome.output, database: outcome.database, arrows });
+        return Ok(Ran { extras: Extras::default(), system, summary: outcome.summary, stopped: outcome.stopped.map(|e| e.to_string()), output: outcome.output, database: outcome.database, arrows });
     }
     let spec: motus_analysis::pipeline::PipelineSpec = toml::from_str(&source).map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "pipeline".into());
@@ -407,7 +431,30 @@ fn run_file(path: &std::path::Path, text: Option<&str>, progress: &mut dyn Progr
         (None, None) => anyhow::bail!("{}: the pipeline made no motion to play", pipeline.label),
     };
     let database = motion_database(&system, &motion);
-    Ok(Ran { system, database, summary: outcome.summary, stopped: None, output: outcome.results, arrows: vec![] })
+    let mut extras = Extras::default();
+    if let Some(file) = pipeline.spec.id.as_ref().and_then(|id| id.external_loads.as_ref()) {
+        let loads = motus_analysis::tools::inputs::external_loads(&system.model, &pipeline.dir.join(file))?;
+        let qs = configurations(&system, &database);
+        let mut data = motus_core::Data::new(&system.model);
+        extras.loads = database
+            .time
+            .iter()
+            .zip(&qs)
+            .map(|(&t, q)| {
+                motus_core::forward_kinematics_position(&system.model, &mut data, q);
+                loads
+                    .iter()
+                    .map(|l| {
+                        let load = l.at(t);
+                        let force = load.force_frame.map_or(load.force, |b| data.world_from_body[b].rotation * load.force);
+                        let point = load.point_frame.map_or(load.point, |b| data.world_from_body[b].transform_point(&load.point));
+                        [point.x, point.y, point.z, force.x, force.y, force.z]
+                    })
+                    .collect()
+            })
+            .collect();
+    }
+    Ok(Ran { extras, system, database, summary: outcome.summary, stopped: None, output: outcome.results, arrows: vec![] })
 }
 
 /// The experiment's external forces as arrows: the body, the point on it, and the channels
