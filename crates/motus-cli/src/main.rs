@@ -15,6 +15,7 @@ mod say;
 mod simulate;
 mod so;
 mod studio;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -53,6 +54,8 @@ enum Command {
     C3d(c3d::C3dArgs),
     /// Run a whole pipeline (IK, ID, SO, JR, EMG comparison) described in a TOML file.
     Analyze(analyze::AnalyzeArgs),
+    /// Run one experiment over a grid or random design of parameters, in parallel; results as CSV and SQLite.
+    Sweep(sweep::SweepArgs),
     /// The interactive platform in a browser: 3D view, order box, live plots, runs and results.
     Studio(studio::StudioArgs),
     /// Write one self-contained HTML report of a results folder (run, say, analyze, compamm).
@@ -93,6 +96,7 @@ fn main() -> ExitCode {
         Command::Say(args) => say::run(args),
         Command::Report(args) => report::run(args),
         Command::Studio(args) => studio::run(args),
+        Command::Sweep(args) => sweep::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

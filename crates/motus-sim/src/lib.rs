@@ -27,6 +27,8 @@ pub mod report;
 pub mod session;
 mod six_muscle_arm;
 pub mod spec;
+pub mod sweep;
+mod sweep_db;
 
 pub use database::{Channel, Group, StateDatabase};
 pub use experiment::{Experiment, Outcome};

@@ -1,0 +1,42 @@
+//! `motus sweep SWEEP.toml`: one experiment over a design of parameters, in parallel
+//! (`motus_sim::sweep`).
+
+use crate::progress::{cancel_on_interrupt, Bar};
+use anyhow::Result;
+use clap::Args;
+use motus_sim::sweep::Sweep;
+use std::path::PathBuf;
+
+/// Arguments of `motus sweep`.
+#[derive(Args, Debug)]
+#[command(after_long_help = "EXAMPLE:\n  motus sweep examples/sweeps/reach_gains.toml\n\n\
+SWEEP (TOML; paths relative to the file):\n  base = \"experiment.toml\"      output = \"results/sweep\"\n  [design]  kind = \"grid\"   (or kind = \"random\"  runs = 50  seed = 1)\n  [[parameter]]  name = \"controller.omega\"  values = [4, 8, 12]     (random: range = [4, 12])\n  [[metric]]     name = \"elbow_final_deg\"  channel = \"elbow_flexion\"  statistic = \"final\"   (final, max, min, mean, rms)\n\n\
+OUTPUT (output): run_0000/ ... (each run's results), runs.csv and sweep.sqlite (tables runs,\n  parameters, metrics). Run again to resume: runs already done with the same parameters are kept.\n  A failed run is recorded with its error; the others go on. Results do not depend on --threads.")]
+pub struct SweepArgs {
+    /// The sweep file.
+    sweep: PathBuf,
+    /// Threads (0: every core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+}
+
+/// Runs `motus sweep`.
+pub fn run(args: SweepArgs) -> Result<()> {
+    let sweep = Sweep::from_file(&args.sweep)?;
+    let outcome = sweep.run(args.threads, &mut Bar::default(), &cancel_on_interrupt())?;
+    let failed = outcome.runs.iter().filter(|r| r.status == "failed").count();
+    println!(
+        "{}: {} runs of {} ({} computed now, {} done before), {failed} failed; results in {}",
+        args.sweep.display(),
+        outcome.runs.len(),
+        sweep.design()?.len(),
+        outcome.computed,
+        outcome.resumed,
+        outcome.output.display()
+    );
+    for r in outcome.runs.iter().filter(|r| r.status == "failed") {
+        println!("  run {}: {}", r.run, r.error.as_deref().unwrap_or(""));
+    }
+    println!("wrote in {}: runs.csv, sweep.sqlite and one folder per run", outcome.output.display());
+    Ok(())
+}
