@@ -279,6 +279,67 @@ impl Sweep {
         Ok(SweepOutcome { runs, computed, resumed, output: out })
     }
 
+    /// Runs run `k` of the design alone (one task of a cluster array job) and leaves its
+    /// record in `run_K/record.json` for [`Sweep::collect`].
+    pub fn run_task(&self, k: usize) -> Result<RunRecord> {
+        let design = self.design()?;
+        let values = design.get(k).ok_or_else(|| anyhow!("task {k}: the design has runs 0 to {}", design.len() - 1))?;
+        let record = self.run_one(k, values);
+        let folder = self.output().join(format!("run_{k:04}"));
+        std::fs::create_dir_all(&folder).with_context(|| format!("creating {}", folder.display()))?;
+        motus_io::atomic::write_atomic(&folder.join("record.json"), record.to_json().to_string().as_bytes())?;
+        Ok(record)
+    }
+
+    /// Gathers the records the tasks left into `runs.csv` and `sweep.sqlite`; runs without a
+    /// record are reported missing.
+    pub fn collect(&self) -> Result<(SweepOutcome, Vec<usize>)> {
+        let design = self.design()?;
+        let out = self.output();
+        let mut db = crate::sweep_db::SweepDb::open(&out.join("sweep.sqlite"))?;
+        let (mut runs, mut missing) = (vec![], vec![]);
+        for (k, values) in design.iter().enumerate() {
+            let path = out.join(format!("run_{k:04}/record.json"));
+            match std::fs::read_to_string(&path).ok().and_then(|t| RunRecord::from_json(&t)) {
+                Some(r) if r.run == k && r.parameters == *values => {
+                    db.record(&r, &self.parameter_names(), &self.metric_names())?;
+                    runs.push(r);
+                }
+                _ => missing.push(k),
+            }
+        }
+        motus_io::atomic::write_atomic(&out.join("runs.csv"), self.csv(&runs).as_bytes())?;
+        Ok((SweepOutcome { computed: 0, resumed: runs.len(), runs, output: out }, missing))
+    }
+
+    /// Writes a Slurm array job into `dir`: `sweep.sbatch`, whose task `SLURM_ARRAY_TASK_ID`
+    /// runs one run of the design with `motus` (the binary at `motus`), and says how to
+    /// collect; returns the script's path.
+    pub fn emit_slurm(&self, sweep_file: &Path, motus: &Path, dir: &Path) -> Result<PathBuf> {
+        let n = self.design()?.len();
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let sweep = sweep_file.canonicalize().with_context(|| format!("{}", sweep_file.display()))?;
+        let script = format!(
+            r#"#!/bin/bash
+# A Slurm array job of {n} runs of {sweep}, one per task; each task writes its run folder
+# and record. When all are done: motus sweep {sweep} --collect
+#SBATCH --job-name=motus-sweep
+#SBATCH --array=0-{last}
+#SBATCH --cpus-per-task=1
+#SBATCH --output={logs}/task_%a.log
+set -euo pipefail
+exec "{motus}" sweep "{sweep}" --task "${{SLURM_ARRAY_TASK_ID:?set by Slurm, or by hand to run one task}}"
+"#,
+            last = n - 1,
+            sweep = sweep.display(),
+            motus = motus.display(),
+            logs = dir.display()
+        );
+        let path = dir.join("sweep.sbatch");
+        motus_io::atomic::write_atomic(&path, script.as_bytes())?;
+        Ok(path)
+    }
+
     /// The results table: run, status, parameters, metrics, error.
     pub fn csv(&self, runs: &[RunRecord]) -> String {
         let mut head = vec!["run".to_string(), "status".into()];

@@ -21,6 +21,21 @@ pub struct RunRecord {
     pub metrics: Vec<f64>,
 }
 
+impl RunRecord {
+    /// As JSON (the record a cluster task leaves); NaN metrics as null.
+    pub fn to_json(&self) -> serde_json::Value {
+        let num = |x: &f64| if x.is_finite() { serde_json::json!(x) } else { serde_json::Value::Null };
+        serde_json::json!({"run": self.run, "parameters": self.parameters.iter().map(num).collect::<Vec<_>>(), "status": self.status, "error": self.error, "metrics": self.metrics.iter().map(num).collect::<Vec<_>>()})
+    }
+
+    /// From [`RunRecord::to_json`]'s text.
+    pub fn from_json(text: &str) -> Option<Self> {
+        let v: serde_json::Value = serde_json::from_str(text).ok()?;
+        let nums = |key: &str| -> Option<Vec<f64>> { v[key].as_array().map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect()) };
+        Some(Self { run: v["run"].as_u64()? as usize, parameters: nums("parameters")?, status: v["status"].as_str()?.to_string(), error: v["error"].as_str().map(str::to_string), metrics: nums("metrics")? })
+    }
+}
+
 /// The open database of one sweep.
 pub struct SweepDb {
     conn: Connection,
