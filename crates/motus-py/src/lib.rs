@@ -451,6 +451,73 @@ impl PySession {
     }
 }
 
+fn record_dict<'py>(py: Python<'py>, r: &motus_sim::sweep::RunRecord, sweep: &motus_sim::sweep::Sweep) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("run", r.run)?;
+    d.set_item("status", &r.status)?;
+    d.set_item("error", &r.error)?;
+    let p = PyDict::new(py);
+    for (name, v) in sweep.parameter_names().iter().zip(&r.parameters) {
+        p.set_item(name, v)?;
+    }
+    d.set_item("parameters", p)?;
+    let m = PyDict::new(py);
+    for (name, v) in sweep.metric_names().iter().zip(&r.metrics) {
+        m.set_item(name, v)?;
+    }
+    d.set_item("metrics", m)?;
+    Ok(d)
+}
+
+fn sweep_result<'py>(py: Python<'py>, sweep: &motus_sim::sweep::Sweep, outcome: &motus_sim::sweep::SweepOutcome) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let runs = PyList::empty(py);
+    for r in &outcome.runs {
+        runs.append(record_dict(py, r, sweep)?)?;
+    }
+    d.set_item("runs", runs)?;
+    d.set_item("csv", outcome.output.join("runs.csv").display().to_string())?;
+    d.set_item("sqlite", outcome.output.join("sweep.sqlite").display().to_string())?;
+    Ok(d)
+}
+
+fn open_sweep(path: &str) -> PyResult<motus_sim::sweep::Sweep> {
+    motus_sim::sweep::Sweep::from_file(std::path::Path::new(path)).map_err(|e| PyValueError::new_err(format!("{e:#}")))
+}
+
+/// Runs a sweep file on this machine (`threads` 0: every core), resuming what is done.
+#[pyfunction]
+#[pyo3(signature = (sweep, threads=0))]
+fn sweep_local<'py>(py: Python<'py>, sweep: &str, threads: usize) -> PyResult<Bound<'py, PyDict>> {
+    let s = open_sweep(sweep)?;
+    let outcome = py.allow_threads(|| s.run(threads, &mut Silent, &Cancel::new())).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
+    sweep_result(py, &s, &outcome)
+}
+
+/// The number of runs of a sweep file's design.
+#[pyfunction]
+fn sweep_size(sweep: &str) -> PyResult<usize> {
+    open_sweep(sweep)?.design().map(|d| d.len()).map_err(|e| PyValueError::new_err(format!("{e:#}")))
+}
+
+/// Runs run `k` of a sweep alone (one task of a cluster) and leaves its record.
+#[pyfunction]
+fn sweep_task<'py>(py: Python<'py>, sweep: &str, k: usize) -> PyResult<Bound<'py, PyDict>> {
+    let s = open_sweep(sweep)?;
+    let r = py.allow_threads(|| s.run_task(k)).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
+    record_dict(py, &r, &s)
+}
+
+/// Gathers the records of a sweep's tasks into runs.csv and sweep.sqlite.
+#[pyfunction]
+fn sweep_collect<'py>(py: Python<'py>, sweep: &str) -> PyResult<Bound<'py, PyDict>> {
+    let s = open_sweep(sweep)?;
+    let (outcome, missing) = s.collect().map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
+    let d = sweep_result(py, &s, &outcome)?;
+    d.set_item("missing", missing)?;
+    Ok(d)
+}
+
 /// Motus: virtual experiments on human motion.
 #[pymodule]
 fn motus(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -476,8 +543,18 @@ fn motus(m: &Bound<'_, PyModule>) -> PyResult<()> {
         wrap_pyfunction!(id, m)?,
         wrap_pyfunction!(so, m)?,
         wrap_pyfunction!(jr, m)?,
+        wrap_pyfunction!(sweep_local, m)?,
+        wrap_pyfunction!(sweep_size, m)?,
+        wrap_pyfunction!(sweep_task, m)?,
+        wrap_pyfunction!(sweep_collect, m)?,
     ] {
         m.add_function(f)?;
     }
+    let py = m.py();
+    let code = std::ffi::CString::new(include_str!("sweep.py")).map_err(runtime)?;
+    let sweep = PyModule::from_code(py, &code, c"motus/sweep.py", c"motus.sweep")?;
+    m.setattr("sweep", &sweep)?;
+    m.index()?.append("sweep")?;
+    py.import("sys")?.getattr("modules")?.set_item("motus.sweep", sweep)?;
     Ok(())
 }

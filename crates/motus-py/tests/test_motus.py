@@ -141,3 +141,65 @@ def test_orders_and_a_pipeline():
     activations = result["tables"]["walk_StaticOptimization_activation.sto"]
     assert "soleus_r" in activations.columns and activations.data.shape == (61, len(activations.columns))
     assert np.all((activations["soleus_r"] >= 0) & (activations["soleus_r"] <= 1))
+
+
+def sweep_file(tmp_path, name, runs=20):
+    base = ROOT / "examples/experiments/reach_computed_torque.toml"
+    text = f"""base = "{base}"
+output = "{tmp_path / name}"
+[design]
+kind = "random"
+runs = {runs}
+seed = 3
+[[parameter]]
+name = "controller.omega"
+range = [4, 16]
+[[parameter]]
+name = "duration"
+range = [0.6, 1.0]
+[[metric]]
+name = "elbow_final_deg"
+channel = "elbow_flexion"
+statistic = "final"
+"""
+    path = tmp_path / f"{name}.toml"
+    path.write_text(text)
+    return path
+
+
+def test_a_sweep_on_a_dask_cluster_equals_the_local_one(tmp_path):
+    import motus.sweep
+    from dask.distributed import Client, LocalCluster
+
+    local = motus.sweep.run(sweep_file(tmp_path, "local"), threads=2)
+    assert len(local["runs"]) == 20 and all(r["status"] == "done" for r in local["runs"])
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
+        remote = motus.sweep.run(sweep_file(tmp_path, "dask"), client=client)
+    assert remote["missing"] == []
+    assert [r["metrics"] for r in remote["runs"]] == [r["metrics"] for r in local["runs"]]
+    assert [r["parameters"] for r in remote["runs"]] == [r["parameters"] for r in local["runs"]]
+    assert pathlib.Path(local["csv"]).read_text() == pathlib.Path(remote["csv"]).read_text()
+    import sqlite3
+
+    with sqlite3.connect(remote["sqlite"]) as db:
+        assert db.execute("SELECT COUNT(*) FROM runs WHERE status = 'done'").fetchone()[0] == 20
+    with pytest.raises(ValueError, match="controller.omgea"):
+        bad = tmp_path / "bad.toml"
+        bad.write_text(sweep_file(tmp_path, "x").read_text().replace("controller.omega", "controller.omgea"))
+        motus.sweep.run(bad)
+
+
+def test_long_calls_release_the_gil():
+    import threading
+    import time
+
+    done = threading.Event()
+    thread = threading.Thread(target=lambda: (motus.analyze(str(ROOT / "examples/pipelines/rajagopal_walk_emg.toml")), done.set()))
+    ticks = 0
+    start = time.perf_counter()
+    thread.start()
+    while not done.is_set() and time.perf_counter() - start < 60:
+        ticks += 1
+    thread.join()
+    assert done.is_set()
+    assert ticks > 10000, f"the main thread ran {ticks} loop turns while the analysis ran"
