@@ -29,6 +29,9 @@ pub struct SweepArgs {
     /// Gather the tasks' records into runs.csv and sweep.sqlite.
     #[arg(long)]
     collect: bool,
+    /// Also write report.html (the runs, each metric against each parameter).
+    #[arg(long)]
+    report: bool,
 }
 
 /// Runs `motus sweep`.
@@ -63,6 +66,9 @@ pub fn run(args: SweepArgs) -> Result<()> {
     for r in outcome.runs.iter().filter(|r| r.status == "failed") {
         println!("  run {}: {}", r.run, r.error.as_deref().unwrap_or(""));
     }
-    println!("wrote in {}: runs.csv, sweep.sqlite and one folder per run", outcome.output.display());
+    println!("wrote in {}: runs.csv, sweep.sqlite, summary.txt and one folder per run", outcome.output.display());
+    if args.report {
+        crate::report::write_for(&outcome.output)?;
+    }
     Ok(())
 }

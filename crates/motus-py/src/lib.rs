@@ -239,6 +239,47 @@ fn moment_arms<'py>(py: Python<'py>, model: &PyModel, data: &mut PyData, q: PyRe
     Ok(matrix(py, &out))
 }
 
+/// Muscle lengthening speeds at (q, v) (m/s), one per muscle.
+#[pyfunction]
+fn muscle_speeds<'py>(py: Python<'py>, model: &PyModel, data: &mut PyData, q: PyReadonlyArray1<f64>, v: PyReadonlyArray1<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    check_data(model, data)?;
+    let (q, v) = (vector(&q, model.system.model.nq, "q", model)?, vector(&v, model.system.model.nv, "v", model)?);
+    let arms = data.arms.get_or_insert_with(|| Box::new(MomentArms::new(&model.system)));
+    let mut out = vec![0.0; model.system.muscles.len()];
+    arms.speeds(&model.system, &q, &v, &mut out).map_err(runtime)?;
+    Ok(out.to_pyarray(py))
+}
+
+/// Progress reported to a Python callable `progress(stage, done, total)`, about every
+/// percent, from the thread that runs the work.
+struct PyProgress {
+    callback: Option<Py<PyAny>>,
+    stage: String,
+    total: u64,
+    last: u64,
+}
+
+impl motus_core::Progress for PyProgress {
+    fn stage(&mut self, name: &str, total: u64, _unit: &str) {
+        self.stage = name.to_string();
+        self.total = total;
+        self.last = 0;
+    }
+    fn advance(&mut self, done: u64) {
+        let Some(cb) = &self.callback else { return };
+        if done == self.total || done >= self.last + (self.total / 100).max(1) {
+            self.last = done;
+            Python::with_gil(|py| {
+                let _ = cb.call1(py, (self.stage.as_str(), done, self.total));
+            });
+        }
+    }
+}
+
+fn progress_of(callback: Option<Bound<'_, PyAny>>) -> PyProgress {
+    PyProgress { callback: callback.map(|c| c.unbind()), stage: String::new(), total: 0, last: 0 }
+}
+
 /// A table of results: `time` (s), `columns` (names with units), `data` (rows × columns).
 #[pyclass(name = "Table", module = "motus", frozen)]
 struct PyTable {
@@ -305,13 +346,16 @@ fn tables_of<'py>(py: Python<'py>, files: &[(String, motus_io::results::ResultFi
 
 /// Runs a virtual experiment file and writes its results; returns the state database as a
 /// Table (every channel, units in `units`), the summary and the result tables.
+/// `progress(stage, done, total)` hears how far it is.
 #[pyfunction]
-fn run<'py>(py: Python<'py>, experiment: &str) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (experiment, progress=None))]
+fn run<'py>(py: Python<'py>, experiment: &str, progress: Option<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
     let path = std::path::PathBuf::from(experiment);
+    let mut sink = progress_of(progress);
     let outcome = py
-        .allow_threads(move || -> anyhow::Result<motus_sim::Outcome> {
+        .allow_threads(|| -> anyhow::Result<motus_sim::Outcome> {
             let e = motus_sim::Experiment::from_file(&path)?;
-            let outcome = e.run(&mut Silent, &Cancel::new())?;
+            let outcome = e.run(&mut sink, &Cancel::new())?;
             outcome.write()?;
             Ok(outcome)
         })
@@ -332,14 +376,17 @@ fn run<'py>(py: Python<'py>, experiment: &str) -> PyResult<Bound<'py, PyDict>> {
 }
 
 /// Runs a pipeline file (IK → ID → SO → JR → EMG) and writes its results; returns its tables
-/// by file name, the summary and the stage times.
+/// by file name, the summary and the stage times. `progress(stage, done, total)` hears how
+/// far it is.
 #[pyfunction]
-fn analyze<'py>(py: Python<'py>, pipeline: &str) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (pipeline, progress=None))]
+fn analyze<'py>(py: Python<'py>, pipeline: &str, progress: Option<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
     let path = std::path::PathBuf::from(pipeline);
+    let mut sink = progress_of(progress);
     let outcome = py
-        .allow_threads(move || -> anyhow::Result<motus_analysis::pipeline::PipelineOutcome> {
+        .allow_threads(|| -> anyhow::Result<motus_analysis::pipeline::PipelineOutcome> {
             let p = motus_analysis::pipeline::Pipeline::from_file(&path)?;
-            let outcome = p.run(&mut Silent, &Cancel::new())?;
+            let outcome = p.run(&mut sink, &Cancel::new())?;
             outcome.write()?;
             Ok(outcome)
         })
@@ -537,6 +584,7 @@ fn motus(m: &Bound<'_, PyModule>) -> PyResult<()> {
         wrap_pyfunction!(aba_derivatives, m)?,
         wrap_pyfunction!(muscle_lengths, m)?,
         wrap_pyfunction!(moment_arms, m)?,
+        wrap_pyfunction!(muscle_speeds, m)?,
         wrap_pyfunction!(run, m)?,
         wrap_pyfunction!(analyze, m)?,
         wrap_pyfunction!(ik, m)?,

@@ -70,6 +70,8 @@ def test_muscles_of_an_osim_model():
     e[elbow] = h
     fd = -(motus.muscle_lengths(model, data, q + e) - motus.muscle_lengths(model, data, q - e)) / (2 * h)
     np.testing.assert_allclose(arms[:, elbow], fd, atol=1e-6)
+    v = np.array([0.3, -0.7])
+    np.testing.assert_allclose(motus.muscle_speeds(model, data, q, v), -arms @ v, atol=1e-9)
 
 
 def test_wrong_sizes_and_names_raise():
@@ -125,6 +127,9 @@ def test_an_experiment_returns_the_database_it_writes(tmp_path):
     np.testing.assert_allclose(db["elbow_flexion"], values[:, names.index("elbow_flexion")], rtol=1e-10, atol=1e-10)  # the file prints 10 decimals
     assert result["units"]["elbow_flexion"] == "deg" and result["stopped"] is None
     assert abs(db["elbow_flexion"][-1] - 80.0) < 1e-3
+    heard = []
+    motus.run(str(experiment), progress=lambda stage, done, total: heard.append((stage, done, total)))
+    assert heard and heard[-1] == ("simulation", 1501, 1501) and all(b[1] >= a[1] for a, b in zip(heard, heard[1:]))
     frame = db.to_pandas()
     assert list(frame.columns) == db.columns and len(frame) == len(db)
 

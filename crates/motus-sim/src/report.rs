@@ -24,13 +24,17 @@ pub enum Kind {
     Pipeline,
     /// `motus compamm`: natural-coordinate analysis.
     Compamm,
+    /// `motus sweep`: many runs of one experiment.
+    Sweep,
 }
 
 impl Kind {
     /// Recognizes a results folder by its files.
     pub fn of(dir: &Path) -> Option<Self> {
         let has = |n: &str| dir.join(n).is_file();
-        if has("points.trc") {
+        if has("runs.csv") && has("sweep.sqlite") {
+            Some(Kind::Sweep)
+        } else if has("points.trc") {
             Some(Kind::Compamm)
         } else if has("inverse_dynamics.sto") || has("stage_times.csv") {
             Some(Kind::Pipeline)
@@ -49,6 +53,7 @@ impl Kind {
             Kind::Orders => "Orders in natural language (Multon et al. 1997 §4)",
             Kind::Pipeline => "Gait-lab pipeline: IK, ID, static optimization, joint reactions, EMG",
             Kind::Compamm => "Whole-body analysis in natural coordinates (the COMPAMM paper)",
+            Kind::Sweep => "Sweep: one experiment over a design of parameters",
         }
     }
 }
@@ -175,6 +180,7 @@ pub fn build_report(dir: &Path) -> Result<String> {
         Kind::Experiment | Kind::Orders => experiment_sections(dir, kind, &summary, &mut r),
         Kind::Pipeline => pipeline_sections(dir, &mut r),
         Kind::Compamm => compamm_sections(dir, &mut r),
+        Kind::Sweep => sweep_sections(dir, &mut r),
     }
     let files: Vec<PathBuf> = std::fs::read_dir(dir).map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect()).unwrap_or_default();
     let mut names: Vec<String> = files.iter().filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).filter(|n| n != "report.html").collect();
@@ -317,6 +323,43 @@ fn compamm_sections(dir: &Path, r: &mut Report) {
     let figures: String = ["grf_comparison.svg", "energy.svg", "motor_efforts.svg", "member_lengths.svg"].iter().filter_map(|n| inline_svg(dir, n)).collect();
     if !figures.is_empty() {
         r.section("validation", "Figures of the method (the COMPAMM paper, figures 9 and 16)", &figures);
+    }
+}
+
+/// A sweep: the runs table, and each metric against each parameter.
+fn sweep_sections(dir: &Path, r: &mut Report) {
+    let Ok(csv) = std::fs::read_to_string(dir.join("runs.csv")) else { return };
+    r.section("runs", "Runs", &csv_table(&csv));
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).filter(|row: &Vec<&str>| row.get(1) == Some(&"done")).collect();
+    let numeric = |row: &Vec<&str>, c: usize| row.get(c).and_then(|x| x.parse::<f64>().ok());
+    let error_col = head.len().saturating_sub(1);
+    let parameter_names: Vec<String> = rusqlite::Connection::open(dir.join("sweep.sqlite"))
+        .and_then(|db| db.prepare("SELECT DISTINCT name FROM parameters")?.query_map([], |row| row.get(0))?.collect())
+        .unwrap_or_default();
+    let (params, metrics): (Vec<usize>, Vec<usize>) = (2..error_col).partition(|&c| parameter_names.iter().any(|n| n == head[c]));
+    let mut panels = vec![];
+    for &m in &metrics {
+        for &p in &params {
+            let mut points: Vec<(f64, f64)> = rows.iter().filter_map(|row| Some((numeric(row, p)?, numeric(row, m)?))).collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut means: Vec<(f64, f64, usize)> = vec![];
+            for (x, y) in points {
+                match means.last_mut() {
+                    Some(last) if last.0 == x => {
+                        last.1 += y;
+                        last.2 += 1;
+                    }
+                    _ => means.push((x, y, 1)),
+                }
+            }
+            let curve = means.iter().map(|(x, y, n)| (*x, y / *n as f64)).collect();
+            panels.push(Panel { title: format!("{} against {} (mean over the other parameters)", head[m], head[p]), curves: vec![(head[m].to_string(), "#1f77b4", curve)] });
+        }
+    }
+    if !panels.is_empty() {
+        r.section("metrics", "Metrics against parameters", &format!("<figure>{}</figure>\n", svg("Each metric against each parameter (done runs)", "parameter value", &panels, 3)));
     }
 }
 

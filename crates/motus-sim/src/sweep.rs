@@ -276,6 +276,7 @@ impl Sweep {
         let (progress, _, _) = shared.into_inner().map_err(|_| anyhow!("a run panicked"))?;
         progress.finish();
         motus_io::atomic::write_atomic(&out.join("runs.csv"), self.csv(&runs).as_bytes())?;
+        motus_io::atomic::write_atomic(&out.join("summary.txt"), self.summary(&runs, design.len()).as_bytes())?;
         Ok(SweepOutcome { runs, computed, resumed, output: out })
     }
 
@@ -309,6 +310,7 @@ impl Sweep {
             }
         }
         motus_io::atomic::write_atomic(&out.join("runs.csv"), self.csv(&runs).as_bytes())?;
+        motus_io::atomic::write_atomic(&out.join("summary.txt"), self.summary(&runs, design.len()).as_bytes())?;
         Ok((SweepOutcome { computed: 0, resumed: runs.len(), runs, output: out }, missing))
     }
 
@@ -338,6 +340,22 @@ exec "{motus}" sweep "{sweep}" --task "${{SLURM_ARRAY_TASK_ID:?set by Slurm, or 
         let path = dir.join("sweep.sbatch");
         motus_io::atomic::write_atomic(&path, script.as_bytes())?;
         Ok(path)
+    }
+
+    /// The sweep's summary: the base, the design, and how many runs are done or failed.
+    pub fn summary(&self, runs: &[RunRecord], planned: usize) -> String {
+        let failed = runs.iter().filter(|r| r.status == "failed").count();
+        let design = match &self.spec.design {
+            Design::Grid => "grid".to_string(),
+            Design::Random { runs, seed } => format!("random, {runs} runs, seed {seed}"),
+        };
+        format!(
+            "sweep of {} over {} ({design}): {} of {planned} runs recorded, {failed} failed\nmetrics: {}\n",
+            self.spec.base.display(),
+            self.parameter_names().join(", "),
+            runs.len(),
+            self.metric_names().join(", ")
+        )
     }
 
     /// The results table: run, status, parameters, metrics, error.

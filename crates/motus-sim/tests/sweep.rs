@@ -36,6 +36,8 @@ fn results_do_not_depend_on_the_threads() {
     let count: i64 = conn.query_row("SELECT COUNT(*) FROM metrics WHERE name = 'elbow_final_deg'", [], |r| r.get(0)).expect("query");
     let omega: f64 = conn.query_row("SELECT value FROM parameters WHERE run = 5 AND name = 'controller.omega'", [], |r| r.get(0)).expect("query");
     assert_eq!((count, omega), (6, 12.0));
+    let report = motus_sim::report::build_report(&tmp.path().join("one")).expect("sweep report");
+    assert!(report.contains("<section id=\"runs\">") && report.contains("elbow_final_deg against controller.omega") && report.contains("6 of 6 runs recorded, 0 failed"), "the sweep report");
 }
 
 #[test]
