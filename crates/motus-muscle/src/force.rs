@@ -209,6 +209,18 @@ impl Muscle {
         }
     }
 
+    /// The fiber state at activation `activation`, path length `length` (m) and lengthening
+    /// speed `speed` (m/s): [`rigid_tendon`](Self::rigid_tendon) for a rigid tendon, else
+    /// [`static_equilibrium`](Self::static_equilibrium) (its tendon force is what the
+    /// muscle pulls with).
+    pub fn fiber_state(&self, activation: f64, length: f64, speed: f64) -> Result<FiberState, MuscleError> {
+        if self.rigid_tendon {
+            self.rigid_tendon(activation, length, speed)
+        } else {
+            self.static_equilibrium(activation, length)
+        }
+    }
+
     /// Fiber state and force with a rigid tendon (`lᵀ = lₛᵀ`) at muscle-tendon length
     /// `length` (m) and lengthening speed `speed` (m/s).
     pub fn rigid_tendon(&self, activation: f64, length: f64, speed: f64) -> Result<FiberState, MuscleError> {

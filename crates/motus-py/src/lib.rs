@@ -250,6 +250,21 @@ fn muscle_speeds<'py>(py: Python<'py>, model: &PyModel, data: &mut PyData, q: Py
     Ok(out.to_pyarray(py))
 }
 
+/// Tendon forces at (q, v) and the muscles' activations (N), one per muscle: rigid tendons
+/// at the lengthening speed, elastic tendons at static equilibrium.
+#[pyfunction]
+fn muscle_forces<'py>(py: Python<'py>, model: &PyModel, data: &mut PyData, q: PyReadonlyArray1<f64>, v: PyReadonlyArray1<f64>, activations: PyReadonlyArray1<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    check_data(model, data)?;
+    let n = model.system.muscles.len();
+    let (q, v, a) = (vector(&q, model.system.model.nq, "q", model)?, vector(&v, model.system.model.nv, "v", model)?, vector(&activations, n, "activations", model)?);
+    let arms = data.arms.get_or_insert_with(|| Box::new(MomentArms::new(&model.system)));
+    let (mut lengths, mut speeds) = (vec![0.0; n], vec![0.0; n]);
+    arms.lengths(&model.system, &q, &mut lengths).map_err(runtime)?;
+    arms.speeds(&model.system, &q, &v, &mut speeds).map_err(runtime)?;
+    let forces: Vec<f64> = model.system.muscles.iter().enumerate().map(|(i, m)| m.fiber_state(a[i], lengths[i], speeds[i]).map(|f| f.tendon_force)).collect::<Result<_, _>>().map_err(runtime)?;
+    Ok(forces.to_pyarray(py))
+}
+
 /// Progress reported to a Python callable `progress(stage, done, total)`, about every
 /// percent, from the thread that runs the work.
 struct PyProgress {
@@ -585,6 +600,7 @@ fn motus(m: &Bound<'_, PyModule>) -> PyResult<()> {
         wrap_pyfunction!(muscle_lengths, m)?,
         wrap_pyfunction!(moment_arms, m)?,
         wrap_pyfunction!(muscle_speeds, m)?,
+        wrap_pyfunction!(muscle_forces, m)?,
         wrap_pyfunction!(run, m)?,
         wrap_pyfunction!(analyze, m)?,
         wrap_pyfunction!(ik, m)?,

@@ -72,6 +72,9 @@ def test_muscles_of_an_osim_model():
     np.testing.assert_allclose(arms[:, elbow], fd, atol=1e-6)
     v = np.array([0.3, -0.7])
     np.testing.assert_allclose(motus.muscle_speeds(model, data, q, v), -arms @ v, atol=1e-9)
+    forces = motus.muscle_forces(model, data, q, np.zeros(2), np.full(6, 0.5))
+    weak = motus.muscle_forces(model, data, q, np.zeros(2), np.full(6, 0.1))
+    assert forces.shape == (6,) and np.all(forces > weak) and np.all(weak > 0)
 
 
 def test_wrong_sizes_and_names_raise():

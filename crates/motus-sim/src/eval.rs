@@ -282,11 +282,7 @@ pub fn evaluate(system: &Musculoskeletal, input: &Value) -> Result<Value> {
                     let mut fibers = Vec::with_capacity(system.muscles.len());
                     for (m, muscle) in system.muscles.iter().enumerate() {
                         let a = s.activations[m];
-                        let fiber = if muscle.rigid_tendon {
-                            muscle.rigid_tendon(a, per[m], speeds[m])
-                        } else {
-                            muscle.static_equilibrium(a, per[m])
-                        };
+                        let fiber = muscle.fiber_state(a, per[m], speeds[m]);
                         fibers.push(fiber.with_context(|| format!("states[{k}]"))?);
                     }
                     match quantity.as_str() {

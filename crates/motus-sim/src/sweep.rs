@@ -5,7 +5,7 @@
 //! does not stop the others; results do not depend on the number of threads.
 //!
 //! ```toml
-//! base = "reach_computed_torque.toml"     # the experiment (paths relative to this file)
+//! base = "reach_computed_torque.toml"     # an experiment or a pipeline (paths relative to this file)
 //! output = "results/sweep"                # run_0000/, run_0001/, ..., runs.csv, sweep.sqlite
 //! [design]
 //! kind = "grid"                           # or "random" with runs = 20 and seed = 1
@@ -214,8 +214,12 @@ impl Sweep {
             for (p, v) in self.spec.parameters.iter().zip(values) {
                 set_path(&mut table, &p.name, *v)?;
             }
-            table.insert("output".into(), toml::Value::String(self.output().join(format!("run_{run:04}")).to_string_lossy().into_owned()));
+            let folder = self.output().join(format!("run_{run:04}"));
             let base_dir = self.dir.join(&self.spec.base).parent().map(Path::to_path_buf).unwrap_or_default();
+            if !table.contains_key("controller") {
+                return self.pipeline_run(table, folder, base_dir, run);
+            }
+            table.insert("output".into(), toml::Value::String(folder.to_string_lossy().into_owned()));
             let experiment = Experiment::from_toml(&toml::to_string(&table)?, base_dir, format!("run {run}"))?;
             let outcome = experiment.run(&mut Silent, &Cancel::new())?;
             outcome.write()?;
@@ -278,6 +282,26 @@ impl Sweep {
         motus_io::atomic::write_atomic(&out.join("runs.csv"), self.csv(&runs).as_bytes())?;
         motus_io::atomic::write_atomic(&out.join("summary.txt"), self.summary(&runs, design.len()).as_bytes())?;
         Ok(SweepOutcome { runs, computed, resumed, output: out })
+    }
+
+    /// One run of a pipeline base: its metrics name a result file and a column,
+    /// `channel = "inverse_dynamics.sto:knee_angle_r_moment"`.
+    fn pipeline_run(&self, mut table: toml::Table, folder: PathBuf, dir: PathBuf, run: usize) -> Result<Vec<f64>> {
+        table.insert("results".into(), toml::Value::String(folder.to_string_lossy().into_owned()));
+        let spec: motus_analysis::pipeline::PipelineSpec = toml::from_str(&toml::to_string(&table)?)?;
+        let pipeline = motus_analysis::pipeline::Pipeline { spec, dir, label: format!("run {run}"), name: self.spec.base.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "pipeline".into()) };
+        let outcome = pipeline.run(&mut Silent, &Cancel::new())?;
+        outcome.write()?;
+        self.spec
+            .metrics
+            .iter()
+            .map(|m| {
+                let (file, column) = m.channel.split_once(':').ok_or_else(|| anyhow!("metric '{}': a pipeline's metric names FILE:COLUMN, e.g. inverse_dynamics.sto:knee_angle_r_moment", m.name))?;
+                let t = outcome.table(file).ok_or_else(|| anyhow!("metric '{}': the pipeline wrote no table '{file}'", m.name))?;
+                let c = t.column(column).ok_or_else(|| anyhow!("metric '{}': '{file}' has no column '{column}'", m.name))?;
+                Ok(statistic(&t.column_values(c), &m.statistic))
+            })
+            .collect()
     }
 
     /// Runs run `k` of the design alone (one task of a cluster array job) and leaves its

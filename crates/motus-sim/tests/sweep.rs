@@ -106,3 +106,24 @@ fn bad_designs_are_named() {
     assert_eq!(a, b, "a seeded design is reproducible");
     assert!(a.iter().all(|r| (4.0..=16.0).contains(&r[0])) && a.len() == 5);
 }
+
+#[test]
+fn a_pipeline_can_be_swept() {
+    let tmp = tempfile::tempdir().expect("temp");
+    let base = example_dir().join("pipelines/gait10dof_walk.toml");
+    let text = format!(
+        "base = \"{}\"\noutput = \"{}\"\n[design]\nkind = \"grid\"\n[[parameter]]\nname = \"id.lowpass_hz\"\nvalues = [4, 6]\n[[metric]]\nname = \"knee_peak\"\nchannel = \"inverse_dynamics.sto:knee_angle_r_moment\"\nstatistic = \"max\"\n",
+        base.display(),
+        tmp.path().join("p").display()
+    );
+    std::fs::write(tmp.path().join("p.toml"), text).expect("write");
+    let out = Sweep::from_file(&tmp.path().join("p.toml")).expect("sweep").run(2, &mut Silent, &Cancel::new()).expect("run");
+    assert!(out.runs.iter().all(|r| r.status == "done"), "{:?}", out.runs);
+    let mut p = motus_analysis::pipeline::Pipeline::from_file(&base).expect("pipeline");
+    p.spec.results = tmp.path().join("direct");
+    let direct = p.run(&mut Silent, &Cancel::new()).expect("run");
+    let t = direct.table("inverse_dynamics.sto").expect("table");
+    let peak = t.column_values(t.column("knee_angle_r_moment").expect("column")).into_iter().fold(f64::MIN, f64::max);
+    assert_eq!(out.runs[1].metrics[0], peak, "the 6 Hz run is the pipeline as written");
+    assert_ne!(out.runs[0].metrics[0], peak, "the 4 Hz run filters differently");
+}
