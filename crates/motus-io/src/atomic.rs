@@ -1,5 +1,6 @@
-//! Atomic file writes: data goes to a temporary file in the destination folder, which is
-//! renamed over the destination only once complete, so a failure never leaves a partial file.
+//! Atomic file writes: data goes to a temporary file in the destination folder (created if
+//! missing), which is renamed over the destination only once complete, so a failure never
+//! leaves a partial file.
 
 use crate::IoError;
 use std::io::Write;
@@ -12,6 +13,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
+    if !dir.exists() {
+        std::fs::create_dir_all(dir).map_err(werr)?;
+    }
     let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(werr)?;
     tmp.write_all(bytes).map_err(werr)?;
     tmp.as_file().sync_all().map_err(werr)?;

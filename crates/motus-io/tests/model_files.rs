@@ -41,8 +41,11 @@ fn write_file_is_atomic_and_readable() {
     model_toml::write_file(&models::arm2(), &path).unwrap();
     assert_eq!(load_model(path.to_str().unwrap()).unwrap(), models::arm2());
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left behind");
-    let bad = dir.path().join("missing_dir/arm.toml");
-    assert!(matches!(model_toml::write_file(&models::arm2(), &bad), Err(IoError::Write { .. })));
+    let nested = dir.path().join("missing_dir/arm.toml");
+    model_toml::write_file(&models::arm2(), &nested).unwrap();
+    assert!(nested.exists(), "a missing folder is created");
+    let bad = path.join("under_a_file.toml");
+    assert!(matches!(model_toml::write_file(&models::arm2(), &bad), Err(IoError::Write { .. })), "a folder that cannot be made is an error");
 }
 
 const BASE: &str = r#"name = "bad"
