@@ -46,6 +46,16 @@ fn write_file_is_atomic_and_readable() {
     assert!(nested.exists(), "a missing folder is created");
     let bad = path.join("under_a_file.toml");
     assert!(matches!(model_toml::write_file(&models::arm2(), &bad), Err(IoError::Write { .. })), "a folder that cannot be made is an error");
+    use std::os::unix::fs::PermissionsExt;
+    let mode = |p: &std::path::Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode(&path), 0o644, "a new file gets the usual permissions, not the temporary file's 0600");
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o640)).unwrap();
+    model_toml::write_file(&models::arm2(), &path).unwrap();
+    assert_eq!(mode(&path), 0o640, "a replaced file keeps its permissions");
+    let system = motus_muscle::Musculoskeletal::from_model(models::arm2());
+    let e = model_toml::write_system_file(&system, &dir.path().join("arm.osim")).unwrap_err();
+    assert!(e.to_string().contains("arm.osim") && e.to_string().contains(".toml"), "{e}");
+    assert!(!dir.path().join("arm.osim").exists(), "no TOML written under another extension");
 }
 
 const BASE: &str = r#"name = "bad"
