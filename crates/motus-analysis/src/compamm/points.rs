@@ -15,6 +15,27 @@ use motus_io::table::{read_table, Table};
 use motus_signal::{Band, Filter};
 use nalgebra::Vector3;
 
+/// Marks every marker sample at exactly (0, 0, 0) as missing (NaN); returns the markers
+/// concerned and how many frames each.
+fn lost_markers_to_nan(table: &mut Table, names: &[String]) -> Vec<(String, usize)> {
+    let n = table.ncols();
+    let mut out = vec![];
+    for name in names {
+        let Some(c) = ["x", "y", "z"].iter().map(|a| table.column(&format!("{name}.{a}"))).collect::<Option<Vec<usize>>>() else { continue };
+        let mut count = 0;
+        for r in 0..table.nrows() {
+            if c.iter().all(|&k| table.data[r * n + k] == 0.0) {
+                c.iter().for_each(|&k| table.data[r * n + k] = f64::NAN);
+                count += 1;
+            }
+        }
+        if count > 0 {
+            out.push((name.clone(), count));
+        }
+    }
+    out
+}
+
 /// What the point stage produced.
 pub struct PointStage {
     /// Result files by name.
@@ -59,6 +80,10 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
         bail!("{}: no marker trajectories (NAME.x, NAME.y, NAME.z columns)", args.points.display());
     }
     let mut notes = vec![];
+    let zeroed = lost_markers_to_nan(&mut table, &names);
+    if !zeroed.is_empty() {
+        notes.push(format!("  markers at exactly (0, 0, 0), as many systems write a lost marker, taken as missing: {}", zeroed.iter().map(|(n, k)| format!("{n} ({k} frames)")).collect::<Vec<_>>().join(", ")));
+    }
     if let Some(uniform) = uniform_times(&table.time, table.meta("DataRate").and_then(|r| r.trim().parse::<f64>().ok())) {
         notes.push(format!("  times: the file's times are rounded; frames are taken {:.6} s apart from {} s", uniform[1] - uniform[0], uniform[0]));
         table.time = uniform;

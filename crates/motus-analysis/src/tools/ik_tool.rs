@@ -69,7 +69,8 @@ pub struct IkSolution {
 }
 
 /// Inverse kinematics of every frame of `trial` inside `time_range`, warm-started from the
-/// previous frame.
+/// previous frame. A marker at exactly (0, 0, 0), how many capture systems write a lost
+/// marker, is taken as missing, as OpenSim does.
 pub fn solve_trial(
     system: &Musculoskeletal,
     markers: Vec<MarkerTask>,
@@ -118,6 +119,7 @@ pub fn solve_trial(
         let observed: Vec<Vector3<f64>> = columns
             .iter()
             .map(|c| c.map_or(Vector3::repeat(f64::NAN), |c| Vector3::new(trial.row(r)[c[0]], trial.row(r)[c[1]], trial.row(r)[c[2]])))
+            .map(|p| if p == Vector3::zeros() { Vector3::repeat(f64::NAN) } else { p })
             .collect();
         let before = q.clone();
         let res = ik.solve(system, &mut q, &observed);
