@@ -1,7 +1,7 @@
 //! # motus-analysis
 //!
 //! Motion analysis on a [`motus_muscle::Musculoskeletal`] model: inverse kinematics from
-//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]) and Rusta et al. 2023's six-muscle stage ([`seed002`]), joint reaction loads ([`jr`]), DLT camera calibration and 3-D reconstruction ([`dlt`]), the sandboxed model script of
+//! markers and coordinate tasks ([`ik`]), inverse dynamics with external loads ([`id`]) from filtered, spline-differentiated coordinates ([`trajectory`]), static optimization ([`so`]) and Rusta et al. 2023's six-muscle stage ([`six_muscle_arm`]), joint reaction loads ([`jr`]), DLT camera calibration and 3-D reconstruction ([`dlt`]), the sandboxed model script of
 //! derived points, vectors and rigid elements ([`script`]), consistent positions and velocities
 //! in natural coordinates ([`natural`]).
 
@@ -15,7 +15,7 @@ pub mod jr;
 pub mod natural;
 pub mod pipeline;
 pub mod script;
-pub mod seed002;
+pub mod six_muscle_arm;
 pub mod so;
 pub mod tools;
 pub mod trajectory;
@@ -24,6 +24,6 @@ pub use dlt::{calibrate, reconstruct, Calibration, Camera, DltError, Reconstruct
 pub use id::{ExternalLoad, ExternalLoadTrajectory, InverseDynamics, SampledVector};
 pub use ik::{CoordinateTask, FrameResult, InverseKinematics, MarkerTask};
 pub use jr::{ExpressedIn, JointReactions, Reaction, ReactionError, ReactionRequest};
-pub use seed002::{Seed002Arm, Seed002Frame, Seed002Workspace};
+pub use six_muscle_arm::{SixMuscleArm, SixMuscleFrame, SixMuscleWorkspace};
 pub use so::{allocate, allocate_power, Actuator, ActuatorKind, AllocationError, Allocator, IdealActuator, StaticOptimization, StaticOptimizationFrame, StaticOptimizationOptions};
 pub use trajectory::{CoordinateTrajectories, TrajectoryError};

@@ -93,7 +93,7 @@ fn every_example_experiment_reaches_its_goal() {
     let c = internals.column("constraint_violation").expect("violation channel");
     assert!(internals.column_values(c).iter().all(|v| *v < 1e-6), "the scapula stays on the thorax");
     muscle_driven_reach(d);
-    seed002_stages(d);
+    six_muscle_arm_stages(d);
     let (labels, pid, out) = run("shoulder11_pid.toml", d);
     let at = |name: &str| pid[labels.iter().position(|l| l == name).unwrap()];
     assert!((at("shoulder_abduction") - 60.0).abs() < 1.0, "stable PID at 100 Hz: {pid:?}");
@@ -137,7 +137,7 @@ fn every_example_experiment_reaches_its_goal() {
 /// Rusta et al. 2023's NMPC and muscle stage: tracking within 0.5° RMS, torques within the NMPC's
 /// bounds, the six forces reproducing the torques (T = −W F) to 1e-6 N·m within
 /// [0, σ_max PCSA], and the 15-pair activation correlation matrix.
-fn seed002_stages(d: &Path) {
+fn six_muscle_arm_stages(d: &Path) {
     let (_, _, out) = run("rusta2023_nmpc_muscles.toml", d);
     let summary = std::fs::read_to_string(out.join("summary.txt")).unwrap();
     let rms: Vec<f64> = summary.lines().filter_map(|l| l.split("tracking RMS ").nth(1)).filter_map(|x| x.split(' ').next()?.parse().ok()).collect();

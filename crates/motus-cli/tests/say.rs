@@ -1,4 +1,4 @@
-//! `motus say`: the seed's orders run to the planned angles, queries are answered, the
+//! `motus say`: the orders of Multon et al. 1997 run to the planned angles, queries are answered, the
 //! interactive prompt keeps the state, and errors point at the word.
 
 use std::io::Write;
@@ -9,7 +9,7 @@ fn motus(args: &[&str], dir: &std::path::Path) -> std::process::Output {
 }
 
 #[test]
-fn seed_orders_run_to_their_planned_angles() {
+fn the_papers_orders_run_to_their_planned_angles() {
     let dir = tempfile::tempdir().unwrap();
     let o = motus(&["say", "abduct the arm rapidly, and flex the elbow", "-o", "out"], dir.path());
     let text = String::from_utf8_lossy(&o.stdout);

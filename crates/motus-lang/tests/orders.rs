@@ -19,7 +19,7 @@ fn fuzzy_terms_defuzzify_to_their_centroids() {
 }
 
 #[test]
-fn seed_orders_parse_into_steps() {
+fn orders_of_the_paper_parse_into_steps() {
     let s = parse("abduct the arm rapidly, and flex the elbow").unwrap();
     assert_eq!(s.steps.len(), 1);
     assert_eq!(s.steps[0].len(), 2);

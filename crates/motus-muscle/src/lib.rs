@@ -15,7 +15,7 @@ pub mod millard;
 pub mod muscle;
 pub mod musculoskeletal;
 pub mod path;
-pub mod seed_models;
+pub mod paper_models;
 pub mod sphere;
 pub mod torus;
 pub mod wrap;

@@ -1,6 +1,6 @@
 //! The muscle stage of Rusta et al. 2023 in experiments (`[six_muscle_arm]`): the six-muscle
 //! arm's parameter file, and the forces, activations and activation correlations at every
-//! recorded instant (`motus_analysis::seed002`, eqs. 42-45).
+//! recorded instant (`motus_analysis::six_muscle_arm`, eqs. 42-45).
 
 use crate::muscle_stage::activation_correlation;
 use anyhow::{anyhow, bail, Context, Result};
@@ -13,28 +13,28 @@ use std::path::Path;
 /// The parameter file of the six-muscle arm of Rusta et al. 2023.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Seed002File {
+struct SixMuscleArmFile {
     /// L₁ (m).
     upper_arm_length: f64,
     /// σ_max (N/m²).
     sigma_max: f64,
     #[serde(rename = "AD")]
-    ad: Seed002MuscleFile,
+    ad: SixMuscleFile,
     #[serde(rename = "PD")]
-    pd: Seed002MuscleFile,
+    pd: SixMuscleFile,
     #[serde(rename = "PM")]
-    pm: Seed002MuscleFile,
+    pm: SixMuscleFile,
     #[serde(rename = "LBB")]
-    lbb: Seed002MuscleFile,
+    lbb: SixMuscleFile,
     #[serde(rename = "LOTB")]
-    lotb: Seed002MuscleFile,
+    lotb: SixMuscleFile,
     #[serde(rename = "LATB")]
-    latb: Seed002MuscleFile,
+    latb: SixMuscleFile,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Seed002MuscleFile {
+struct SixMuscleFile {
     /// The two distances of eq. 1 (m).
     attachments: [f64; 2],
     /// PCSA (m²).
@@ -46,11 +46,11 @@ struct Seed002MuscleFile {
 }
 
 /// Reads and checks a six-muscle arm file.
-pub(crate) fn six_muscle_arm(path: &Path) -> Result<motus_analysis::Seed002Arm> {
+pub(crate) fn six_muscle_arm(path: &Path) -> Result<motus_analysis::SixMuscleArm> {
     let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let f: Seed002File = toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let f: SixMuscleArmFile = toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
     let list = [&f.ad, &f.pd, &f.pm, &f.lbb, &f.lotb, &f.latb];
-    for (name, x) in motus_muscle::seed_models::Seed002Geometry::MUSCLES.iter().zip(list) {
+    for (name, x) in motus_muscle::paper_models::SixMuscleGeometry::MUSCLES.iter().zip(list) {
         if !(x.attachments.iter().all(|d| *d > 0.0) && x.pcsa > 0.0 && x.rest_length > 0.0 && x.viscosity >= 0.0) {
             bail!("{}: [{name}]: attachments, pcsa and rest_length must be positive and viscosity non-negative", path.display());
         }
@@ -58,21 +58,21 @@ pub(crate) fn six_muscle_arm(path: &Path) -> Result<motus_analysis::Seed002Arm> 
     if !(f.upper_arm_length > 0.0 && f.sigma_max > 0.0) {
         bail!("{}: upper_arm_length and sigma_max must be positive", path.display());
     }
-    Ok(motus_analysis::Seed002Arm {
-        geometry: motus_muscle::seed_models::Seed002Geometry { attachments: list.map(|x| x.attachments), upper_arm_length: f.upper_arm_length },
-        muscles: list.map(|x| motus_muscle::seed_models::ViscoHill { max_force: f.sigma_max * x.pcsa, rest_length: x.rest_length, viscosity: x.viscosity }),
+    Ok(motus_analysis::SixMuscleArm {
+        geometry: motus_muscle::paper_models::SixMuscleGeometry { attachments: list.map(|x| x.attachments), upper_arm_length: f.upper_arm_length },
+        muscles: list.map(|x| motus_muscle::paper_models::ViscoHill { max_force: f.sigma_max * x.pcsa, rest_length: x.rest_length, viscosity: x.viscosity }),
     })
 }
 
 /// The muscle stage at every recorded instant: `muscles.sto` (lengths, contraction speeds,
 /// forces, activations), the activation correlation matrix (r, p) of Rusta et al. 2023
 /// §3.6.2 in `activation_correlation.csv`, and summary lines.
-pub(crate) fn six_muscle_stage(arm: &motus_analysis::Seed002Arm, rec: &Record) -> Result<(Vec<(String, ResultFile)>, Vec<String>)> {
-    let names = motus_muscle::seed_models::Seed002Geometry::MUSCLES;
+pub(crate) fn six_muscle_stage(arm: &motus_analysis::SixMuscleArm, rec: &Record) -> Result<(Vec<(String, ResultFile)>, Vec<String>)> {
+    let names = motus_muscle::paper_models::SixMuscleGeometry::MUSCLES;
     let labels = names.iter().flat_map(|n| [format!("{n}_length_m"), format!("{n}_speed_m_s"), format!("{n}_force_N"), format!("{n}_activation")]).collect();
     let mut table = Table::new("Motus six-muscle arm stage (Rusta et al. 2023)", labels);
     table.in_degrees = Some(false);
-    let mut work = motus_analysis::Seed002Workspace::default();
+    let mut work = motus_analysis::SixMuscleWorkspace::default();
     let (mut residual, mut peak_force, mut peak_activation) = (0.0f64, [0.0f64; 6], [0.0f64; 6]);
     let mut activations: Vec<Vec<f64>> = (0..6).map(|_| Vec::with_capacity(rec.time.len())).collect();
     for (k, &t) in rec.time.iter().enumerate() {

@@ -1,6 +1,6 @@
-//! The simple muscle models of the seed studies.
+//! The muscle models of the papers Motus follows (Rusta et al. 2023, Roller et al.).
 //!
-//! - [`Seed002Geometry`], Rusta et al. 2023 §2.6.1: the six muscle lengths of the sagittal arm as
+//! - [`SixMuscleGeometry`], Rusta et al. 2023 §2.6.1: the six muscle lengths of the sagittal arm as
 //!   closed-form functions of the shoulder and elbow angles (its eq. 1), `W = ∂l/∂θ` (eq. 4)
 //!   and the joint torques `T = −W F` (eq. 8).
 //! - [`ViscoHill`], Rusta et al. 2023 (wheelchair propulsion, §2.6.2, eqs. 9-12):
@@ -18,14 +18,14 @@
 /// The attachment parameters of Rusta et al. 2023's eq. 1 (m): for each of AD, PD, PM, LBB, LOTB and
 /// LATB the two distances `(x̌₁, x̌₂)` of its table 2, and the upper-arm length `L₁`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Seed002Geometry {
+pub struct SixMuscleGeometry {
     /// `(ǎ₁, ǎ₂)`, `(b̌₁, b̌₂)`, …, `(f̌₁, f̌₂)` in the order AD, PD, PM, LBB, LOTB, LATB.
     pub attachments: [[f64; 2]; 6],
     /// Upper-arm length L₁ (m).
     pub upper_arm_length: f64,
 }
 
-impl Seed002Geometry {
+impl SixMuscleGeometry {
     /// Muscle names in equation order.
     pub const MUSCLES: [&'static str; 6] = ["AD", "PD", "PM", "LBB", "LOTB", "LATB"];
 

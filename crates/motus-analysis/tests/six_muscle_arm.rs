@@ -1,20 +1,20 @@
 //! Rusta et al. 2023's muscle stage (eqs. 42-45) on an illustrative six-muscle arm (attachment
-//! distances and PCSAs of plausible size, not the seed's table 2, which its text does not
+//! distances and PCSAs of plausible size, not the paper's table 2, which its text does not
 //! give): the forces reproduce the torques, `T = −W F`, to 1e-6 N·m and stay within
 //! `[0, σ_max PCSA]`; they satisfy the QP's optimality conditions, derived here independently
 //! of the solver (`f = clip(Aᵀy)` with one multiplier pair `y` for every instant, `A = −W`);
 //! the activations give back the forces through the Hill law; torques beyond the muscles'
 //! capacity are reported as infeasible.
 
-use motus_analysis::{AllocationError, Seed002Arm, Seed002Workspace};
-use motus_muscle::seed_models::{Seed002Geometry, ViscoHill};
+use motus_analysis::{AllocationError, SixMuscleArm, SixMuscleWorkspace};
+use motus_muscle::paper_models::{SixMuscleGeometry, ViscoHill};
 
-fn arm() -> Seed002Arm {
+fn arm() -> SixMuscleArm {
     let sigma_max = 0.3e6; // N/m²
     let pcsa = [8.2e-4, 6.0e-4, 1.4e-3, 4.6e-4, 7.0e-4, 8.0e-4]; // m²
     let rest = [0.12, 0.13, 0.16, 0.30, 0.28, 0.20];
-    Seed002Arm {
-        geometry: Seed002Geometry { attachments: [[0.04, 0.12], [0.05, 0.11], [0.06, 0.10], [0.03, 0.04], [0.03, 0.025], [0.15, 0.03]], upper_arm_length: 0.31 },
+    SixMuscleArm {
+        geometry: SixMuscleGeometry { attachments: [[0.04, 0.12], [0.05, 0.11], [0.06, 0.10], [0.03, 0.04], [0.03, 0.025], [0.15, 0.03]], upper_arm_length: 0.31 },
         muscles: std::array::from_fn(|i| ViscoHill { max_force: sigma_max * pcsa[i], rest_length: rest[i], viscosity: 20.0 }),
     }
 }
@@ -22,7 +22,7 @@ fn arm() -> Seed002Arm {
 #[test]
 fn forces_reproduce_the_torques_optimally_within_bounds() {
     let arm = arm();
-    let mut work = Seed002Workspace::default();
+    let mut work = SixMuscleWorkspace::default();
     let mut worst = (0.0f64, 0.0f64, 0.0f64);
     for k in 0..40 {
         let s = k as f64 / 40.0 * std::f64::consts::TAU;
@@ -71,6 +71,6 @@ fn forces_reproduce_the_torques_optimally_within_bounds() {
 #[test]
 fn torques_beyond_the_muscles_are_infeasible() {
     let arm = arm();
-    let err = arm.solve(&mut Seed002Workspace::default(), [0.0, 1.0], [0.0, 0.0], [500.0, 0.0]).unwrap_err();
+    let err = arm.solve(&mut SixMuscleWorkspace::default(), [0.0, 1.0], [0.0, 0.0], [500.0, 0.0]).unwrap_err();
     assert!(matches!(err, AllocationError::Infeasible(_)), "{err:?}");
 }

@@ -6,21 +6,21 @@
 //! `vᵢ = −Σⱼ Wⱼᵢ θ̇ⱼ`: `α = (f + p c₀ v) / (p (1 − c v) f₀)`, with `f₀ = σ_max PCSA`.
 
 use crate::so::{Actuator, AllocationError, Allocator};
-use motus_muscle::seed_models::{Seed002Geometry, ViscoHill};
+use motus_muscle::paper_models::{SixMuscleGeometry, ViscoHill};
 
 /// The six-muscle arm of Rusta et al. 2023: the attachments of eq. 1 and one Hill law per muscle
 /// (AD, PD, PM, LBB, LOTB, LATB), each with `max_force = σ_max · PCSA`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Seed002Arm {
+pub struct SixMuscleArm {
     /// Attachments and upper-arm length (eq. 1).
-    pub geometry: Seed002Geometry,
-    /// Hill laws in the order of [`Seed002Geometry::MUSCLES`].
+    pub geometry: SixMuscleGeometry,
+    /// Hill laws in the order of [`SixMuscleGeometry::MUSCLES`].
     pub muscles: [ViscoHill; 6],
 }
 
 /// One solved instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Seed002Frame {
+pub struct SixMuscleFrame {
     /// Muscle forces `f` (N).
     pub forces: [f64; 6],
     /// Activations `α`, clamped to `[0, 1]`.
@@ -31,17 +31,17 @@ pub struct Seed002Frame {
     pub residual: f64,
 }
 
-/// The reusable workspace of [`Seed002Arm::solve`]: the QP solver and its six columns.
+/// The reusable workspace of [`SixMuscleArm::solve`]: the QP solver and its six columns.
 #[derive(Debug, Default)]
-pub struct Seed002Workspace {
+pub struct SixMuscleWorkspace {
     allocator: Allocator,
     columns: Vec<Actuator>,
 }
 
-impl Seed002Arm {
+impl SixMuscleArm {
     /// Muscle forces and activations at angles `theta`, angular speeds `theta_dot` (rad,
     /// rad/s) for the joint torques `torque` (N·m), in `work`.
-    pub fn solve(&self, work: &mut Seed002Workspace, theta: [f64; 2], theta_dot: [f64; 2], torque: [f64; 2]) -> Result<Seed002Frame, AllocationError> {
+    pub fn solve(&self, work: &mut SixMuscleWorkspace, theta: [f64; 2], theta_dot: [f64; 2], torque: [f64; 2]) -> Result<SixMuscleFrame, AllocationError> {
         let w = self.geometry.w(theta);
         work.columns.resize_with(6, || Actuator { column: vec![0.0; 2], weight: 1.0, bounds: [0.0, 0.0] });
         for (i, a) in work.columns.iter_mut().enumerate() {
@@ -49,7 +49,7 @@ impl Seed002Arm {
             a.bounds = [0.0, self.muscles[i].max_force];
         }
         let solution = work.allocator.solve(&work.columns, &torque)?;
-        let mut frame = Seed002Frame { forces: [0.0; 6], activations: [0.0; 6], speeds: [0.0; 6], residual: 0.0 };
+        let mut frame = SixMuscleFrame { forces: [0.0; 6], activations: [0.0; 6], speeds: [0.0; 6], residual: 0.0 };
         for i in 0..6 {
             let (f, hill) = (solution[i].clamp(0.0, self.muscles[i].max_force), &self.muscles[i]);
             let v = -(w[0][i] * theta_dot[0] + w[1][i] * theta_dot[1]);

@@ -1,9 +1,9 @@
 //! The seed Hill laws: anchor points and limits that follow from their equations.
 
-use motus_muscle::seed_models::{PathHill, ViscoHill};
+use motus_muscle::paper_models::{PathHill, ViscoHill};
 
 #[test]
-fn seed002_law_reduces_to_its_limits() {
+fn rusta2023_law_reduces_to_its_limits() {
     let m = ViscoHill { max_force: 1000.0, rest_length: 0.2, viscosity: 50.0 };
     assert_eq!(m.force(0.4, 0.0), 400.0, "isometric: α f₀");
     assert_eq!(m.p(0.0), 1.0);
@@ -22,7 +22,7 @@ fn seed002_law_reduces_to_its_limits() {
 }
 
 #[test]
-fn seed004_law_has_its_plotted_shape() {
+fn roller_law_has_its_plotted_shape() {
     let m = PathHill { max_force: 500.0, optimal_length: 0.3, minimum_length: 0.2, max_velocity: -1.5, stiffness: 2000.0 };
     assert_eq!(m.force_length(0.3), 1.0);
     assert_eq!(m.force_length(0.2), 0.0);
@@ -41,11 +41,11 @@ fn seed004_law_has_its_plotted_shape() {
 }
 
 #[test]
-fn seed002_geometry_derivatives_and_torques() {
-    use motus_muscle::seed_models::Seed002Geometry;
-    // Illustrative attachment distances (m), not the seed's table 2: the test checks the
+fn six_muscle_geometry_derivatives_and_torques() {
+    use motus_muscle::paper_models::SixMuscleGeometry;
+    // Illustrative attachment distances (m), not the paper's table 2: the test checks the
     // equations, not the anatomy.
-    let g = Seed002Geometry {
+    let g = SixMuscleGeometry {
         attachments: [[0.04, 0.12], [0.05, 0.11], [0.06, 0.10], [0.03, 0.04], [0.03, 0.025], [0.15, 0.03]],
         upper_arm_length: 0.31,
     };
