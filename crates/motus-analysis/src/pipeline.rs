@@ -183,12 +183,7 @@ fn rename_markers(trial: &mut Table, rename: &BTreeMap<String, String>) {
 
 /// A time in seconds with three decimals, without a sign on a rounded zero.
 fn seconds(t: f64) -> String {
-    let s = format!("{t:.3}");
-    if s == "-0.000" {
-        "0.000".into()
-    } else {
-        s
-    }
+    motus_core::format::fixed(t, 3)
 }
 
 impl Pipeline {

@@ -38,6 +38,7 @@ pub mod constraints;
 pub mod crba;
 pub mod data;
 pub mod derivatives;
+pub mod format;
 pub mod function;
 pub mod integrate;
 pub mod jacobian;

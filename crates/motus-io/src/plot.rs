@@ -16,8 +16,7 @@ pub struct Panel {
 
 /// An axis value with two decimals, without a sign on a rounded zero.
 fn tick(y: f64) -> String {
-    let s = format!("{y:.2}");
-    if s == "-0.00" { "0.00".into() } else { s }
+    motus_core::format::fixed(y, 2)
 }
 
 fn escape(s: &str) -> String {

@@ -72,22 +72,12 @@ fn unit_of(x: f64, kind: CoordinateKind) -> String {
 
 /// A length (m) to the millimetre, without a sign on a rounded zero.
 fn mm(x: f64) -> String {
-    let s = format!("{x:.3}");
-    if s == "-0.000" {
-        "0.000".into()
-    } else {
-        s
-    }
+    motus_core::format::fixed(x, 3)
 }
 
 /// An angle (rad) in degrees with one decimal, without a sign on a rounded zero.
 pub fn deg(x: f64) -> String {
-    let s = format!("{:.1}°", x.to_degrees());
-    if s == "-0.0°" {
-        "0.0°".into()
-    } else {
-        s
-    }
+    format!("{}°", motus_core::format::fixed(x.to_degrees(), 1))
 }
 
 fn coordinate_of(model: &Model, table: &BodyTable, part: &str, side: Option<char>, movement: Movement, text: &str) -> Result<(usize, String, f64), LangError> {

@@ -345,6 +345,15 @@ impl PyTable {
     }
 }
 
+/// A state database as one table of every channel.
+fn database_table(name: &str, db: &motus_sim::StateDatabase) -> PyTable {
+    let mut values = Vec::with_capacity(db.len() * db.channels.len());
+    for k in 0..db.len() {
+        values.extend(db.channels.iter().map(|c| c.values[k]));
+    }
+    PyTable { name: name.into(), columns: db.channels.iter().map(|c| c.name.clone()).collect(), time: db.time.clone(), values }
+}
+
 fn table(name: &str, t: &motus_io::table::Table) -> PyTable {
     PyTable { name: name.to_string(), columns: t.labels.clone(), time: t.time.clone(), values: t.data.clone() }
 }
@@ -376,12 +385,8 @@ fn run<'py>(py: Python<'py>, experiment: &str, progress: Option<Bound<'py, PyAny
         })
         .map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
     let db = &outcome.database;
-    let mut values = Vec::with_capacity(db.len() * db.channels.len());
-    for k in 0..db.len() {
-        values.extend(db.channels.iter().map(|c| c.values[k]));
-    }
     let d = PyDict::new(py);
-    d.set_item("database", PyTable { name: "state database".into(), columns: db.channels.iter().map(|c| c.name.clone()).collect(), time: db.time.clone(), values })?;
+    d.set_item("database", database_table("state database", db))?;
     d.set_item("units", db.channels.iter().map(|c| (c.name.clone(), c.unit.clone())).collect::<std::collections::BTreeMap<_, _>>())?;
     d.set_item("summary", outcome.summary.join("\n"))?;
     d.set_item("stopped", outcome.stopped.map(|e| e.to_string()))?;
@@ -491,12 +496,7 @@ impl PySession {
     }
     /// The motion so far: every channel of the state database, by name (deg, m, N·m...).
     fn database(&self) -> PyTable {
-        let db = self.session.database();
-        let mut values = Vec::with_capacity(db.len() * db.channels.len());
-        for k in 0..db.len() {
-            values.extend(db.channels.iter().map(|c| c.values[k]));
-        }
-        PyTable { name: "session".into(), columns: db.channels.iter().map(|c| c.name.clone()).collect(), time: db.time.clone(), values }
+        database_table("session", &self.session.database())
     }
     /// The current configuration (rad or m).
     #[getter]

@@ -346,10 +346,5 @@ impl Session {
 
 /// An angle (rad) in degrees with two decimals, without a sign on a rounded zero.
 fn degrees2(x: f64) -> String {
-    let s = format!("{:.2}°", x.to_degrees());
-    if s == "-0.00°" {
-        "0.00°".into()
-    } else {
-        s
-    }
+    format!("{}°", motus_core::format::fixed(x.to_degrees(), 2))
 }

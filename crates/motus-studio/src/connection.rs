@@ -92,11 +92,15 @@ fn load(workspace: &Workspace, spec: &str) -> anyhow::Result<Tab> {
     Ok(Tab { session, system, model_spec: spec.to_string(), shape: scene })
 }
 
-fn model_message(tab: &Tab) -> Value {
-    let db = channels_of(&tab.session);
+/// The `model` message: what the page draws and plots, posed at `q`.
+fn model_json(system: &Musculoskeletal, spec: &str, shape: &crate::scene::SceneShape, db: &StateDatabase, notes: &[String], q: &[f64], arrows: &[Value]) -> Value {
     let channels: Vec<Value> = db.channels.iter().map(channel_json).collect();
-    let pose = Poser::new(&tab.system).pose(&tab.system, &tab.session.q);
-    json!({"type": "model", "name": tab.session.model.name, "spec": tab.model_spec, "shape": tab.shape, "channels": channels, "notes": tab.session.notes, "pose": pose, "coordinates": tab.session.model.v_names})
+    let pose = Poser::new(system).pose(system, q);
+    json!({"type": "model", "name": system.model.name, "spec": spec, "shape": shape, "channels": channels, "notes": notes, "pose": pose, "coordinates": system.model.v_names, "arrows": arrows})
+}
+
+fn model_message(tab: &Tab) -> Value {
+    model_json(&tab.system, &tab.model_spec, &tab.shape, &channels_of(&tab.session), &tab.session.notes, &tab.session.q, &[])
 }
 
 /// The session's channels (names, units), with one instant at the current state before
@@ -308,10 +312,9 @@ async fn handle(request: Request, tab: &mut Option<Tab>, workspace: &Workspace, 
                 Ok(Err(e)) => return send(sink, error(format!("{e:#}"))).await,
                 Err(e) => return send(sink, error(e)).await,
             };
-            let channels: Vec<Value> = ran.database.channels.iter().map(channel_json).collect();
             let qs = configurations(&ran.system, &ran.database);
             let first = qs.first().cloned().unwrap_or_else(|| ran.system.model.default_q());
-            send(sink, json!({"type": "model", "name": ran.system.model.name, "spec": experiment, "shape": shape(&ran.system), "channels": channels, "notes": [], "pose": Poser::new(&ran.system).pose(&ran.system, &first), "coordinates": ran.system.model.v_names, "arrows": ran.arrows})).await?;
+            send(sink, model_json(&ran.system, &experiment, &shape(&ran.system), &ran.database, &[], &first, &ran.arrows)).await?;
             let finished = stream(sink, inbox, &ran.system, &ran.database, &qs, 0, speed, &ran.extras).await?;
             let folder = ran.output.strip_prefix(workspace.root()).map(|p| p.to_string_lossy().into_owned()).unwrap_or_default();
             send(sink, json!({"type": "done", "reply": ran.summary.join("\n"), "stopped": ran.stopped, "complete": finished, "results": folder})).await
@@ -345,7 +348,7 @@ async fn handle(request: Request, tab: &mut Option<Tab>, workspace: &Workspace, 
                 return send(sink, error(format!("{file}: no column names a coordinate of '{}', and no marker columns (NAME.x, NAME.y, NAME.z)", system.model.name))).await;
             }
             let qs = if db.channels.is_empty() { vec![system.model.default_q(); db.len()] } else { configurations(&system, &db) };
-            send(sink, json!({"type": "model", "name": system.model.name, "spec": file, "shape": scene, "channels": db.channels.iter().map(channel_json).collect::<Vec<_>>(), "notes": [], "pose": Poser::new(&system).pose(&system, &qs[0]), "coordinates": system.model.v_names})).await?;
+            send(sink, model_json(&system, &file, &scene, &db, &[], &qs[0], &[])).await?;
             let finished = stream(sink, inbox, &system, &db, &qs, 0, speed, &extras).await?;
             send(sink, json!({"type": "done", "reply": format!("played {file}"), "stopped": null, "complete": finished})).await
         }
