@@ -1,0 +1,713 @@
+//! A problem resolved against its model: coordinates, bodies and files looked up, every
+//! unknown given its place, bounds and first guess.
+
+use crate::discrete::{DiscreteError, Mechanics, Quadrature};
+use crate::problem::{BoundarySpec, DurationSpec, FrictionModel, GuessSpec, ObjectiveSpec, ProblemSpec};
+use motus_core::{CoordinateKind, Data, Model};
+use motus_io::table::{read_table, Table};
+use nalgebra::Vector3;
+use std::path::{Path, PathBuf};
+
+/// Why a problem cannot be set up. Every message names the item at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    /// The problem file could not be read or parsed.
+    #[error("{path}: {message}")]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong (with the line for a TOML error).
+        message: String,
+    },
+    /// The model could not be loaded.
+    #[error(transparent)]
+    Model(#[from] motus_io::IoError),
+    /// The model has joints outside the transcription.
+    #[error(transparent)]
+    Discrete(#[from] DiscreteError),
+    /// An item of the problem is wrong.
+    #[error("{item}: {message}")]
+    Item {
+        /// Where, e.g. `phases[1].contacts[0].body`.
+        item: String,
+        /// What was expected.
+        message: String,
+    },
+}
+
+fn item(item: impl Into<String>, message: impl Into<String>) -> SetupError {
+    SetupError::Item { item: item.into(), message: message.into() }
+}
+
+/// A phase's duration, resolved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Duration {
+    /// Fixed (s).
+    Fixed(f64),
+    /// An unknown at this index.
+    Free(usize),
+}
+
+/// Where an element's point is held, in the frame of the element's surface body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Location {
+    /// At this position (m).
+    Fixed([f64; 3]),
+    /// At an unknown position (three unknowns from this index), fixed over the phase.
+    Var(usize),
+}
+
+/// Coulomb friction at a contact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Friction {
+    /// Static coefficient.
+    pub mu: f64,
+    /// Unit normal in the surface body's frame, towards the body.
+    pub normal: Vector3<f64>,
+    /// First unit tangent.
+    pub tangent1: Vector3<f64>,
+    /// Second unit tangent.
+    pub tangent2: Vector3<f64>,
+    /// Pyramid or cone.
+    pub model: FrictionModel,
+}
+
+/// A held point or a contact: a body point at a location on a surface body (or the
+/// ground), acted on by a force given in the surface body's frame; the surface body takes
+/// the opposite force.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Element {
+    /// Name in results.
+    pub name: String,
+    /// Body index.
+    pub body: usize,
+    /// The surface body, `None` for the ground.
+    pub on: Option<usize>,
+    /// Point in the body frame (m).
+    pub point: Vector3<f64>,
+    /// Where it is held.
+    pub location: Location,
+    /// Friction limits (contacts only).
+    pub friction: Option<Friction>,
+}
+
+/// The impulse of a transition: unknowns from `var`, one per coordinate in `dofs`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Impulse {
+    /// First unknown.
+    pub var: usize,
+    /// Coordinates whose velocity is set.
+    pub dofs: Vec<usize>,
+}
+
+/// A phase with the places of its unknowns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Phase {
+    /// Name.
+    pub name: String,
+    /// Number of intervals.
+    pub intervals: usize,
+    /// Duration.
+    pub duration: Duration,
+    /// Held points and contacts.
+    pub elements: Vec<Element>,
+    /// The transition's impulse at the start.
+    pub impulse: Option<Impulse>,
+    q_at: usize,
+    u_at: usize,
+    f_at: usize,
+    /// First unknown of the start velocity.
+    pub v0: usize,
+    /// First unknown of the end velocity.
+    pub v_end: usize,
+    n: usize,
+    nu: usize,
+}
+
+impl Phase {
+    /// First unknown of node `k`'s configuration.
+    pub fn q(&self, k: usize) -> usize {
+        self.q_at + k * self.n
+    }
+    /// First unknown of interval `k`'s controls.
+    pub fn u(&self, k: usize) -> usize {
+        self.u_at + k * self.nu
+    }
+    /// First unknown of node `k`'s element forces (three per element).
+    pub fn f(&self, k: usize) -> usize {
+        self.f_at + k * 3 * self.elements.len()
+    }
+    /// The duration's unknown, if free.
+    pub fn duration_var(&self) -> Option<usize> {
+        match self.duration {
+            Duration::Free(v) => Some(v),
+            Duration::Fixed(_) => None,
+        }
+    }
+    /// The duration, if fixed.
+    pub fn fixed_duration(&self) -> Option<f64> {
+        match self.duration {
+            Duration::Fixed(t) => Some(t),
+            Duration::Free(_) => None,
+        }
+    }
+}
+
+/// A tracking term: reference values at every node of one phase.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackingTerm {
+    /// The phase.
+    pub phase: usize,
+    /// Tracked coordinates.
+    pub dofs: Vec<usize>,
+    /// Weight.
+    pub weight: f64,
+    /// `reference[node][j]` for `dofs[j]`.
+    pub reference: Vec<Vec<f64>>,
+}
+
+/// A resolved problem.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    /// The model for discrete mechanics.
+    pub mech: Mechanics,
+    /// Quadrature.
+    pub quadrature: Quadrature,
+    /// Degrees of freedom.
+    pub n: usize,
+    /// Controls.
+    pub nu: usize,
+    /// Coordinate driven by each control.
+    pub control_dof: Vec<usize>,
+    /// Phases.
+    pub phases: Vec<Phase>,
+    /// Weights of effort terms.
+    pub effort: Vec<f64>,
+    /// Weights of effort-rate terms.
+    pub effort_rate: Vec<f64>,
+    /// Weights of final-time terms.
+    pub final_time: Vec<f64>,
+    /// Tracking terms.
+    pub tracking: Vec<TrackingTerm>,
+    /// Lower bounds of the unknowns.
+    pub x_lower: Vec<f64>,
+    /// Upper bounds of the unknowns.
+    pub x_upper: Vec<f64>,
+    /// First guess.
+    pub x0: Vec<f64>,
+    /// IPOPT settings.
+    pub solver: crate::problem::SolverSpec,
+}
+
+/// Reads a problem file and loads its model (paths relative to the file).
+///
+/// # Errors
+/// A located message for anything unreadable or inconsistent.
+pub fn load(path: &Path) -> Result<Setup, SetupError> {
+    let text = std::fs::read_to_string(path).map_err(|e| SetupError::File { path: path.into(), message: format!("cannot read: {e}") })?;
+    let spec: ProblemSpec = toml::from_str(&text).map_err(|e| SetupError::File { path: path.into(), message: e.to_string() })?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let model = motus_io::load_model(&resolve(base, &spec.model))?;
+    Setup::new(&spec, model, base)
+}
+
+fn resolve(base: &Path, spec: &str) -> String {
+    if spec.starts_with("builtin:") || Path::new(spec).is_absolute() {
+        spec.to_string()
+    } else {
+        base.join(spec).to_string_lossy().into_owned()
+    }
+}
+
+impl Setup {
+    /// Resolves `spec` against `model`; files are looked up relative to `base`.
+    ///
+    /// # Errors
+    /// A located message for an unknown name, an empty or inverted bound, a bad file.
+    pub fn new(spec: &ProblemSpec, model: Model, base: &Path) -> Result<Self, SetupError> {
+        let mech = Mechanics::new(model)?;
+        let model = &mech.model;
+        let n = model.nv;
+        let dof = |name: &str, at: &str| -> Result<usize, SetupError> {
+            model.v_index(name).ok_or_else(|| item(at, format!("no coordinate '{name}' in model '{}' (coordinates: {})", model.name, model.v_names.join(", "))))
+        };
+        let coords: Vec<_> = model.coordinates().cloned().collect();
+        let mut control_dof = Vec::new();
+        for (c, ctl) in spec.controls.iter().enumerate() {
+            let d = dof(&ctl.coordinate, &format!("controls[{c}].coordinate"))?;
+            if control_dof.contains(&d) {
+                return Err(item(format!("controls[{c}]"), format!("'{}' is driven twice", ctl.coordinate)));
+            }
+            check_range(ctl.bounds, &format!("controls[{c}].bounds"))?;
+            control_dof.push(d);
+        }
+        let nu = control_dof.len();
+        if spec.phases.is_empty() {
+            return Err(item("phases", "at least one phase is needed"));
+        }
+        if spec.objective.is_empty() {
+            return Err(item("objective", "at least one objective term is needed (effort, effort_rate, final_time, tracking)"));
+        }
+        let mut lo: Vec<f64> = Vec::new();
+        let mut hi: Vec<f64> = Vec::new();
+        let mut x0: Vec<f64> = Vec::new();
+        let mut phases = Vec::new();
+        let mut data = Data::<f64>::new(model);
+        let weight = model.total_mass() * model.gravity.norm();
+        let mut previous_end: Option<Vec<f64>> = None;
+        for (p, ps) in spec.phases.iter().enumerate() {
+            let at = |what: &str| format!("phases[{p}].{what}");
+            if ps.intervals < 2 {
+                return Err(item(at("intervals"), format!("{} interval(s): at least 2 are needed", ps.intervals)));
+            }
+            let nn = ps.intervals;
+            // configurations: bounds and the interpolated guess
+            let mut path = vec![[f64::NEG_INFINITY, f64::INFINITY]; n];
+            for (i, c) in coords.iter().enumerate() {
+                if c.locked {
+                    path[i] = [c.default, c.default];
+                } else if c.clamped {
+                    path[i] = c.range;
+                }
+            }
+            for (name, r) in &ps.bounds {
+                let d = dof(name, &at(&format!("bounds.{name}")))?;
+                check_range(*r, &at(&format!("bounds.{name}")))?;
+                path[d] = [path[d][0].max(r[0]), path[d][1].min(r[1])];
+            }
+            let ends = [boundary(&ps.initial, n, &dof, &at("initial"))?, boundary(&ps.end, n, &dof, &at("final"))?];
+            let duration_guess = match ps.duration {
+                DurationSpec::Fixed(t) if t > 0.0 && t.is_finite() => t,
+                DurationSpec::Fixed(t) => return Err(item(at("duration"), format!("{t} s: a duration must be positive"))),
+                DurationSpec::Free { min, max, guess } => {
+                    if !(min > 0.0 && max >= min && max.is_finite()) {
+                        return Err(item(at("duration"), format!("[{min}, {max}] s: bounds must be positive, finite and ordered")));
+                    }
+                    guess.unwrap_or(0.5 * (min + max)).clamp(min, max)
+                }
+            };
+            let start_guess: Vec<f64> = (0..n)
+                .map(|i| {
+                    let r = ends[0].q[i];
+                    if r[0].is_finite() && r[1].is_finite() {
+                        0.5 * (r[0] + r[1])
+                    } else if let Some(prev) = &previous_end {
+                        prev[i]
+                    } else {
+                        clamp_into(model.default_q()[i], r)
+                    }
+                })
+                .collect();
+            let end_guess: Vec<f64> = (0..n)
+                .map(|i| {
+                    let r = ends[1].q[i];
+                    if r[0].is_finite() && r[1].is_finite() {
+                        0.5 * (r[0] + r[1])
+                    } else {
+                        start_guess[i]
+                    }
+                })
+                .collect();
+            let q_at = lo.len();
+            for k in 0..=nn {
+                let s = k as f64 / nn as f64;
+                for i in 0..n {
+                    let mut b = path[i];
+                    if k == 0 || k == nn {
+                        let e = ends[usize::from(k == nn)].q[i];
+                        b = [b[0].max(e[0]), b[1].min(e[1])];
+                    }
+                    if b[0] > b[1] {
+                        return Err(item(at(&format!("coordinate '{}'", model.v_names[i])), format!("the bounds and boundary values leave no room: [{}, {}]", b[0], b[1])));
+                    }
+                    lo.push(b[0]);
+                    hi.push(b[1]);
+                    let guess = match &spec.guess {
+                        GuessSpec::Static => model.default_q()[i],
+                        _ => start_guess[i] + s * (end_guess[i] - start_guess[i]),
+                    };
+                    x0.push(clamp_into(guess, b));
+                }
+            }
+            previous_end = Some(end_guess.clone());
+            // controls
+            let u_at = lo.len();
+            let mut ub: Vec<[f64; 2]> = spec.controls.iter().map(|c| c.bounds).collect();
+            for (name, r) in &ps.control_bounds {
+                let d = dof(name, &at(&format!("control_bounds.{name}")))?;
+                let c = control_dof.iter().position(|&x| x == d).ok_or_else(|| item(at(&format!("control_bounds.{name}")), format!("'{name}' has no actuator in [[controls]]")))?;
+                check_range(*r, &at(&format!("control_bounds.{name}")))?;
+                ub[c] = [ub[c][0].max(r[0]), ub[c][1].min(r[1])];
+            }
+            for _ in 0..nn {
+                for b in &ub {
+                    lo.push(b[0]);
+                    hi.push(b[1]);
+                    x0.push(clamp_into(0.0, *b));
+                }
+            }
+            // elements
+            let mut elements = Vec::new();
+            for (e, pt) in ps.points.iter().enumerate() {
+                let w = at(&format!("points[{e}]"));
+                let body = model.body_id(&pt.body).ok_or_else(|| item(format!("{w}.body"), format!("no body '{}' in the model", pt.body)))?;
+                let on = surface(model, pt.on.as_deref(), &format!("{w}.on"))?;
+                elements.push((pt.name.clone().unwrap_or_else(|| format!("{}_point{e}", pt.body)), body, on, pt.point, pt.location, None));
+            }
+            for (e, ct) in ps.contacts.iter().enumerate() {
+                let w = at(&format!("contacts[{e}]"));
+                let body = model.body_id(&ct.body).ok_or_else(|| item(format!("{w}.body"), format!("no body '{}' in the model", ct.body)))?;
+                let normal = Vector3::from(ct.normal);
+                if normal.norm() <= 1e-12 || !normal.iter().all(|x| x.is_finite()) {
+                    return Err(item(format!("{w}.normal"), "a nonzero finite direction is needed"));
+                }
+                if !(ct.friction >= 0.0 && ct.friction.is_finite()) {
+                    return Err(item(format!("{w}.friction"), format!("{}: a friction coefficient is finite and ≥ 0", ct.friction)));
+                }
+                let nrm = normal.normalize();
+                let helper = if nrm.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+                let t1 = nrm.cross(&helper).normalize();
+                let t2 = nrm.cross(&t1);
+                let fr = Friction { mu: ct.friction, normal: nrm, tangent1: t1, tangent2: t2, model: ct.model };
+                let on = surface(model, ct.on.as_deref(), &format!("{w}.on"))?;
+                elements.push((ct.name.clone().unwrap_or_else(|| format!("{}_contact{e}", ct.body)), body, on, ct.point, ct.location, Some(fr)));
+            }
+            let ncontacts = elements.iter().filter(|e| e.5.is_some()).count().max(1);
+            let f_at = lo.len();
+            for _ in 0..=nn {
+                for el in &elements {
+                    let guess = el.5.as_ref().map_or(Vector3::zeros(), |f: &Friction| f.normal * (weight / ncontacts as f64));
+                    for i in 0..3 {
+                        lo.push(f64::NEG_INFINITY);
+                        hi.push(f64::INFINITY);
+                        x0.push(guess[i]);
+                    }
+                }
+            }
+            let mut resolved = Vec::new();
+            for (name, body, on, point, location, friction) in elements {
+                let point = Vector3::from(point);
+                let location = match location {
+                    Some(l) => Location::Fixed(l),
+                    None => {
+                        let at = lo.len();
+                        motus_core::forward_kinematics_position(model, &mut data, &x0[q_at..q_at + n]);
+                        let world = data.world_from_body[body].transform_point(&point);
+                        let g = match on {
+                            Some(b) => data.world_from_body[b].inverse().transform_point(&world),
+                            None => world,
+                        };
+                        for i in 0..3 {
+                            lo.push(f64::NEG_INFINITY);
+                            hi.push(f64::INFINITY);
+                            x0.push(g[i]);
+                        }
+                        Location::Var(at)
+                    }
+                };
+                if on == Some(body) {
+                    return Err(item(at(&format!("element '{name}'")), "a point cannot be held on its own body"));
+                }
+                resolved.push(Element { name, body, on, point, location, friction });
+            }
+            // boundary velocities
+            let vel = |which: usize, lo: &mut Vec<f64>, hi: &mut Vec<f64>, x0: &mut Vec<f64>| -> usize {
+                let at = lo.len();
+                for i in 0..n {
+                    let b = ends[which].v[i];
+                    lo.push(b[0]);
+                    hi.push(b[1]);
+                    let slope = (end_guess[i] - start_guess[i]) / duration_guess;
+                    x0.push(if b[0].is_finite() && b[1].is_finite() { 0.5 * (b[0] + b[1]) } else { slope });
+                }
+                at
+            };
+            let v0 = vel(0, &mut lo, &mut hi, &mut x0);
+            let v_end = vel(1, &mut lo, &mut hi, &mut x0);
+            let impulse = match &ps.transition {
+                None => None,
+                Some(_) if p == 0 => return Err(item(at("transition"), "the first phase cannot start with a transition (there is no motion before it)")),
+                Some(t) => {
+                    let mut dofs = Vec::new();
+                    for (name, &value) in &t.velocities {
+                        let d = dof(name, &at(&format!("transition.velocities.{name}")))?;
+                        lo[v0 + d] = value;
+                        hi[v0 + d] = value;
+                        x0[v0 + d] = value;
+                        dofs.push(d);
+                    }
+                    if dofs.is_empty() {
+                        return Err(item(at("transition.velocities"), "name at least one coordinate velocity to set"));
+                    }
+                    let var = lo.len();
+                    for _ in &dofs {
+                        lo.push(f64::NEG_INFINITY);
+                        hi.push(f64::INFINITY);
+                        x0.push(0.0);
+                    }
+                    Some(Impulse { var, dofs })
+                }
+            };
+            let duration = match ps.duration {
+                DurationSpec::Fixed(t) => Duration::Fixed(t),
+                DurationSpec::Free { min, max, .. } => {
+                    lo.push(min);
+                    hi.push(max);
+                    x0.push(duration_guess);
+                    Duration::Free(lo.len() - 1)
+                }
+            };
+            phases.push(Phase {
+                name: ps.name.clone().unwrap_or_else(|| format!("phase{}", p + 1)),
+                intervals: nn,
+                duration,
+                elements: resolved,
+                impulse,
+                q_at,
+                u_at,
+                f_at,
+                v0,
+                v_end,
+                n,
+                nu,
+            });
+        }
+        let mut effort = vec![];
+        let mut effort_rate = vec![];
+        let mut final_time = vec![];
+        let mut tracking = vec![];
+        for (o, term) in spec.objective.iter().enumerate() {
+            let w = match term {
+                ObjectiveSpec::Effort { weight } | ObjectiveSpec::EffortRate { weight } | ObjectiveSpec::FinalTime { weight } | ObjectiveSpec::Tracking { weight, .. } => *weight,
+            };
+            if !(w >= 0.0 && w.is_finite()) {
+                return Err(item(format!("objective[{o}].weight"), format!("{w}: weights are finite and ≥ 0")));
+            }
+            match term {
+                ObjectiveSpec::Effort { .. } | ObjectiveSpec::EffortRate { .. } if nu == 0 => {
+                    return Err(item(format!("objective[{o}]"), "an effort term needs [[controls]]"));
+                }
+                ObjectiveSpec::Effort { weight } => effort.push(*weight),
+                ObjectiveSpec::EffortRate { weight } => effort_rate.push(*weight),
+                ObjectiveSpec::FinalTime { weight } => final_time.push(*weight),
+                ObjectiveSpec::Tracking { weight, file, coordinates } => {
+                    let path = PathBuf::from(resolve(base, file));
+                    let table = read_table(&path)?;
+                    tracking.extend(tracking_terms(&table, &path, coordinates, *weight, &phases, model, &coords, o)?);
+                }
+            }
+        }
+        if let GuessSpec::File { path } = &spec.guess {
+            let path = PathBuf::from(resolve(base, path));
+            let table = read_table(&path)?;
+            guess_from_table(&table, &path, &phases, model, &coords, &control_dof, &mut x0, &lo, &hi)?;
+        }
+        Ok(Setup {
+            quadrature: spec.quadrature,
+            n,
+            nu,
+            control_dof,
+            phases,
+            effort,
+            effort_rate,
+            final_time,
+            tracking,
+            x_lower: lo,
+            x_upper: hi,
+            x0,
+            solver: spec.solver.clone(),
+            mech,
+        })
+    }
+
+    /// Start time of each phase at the point `x` (s).
+    pub fn phase_starts(&self, x: &[f64]) -> Vec<f64> {
+        let mut t = 0.0;
+        self.phases
+            .iter()
+            .map(|p| {
+                let start = t;
+                t += self.duration(p, x);
+                start
+            })
+            .collect()
+    }
+
+    /// A phase's duration at the point `x` (s).
+    pub fn duration(&self, p: &Phase, x: &[f64]) -> f64 {
+        match p.duration {
+            Duration::Fixed(t) => t,
+            Duration::Free(v) => x[v],
+        }
+    }
+}
+
+struct Ends {
+    q: Vec<[f64; 2]>,
+    v: Vec<[f64; 2]>,
+}
+
+fn boundary(b: &BoundarySpec, n: usize, dof: &dyn Fn(&str, &str) -> Result<usize, SetupError>, at: &str) -> Result<Ends, SetupError> {
+    let mut q = vec![[f64::NEG_INFINITY, f64::INFINITY]; n];
+    let mut v = vec![[f64::NEG_INFINITY, f64::INFINITY]; n];
+    if b.at_rest {
+        v = vec![[0.0, 0.0]; n];
+    }
+    for (name, bound) in &b.coordinates {
+        let w = format!("{at}.coordinates.{name}");
+        q[dof(name, &w)?] = bound.range();
+        check_range(bound.range(), &w)?;
+    }
+    for (name, bound) in &b.velocities {
+        let w = format!("{at}.velocities.{name}");
+        if b.at_rest {
+            return Err(item(w, "at_rest already sets every velocity to zero"));
+        }
+        v[dof(name, &w)?] = bound.range();
+        check_range(bound.range(), &w)?;
+    }
+    Ok(Ends { q, v })
+}
+
+fn surface(model: &Model, on: Option<&str>, at: &str) -> Result<Option<usize>, SetupError> {
+    match on {
+        None | Some("ground") => Ok(None),
+        Some(name) => model.body_id(name).map(Some).ok_or_else(|| item(at, format!("no body '{name}' in the model"))),
+    }
+}
+
+fn check_range(r: [f64; 2], at: &str) -> Result<(), SetupError> {
+    if r[0].is_nan() || r[1].is_nan() || r[0] > r[1] {
+        return Err(item(at, format!("[{}, {}]: a range is [lower, upper] with lower ≤ upper", r[0], r[1])));
+    }
+    Ok(())
+}
+
+fn clamp_into(x: f64, r: [f64; 2]) -> f64 {
+    x.max(r[0]).min(r[1])
+}
+
+/// The value of column `c` at time `t`, linearly interpolated (held beyond the ends).
+fn sample(table: &Table, c: usize, t: f64) -> f64 {
+    let nc = table.labels.len();
+    let times = &table.time;
+    let k = times.partition_point(|&x| x <= t);
+    if k == 0 {
+        return table.data[c];
+    }
+    if k >= times.len() {
+        return table.data[(times.len() - 1) * nc + c];
+    }
+    let (t0, t1) = (times[k - 1], times[k]);
+    let (a, b) = (table.data[(k - 1) * nc + c], table.data[k * nc + c]);
+    if t1 > t0 {
+        a + (b - a) * (t - t0) / (t1 - t0)
+    } else {
+        b
+    }
+}
+
+fn coordinate_column(table: &Table, name: &str) -> Option<usize> {
+    table.column(name).or_else(|| table.labels.iter().position(|l| l.ends_with(&format!("/{name}/value"))))
+}
+
+fn to_model_units(table: &Table, value: f64, kind: CoordinateKind) -> f64 {
+    if table.in_degrees == Some(true) && kind == CoordinateKind::Rotational {
+        value.to_radians()
+    } else {
+        value
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn tracking_terms(
+    table: &Table,
+    path: &Path,
+    coordinates: &[String],
+    weight: f64,
+    phases: &[Phase],
+    model: &Model,
+    coords: &[motus_core::Coordinate],
+    o: usize,
+) -> Result<Vec<TrackingTerm>, SetupError> {
+    if table.time.is_empty() {
+        return Err(item(path.display().to_string(), "the reference has no rows"));
+    }
+    let names: Vec<String> = if coordinates.is_empty() {
+        model.v_names.iter().filter(|n| coordinate_column(table, n).is_some()).cloned().collect()
+    } else {
+        coordinates.to_vec()
+    };
+    if names.is_empty() {
+        return Err(item(format!("objective[{o}]"), format!("{} has no column named after a coordinate of the model", path.display())));
+    }
+    let mut cols = Vec::new();
+    let mut dofs = Vec::new();
+    for name in &names {
+        let d = model.v_index(name).ok_or_else(|| item(format!("objective[{o}].coordinates"), format!("no coordinate '{name}' in the model")))?;
+        let c = coordinate_column(table, name).ok_or_else(|| item(format!("objective[{o}]"), format!("{} has no column '{name}'", path.display())))?;
+        dofs.push(d);
+        cols.push(c);
+    }
+    let mut out = Vec::new();
+    let mut t0 = 0.0;
+    for (p, ph) in phases.iter().enumerate() {
+        let duration = ph.fixed_duration().ok_or_else(|| item(format!("objective[{o}]"), format!("tracking needs fixed durations; phase '{}' has a free one", ph.name)))?;
+        let h = duration / ph.intervals as f64;
+        let reference = (0..=ph.intervals)
+            .map(|k| cols.iter().zip(&dofs).map(|(&c, &d)| to_model_units(table, sample(table, c, t0 + k as f64 * h), coords[d].kind)).collect())
+            .collect();
+        out.push(TrackingTerm { phase: p, dofs: dofs.clone(), weight, reference });
+        t0 += duration;
+    }
+    Ok(out)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn guess_from_table(
+    table: &Table,
+    path: &Path,
+    phases: &[Phase],
+    model: &Model,
+    coords: &[motus_core::Coordinate],
+    control_dof: &[usize],
+    x0: &mut [f64],
+    lo: &[f64],
+    hi: &[f64],
+) -> Result<(), SetupError> {
+    if table.time.is_empty() {
+        return Err(item(path.display().to_string(), "the initial guess has no rows"));
+    }
+    let cols: Vec<Option<usize>> = model.v_names.iter().map(|n| coordinate_column(table, n)).collect();
+    if cols.iter().all(Option::is_none) {
+        return Err(item(path.display().to_string(), format!("no column is named after a coordinate of the model ({})", model.v_names.join(", "))));
+    }
+    let ctl: Vec<Option<usize>> = control_dof.iter().map(|&d| table.column(&format!("{}_control", model.v_names[d]))).collect();
+    let mut t0 = 0.0;
+    for ph in phases {
+        let duration = match ph.duration {
+            Duration::Fixed(t) => t,
+            Duration::Free(v) => x0[v],
+        };
+        let h = duration / ph.intervals as f64;
+        for k in 0..=ph.intervals {
+            let t = t0 + k as f64 * h;
+            for (i, c) in cols.iter().enumerate() {
+                if let Some(c) = c {
+                    let at = ph.q(k) + i;
+                    x0[at] = clamp_into(to_model_units(table, sample(table, *c, t), coords[i].kind), [lo[at], hi[at]]);
+                }
+            }
+            if k < ph.intervals {
+                for (j, c) in ctl.iter().enumerate() {
+                    if let Some(c) = c {
+                        let at = ph.u(k) + j;
+                        x0[at] = clamp_into(sample(table, *c, t + 0.5 * h), [lo[at], hi[at]]);
+                    }
+                }
+            }
+        }
+        t0 += duration;
+    }
+    Ok(())
+}

@@ -1,0 +1,365 @@
+//! Solving a transcribed problem and reading the optimum back: trajectories per phase,
+//! controls, forces of held points and contacts with their friction ratio, impulses, and
+//! a re-simulation of the optimal controls and forces by the variational integrator alone.
+
+use crate::integrator::VariationalIntegrator;
+use crate::ipopt::{self, Iteration, Nlp, Options, Status};
+use crate::problem::HessianSpec;
+use crate::setup::{Location, Setup};
+use crate::transcription::{friction_ratio, Transcription};
+use motus_core::{Cancel, CoordinateKind, Progress};
+use motus_io::results::ResultFile;
+use motus_io::table::Table;
+use std::fmt::Write as _;
+use std::time::Instant;
+
+/// Why a solve could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum SolveError {
+    /// IPOPT is missing or refused the problem.
+    #[error("{0}")]
+    Ipopt(String),
+}
+
+/// One held point's or contact's force history.
+#[derive(Debug, Clone)]
+pub struct ElementResult {
+    /// Name.
+    pub name: String,
+    /// World force at every node (N).
+    pub force: Vec<[f64; 3]>,
+    /// The world position it was held at (m).
+    pub location: [f64; 3],
+    /// Normal force and friction ratio `|F_t|/F_n` per node (contacts only).
+    pub friction: Option<Vec<(f64, f64)>>,
+    /// The friction coefficient (contacts only).
+    pub mu: Option<f64>,
+}
+
+/// One phase of the optimum.
+#[derive(Debug, Clone)]
+pub struct PhaseResult {
+    /// Name.
+    pub name: String,
+    /// Node times (s).
+    pub time: Vec<f64>,
+    /// Configurations at the nodes (rad, m).
+    pub q: Vec<Vec<f64>>,
+    /// Velocities at the nodes: the boundary unknowns at the ends, central differences inside.
+    pub v: Vec<Vec<f64>>,
+    /// Controls per interval (N·m, N).
+    pub u: Vec<Vec<f64>>,
+    /// Held points and contacts.
+    pub elements: Vec<ElementResult>,
+    /// Duration (s).
+    pub duration: f64,
+    /// Impulses of the transition at the start: (coordinate, N·s or N·m·s).
+    pub impulses: Vec<(String, f64)>,
+    /// Largest deviation of the re-simulated configurations from the optimum (rad or m).
+    pub resimulation_deviation: Option<f64>,
+}
+
+/// The outcome of a solve.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// How IPOPT ended.
+    pub status: Status,
+    /// Iterations.
+    pub iterations: usize,
+    /// Wall time of the solve (s).
+    pub seconds: f64,
+    /// Objective.
+    pub objective: f64,
+    /// Largest constraint violation.
+    pub violation: f64,
+    /// Number of unknowns and constraints.
+    pub size: (usize, usize),
+    /// Phases.
+    pub phases: Vec<PhaseResult>,
+    /// Names of the coordinates and of the controlled ones.
+    pub coordinates: Vec<String>,
+    /// Coordinate kinds (for units).
+    pub kinds: Vec<CoordinateKind>,
+    /// Controlled coordinate of each control.
+    pub control_dof: Vec<usize>,
+    /// The final point (all unknowns).
+    pub x: Vec<f64>,
+}
+
+struct Driven<'a> {
+    t: &'a mut Transcription,
+    progress: &'a mut dyn Progress,
+    cancel: &'a Cancel,
+    log: &'a mut dyn FnMut(&Iteration),
+}
+
+impl Nlp for Driven<'_> {
+    fn objective(&mut self, x: &[f64]) -> Option<f64> {
+        self.t.objective(x)
+    }
+    fn gradient(&mut self, x: &[f64], out: &mut [f64]) -> bool {
+        self.t.gradient(x, out)
+    }
+    fn constraints(&mut self, x: &[f64], out: &mut [f64]) -> bool {
+        self.t.constraints(x, out)
+    }
+    fn jacobian(&mut self, x: &[f64], values: &mut [f64]) -> bool {
+        self.t.jacobian(x, values)
+    }
+    fn hessian(&mut self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) -> bool {
+        self.t.hessian(x, sigma, lambda, values)
+    }
+    fn iteration(&mut self, info: &Iteration) -> bool {
+        self.progress.advance(info.count as u64);
+        (self.log)(info);
+        !self.cancel.is_cancelled()
+    }
+}
+
+/// Transcribes and solves `setup`, reporting every iteration to `progress` and `log`;
+/// `cancel` stops at the next iteration (status [`Status::UserStop`], last point kept).
+///
+/// # Errors
+/// IPOPT cannot be loaded or refuses the problem.
+pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &mut dyn FnMut(&Iteration)) -> Result<Solution, SolveError> {
+    ipopt::available().map_err(SolveError::Ipopt)?;
+    let options = Options {
+        tolerance: setup.solver.tolerance,
+        constraint_tolerance: setup.solver.constraint_tolerance,
+        max_iterations: setup.solver.max_iterations,
+        exact_hessian: setup.solver.hessian == HessianSpec::Exact,
+        print_level: 0,
+    };
+    let mut t = Transcription::new(setup);
+    let x0 = t.setup.x0.clone();
+    let structure = t.structure.clone();
+    progress.stage("IPOPT", options.max_iterations as u64, "iterations");
+    let started = Instant::now();
+    let result = {
+        let mut driven = Driven { t: &mut t, progress, cancel, log };
+        ipopt::solve(&mut driven, &structure, &x0, &options).map_err(SolveError::Ipopt)?
+    };
+    let seconds = started.elapsed().as_secs_f64();
+    progress.finish();
+    let violation = t.violation(&result.x);
+    let mut phases = read_phases(&mut t, &result.x);
+    resimulate(&mut t, &result.x, &mut phases);
+    let model = &t.setup.mech.model;
+    Ok(Solution {
+        status: result.status,
+        iterations: result.iterations,
+        seconds,
+        objective: result.objective,
+        violation,
+        size: (t.nx(), t.m()),
+        phases,
+        coordinates: model.v_names.clone(),
+        kinds: model.coordinates().map(|c| c.kind).collect(),
+        control_dof: t.setup.control_dof.clone(),
+        x: result.x,
+    })
+}
+
+fn read_phases(t: &mut Transcription, x: &[f64]) -> Vec<PhaseResult> {
+    let s = &t.setup;
+    let n = s.n;
+    let starts = s.phase_starts(x);
+    let names = &s.mech.model.v_names;
+    s.phases
+        .iter()
+        .zip(starts)
+        .map(|(ph, t0)| {
+            let nn = ph.intervals;
+            let duration = s.duration(ph, x);
+            let h = duration / nn as f64;
+            let q: Vec<Vec<f64>> = (0..=nn).map(|k| x[ph.q(k)..ph.q(k) + n].to_vec()).collect();
+            let v = (0..=nn)
+                .map(|k| match k {
+                    0 => x[ph.v0..ph.v0 + n].to_vec(),
+                    k if k == nn => x[ph.v_end..ph.v_end + n].to_vec(),
+                    k => (0..n).map(|i| (q[k + 1][i] - q[k - 1][i]) / (2.0 * h)).collect(),
+                })
+                .collect();
+            let u = (0..nn).map(|k| x[ph.u(k)..ph.u(k) + s.nu].to_vec()).collect();
+            let elements = ph
+                .elements
+                .iter()
+                .enumerate()
+                .map(|(e, el)| {
+                    let force: Vec<[f64; 3]> = (0..=nn).map(|k| [x[ph.f(k) + 3 * e], x[ph.f(k) + 3 * e + 1], x[ph.f(k) + 3 * e + 2]]).collect();
+                    let location = match el.location {
+                        Location::Fixed(p) => p,
+                        Location::Var(at) => [x[at], x[at + 1], x[at + 2]],
+                    };
+                    let friction = el.friction.as_ref().map(|fr| force.iter().map(|f| friction_ratio(fr, f)).collect());
+                    ElementResult { name: el.name.clone(), force, location, friction, mu: el.friction.as_ref().map(|f| f.mu) }
+                })
+                .collect();
+            let impulses = ph.impulse.as_ref().map_or(vec![], |imp| imp.dofs.iter().enumerate().map(|(j, &d)| (names[d].clone(), x[imp.var + j])).collect());
+            PhaseResult {
+                name: ph.name.clone(),
+                time: (0..=nn).map(|k| t0 + k as f64 * h).collect(),
+                q,
+                v,
+                u,
+                elements,
+                duration,
+                impulses,
+                resimulation_deviation: None,
+            }
+        })
+        .collect()
+}
+
+/// Re-runs each phase with the variational integrator from its start state, under the
+/// optimal controls and the optimal forces of held points and contacts, and records the
+/// largest deviation from the optimal configurations.
+fn resimulate(t: &mut Transcription, x: &[f64], phases: &mut [PhaseResult]) {
+    let n = t.setup.n;
+    for (p, out) in phases.iter_mut().enumerate() {
+        let nn = out.q.len() - 1;
+        let h = out.duration / nn as f64;
+        let tau: Vec<Vec<f64>> = out
+            .u
+            .iter()
+            .map(|u| {
+                let mut g = vec![0.0; n];
+                for (c, &d) in t.setup.control_dof.iter().enumerate() {
+                    g[d] += u[c];
+                }
+                g
+            })
+            .collect();
+        let mut node = vec![0.0; n];
+        let mech = t.setup.mech.clone();
+        let mut vi = VariationalIntegrator::new(&mech, t.setup.quadrature, h);
+        let mut sim = vec![out.q[0].clone()];
+        t.node_impulse(x, p, 0, 0.5 * h, &mut node);
+        let mut q1 = vec![0.0; n];
+        if vi.first_step(&out.q[0], &out.v[0], &tau[0], &node, &mut q1).is_err() {
+            continue;
+        }
+        sim.push(q1);
+        let mut ok = true;
+        for k in 1..nn {
+            t.node_impulse(x, p, k, h, &mut node);
+            let mut next = vec![0.0; n];
+            if vi.step(&sim[k - 1], &sim[k], &tau[k - 1], &tau[k], &node, &mut next, k).is_err() {
+                ok = false;
+                break;
+            }
+            sim.push(next);
+        }
+        if ok {
+            let dev = sim.iter().zip(&out.q).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max);
+            out.resimulation_deviation = Some(dev);
+        }
+    }
+}
+
+/// The column label of a control: `COORDINATE_torque_Nm` or `COORDINATE_force_N`.
+pub fn control_label(name: &str, kind: CoordinateKind) -> String {
+    match kind {
+        CoordinateKind::Rotational => format!("{name}_torque_Nm"),
+        CoordinateKind::Translational => format!("{name}_force_N"),
+        CoordinateKind::Other => format!("{name}_control"),
+    }
+}
+
+impl Solution {
+    /// The result files: per phase `states.sto` (coordinates in degrees or metres, speeds),
+    /// `controls.sto` (value of the interval starting at each node), `forces.sto` (held
+    /// points and contacts: world force, normal force, friction ratio), prefixed by the
+    /// phase name when there are several; and `summary.txt`.
+    pub fn files(&self) -> Vec<(String, ResultFile)> {
+        let mut files = Vec::new();
+        let several = self.phases.len() > 1;
+        let deg = |i: usize, x: f64| if self.kinds[i] == CoordinateKind::Rotational { x.to_degrees() } else { x };
+        for ph in &self.phases {
+            let prefix = if several { format!("{}_", ph.name) } else { String::new() };
+            let labels: Vec<String> = self.coordinates.iter().cloned().chain(self.coordinates.iter().map(|c| format!("{c}_speed"))).collect();
+            let mut states = Table::new(format!("{}states", prefix), labels);
+            states.in_degrees = Some(true);
+            for (k, &t) in ph.time.iter().enumerate() {
+                let row: Vec<f64> = (0..self.coordinates.len()).map(|i| deg(i, ph.q[k][i])).chain((0..self.coordinates.len()).map(|i| deg(i, ph.v[k][i]))).collect();
+                states.push_row(t, &row);
+            }
+            files.push((format!("{prefix}states.sto"), ResultFile::Table(states)));
+            if !self.control_dof.is_empty() {
+                let labels = self.control_dof.iter().map(|&d| control_label(&self.coordinates[d], self.kinds[d])).collect();
+                let mut controls = Table::new(format!("{}controls", prefix), labels);
+                controls.in_degrees = Some(false);
+                for (k, &t) in ph.time.iter().enumerate() {
+                    controls.push_row(t, &ph.u[k.min(ph.u.len() - 1)]);
+                }
+                files.push((format!("{prefix}controls.sto"), ResultFile::Table(controls)));
+            }
+            if !ph.elements.is_empty() {
+                let mut labels = Vec::new();
+                for el in &ph.elements {
+                    for a in ["x", "y", "z"] {
+                        labels.push(format!("{}_force_{a}_N", el.name));
+                    }
+                    if el.friction.is_some() {
+                        labels.push(format!("{}_normal_N", el.name));
+                        labels.push(format!("{}_friction_ratio", el.name));
+                    }
+                }
+                let mut forces = Table::new(format!("{}forces", prefix), labels);
+                forces.in_degrees = Some(false);
+                for (k, &t) in ph.time.iter().enumerate() {
+                    let mut row = Vec::new();
+                    for el in &ph.elements {
+                        row.extend(el.force[k]);
+                        if let Some(fr) = &el.friction {
+                            row.push(fr[k].0);
+                            row.push(fr[k].1);
+                        }
+                    }
+                    forces.push_row(t, &row);
+                }
+                files.push((format!("{prefix}forces.sto"), ResultFile::Table(forces)));
+            }
+        }
+        files.push(("summary.txt".into(), ResultFile::Text(self.summary())));
+        files
+    }
+
+    /// The summary in words and numbers.
+    pub fn summary(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "status: {}", self.status.describe());
+        let _ = writeln!(s, "iterations: {}", self.iterations);
+        let _ = writeln!(s, "solve time: {:.3} s", self.seconds);
+        let _ = writeln!(s, "unknowns: {}, constraints: {}", self.size.0, self.size.1);
+        let _ = writeln!(s, "objective: {:.10e}", self.objective);
+        let _ = writeln!(s, "largest constraint violation: {:.3e}", self.violation);
+        let total: f64 = self.phases.iter().map(|p| p.duration).sum();
+        let _ = writeln!(s, "final time: {total:.6} s");
+        for ph in &self.phases {
+            let _ = writeln!(s, "phase {}: {:.6} s, {} intervals", ph.name, ph.duration, ph.q.len() - 1);
+            for (name, j) in &ph.impulses {
+                let _ = writeln!(s, "  impulse on {name} at the start: {j:.6}");
+            }
+            for el in &ph.elements {
+                let l = el.location;
+                let _ = write!(s, "  {} held at ({:.4}, {:.4}, {:.4}) m", el.name, l[0], l[1], l[2]);
+                if let (Some(fr), Some(mu)) = (&el.friction, el.mu) {
+                    let worst = fr.iter().map(|r| r.1).filter(|r| r.is_finite()).fold(0.0, f64::max);
+                    let min_n = fr.iter().map(|r| r.0).fold(f64::INFINITY, f64::min);
+                    let _ = write!(s, "; normal force ≥ {min_n:.4} N; friction ratio ≤ {worst:.4} (μ = {mu})");
+                }
+                let _ = writeln!(s);
+            }
+            match ph.resimulation_deviation {
+                Some(d) => {
+                    let _ = writeln!(s, "  re-simulation by the variational integrator: largest deviation {d:.3e}");
+                }
+                None => {
+                    let _ = writeln!(s, "  re-simulation by the variational integrator: did not converge");
+                }
+            }
+        }
+        s
+    }
+}

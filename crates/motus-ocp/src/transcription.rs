@@ -1,0 +1,649 @@
+//! The discrete mechanics and optimal control (DMOCC) transcription (Leyendecker,
+//! Ober-Blöbaum, Marsden & Ortiz 2010, §4): the unknowns are the configurations at the nodes,
+//! the piecewise constant controls, the forces of held points and contacts at the nodes,
+//! free durations, free contact locations, the boundary velocities and the impulses of phase
+//! transitions. The constraints are the forced discrete Euler-Lagrange equations at interior
+//! nodes, the forced discrete Legendre transforms at the phase ends, the holonomic
+//! constraints, the friction limits and the phase joins.
+//!
+//! Every function of the program is a sum of small blocks, each a function of a few unknowns
+//! (one stage). Block values come from one generic kernel evaluated in `f64`; their
+//! Jacobians column by column with dual numbers; the Hessian of the Lagrangian pair by pair
+//! with hyper-dual numbers, skipping pairs where a block is affine. Nothing allocates once
+//! the transcription is built.
+
+use crate::discrete::{momentum, slot_derivatives, Mechanics, Workspace};
+use crate::ipopt::{Iteration, Nlp, Structure};
+use crate::setup::{Friction, Location, Phase, Setup, TrackingTerm};
+use crate::problem::FrictionModel;
+use motus_core::{forward_kinematics, forward_kinematics_position, rnea, Force, Real};
+use nalgebra::Vector3;
+use num_dual::{Dual64, HyperDual64};
+use std::collections::HashMap;
+
+/// What a block computes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    /// Discrete Euler-Lagrange equations at an interior node.
+    Del { phase: usize },
+    /// Forced discrete Legendre transform at a phase start.
+    Start { phase: usize },
+    /// Forced discrete Legendre transform at a phase end.
+    End { phase: usize },
+    /// An element's point at its location.
+    Position { phase: usize, element: usize },
+    /// An element's point at rest (boundary velocities).
+    Velocity { phase: usize, element: usize },
+    /// Friction limits of a contact.
+    Friction { phase: usize, element: usize },
+    /// Configuration continuity between phases.
+    JoinQ,
+    /// Momentum continuity between phases (with impulses at a transition).
+    JoinV { next: usize },
+    /// `w h Σ u²` over one interval.
+    Effort { phase: usize, weight: f64 },
+    /// `w Σ (Δu)² / h` between consecutive intervals.
+    EffortRate { phase: usize, weight: f64 },
+    /// `w Σ T_p` (plus the fixed durations).
+    FinalTime { weight: f64, fixed: f64 },
+    /// `w h Σ (q − r)²` at one node.
+    Tracking { phase: usize, term: usize, node: usize },
+}
+
+#[derive(Debug, Clone)]
+struct Block {
+    kind: Kind,
+    inputs: Vec<usize>,
+    /// Inputs in which the block is jointly affine (their pairs have no second derivative).
+    linear: Vec<bool>,
+    affine: bool,
+    row: usize,
+    nout: usize,
+    jac_offset: usize,
+    /// (local a, local b, index in the Hessian values), a ≥ b.
+    hess: Vec<(usize, usize, usize)>,
+}
+
+/// A scalar the blocks are evaluated in, with its workspace.
+trait Scalar: Real {
+    fn ws(w: &mut Workspaces) -> &mut Ws<Self>;
+}
+
+#[derive(Debug)]
+struct Workspaces {
+    f: Ws<f64>,
+    d: Ws<Dual64>,
+    h: Ws<HyperDual64>,
+}
+
+impl Scalar for f64 {
+    fn ws(w: &mut Workspaces) -> &mut Ws<Self> {
+        &mut w.f
+    }
+}
+impl Scalar for Dual64 {
+    fn ws(w: &mut Workspaces) -> &mut Ws<Self> {
+        &mut w.d
+    }
+}
+impl Scalar for HyperDual64 {
+    fn ws(w: &mut Workspaces) -> &mut Ws<Self> {
+        &mut w.h
+    }
+}
+
+#[derive(Debug)]
+struct Ws<S: Real> {
+    mech: Workspace<S>,
+    z: Vec<S>,
+    out: Vec<S>,
+    d1a: Vec<S>,
+    d2a: Vec<S>,
+    d1b: Vec<S>,
+    d2b: Vec<S>,
+    p: Vec<S>,
+    gen: Vec<S>,
+    dv: Vec<S>,
+    zero: Vec<S>,
+    fext: Vec<Force<S>>,
+}
+
+impl<S: Real> Ws<S> {
+    fn new(mech: &Mechanics, max_inputs: usize, max_out: usize) -> Self {
+        let n = mech.n();
+        Self {
+            mech: Workspace::new(mech),
+            z: vec![S::zero(); max_inputs],
+            out: vec![S::zero(); max_out],
+            d1a: vec![S::zero(); n],
+            d2a: vec![S::zero(); n],
+            d1b: vec![S::zero(); n],
+            d2b: vec![S::zero(); n],
+            p: vec![S::zero(); n],
+            gen: vec![S::zero(); n],
+            dv: vec![S::zero(); n],
+            zero: vec![S::zero(); n],
+            fext: vec![Force::zero(); mech.model.nbodies()],
+        }
+    }
+}
+
+/// The transcribed program, ready for IPOPT.
+#[derive(Debug)]
+pub struct Transcription {
+    /// The resolved problem.
+    pub setup: Setup,
+    blocks: Vec<Block>,
+    objective: Vec<Block>,
+    /// Sizes, bounds and sparsity.
+    pub structure: Structure,
+    ws: Workspaces,
+    col: Vec<f64>,
+}
+
+impl Transcription {
+    /// The generalized impulse `w Σ Jₑᵀ Fₑ` of phase `p`'s element forces at node `k` of `x`.
+    pub fn node_impulse(&mut self, x: &[f64], p: usize, k: usize, w: f64, out: &mut [f64]) {
+        let ph = &self.setup.phases[p];
+        let n = self.setup.n;
+        let q = &x[ph.q(k)..ph.q(k) + n];
+        let f = &x[ph.f(k)..ph.f(k) + 3 * ph.elements.len()];
+        element_forces(&self.setup, &mut self.ws.f, ph, q, f);
+        for i in 0..n {
+            out[i] = w * self.ws.f.gen[i];
+        }
+    }
+
+    /// Lays out the program for `setup`.
+    pub fn new(setup: Setup) -> Self {
+        let mut blocks = Vec::new();
+        let mut objective = Vec::new();
+        let n = setup.n;
+        let add = |list: &mut Vec<Block>, kind: Kind, inputs: Vec<usize>, linear: Vec<bool>, nout: usize| {
+            let affine = matches!(kind, Kind::Friction { .. } | Kind::JoinQ | Kind::FinalTime { .. })
+                || (matches!(kind, Kind::JoinV { next } if setup.phases[next].impulse.is_none()))
+                || matches!(kind, Kind::Friction { phase, element } if setup.phases[phase].elements[element].friction.as_ref().is_some_and(|f| f.model == FrictionModel::Pyramid));
+            list.push(Block { kind, inputs, linear, affine, row: 0, nout, jac_offset: 0, hess: vec![] });
+        };
+        for (p, ph) in setup.phases.iter().enumerate() {
+            let nn = ph.intervals;
+            let t = ph.duration_var();
+            let with_t = |mut v: Vec<usize>, mut lin: Vec<bool>| {
+                if let Some(t) = t {
+                    v.push(t);
+                    lin.push(false);
+                }
+                (v, lin)
+            };
+            let q = |k: usize| (0..n).map(move |i| ph.q(k) + i);
+            let u = |k: usize| (0..setup.nu).map(move |i| ph.u(k) + i);
+            let f = |k: usize| (0..3 * ph.elements.len()).map(move |i| ph.f(k) + i);
+            let v = |at: usize| (0..n).map(move |i| at + i);
+            // start
+            let ins: Vec<usize> = q(0).chain(q(1)).chain(u(0)).chain(v(ph.v0)).chain(f(0)).collect();
+            let lin = [vec![false; 2 * n], vec![true; setup.nu + n + 3 * ph.elements.len()]].concat();
+            let (ins, lin) = with_t(ins, lin);
+            add(&mut blocks, Kind::Start { phase: p }, ins, lin, n);
+            for k in 1..nn {
+                let ins: Vec<usize> = q(k - 1).chain(q(k)).chain(q(k + 1)).chain(u(k - 1)).chain(u(k)).chain(f(k)).collect();
+                let lin = [vec![false; 3 * n], vec![true; 2 * setup.nu + 3 * ph.elements.len()]].concat();
+                let (ins, lin) = with_t(ins, lin);
+                add(&mut blocks, Kind::Del { phase: p }, ins, lin, n);
+            }
+            let ins: Vec<usize> = q(nn - 1).chain(q(nn)).chain(u(nn - 1)).chain(v(ph.v_end)).chain(f(nn)).collect();
+            let lin = [vec![false; 2 * n], vec![true; setup.nu + n + 3 * ph.elements.len()]].concat();
+            let (ins, lin) = with_t(ins, lin);
+            add(&mut blocks, Kind::End { phase: p }, ins, lin, n);
+            for (e, el) in ph.elements.iter().enumerate() {
+                for k in 0..=nn {
+                    let mut ins: Vec<usize> = q(k).collect();
+                    if let Location::Var(at) = el.location {
+                        ins.extend(at..at + 3);
+                    }
+                    let lin = vec![false; ins.len()];
+                    add(&mut blocks, Kind::Position { phase: p, element: e }, ins, lin, 3);
+                }
+                for at in [ph.v0, ph.v_end] {
+                    let node = if at == ph.v0 { 0 } else { nn };
+                    let ins: Vec<usize> = q(node).chain(v(at)).collect();
+                    let lin = [vec![false; n], vec![true; n]].concat();
+                    add(&mut blocks, Kind::Velocity { phase: p, element: e }, ins, lin, 3);
+                }
+                if let Some(fr) = &el.friction {
+                    let rows = match fr.model {
+                        FrictionModel::Pyramid => 5,
+                        FrictionModel::Cone => 2,
+                    };
+                    for k in 0..=nn {
+                        let ins: Vec<usize> = (0..3).map(|i| ph.f(k) + 3 * e + i).collect();
+                        add(&mut blocks, Kind::Friction { phase: p, element: e }, ins, vec![false; 3], rows);
+                    }
+                }
+            }
+            if p > 0 {
+                let prev = &setup.phases[p - 1];
+                let ins: Vec<usize> = (0..n).map(|i| prev.q(prev.intervals) + i).chain(q(0)).collect();
+                add(&mut blocks, Kind::JoinQ, ins, vec![true; 2 * n], n);
+                let mut ins: Vec<usize> = q(0).chain(v(prev.v_end)).chain(v(ph.v0)).collect();
+                let mut lin = [vec![false; n], vec![true; 2 * n]].concat();
+                if let Some(imp) = &ph.impulse {
+                    ins.extend(imp.var..imp.var + imp.dofs.len());
+                    lin.extend(std::iter::repeat_n(true, imp.dofs.len()));
+                }
+                add(&mut blocks, Kind::JoinV { next: p }, ins, lin, n);
+            }
+        }
+        for term in &setup.effort {
+            for (p, ph) in setup.phases.iter().enumerate() {
+                for k in 0..ph.intervals {
+                    let mut ins: Vec<usize> = (0..setup.nu).map(|i| ph.u(k) + i).collect();
+                    ins.extend(ph.duration_var());
+                    let lin = vec![false; ins.len()];
+                    add(&mut objective, Kind::Effort { phase: p, weight: *term }, ins, lin, 1);
+                }
+            }
+        }
+        for term in &setup.effort_rate {
+            for (p, ph) in setup.phases.iter().enumerate() {
+                for k in 1..ph.intervals {
+                    let mut ins: Vec<usize> = (0..setup.nu).map(|i| ph.u(k - 1) + i).chain((0..setup.nu).map(|i| ph.u(k) + i)).collect();
+                    ins.extend(ph.duration_var());
+                    let lin = vec![false; ins.len()];
+                    add(&mut objective, Kind::EffortRate { phase: p, weight: *term }, ins, lin, 1);
+                }
+            }
+        }
+        for term in &setup.final_time {
+            let ins: Vec<usize> = setup.phases.iter().filter_map(Phase::duration_var).collect();
+            let fixed: f64 = setup.phases.iter().filter_map(Phase::fixed_duration).sum();
+            let lin = vec![true; ins.len()];
+            add(&mut objective, Kind::FinalTime { weight: *term, fixed }, ins, lin, 1);
+        }
+        for (ti, term) in setup.tracking.iter().enumerate() {
+            let ph = &setup.phases[term.phase];
+            for k in 0..=ph.intervals {
+                let ins: Vec<usize> = term.dofs.iter().map(|&d| ph.q(k) + d).collect();
+                let lin = vec![false; ins.len()];
+                add(&mut objective, Kind::Tracking { phase: term.phase, term: ti, node: k }, ins, lin, 1);
+            }
+        }
+        let mut structure = Structure { x_lower: setup.x_lower.clone(), x_upper: setup.x_upper.clone(), ..Default::default() };
+        let mut row = 0;
+        for b in &mut blocks {
+            b.row = row;
+            b.jac_offset = structure.jacobian.len();
+            for r in 0..b.nout {
+                for &c in &b.inputs {
+                    structure.jacobian.push((row + r, c));
+                }
+            }
+            let (lo, hi) = if matches!(b.kind, Kind::Friction { .. }) { (0.0, f64::INFINITY) } else { (0.0, 0.0) };
+            structure.g_lower.extend(std::iter::repeat_n(lo, b.nout));
+            structure.g_upper.extend(std::iter::repeat_n(hi, b.nout));
+            row += b.nout;
+        }
+        let mut index: HashMap<(usize, usize), usize> = HashMap::new();
+        for b in blocks.iter_mut().chain(objective.iter_mut()) {
+            if b.affine {
+                continue;
+            }
+            for a in 0..b.inputs.len() {
+                for c in 0..=a {
+                    if b.linear[a] && b.linear[c] {
+                        continue;
+                    }
+                    let (ga, gc) = (b.inputs[a], b.inputs[c]);
+                    let key = (ga.max(gc), ga.min(gc));
+                    let next = index.len();
+                    let at = *index.entry(key).or_insert(next);
+                    if at == next {
+                        structure.hessian.push(key);
+                    }
+                    b.hess.push((a, c, at));
+                }
+            }
+        }
+        let max_in = blocks.iter().chain(&objective).map(|b| b.inputs.len()).max().unwrap_or(0);
+        let max_out = blocks.iter().map(|b| b.nout).max().unwrap_or(1).max(1);
+        let ws = Workspaces {
+            f: Ws::new(&setup.mech, max_in, max_out),
+            d: Ws::new(&setup.mech, max_in, max_out),
+            h: Ws::new(&setup.mech, max_in, max_out),
+        };
+        Self { setup, blocks, objective, structure, ws, col: vec![0.0; max_out] }
+    }
+
+    /// Number of unknowns.
+    pub fn nx(&self) -> usize {
+        self.structure.x_lower.len()
+    }
+
+    /// Number of constraint rows.
+    pub fn m(&self) -> usize {
+        self.structure.g_lower.len()
+    }
+
+    /// The largest constraint violation at `x` (bounds on unknowns excluded).
+    pub fn violation(&mut self, x: &[f64]) -> f64 {
+        let mut g = vec![0.0; self.m()];
+        self.constraints(x, &mut g);
+        g.iter()
+            .zip(self.structure.g_lower.iter().zip(&self.structure.g_upper))
+            .map(|(&v, (&lo, &hi))| (lo - v).max(v - hi).max(0.0))
+            .fold(0.0, f64::max)
+    }
+}
+
+fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out: &mut [S]) {
+    let n = setup.n;
+    let nu = setup.nu;
+    match b.kind {
+        Kind::Del { phase } | Kind::Start { phase } | Kind::End { phase } => {
+            let ph = &setup.phases[phase];
+            let ne3 = 3 * ph.elements.len();
+            let h = step(ph, z);
+            let half_h = h * S::c(0.5);
+            match b.kind {
+                Kind::Del { .. } => {
+                    let (q0, rest) = z.split_at(n);
+                    let (q1, rest) = rest.split_at(n);
+                    let (q2, rest) = rest.split_at(n);
+                    let (u0, rest) = rest.split_at(nu);
+                    let (u1, rest) = rest.split_at(nu);
+                    let f = &rest[..ne3];
+                    slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, q0, q1, h, &mut ws.d1a, &mut ws.d2a);
+                    slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, q1, q2, h, &mut ws.d1b, &mut ws.d2b);
+                    element_forces(setup, ws, ph, q1, f);
+                    for i in 0..n {
+                        out[i] = ws.d2a[i] + ws.d1b[i] + h * ws.gen[i];
+                    }
+                    for (c, &dof) in setup.control_dof.iter().enumerate() {
+                        out[dof] += half_h * (u0[c] + u1[c]);
+                    }
+                }
+                _ => {
+                    let start = matches!(b.kind, Kind::Start { .. });
+                    let (qa, rest) = z.split_at(n);
+                    let (qb, rest) = rest.split_at(n);
+                    let (u, rest) = rest.split_at(nu);
+                    let (v, rest) = rest.split_at(n);
+                    let f = &rest[..ne3];
+                    slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, qa, qb, h, &mut ws.d1a, &mut ws.d2a);
+                    let at = if start { qa } else { qb };
+                    momentum(&setup.mech, &mut ws.mech, at, v, &mut ws.p);
+                    element_forces(setup, ws, ph, at, f);
+                    let sign = if start { S::one() } else { -S::one() };
+                    for i in 0..n {
+                        let d = if start { ws.d1a[i] } else { -ws.d2a[i] };
+                        out[i] = ws.p[i] + d + sign * half_h * ws.gen[i];
+                    }
+                    for (c, &dof) in setup.control_dof.iter().enumerate() {
+                        out[dof] += sign * half_h * u[c];
+                    }
+                }
+            }
+        }
+        Kind::Position { phase, element } => {
+            let el = &setup.phases[phase].elements[element];
+            forward_kinematics_position(&setup.mech.model, &mut ws.mech.data, &z[..n]);
+            let d = &ws.mech.data;
+            let x = d.world_from_body[el.body].transform_point(&cast(&el.point));
+            let loc = match el.location {
+                Location::Fixed(p) => Vector3::new(S::c(p[0]), S::c(p[1]), S::c(p[2])),
+                Location::Var(_) => Vector3::new(z[n], z[n + 1], z[n + 2]),
+            };
+            let target = match el.on {
+                Some(b) => d.world_from_body[b].transform_point(&loc),
+                None => loc,
+            };
+            for i in 0..3 {
+                out[i] = x[i] - target[i];
+            }
+        }
+        Kind::Velocity { phase, element } => {
+            let el = &setup.phases[phase].elements[element];
+            forward_kinematics(&setup.mech.model, &mut ws.mech.data, &z[..n], &z[n..2 * n], &ws.zero);
+            let d = &ws.mech.data;
+            let point_velocity = |body: usize, c: Vector3<S>| d.world_from_body[body].rotation * (d.v[body].linear + d.v[body].angular.cross(&c));
+            let mut vw = point_velocity(el.body, cast(&el.point));
+            if let Some(b) = el.on {
+                let world = d.world_from_body[el.body].transform_point(&cast(&el.point));
+                vw -= point_velocity(b, d.world_from_body[b].inverse().transform_point(&world));
+            }
+            out[..3].copy_from_slice(vw.as_slice());
+        }
+        Kind::Friction { phase, element } => {
+            let fr = setup.phases[phase].elements[element].friction.as_ref().expect("friction block on a contact");
+            let f = Vector3::new(z[0], z[1], z[2]);
+            let fn_ = f.dot(&cast(&fr.normal));
+            let t1 = f.dot(&cast(&fr.tangent1));
+            let t2 = f.dot(&cast(&fr.tangent2));
+            let mu = S::c(fr.mu);
+            match fr.model {
+                FrictionModel::Pyramid => {
+                    out[0] = fn_;
+                    out[1] = mu * fn_ - t1;
+                    out[2] = mu * fn_ + t1;
+                    out[3] = mu * fn_ - t2;
+                    out[4] = mu * fn_ + t2;
+                }
+                FrictionModel::Cone => {
+                    out[0] = fn_;
+                    out[1] = mu * mu * fn_ * fn_ - t1 * t1 - t2 * t2;
+                }
+            }
+        }
+        Kind::JoinQ => {
+            for i in 0..n {
+                out[i] = z[n + i] - z[i];
+            }
+        }
+        Kind::JoinV { next } => {
+            let ph = &setup.phases[next];
+            for i in 0..n {
+                ws.dv[i] = z[2 * n + i] - z[n + i];
+            }
+            match &ph.impulse {
+                None => out[..n].copy_from_slice(&ws.dv),
+                Some(imp) => {
+                    let dv = std::mem::take(&mut ws.dv);
+                    momentum(&setup.mech, &mut ws.mech, &z[..n], &dv, &mut out[..n]);
+                    ws.dv = dv;
+                    for (j, &dof) in imp.dofs.iter().enumerate() {
+                        out[dof] -= z[3 * n + j];
+                    }
+                }
+            }
+        }
+        Kind::Effort { phase, weight } => {
+            let h = step(&setup.phases[phase], z);
+            let s = z[..nu].iter().fold(S::zero(), |a, &u| a + u * u);
+            out[0] = S::c(weight) * h * s;
+        }
+        Kind::EffortRate { phase, weight } => {
+            let h = step(&setup.phases[phase], z);
+            let s = (0..nu).fold(S::zero(), |a, i| {
+                let d = z[nu + i] - z[i];
+                a + d * d
+            });
+            out[0] = S::c(weight) * s / h;
+        }
+        Kind::FinalTime { weight, fixed } => {
+            out[0] = S::c(weight) * z.iter().fold(S::c(fixed), |a, &t| a + t);
+        }
+        Kind::Tracking { phase, term, node } => {
+            let ph = &setup.phases[phase];
+            let tr: &TrackingTerm = &setup.tracking[term];
+            let h = ph.fixed_duration().expect("tracking needs fixed durations") / ph.intervals as f64;
+            let w = if node == 0 || node == ph.intervals { 0.5 * h } else { h } * tr.weight;
+            let r = &tr.reference[node];
+            let s = z.iter().zip(r).fold(S::zero(), |a, (&q, &r)| {
+                let d = q - S::c(r);
+                a + d * d
+            });
+            out[0] = S::c(w) * s;
+        }
+    }
+}
+
+fn cast<S: Real>(v: &Vector3<f64>) -> Vector3<S> {
+    Vector3::new(S::c(v[0]), S::c(v[1]), S::c(v[2]))
+}
+
+/// The interval length `h = T/N` from the block's last input when the duration is free.
+fn step<S: Real>(ph: &Phase, z: &[S]) -> S {
+    match ph.fixed_duration() {
+        Some(t) => S::c(t / ph.intervals as f64),
+        None => z[z.len() - 1] / S::c(ph.intervals as f64),
+    }
+}
+
+/// `Σ Jₑᵀ Fₑ` for the world forces `f` (3 per element) at the elements' points, into
+/// `ws.gen`: one inverse-dynamics pass without gravity, velocity or acceleration, whose
+/// result is `−Σ Jᵀ f_ext`.
+fn element_forces<S: Real>(setup: &Setup, ws: &mut Ws<S>, ph: &Phase, q: &[S], f: &[S]) {
+    if ph.elements.is_empty() {
+        ws.gen.iter_mut().for_each(|g| *g = S::zero());
+        return;
+    }
+    forward_kinematics_position(&setup.mech.model, &mut ws.mech.data, q);
+    ws.fext.iter_mut().for_each(|w| *w = Force::zero());
+    for (e, el) in ph.elements.iter().enumerate() {
+        let d = &ws.mech.data;
+        let local = Vector3::new(f[3 * e], f[3 * e + 1], f[3 * e + 2]);
+        let fw = match el.on {
+            Some(b) => d.world_from_body[b].rotation * local,
+            None => local,
+        };
+        let pose = d.world_from_body[el.body];
+        let fb = pose.rotation.transpose() * fw;
+        let c = cast::<S>(&el.point);
+        ws.fext[el.body] += Force::new(c.cross(&fb), fb);
+        if let Some(b) = el.on {
+            let surface = d.world_from_body[b];
+            let cb = surface.inverse().transform_point(&pose.transform_point(&c));
+            let fs = -(surface.rotation.transpose() * fw);
+            ws.fext[b] += Force::new(cb.cross(&fs), fs);
+        }
+    }
+    let tau = rnea(setup.mech.weightless(), &mut ws.mech.data, q, &ws.zero, &ws.zero, Some(&ws.fext));
+    for i in 0..setup.n {
+        ws.gen[i] = -tau[i];
+    }
+}
+
+fn eval_f64(setup: &Setup, ws: &mut Workspaces, b: &Block, x: &[f64], out: &mut [f64]) {
+    let w = &mut ws.f;
+    let mut z = std::mem::take(&mut w.z);
+    for (k, &i) in b.inputs.iter().enumerate() {
+        z[k] = x[i];
+    }
+    block_value(setup, w, b, &z[..b.inputs.len()], &mut out[..b.nout]);
+    w.z = z;
+}
+
+/// Column `a` of the block's Jacobian into `col` (len nout).
+fn column(setup: &Setup, ws: &mut Workspaces, b: &Block, x: &[f64], a: usize, col: &mut [f64]) {
+    let w = <Dual64 as Scalar>::ws(ws);
+    let (mut z, mut out) = (std::mem::take(&mut w.z), std::mem::take(&mut w.out));
+    for (k, &i) in b.inputs.iter().enumerate() {
+        z[k] = Dual64::new(x[i], if k == a { 1.0 } else { 0.0 });
+    }
+    block_value(setup, w, b, &z[..b.inputs.len()], &mut out[..b.nout]);
+    for r in 0..b.nout {
+        col[r] = out[r].eps;
+    }
+    w.z = z;
+    w.out = out;
+}
+
+/// `Σᵣ μᵣ ∂²outᵣ/∂z_a∂z_c`.
+fn second(setup: &Setup, ws: &mut Workspaces, b: &Block, x: &[f64], a: usize, c: usize, mu: &[f64]) -> f64 {
+    let w = <HyperDual64 as Scalar>::ws(ws);
+    let (mut z, mut out) = (std::mem::take(&mut w.z), std::mem::take(&mut w.out));
+    for (k, &i) in b.inputs.iter().enumerate() {
+        z[k] = HyperDual64::new(x[i], if k == a { 1.0 } else { 0.0 }, if k == c { 1.0 } else { 0.0 }, 0.0);
+    }
+    block_value(setup, w, b, &z[..b.inputs.len()], &mut out[..b.nout]);
+    let s = (0..b.nout).map(|r| mu[r] * out[r].eps1eps2).sum();
+    w.z = z;
+    w.out = out;
+    s
+}
+
+impl Nlp for Transcription {
+    fn objective(&mut self, x: &[f64]) -> Option<f64> {
+        let mut total = 0.0;
+        let mut out = [0.0];
+        for b in &self.objective {
+            eval_f64(&self.setup, &mut self.ws, b, x, &mut out);
+            total += out[0];
+        }
+        Some(total)
+    }
+
+    fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> bool {
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        let mut col = [0.0];
+        for b in &self.objective {
+            for a in 0..b.inputs.len() {
+                column(&self.setup, &mut self.ws, b, x, a, &mut col);
+                grad[b.inputs[a]] += col[0];
+            }
+        }
+        grad.iter().all(|g| g.is_finite())
+    }
+
+    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> bool {
+        for b in &self.blocks {
+            eval_f64(&self.setup, &mut self.ws, b, x, &mut g[b.row..b.row + b.nout]);
+        }
+        g.iter().all(|v| v.is_finite())
+    }
+
+    fn jacobian(&mut self, x: &[f64], values: &mut [f64]) -> bool {
+        let mut col = std::mem::take(&mut self.col);
+        for b in &self.blocks {
+            let ni = b.inputs.len();
+            for a in 0..ni {
+                column(&self.setup, &mut self.ws, b, x, a, &mut col[..b.nout]);
+                for r in 0..b.nout {
+                    values[b.jac_offset + r * ni + a] = col[r];
+                }
+            }
+        }
+        self.col = col;
+        values.iter().all(|v| v.is_finite())
+    }
+
+    fn hessian(&mut self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) -> bool {
+        values.iter_mut().for_each(|v| *v = 0.0);
+        let sig = [sigma];
+        for b in &self.blocks {
+            for &(a, c, at) in &b.hess {
+                values[at] += second(&self.setup, &mut self.ws, b, x, a, c, &lambda[b.row..b.row + b.nout]);
+            }
+        }
+        if sigma != 0.0 {
+            for b in &self.objective {
+                for &(a, c, at) in &b.hess {
+                    values[at] += second(&self.setup, &mut self.ws, b, x, a, c, &sig);
+                }
+            }
+        }
+        values.iter().all(|v| v.is_finite())
+    }
+
+    fn iteration(&mut self, _: &Iteration) -> bool {
+        true
+    }
+}
+
+/// A contact force's normal component and its ratio `|F_t| / F_n` to the friction limit's
+/// slope (≤ μ when the contact sticks).
+pub(crate) fn friction_ratio(fr: &Friction, f: &[f64; 3]) -> (f64, f64) {
+    let fv = Vector3::from(*f);
+    let n = fv.dot(&fr.normal);
+    let t = (fv.dot(&fr.tangent1).powi(2) + fv.dot(&fr.tangent2).powi(2)).sqrt();
+    (n, if n > 0.0 { t / n } else { f64::NAN })
+}

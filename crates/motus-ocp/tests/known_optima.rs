@@ -1,0 +1,91 @@
+//! Problems with known exact optima, solved by IPOPT on the DMOCC transcription: the
+//! sliding mass (min ∫u², J = 48; min time, T* = 0.894427), Bryson-Denham (J* = 4), and
+//! the block carried on a platform at the friction limit (T* = 2√(d/(μg))).
+
+use motus_ocp::problem::ProblemSpec;
+use motus_ocp::{solve, Setup, Solution};
+use motus_core::{Cancel, Silent};
+use std::path::{Path, PathBuf};
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/ocp")
+}
+
+/// Solves the example problem `name` with `intervals` intervals in every phase.
+fn solve_example(name: &str, intervals: usize, edit: impl FnOnce(&mut ProblemSpec)) -> Solution {
+    let path = examples().join(name);
+    let mut spec: ProblemSpec = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    for p in &mut spec.phases {
+        p.intervals = intervals;
+    }
+    edit(&mut spec);
+    let model = motus_io::load_model(examples().join(&spec.model).to_str().unwrap()).unwrap();
+    let setup = Setup::new(&spec, model, &examples()).unwrap();
+    let sol = solve(setup, &mut Silent, &Cancel::new(), &mut |_| {}).unwrap();
+    assert!(sol.status.is_optimal(), "{name} N={intervals}: {}", sol.status.describe());
+    assert!(sol.violation < 1e-7, "{name}: violation {} ({:?}, {} iterations)", sol.violation, sol.status, sol.iterations);
+    sol
+}
+
+#[test]
+fn sliding_mass_effort_converges_to_48_at_second_order() {
+    let mut errors = vec![];
+    for n in [10, 20, 40] {
+        let sol = solve_example("sliding_mass.toml", n, |_| {});
+        errors.push((sol.objective - 48.0).abs());
+        eprintln!("N = {n}: J = {:.10}", sol.objective);
+        // u(t) = 12 − 24t at the interval midpoints
+        let ph = &sol.phases[0];
+        let h = 1.0 / n as f64;
+        for (k, u) in ph.u.iter().enumerate() {
+            let t = (k as f64 + 0.5) * h;
+            assert!((u[0] - (12.0 - 24.0 * t)).abs() < 30.0 * h * h + 1e-6, "N={n} k={k}: u = {} vs {}", u[0], 12.0 - 24.0 * t);
+        }
+    }
+    eprintln!("errors {errors:?}");
+    assert!(errors[2] < 0.05, "J error at N = 40: {}", errors[2]);
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(order > 1.8, "observed order {order}");
+    }
+}
+
+#[test]
+fn sliding_mass_minimum_time_is_bang_bang() {
+    let sol = solve_example("sliding_mass_min_time.toml", 20, |_| {});
+    let t = sol.phases[0].duration;
+    eprintln!("T = {t:.9}");
+    assert!((t - 0.894427191).abs() < 1e-6, "T = {t}");
+    let u = &sol.phases[0].u;
+    assert!((u[0][0] - 10.0).abs() < 1e-4 && (u[u.len() - 1][0] + 10.0).abs() < 1e-4);
+}
+
+#[test]
+fn bryson_denham_converges_to_4_at_second_order() {
+    let mut errors = vec![];
+    for n in [30, 60, 120] {
+        let sol = solve_example("bryson_denham.toml", n, |_| {});
+        eprintln!("N = {n}: J = {:.8}", sol.objective);
+        let xmax = sol.phases[0].q.iter().map(|q| q[0]).fold(f64::MIN, f64::max);
+        assert!(xmax <= 1.0 / 9.0 + 1e-12, "x reaches {xmax}");
+        errors.push((sol.objective - 4.0).abs());
+    }
+    assert!(errors[2] < 1e-3, "J error {}", errors[2]);
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(order > 1.9, "observed order {order}");
+    }
+}
+
+#[test]
+fn block_sticks_up_to_the_friction_limit_and_no_further() {
+    let sol = solve_example("block_on_platform.toml", 20, |_| {});
+    let t = sol.phases[0].duration;
+    let exact = 2.0 * (1.0f64 / (0.5 * 9.81)).sqrt();
+    eprintln!("T = {t:.9} (exact {exact:.9})");
+    assert!((t - exact).abs() < 1e-5 * exact, "T = {t}");
+    let contact = &sol.phases[0].elements[0];
+    let worst = contact.friction.as_ref().unwrap().iter().map(|r| r.1).fold(0.0, f64::max);
+    assert!(worst <= 0.5 + 1e-7, "friction ratio {worst}");
+    assert!(worst > 0.5 - 1e-5, "the optimum uses the friction limit: ratio {worst}");
+}
