@@ -106,6 +106,7 @@ impl<'m> VariationalIntegrator<'m> {
         let n = self.mech.n();
         let scale = 1.0 + self.rhs.iter().fold(0.0f64, |m, r| m.max(r.abs()));
         let mut residual = f64::INFINITY;
+        let mut polished = false;
         for _ in 0..50 {
             slot_derivatives(self.mech, &mut self.ws, self.quadrature, q, x, self.h, &mut self.d1, &mut self.d2);
             residual = 0.0;
@@ -113,9 +114,12 @@ impl<'m> VariationalIntegrator<'m> {
                 self.d1[i] += self.rhs[i];
                 residual = residual.max(self.d1[i].abs());
             }
-            if residual <= 1e-14 * scale {
+            // One Newton step past the tolerance takes the residual to round-off, so that
+            // conserved momenta do not drift by the tolerance at every step.
+            if polished || residual == 0.0 {
                 return Ok(());
             }
+            polished = residual <= 1e-12 * scale;
             for j in 0..n {
                 for i in 0..n {
                     self.qa_dual[i] = Dual64::from(q[i]);

@@ -520,6 +520,75 @@ impl Setup {
         })
     }
 
+    /// Takes the first guess from a solution of the same problem at another resolution
+    /// (mesh refinement): configurations and forces interpolated at the nodes, controls at
+    /// the interval midpoints, durations, locations, boundary velocities and impulses as
+    /// they were. Guesses are kept inside the bounds.
+    ///
+    /// # Errors
+    /// The solution has a different number of phases, coordinates or elements.
+    pub fn guess_from(&mut self, previous: &crate::Solution) -> Result<(), SetupError> {
+        if previous.phases.len() != self.phases.len() || previous.coordinates.len() != self.n {
+            return Err(item("guess", "the previous solution has another number of phases or coordinates"));
+        }
+        let lerp = |values: &[Vec<f64>], s: f64, i: usize| {
+            let last = values.len() - 1;
+            let x = s * last as f64;
+            let k = (x.floor() as usize).min(last.saturating_sub(1));
+            let f = x - k as f64;
+            if last == 0 {
+                values[0][i]
+            } else {
+                values[k][i] + f * (values[k + 1][i] - values[k][i])
+            }
+        };
+        let mut x0 = self.x0.clone();
+        for (ph, old) in self.phases.iter().zip(&previous.phases) {
+            if ph.elements.len() != old.elements.len() {
+                return Err(item(format!("guess: phase '{}'", ph.name), "the previous solution has another number of held points and contacts"));
+            }
+            let nn = ph.intervals;
+            for k in 0..=nn {
+                let s = k as f64 / nn as f64;
+                for i in 0..self.n {
+                    x0[ph.q(k) + i] = lerp(&old.q, s, i);
+                }
+                for (e, el) in old.elements.iter().enumerate() {
+                    let f: Vec<Vec<f64>> = el.force.iter().map(|f| f.to_vec()).collect();
+                    for a in 0..3 {
+                        x0[ph.f(k) + 3 * e + a] = lerp(&f, s, a);
+                    }
+                }
+            }
+            for k in 0..nn {
+                let s = (k as f64 + 0.5) / nn as f64;
+                let m = old.u.len();
+                let j = ((s * m as f64) as usize).min(m - 1);
+                x0[ph.u(k)..ph.u(k) + self.nu].copy_from_slice(&old.u[j]);
+            }
+            x0[ph.v0..ph.v0 + self.n].copy_from_slice(&old.v[0]);
+            x0[ph.v_end..ph.v_end + self.n].copy_from_slice(&old.v[old.v.len() - 1]);
+            if let Duration::Free(v) = ph.duration {
+                x0[v] = old.duration;
+            }
+            for (el, o) in ph.elements.iter().zip(&old.elements) {
+                if let Location::Var(at) = el.location {
+                    x0[at..at + 3].copy_from_slice(&o.location);
+                }
+            }
+            if let Some(imp) = &ph.impulse {
+                for (j, (_, value)) in old.impulses.iter().enumerate().take(imp.dofs.len()) {
+                    x0[imp.var + j] = *value;
+                }
+            }
+        }
+        for (i, x) in x0.iter_mut().enumerate() {
+            *x = clamp_into(*x, [self.x_lower[i], self.x_upper[i]]);
+        }
+        self.x0 = x0;
+        Ok(())
+    }
+
     /// Start time of each phase at the point `x` (s).
     pub fn phase_starts(&self, x: &[f64]) -> Vec<f64> {
         let mut t = 0.0;
