@@ -8,6 +8,7 @@ mod id;
 mod ik;
 mod info;
 mod jr;
+mod ocp;
 mod progress;
 mod report;
 mod run;
@@ -54,6 +55,8 @@ enum Command {
     C3d(c3d::C3dArgs),
     /// Run a whole pipeline (IK, ID, SO, JR, EMG comparison) described in a TOML file.
     Analyze(analyze::AnalyzeArgs),
+    /// Optimal control by discrete mechanics (DMOCC, Roller et al.): torques, contacts with friction, phases, free final time; IPOPT.
+    Ocp(ocp::OcpArgs),
     /// Run one experiment over a grid or random design of parameters, in parallel; results as CSV and SQLite.
     Sweep(sweep::SweepArgs),
     /// The interactive platform in a browser: 3D view, order box, live plots, runs and results.
@@ -97,6 +100,7 @@ fn main() -> ExitCode {
         Command::Report(args) => report::run(args),
         Command::Studio(args) => studio::run(args),
         Command::Sweep(args) => sweep::run(args),
+        Command::Ocp(args) => ocp::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

@@ -72,6 +72,8 @@ pub struct Solution {
     pub objective: f64,
     /// Largest constraint violation.
     pub violation: f64,
+    /// What the most violated constraint is, in words.
+    pub worst_constraint: String,
     /// Number of unknowns and constraints.
     pub size: (usize, usize),
     /// Phases.
@@ -141,7 +143,7 @@ pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &m
     };
     let seconds = started.elapsed().as_secs_f64();
     progress.finish();
-    let violation = t.violation(&result.x);
+    let (violation, worst_constraint) = t.worst_constraint(&result.x);
     let mut phases = read_phases(&mut t, &result.x);
     resimulate(&mut t, &result.x, &mut phases);
     let model = &t.setup.mech.model;
@@ -151,6 +153,7 @@ pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &m
         seconds,
         objective: result.objective,
         violation,
+        worst_constraint,
         size: (t.nx(), t.m()),
         phases,
         coordinates: model.v_names.clone(),
@@ -325,6 +328,21 @@ impl Solution {
         files
     }
 
+    /// Why the solve did not reach an optimum, in words (`None` when it did).
+    pub fn failure(&self) -> Option<String> {
+        if self.status.is_optimal() {
+            return None;
+        }
+        let mut why = self.status.describe();
+        if self.violation > 1e-6 {
+            why.push_str(&format!("; at the last iterate the most violated constraint is {} (by {:.3e})", self.worst_constraint, self.violation));
+            if self.status != Status::Infeasible {
+                why.push_str(", so the problem may be infeasible");
+            }
+        }
+        Some(why)
+    }
+
     /// The summary in words and numbers.
     pub fn summary(&self) -> String {
         let mut s = String::new();
@@ -333,7 +351,7 @@ impl Solution {
         let _ = writeln!(s, "solve time: {:.3} s", self.seconds);
         let _ = writeln!(s, "unknowns: {}, constraints: {}", self.size.0, self.size.1);
         let _ = writeln!(s, "objective: {:.10e}", self.objective);
-        let _ = writeln!(s, "largest constraint violation: {:.3e}", self.violation);
+        let _ = writeln!(s, "largest constraint violation: {:.3e}{}", self.violation, if self.worst_constraint.is_empty() || self.violation == 0.0 { String::new() } else { format!(" ({})", self.worst_constraint) });
         let total: f64 = self.phases.iter().map(|p| p.duration).sum();
         let _ = writeln!(s, "final time: {total:.6} s");
         for ph in &self.phases {

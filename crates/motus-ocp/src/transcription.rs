@@ -60,7 +60,31 @@ struct Block {
     row: usize,
     nout: usize,
     jac_offset: usize,
-    /// (local a, local b, index in the Hessian values), a ≥ b.
+}
+
+/// What a piece of the Lagrangian `σ f + Σ λᵢ gᵢ` is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Source {
+    /// `Σ λᵣ gᵣ` over a constraint block.
+    Block(usize),
+    /// The same without the discrete Lagrangian's slot derivatives, which the interval
+    /// pieces hold.
+    Rest(usize),
+    /// `λ_a·D₁L_d(q_j, q_{j+1}) + s_b λ_b·D₂L_d(q_j, q_{j+1})` for one interval: its first
+    /// slot enters the equations of node `j` (rows from `a`), its second those of node `j+1`
+    /// (rows from `b`, sign `s_b`: −1 in the end Legendre transform).
+    Slots { phase: usize, a: usize, b: usize, sign_b: f64 },
+    /// `σ f` over an objective block.
+    Objective(usize),
+}
+
+/// A piece of the Lagrangian whose second derivatives are taken together.
+#[derive(Debug, Clone)]
+struct Piece {
+    source: Source,
+    /// The unknowns it reads, in its own order.
+    inputs: Vec<usize>,
+    /// (local a, local c, index in the Hessian values), a ≥ c.
     hess: Vec<(usize, usize, usize)>,
 }
 
@@ -135,6 +159,7 @@ pub struct Transcription {
     pub setup: Setup,
     blocks: Vec<Block>,
     objective: Vec<Block>,
+    pieces: Vec<Piece>,
     /// Sizes, bounds and sparsity.
     pub structure: Structure,
     ws: Workspaces,
@@ -160,10 +185,10 @@ impl Transcription {
         let mut objective = Vec::new();
         let n = setup.n;
         let add = |list: &mut Vec<Block>, kind: Kind, inputs: Vec<usize>, linear: Vec<bool>, nout: usize| {
-            let affine = matches!(kind, Kind::Friction { .. } | Kind::JoinQ | Kind::FinalTime { .. })
+            let affine = matches!(kind, Kind::JoinQ | Kind::FinalTime { .. })
                 || (matches!(kind, Kind::JoinV { next } if setup.phases[next].impulse.is_none()))
                 || matches!(kind, Kind::Friction { phase, element } if setup.phases[phase].elements[element].friction.as_ref().is_some_and(|f| f.model == FrictionModel::Pyramid));
-            list.push(Block { kind, inputs, linear, affine, row: 0, nout, jac_offset: 0, hess: vec![] });
+            list.push(Block { kind, inputs, linear, affine, row: 0, nout, jac_offset: 0 });
         };
         for (p, ph) in setup.phases.iter().enumerate() {
             let nn = ph.intervals;
@@ -282,35 +307,15 @@ impl Transcription {
             structure.g_upper.extend(std::iter::repeat_n(hi, b.nout));
             row += b.nout;
         }
-        let mut index: HashMap<(usize, usize), usize> = HashMap::new();
-        for b in blocks.iter_mut().chain(objective.iter_mut()) {
-            if b.affine {
-                continue;
-            }
-            for a in 0..b.inputs.len() {
-                for c in 0..=a {
-                    if b.linear[a] && b.linear[c] {
-                        continue;
-                    }
-                    let (ga, gc) = (b.inputs[a], b.inputs[c]);
-                    let key = (ga.max(gc), ga.min(gc));
-                    let next = index.len();
-                    let at = *index.entry(key).or_insert(next);
-                    if at == next {
-                        structure.hessian.push(key);
-                    }
-                    b.hess.push((a, c, at));
-                }
-            }
-        }
-        let max_in = blocks.iter().chain(&objective).map(|b| b.inputs.len()).max().unwrap_or(0);
+        let pieces = hessian_pieces(&setup, &blocks, &objective, &mut structure.hessian);
+        let max_in = blocks.iter().chain(&objective).map(|b| b.inputs.len()).max().unwrap_or(0).max(2 * n + 1);
         let max_out = blocks.iter().map(|b| b.nout).max().unwrap_or(1).max(1);
         let ws = Workspaces {
             f: Ws::new(&setup.mech, max_in, max_out),
             d: Ws::new(&setup.mech, max_in, max_out),
             h: Ws::new(&setup.mech, max_in, max_out),
         };
-        Self { setup, blocks, objective, structure, ws, col: vec![0.0; max_out] }
+        Self { setup, blocks, objective, pieces, structure, ws, col: vec![0.0; max_out] }
     }
 
     /// Number of unknowns.
@@ -321,6 +326,36 @@ impl Transcription {
     /// Number of constraint rows.
     pub fn m(&self) -> usize {
         self.structure.g_lower.len()
+    }
+
+    /// The most violated constraint at `x`: its violation and what it is, in words.
+    pub fn worst_constraint(&mut self, x: &[f64]) -> (f64, String) {
+        let mut g = vec![0.0; self.m()];
+        self.constraints(x, &mut g);
+        let mut worst = (0.0, 0usize);
+        for (r, &v) in g.iter().enumerate() {
+            let e = (self.structure.g_lower[r] - v).max(v - self.structure.g_upper[r]).max(0.0);
+            if e > worst.0 {
+                worst = (e, r);
+            }
+        }
+        let Some(b) = self.blocks.iter().find(|b| (b.row..b.row + b.nout).contains(&worst.1)) else { return (worst.0, String::new()) };
+        let phase_name = |p: usize| self.setup.phases[p].name.clone();
+        let element = |p: usize, e: usize| self.setup.phases[p].elements[e].name.clone();
+        let coordinate = |r: usize| self.setup.mech.model.v_names.get(r).cloned().unwrap_or_default();
+        let local = worst.1 - b.row;
+        let what = match b.kind {
+            Kind::Del { phase } => format!("the equations of motion of '{}' in phase '{}'", coordinate(local), phase_name(phase)),
+            Kind::Start { phase } => format!("the start velocity of '{}' in phase '{}'", coordinate(local), phase_name(phase)),
+            Kind::End { phase } => format!("the end velocity of '{}' in phase '{}'", coordinate(local), phase_name(phase)),
+            Kind::Position { phase, element: e } => format!("the position of '{}' in phase '{}'", element(phase, e), phase_name(phase)),
+            Kind::Velocity { phase, element: e } => format!("the rest of '{}' at an end of phase '{}'", element(phase, e), phase_name(phase)),
+            Kind::Friction { phase, element: e } => format!("the friction limits of contact '{}' in phase '{}'", element(phase, e), phase_name(phase)),
+            Kind::JoinQ => "the configuration's continuity between phases".into(),
+            Kind::JoinV { next } => format!("the momentum's continuity into phase '{}'", phase_name(next)),
+            _ => String::new(),
+        };
+        (worst.0, what)
     }
 
     /// The largest constraint violation at `x` (bounds on unknowns excluded).
@@ -334,7 +369,9 @@ impl Transcription {
     }
 }
 
-fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out: &mut [S]) {
+/// The block's outputs; `slots = false` leaves out the slot derivatives of the discrete
+/// Lagrangian (held by the interval pieces of the Hessian).
+fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out: &mut [S], slots: bool) {
     let n = setup.n;
     let nu = setup.nu;
     match b.kind {
@@ -351,8 +388,12 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
                     let (u0, rest) = rest.split_at(nu);
                     let (u1, rest) = rest.split_at(nu);
                     let f = &rest[..ne3];
-                    slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, q0, q1, h, &mut ws.d1a, &mut ws.d2a);
-                    slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, q1, q2, h, &mut ws.d1b, &mut ws.d2b);
+                    if slots {
+                        slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, q0, q1, h, &mut ws.d1a, &mut ws.d2a);
+                        slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, q1, q2, h, &mut ws.d1b, &mut ws.d2b);
+                    } else {
+                        ws.d2a.iter_mut().chain(ws.d1b.iter_mut()).for_each(|d| *d = S::zero());
+                    }
                     element_forces(setup, ws, ph, q1, f);
                     for i in 0..n {
                         out[i] = ws.d2a[i] + ws.d1b[i] + h * ws.gen[i];
@@ -368,7 +409,11 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
                     let (u, rest) = rest.split_at(nu);
                     let (v, rest) = rest.split_at(n);
                     let f = &rest[..ne3];
-                    slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, qa, qb, h, &mut ws.d1a, &mut ws.d2a);
+                    if slots {
+                        slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, qa, qb, h, &mut ws.d1a, &mut ws.d2a);
+                    } else {
+                        ws.d1a.iter_mut().chain(ws.d2a.iter_mut()).for_each(|d| *d = S::zero());
+                    }
                     let at = if start { qa } else { qb };
                     momentum(&setup.mech, &mut ws.mech, at, v, &mut ws.p);
                     element_forces(setup, ws, ph, at, f);
@@ -538,7 +583,7 @@ fn eval_f64(setup: &Setup, ws: &mut Workspaces, b: &Block, x: &[f64], out: &mut 
     for (k, &i) in b.inputs.iter().enumerate() {
         z[k] = x[i];
     }
-    block_value(setup, w, b, &z[..b.inputs.len()], &mut out[..b.nout]);
+    block_value(setup, w, b, &z[..b.inputs.len()], &mut out[..b.nout], true);
     w.z = z;
 }
 
@@ -549,7 +594,7 @@ fn column(setup: &Setup, ws: &mut Workspaces, b: &Block, x: &[f64], a: usize, co
     for (k, &i) in b.inputs.iter().enumerate() {
         z[k] = Dual64::new(x[i], if k == a { 1.0 } else { 0.0 });
     }
-    block_value(setup, w, b, &z[..b.inputs.len()], &mut out[..b.nout]);
+    block_value(setup, w, b, &z[..b.inputs.len()], &mut out[..b.nout], true);
     for r in 0..b.nout {
         col[r] = out[r].eps;
     }
@@ -557,18 +602,116 @@ fn column(setup: &Setup, ws: &mut Workspaces, b: &Block, x: &[f64], a: usize, co
     w.out = out;
 }
 
-/// `Σᵣ μᵣ ∂²outᵣ/∂z_a∂z_c`.
-fn second(setup: &Setup, ws: &mut Workspaces, b: &Block, x: &[f64], a: usize, c: usize, mu: &[f64]) -> f64 {
+/// `∂²φ/∂z_a∂z_c` of the piece's scalar `φ` (multipliers `lambda`, objective factor
+/// `sigma`), by one hyper-dual evaluation.
+#[allow(clippy::too_many_arguments)]
+fn second(setup: &Setup, ws: &mut Workspaces, blocks: &[Block], objective: &[Block], piece: &Piece, x: &[f64], a: usize, c: usize, sigma: f64, lambda: &[f64]) -> f64 {
     let w = <HyperDual64 as Scalar>::ws(ws);
     let (mut z, mut out) = (std::mem::take(&mut w.z), std::mem::take(&mut w.out));
-    for (k, &i) in b.inputs.iter().enumerate() {
+    for (k, &i) in piece.inputs.iter().enumerate() {
         z[k] = HyperDual64::new(x[i], if k == a { 1.0 } else { 0.0 }, if k == c { 1.0 } else { 0.0 }, 0.0);
     }
-    block_value(setup, w, b, &z[..b.inputs.len()], &mut out[..b.nout]);
-    let s = (0..b.nout).map(|r| mu[r] * out[r].eps1eps2).sum();
+    let z_in = &z[..piece.inputs.len()];
+    let value = match piece.source {
+        Source::Block(i) | Source::Rest(i) => {
+            let b = &blocks[i];
+            block_value(setup, w, b, z_in, &mut out[..b.nout], matches!(piece.source, Source::Block(_)));
+            (0..b.nout).map(|r| lambda[b.row + r] * out[r].eps1eps2).sum()
+        }
+        Source::Objective(i) => {
+            let b = &objective[i];
+            block_value(setup, w, b, z_in, &mut out[..1], true);
+            sigma * out[0].eps1eps2
+        }
+        Source::Slots { phase, a: ra, b: rb, sign_b } => {
+            let n = setup.n;
+            let h = step(&setup.phases[phase], z_in);
+            let (mut d1, mut d2) = (std::mem::take(&mut w.d1a), std::mem::take(&mut w.d2a));
+            slot_derivatives(&setup.mech, &mut w.mech, setup.quadrature, &z_in[..n], &z_in[n..2 * n], h, &mut d1, &mut d2);
+            let v = (0..n).map(|i| lambda[ra + i] * d1[i].eps1eps2 + sign_b * lambda[rb + i] * d2[i].eps1eps2).sum();
+            w.d1a = d1;
+            w.d2a = d2;
+            v
+        }
+    };
     w.z = z;
     w.out = out;
-    s
+    value
+}
+
+/// Splits the Lagrangian into pieces and lays out the Hessian's lower triangle (pairs of
+/// unknowns a piece reads, except pairs in which it is affine).
+fn hessian_pieces(setup: &Setup, blocks: &[Block], objective: &[Block], hessian: &mut Vec<(usize, usize)>) -> Vec<Piece> {
+    let n = setup.n;
+    let mut pieces: Vec<(Piece, Vec<bool>, Vec<usize>)> = Vec::new();
+    let mut node_rows: Vec<Vec<usize>> = setup.phases.iter().map(|p| vec![0; p.intervals + 1]).collect();
+    let mut counters = vec![0usize; setup.phases.len()];
+    for (i, b) in blocks.iter().enumerate() {
+        let all: Vec<usize> = (0..b.inputs.len()).collect();
+        match b.kind {
+            Kind::Start { phase } | Kind::Del { phase } | Kind::End { phase } => {
+                let k = match b.kind {
+                    Kind::Start { .. } => 0,
+                    Kind::End { .. } => setup.phases[phase].intervals,
+                    _ => {
+                        counters[phase] += 1;
+                        counters[phase]
+                    }
+                };
+                node_rows[phase][k] = b.row;
+                // the slot terms' configurations are in the interval pieces
+                let skip = match b.kind {
+                    Kind::Del { .. } => (0..n).chain(2 * n..3 * n).collect::<Vec<_>>(),
+                    Kind::Start { .. } => (n..2 * n).collect(),
+                    _ => (0..n).collect(),
+                };
+                let active = all.into_iter().filter(|a| !skip.contains(a)).collect();
+                pieces.push((Piece { source: Source::Rest(i), inputs: b.inputs.clone(), hess: vec![] }, b.linear.clone(), active));
+            }
+            _ if b.affine => {}
+            _ => pieces.push((Piece { source: Source::Block(i), inputs: b.inputs.clone(), hess: vec![] }, b.linear.clone(), all)),
+        }
+    }
+    for (p, ph) in setup.phases.iter().enumerate() {
+        for j in 0..ph.intervals {
+            let mut inputs: Vec<usize> = (0..n).map(|i| ph.q(j) + i).chain((0..n).map(|i| ph.q(j + 1) + i)).collect();
+            inputs.extend(ph.duration_var());
+            let sign_b = if j + 1 == ph.intervals { -1.0 } else { 1.0 };
+            let source = Source::Slots { phase: p, a: node_rows[p][j], b: node_rows[p][j + 1], sign_b };
+            let active = (0..inputs.len()).collect();
+            let linear = vec![false; inputs.len()];
+            pieces.push((Piece { source, inputs, hess: vec![] }, linear, active));
+        }
+    }
+    for (i, b) in objective.iter().enumerate() {
+        if !b.affine {
+            let all = (0..b.inputs.len()).collect();
+            pieces.push((Piece { source: Source::Objective(i), inputs: b.inputs.clone(), hess: vec![] }, b.linear.clone(), all));
+        }
+    }
+    let mut index: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut out = Vec::with_capacity(pieces.len());
+    for (mut piece, linear, active) in pieces {
+        for (ia, &a) in active.iter().enumerate() {
+            for &c in &active[..=ia] {
+                if linear[a] && linear[c] {
+                    continue;
+                }
+                let (ga, gc) = (piece.inputs[a], piece.inputs[c]);
+                let key = (ga.max(gc), ga.min(gc));
+                let next = index.len();
+                let at = *index.entry(key).or_insert(next);
+                if at == next {
+                    hessian.push(key);
+                }
+                piece.hess.push((a, c, at));
+            }
+        }
+        if !piece.hess.is_empty() {
+            out.push(piece);
+        }
+    }
+    out
 }
 
 impl Nlp for Transcription {
@@ -618,17 +761,12 @@ impl Nlp for Transcription {
 
     fn hessian(&mut self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) -> bool {
         values.iter_mut().for_each(|v| *v = 0.0);
-        let sig = [sigma];
-        for b in &self.blocks {
-            for &(a, c, at) in &b.hess {
-                values[at] += second(&self.setup, &mut self.ws, b, x, a, c, &lambda[b.row..b.row + b.nout]);
+        for piece in &self.pieces {
+            if sigma == 0.0 && matches!(piece.source, Source::Objective(_)) {
+                continue;
             }
-        }
-        if sigma != 0.0 {
-            for b in &self.objective {
-                for &(a, c, at) in &b.hess {
-                    values[at] += second(&self.setup, &mut self.ws, b, x, a, c, &sig);
-                }
+            for &(a, c, at) in &piece.hess {
+                values[at] += second(&self.setup, &mut self.ws, &self.blocks, &self.objective, piece, x, a, c, sigma, lambda);
             }
         }
         values.iter().all(|v| v.is_finite())

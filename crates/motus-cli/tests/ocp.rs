@@ -1,0 +1,103 @@
+//! `motus ocp`: an optimal control problem solved from its file, its result files, and
+//! bad input (a missing IPOPT library, an unknown coordinate, a TOML error, an infeasible
+//! problem) answered with a located message and a non-zero exit.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("root")
+}
+
+fn motus(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_motus"));
+    c.args(args).current_dir(root());
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("motus runs")
+}
+
+fn text(o: &Output) -> (String, String) {
+    (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+/// The example with its model path made absolute and `edit` applied, in `dir`.
+fn problem(dir: &Path, example: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("examples/ocp").join(example)).expect("example");
+    let text = text.replace("model = \"models/", &format!("model = \"{}/", root().join("examples/ocp/models").display()));
+    let path = dir.join(example);
+    std::fs::write(&path, edit(text)).expect("write");
+    path
+}
+
+#[test]
+fn the_sliding_mass_is_solved_and_its_files_written() {
+    let tmp = tempfile::tempdir().expect("temp");
+    let out = tmp.path().join("out");
+    let o = motus(&["ocp", "examples/ocp/sliding_mass.toml", "-o", out.to_str().expect("path")], &[]);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stdout.contains("status: optimal solution found"), "{stdout}");
+    let j: f64 = stdout.lines().find_map(|l| l.strip_prefix("objective: ")).expect("objective line").parse().expect("number");
+    assert!((j - 48.0300187617).abs() < 1e-6, "J = {j}");
+    assert!(stderr.contains("objective") && stderr.lines().count() >= 3, "IPOPT's iterations are shown: {stderr}");
+    let states = motus_io::table::read_table(&out.join("states.sto")).expect("states");
+    assert_eq!(states.nrows(), 41);
+    assert_eq!(states.labels, ["x", "x_speed"]);
+    let last = states.row(40);
+    assert!((last[0] - 1.0).abs() < 1e-9 && last[1].abs() < 1e-9, "ends at 1 m at rest: {last:?}");
+    let controls = motus_io::table::read_table(&out.join("controls.sto")).expect("controls");
+    assert_eq!(controls.labels, ["x_force_N"]);
+    let summary = std::fs::read_to_string(out.join("summary.txt")).expect("summary");
+    assert!(summary.contains("re-simulation by the variational integrator: largest deviation"), "{summary}");
+}
+
+#[test]
+fn a_missing_ipopt_library_is_named() {
+    let tmp = tempfile::tempdir().expect("temp");
+    let out = tmp.path().join("out");
+    let o = motus(&["ocp", "examples/ocp/sliding_mass.toml", "-o", out.to_str().expect("path")], &[("MOTUS_IPOPT_LIBRARY", "/nonexistent/libipopt.so")]);
+    let (_, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr.contains("IPOPT library was not found") && stderr.contains("coinor-libipopt1v5") && stderr.contains("MOTUS_IPOPT_LIBRARY"), "{stderr}");
+    assert!(!out.exists(), "nothing is written");
+}
+
+#[test]
+fn bad_problems_get_located_messages() {
+    let tmp = tempfile::tempdir().expect("temp");
+    let cases: [(&str, &dyn Fn(String) -> String, &[&str]); 4] = [
+        ("sliding_mass.toml", &|t: String| t.replace("coordinate = \"x\"", "coordinate = \"elbow\""), &["controls[0].coordinate", "no coordinate 'elbow'", "coordinates: x"]),
+        ("sliding_mass.toml", &|t: String| t.replace("intervals = 40", "intervals = forty"), &["sliding_mass.toml", "line"]),
+        ("sliding_mass.toml", &|t: String| t.replace("duration = 1.0", "duration = -1.0"), &["phases[0].duration", "positive"]),
+        ("block_on_platform.toml", &|t: String| t.replace("body = \"block\"", "body = \"brick\""), &["phases[0].contacts[0].body", "no body 'brick'"]),
+    ];
+    for (example, edit, expected) in cases {
+        let path = problem(tmp.path(), example, edit);
+        let o = motus(&["ocp", path.to_str().expect("path"), "-o", tmp.path().join("out").to_str().expect("path")], &[]);
+        let (_, stderr) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        for e in expected {
+            assert!(stderr.contains(e), "expected '{e}' in: {stderr}");
+        }
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}
+
+#[test]
+fn an_infeasible_problem_is_reported_in_words_with_the_last_iterate() {
+    // Carrying the block 1 m in 0.8 s needs 6.25 m/s², beyond friction's μg = 4.9 m/s².
+    let tmp = tempfile::tempdir().expect("temp");
+    let path = problem(tmp.path(), "block_on_platform.toml", |t| {
+        t.replace("duration = { min = 0.2, max = 5.0, guess = 1.5 }", "duration = 0.8").replace("type = \"final_time\"", "type = \"effort\"").replace("intervals = 40", "intervals = 10")
+            + "\n[solver]\nmax_iterations = 150\n"
+    });
+    let out = tmp.path().join("out");
+    let o = motus(&["ocp", path.to_str().expect("path"), "-o", out.to_str().expect("path"), "-q"], &[]);
+    let (stdout, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{stdout}{stderr}");
+    assert!(stderr.contains("infeasible"), "{stderr}");
+    assert!(stderr.contains("the most violated constraint is the") && stderr.contains("in phase 'phase1'"), "the violated constraint is named: {stderr}");
+    assert!(out.join("states.sto").is_file() && out.join("summary.txt").is_file(), "the last iterate is written");
+}

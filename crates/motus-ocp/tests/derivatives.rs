@@ -1,0 +1,142 @@
+//! The program's first and second derivatives (automatic differentiation through the
+//! recursive dynamics) against central finite differences of its own values, at a
+//! perturbed point, on a problem that uses every kind of block: two phases (the first with
+//! a free duration, a contact with a friction cone at a free place on a moving body, and a
+//! tracking term; the second starting with an impulsive transition and holding a point),
+//! effort, effort-rate and final-time terms.
+
+use motus_ocp::ipopt::Nlp;
+use motus_ocp::problem::ProblemSpec;
+use motus_ocp::transcription::Transcription;
+use motus_ocp::Setup;
+use std::path::Path;
+
+const PROBLEM: &str = r#"
+model = "models/block_on_platform.toml"
+quadrature = "trapezoidal"
+[[controls]]
+coordinate = "platform_x"
+bounds = [-200.0, 200.0]
+[[controls]]
+coordinate = "block_y"
+[[phases]]
+intervals = 4
+duration = { min = 0.2, max = 3.0, guess = 0.8 }
+initial = { coordinates = { platform_x = 0.0, block_x = 0.0, block_y = 0.0 }, at_rest = true }
+[[phases.contacts]]
+body = "block"
+point = [0.02, 0.0, 0.01]
+on = "platform"
+normal = [0.0, 1.0, 0.0]
+friction = 0.5
+model = "cone"
+[[phases]]
+intervals = 3
+duration = 0.5
+final = { at_rest = true }
+transition = { velocities = { platform_x = 0.0 } }
+[[phases.points]]
+body = "block"
+point = [0.0, 0.1, 0.0]
+[[objective]]
+type = "effort"
+weight = 0.7
+[[objective]]
+type = "effort_rate"
+weight = 0.01
+[[objective]]
+type = "final_time"
+weight = 2.0
+"#;
+
+fn transcription() -> Transcription {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/ocp");
+    let spec: ProblemSpec = toml::from_str(PROBLEM).unwrap();
+    let model = motus_io::load_model(dir.join(&spec.model).to_str().unwrap()).unwrap();
+    Transcription::new(Setup::new(&spec, model, &dir).unwrap())
+}
+
+/// A point away from the guess (deterministic pseudo-random perturbation).
+fn point(t: &Transcription) -> Vec<f64> {
+    let mut seed = 12345u64;
+    let mut rand = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    };
+    t.setup.x0.iter().zip(t.structure.x_lower.iter().zip(&t.structure.x_upper)).map(|(&x, (&lo, &hi))| {
+        let y = x + 0.2 * rand();
+        if lo == hi { lo } else { y.clamp(lo + 1e-3, hi - 1e-3) }
+    }).collect()
+}
+
+fn close(a: f64, b: f64, what: &str) {
+    let scale = 1.0 + a.abs().max(b.abs());
+    assert!((a - b).abs() <= 1e-6 * scale, "{what}: {a} vs finite difference {b}");
+}
+
+#[test]
+fn gradient_and_jacobian_equal_finite_differences() {
+    let mut t = transcription();
+    let x = point(&t);
+    let (nx, m) = (t.nx(), t.m());
+    let mut grad = vec![0.0; nx];
+    assert!(t.gradient(&x, &mut grad));
+    let mut jac = vec![0.0; t.structure.jacobian.len()];
+    assert!(t.jacobian(&x, &mut jac));
+    let mut dense = vec![0.0; nx * m];
+    for (k, &(r, c)) in t.structure.jacobian.iter().enumerate() {
+        dense[r * nx + c] += jac[k];
+    }
+    let eps = 1e-6;
+    let (mut gp, mut gm) = (vec![0.0; m], vec![0.0; m]);
+    for j in 0..nx {
+        let (mut xp, mut xm) = (x.clone(), x.clone());
+        xp[j] += eps;
+        xm[j] -= eps;
+        let fd = (t.objective(&xp).unwrap() - t.objective(&xm).unwrap()) / (2.0 * eps);
+        close(grad[j], fd, &format!("∂f/∂x[{j}]"));
+        t.constraints(&xp, &mut gp);
+        t.constraints(&xm, &mut gm);
+        for r in 0..m {
+            close(dense[r * nx + j], (gp[r] - gm[r]) / (2.0 * eps), &format!("∂g[{r}]/∂x[{j}]"));
+        }
+    }
+}
+
+#[test]
+fn hessian_of_the_lagrangian_equals_finite_differences_of_its_gradient() {
+    let mut t = transcription();
+    let x = point(&t);
+    let (nx, m) = (t.nx(), t.m());
+    let lambda: Vec<f64> = (0..m).map(|i| ((i * 37 % 11) as f64 - 5.0) / 3.0).collect();
+    let sigma = 0.8;
+    let mut values = vec![0.0; t.structure.hessian.len()];
+    assert!(t.hessian(&x, sigma, &lambda, &mut values));
+    let mut dense = vec![0.0; nx * nx];
+    for (k, &(r, c)) in t.structure.hessian.iter().enumerate() {
+        assert!(r >= c, "the Hessian structure is the lower triangle");
+        dense[r * nx + c] += values[k];
+    }
+    let structure = t.structure.jacobian.clone();
+    let mut lagrangian_gradient = |x: &[f64]| {
+        let mut g = vec![0.0; nx];
+        t.gradient(x, &mut g);
+        g.iter_mut().for_each(|v| *v *= sigma);
+        let mut jac = vec![0.0; structure.len()];
+        t.jacobian(x, &mut jac);
+        for (k, &(r, c)) in structure.iter().enumerate() {
+            g[c] += lambda[r] * jac[k];
+        }
+        g
+    };
+    let eps = 1e-6;
+    for j in 0..nx {
+        let (mut xp, mut xm) = (x.clone(), x.clone());
+        xp[j] += eps;
+        xm[j] -= eps;
+        let (gp, gm) = (lagrangian_gradient(&xp), lagrangian_gradient(&xm));
+        for i in j..nx {
+            close(dense[i * nx + j], (gp[i] - gm[i]) / (2.0 * eps), &format!("∂²L/∂x[{i}]∂x[{j}]"));
+        }
+    }
+}
