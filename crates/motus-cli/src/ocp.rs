@@ -21,6 +21,7 @@ PROBLEM (TOML; SI units: rad, m, s, N, N·m; paths relative to the file):
   model = \"models/pendulum.toml\"          # or .osim/.urdf, or builtin:NAME
   quadrature = \"midpoint\"                 # or \"trapezoidal\"
   [[controls]]  coordinate = \"q\"  bounds = [-100, 100]     # torque (N·m) or force (N), constant per interval
+  [muscles]     driven = [\"BIClong\", \"BRA\"]  activation = [0.01, 1]    # all muscles when driven is absent
   [[phases]]
   intervals = 50
   duration = 2.0                          # or { min = 0.5, max = 5, guess = 2 } for a free duration
@@ -34,7 +35,7 @@ PROBLEM (TOML; SI units: rad, m, s, N, N·m; paths relative to the file):
   [phases.transition]  velocities = { car_x = 0.0 }          # impulsive: velocities set at the phase start
   [[objective]]  type = \"effort\"  weight = 1               # ∫u·u;  also effort_rate, final_time,
                  type = \"tracking\"  file = \"ref.mot\"         #   tracking of coordinates from a .sto/.mot
-  [solver]  tolerance = 1e-8  max_iterations = 1000  hessian = \"exact\"   # or \"limited-memory\"
+  [solver]  tolerance = 1e-8  max_iterations = 1000  hessian = \"auto\"   # exact or limited-memory; auto: exact without muscles
   [guess]   from = \"interpolate\"        # or \"static\", or from = \"file\" path = \"guess.sto\"
 
 OUTPUT: states.sto (coordinates in deg or m, speeds), controls.sto (COORD_torque_Nm / COORD_force_N),

@@ -79,16 +79,48 @@ const DG_MIN_FIBER: f64 = 0.2;
 const DG_C: [f64; 3] = [0.2, 1.0, 0.2];
 const DG_D: [f64; 4] = [-0.3211346127989808, -8.149, -0.374, 0.8825327733249912];
 
+/// De Groote et al. 2016's curves, generic over the scalar so that optimal control can
+/// differentiate them (they are smooth everywhere, which is why they were designed).
+pub mod de_groote {
+    use super::{DG_B, DG_C, DG_D, DG_KPE, DG_MIN_FIBER};
+    use motus_core::Real;
+
+    /// Active force-length multiplier at normalized fiber length `l`.
+    pub fn active_force_length<T: Real>(l: T, width_scale: f64) -> T {
+        let x = (l - T::c(1.0)) / T::c(width_scale) + T::c(1.0);
+        DG_B.iter().fold(T::zero(), |sum, b| {
+            let d = x - T::c(b[1]);
+            let w = T::c(b[2]) + T::c(b[3]) * x;
+            sum + T::c(b[0]) * (T::c(-0.5) * d * d / (w * w)).exp()
+        })
+    }
+
+    /// Passive force-length multiplier at normalized fiber length `l`.
+    pub fn passive_force_length<T: Real>(l: T, passive_strain: f64) -> T {
+        let offset = (DG_KPE * (DG_MIN_FIBER - 1.0) / passive_strain).exp();
+        ((T::c(DG_KPE / passive_strain) * (l - T::c(1.0))).exp() - T::c(offset)) / T::c(DG_KPE.exp() - offset)
+    }
+
+    /// Tendon force multiplier at normalized tendon length `l`.
+    pub fn tendon_force_length<T: Real>(l: T, tendon_strain: f64) -> T {
+        let kt = ((1.0 + DG_C[2]) / DG_C[0]).ln() / (1.0 + tendon_strain - DG_C[1]);
+        T::c(DG_C[0]) * (T::c(kt) * (l - T::c(DG_C[1]))).exp() - T::c(DG_C[2])
+    }
+
+    /// Force-velocity multiplier at normalized fiber velocity `v` (lengthening positive).
+    pub fn force_velocity<T: Real>(v: T) -> T {
+        let t = T::c(DG_D[1]) * v + T::c(DG_D[2]);
+        T::c(DG_D[0]) * (t + (t * t + T::c(1.0)).sqrt()).ln() + T::c(DG_D[3])
+    }
+}
+
 impl MuscleCurves {
     /// Active force-length multiplier at normalized fiber length `l`.
     pub fn active_force_length(&self, l: f64) -> f64 {
         match *self {
             MuscleCurves::Thelen2003 { kshape_active, .. } => (-(l - 1.0).powi(2) / kshape_active).exp(),
             MuscleCurves::Millard2012(m) => m.active.eval(l).0,
-            MuscleCurves::DeGroote2016 { active_force_width_scale, .. } => {
-                let x = (l - 1.0) / active_force_width_scale + 1.0;
-                DG_B.iter().map(|b| b[0] * (-0.5 * (x - b[1]).powi(2) / (b[2] + b[3] * x).powi(2)).exp()).sum()
-            }
+            MuscleCurves::DeGroote2016 { active_force_width_scale, .. } => de_groote::active_force_length(l, active_force_width_scale),
         }
     }
 
@@ -103,10 +135,7 @@ impl MuscleCurves {
                 }
             }
             MuscleCurves::Millard2012(m) => m.passive.eval(l).0,
-            MuscleCurves::DeGroote2016 { passive_strain, .. } => {
-                let offset = (DG_KPE * (DG_MIN_FIBER - 1.0) / passive_strain).exp();
-                ((DG_KPE * (l - 1.0) / passive_strain).exp() - offset) / (DG_KPE.exp() - offset)
-            }
+            MuscleCurves::DeGroote2016 { passive_strain, .. } => de_groote::passive_force_length(l, passive_strain),
         }
     }
 
@@ -128,10 +157,7 @@ impl MuscleCurves {
                 }
             }
             MuscleCurves::Millard2012(m) => m.tendon.eval(l).0,
-            MuscleCurves::DeGroote2016 { tendon_strain, .. } => {
-                let kt = ((1.0 + DG_C[2]) / DG_C[0]).ln() / (1.0 + tendon_strain - DG_C[1]);
-                DG_C[0] * (kt * (l - DG_C[1])).exp() - DG_C[2]
-            }
+            MuscleCurves::DeGroote2016 { tendon_strain, .. } => de_groote::tendon_force_length(l, tendon_strain),
         }
     }
 
@@ -149,10 +175,7 @@ impl MuscleCurves {
                 }
             }
             MuscleCurves::Millard2012(m) => m.velocity.eval(v).0,
-            MuscleCurves::DeGroote2016 { .. } => {
-                let t = DG_D[1] * v + DG_D[2];
-                DG_D[0] * (t + (t * t + 1.0).sqrt()).ln() + DG_D[3]
-            }
+            MuscleCurves::DeGroote2016 { .. } => de_groote::force_velocity(v),
         }
     }
 

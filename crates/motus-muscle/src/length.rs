@@ -256,6 +256,28 @@ fn in_subtree(model: &Model, a: BodyId, b: Option<BodyId>) -> bool {
     false
 }
 
+/// For each velocity index, the muscles whose length it can change: those whose path has
+/// bodies on both sides of the joint, or a point that the coordinate moves or switches.
+pub fn spanned_muscles(system: &Musculoskeletal) -> Vec<Vec<usize>> {
+    let model = &system.model;
+    let mut spanned = vec![vec![]; model.nv];
+    for (m, muscle) in system.muscles.iter().enumerate() {
+        let mut bodies: Vec<Option<BodyId>> = muscle.path.points.iter().map(|p| p.body).collect();
+        bodies.extend(muscle.path.wraps.iter().map(|w| system.wrap_objects[w.wrap].body));
+        let moving: Vec<usize> = muscle.path.points.iter().flat_map(|p| p.coordinates()).collect();
+        for k in 0..model.nv {
+            let b = model.dof_body[k];
+            let inside = bodies.iter().filter(|x| in_subtree(model, b, **x)).count();
+            let q_of_k = model.joints[b].idx_q + (k - model.joints[b].idx_v);
+            let moved = model.joints[b].nq == model.joints[b].nv && moving.contains(&q_of_k);
+            if (inside > 0 && inside < bodies.len()) || moved {
+                spanned[k].push(m);
+            }
+        }
+    }
+    spanned
+}
+
 /// Workspace for lengths, speeds and moment arms of every muscle of a [`Musculoskeletal`]
 /// model; allocate once, reuse at every pose.
 #[derive(Debug, Clone)]
@@ -276,21 +298,7 @@ impl MomentArms {
     /// A workspace for `system`.
     pub fn new(system: &Musculoskeletal) -> Self {
         let model = &system.model;
-        let mut spanned = vec![vec![]; model.nv];
-        for (m, muscle) in system.muscles.iter().enumerate() {
-            let mut bodies: Vec<Option<BodyId>> = muscle.path.points.iter().map(|p| p.body).collect();
-            bodies.extend(muscle.path.wraps.iter().map(|w| system.wrap_objects[w.wrap].body));
-            let moving: Vec<usize> = muscle.path.points.iter().flat_map(|p| p.coordinates()).collect();
-            for k in 0..model.nv {
-                let b = model.dof_body[k];
-                let inside = bodies.iter().filter(|x| in_subtree(model, b, **x)).count();
-                let q_of_k = model.joints[b].idx_q + (k - model.joints[b].idx_v);
-                let moved = model.joints[b].nq == model.joints[b].nv && moving.contains(&q_of_k);
-                if (inside > 0 && inside < bodies.len()) || moved {
-                    spanned[k].push(m);
-                }
-            }
-        }
+        let spanned = spanned_muscles(system);
         Self {
             data: Data::new(model),
             dual: Data::new(model),

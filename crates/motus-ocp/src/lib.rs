@@ -10,6 +10,7 @@
 //! |---|---|
 //! | [`discrete`] | discrete Lagrangian and its slot derivatives, by recursive passes |
 //! | [`integrator`] | the forced variational integrator (forward simulation) |
+//! | [`muscles`] | muscle activations as controls: Hill tensions along the paths |
 //! | [`problem`] | the problem as written (TOML or Rust) |
 //! | [`setup`] | the problem resolved against the model: unknowns, bounds, guess |
 //! | [`transcription`] | the nonlinear program: blocks, derivatives, sparsity |
@@ -19,6 +20,7 @@
 pub mod discrete;
 pub mod integrator;
 pub mod ipopt;
+pub mod muscles;
 pub mod problem;
 pub mod setup;
 pub mod solution;

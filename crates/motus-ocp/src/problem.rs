@@ -35,6 +35,10 @@ pub struct ProblemSpec {
     /// constant over each interval.
     #[serde(default)]
     pub controls: Vec<ControlSpec>,
+    /// Muscles driven by activations (models with muscles: `.osim`, Motus TOML with
+    /// `[[muscles]]`).
+    #[serde(default)]
+    pub muscles: Option<MusclesSpec>,
     /// Phases in time order; the configuration is continuous across a boundary, the
     /// momentum too unless the later phase starts with an impulsive transition.
     pub phases: Vec<PhaseSpec>,
@@ -57,6 +61,17 @@ pub struct ControlSpec {
     /// Lower and upper bound on `u`.
     #[serde(default = "unbounded")]
     pub bounds: [f64; 2],
+}
+
+/// Which muscles the activations drive.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MusclesSpec {
+    /// Muscle names; every muscle of the model when empty.
+    #[serde(default)]
+    pub driven: Vec<String>,
+    /// Bounds on activations (default: each muscle's minimum activation to 1).
+    pub activation: Option<[f64; 2]>,
 }
 
 fn unbounded() -> [f64; 2] {
@@ -286,8 +301,12 @@ impl Default for SolverSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum HessianSpec {
-    /// Exact, by automatic differentiation (hyper-dual numbers).
+    /// Exact without muscles, limited-memory with muscles (their paths' second derivatives
+    /// cost more than the extra iterations: OpenSim's arm26 flexion takes 17 exact
+    /// iterations in 25 s, 32 quasi-Newton ones in 5 s).
     #[default]
+    Auto,
+    /// Exact, by automatic differentiation (hyper-dual numbers).
     Exact,
     /// IPOPT's limited-memory BFGS.
     LimitedMemory,

@@ -2,6 +2,8 @@
 //! unknown given its place, bounds and first guess.
 
 use crate::discrete::{DiscreteError, Mechanics, Quadrature};
+use crate::muscles::MuscleDrive;
+use motus_muscle::Musculoskeletal;
 use crate::problem::{BoundarySpec, DurationSpec, FrictionModel, GuessSpec, ObjectiveSpec, ProblemSpec};
 use motus_core::{CoordinateKind, Data, Model};
 use motus_io::table::{read_table, Table};
@@ -175,10 +177,12 @@ pub struct Setup {
     pub quadrature: Quadrature,
     /// Degrees of freedom.
     pub n: usize,
-    /// Controls.
+    /// Controls: the torques, then the muscle activations.
     pub nu: usize,
-    /// Coordinate driven by each control.
+    /// Coordinate driven by each torque control (the first `control_dof.len()` controls).
     pub control_dof: Vec<usize>,
+    /// Muscles driven by the remaining controls.
+    pub muscles: Option<MuscleDrive>,
     /// Phases.
     pub phases: Vec<Phase>,
     /// Weights of effort terms.
@@ -207,8 +211,8 @@ pub fn load(path: &Path) -> Result<Setup, SetupError> {
     let text = std::fs::read_to_string(path).map_err(|e| SetupError::File { path: path.into(), message: format!("cannot read: {e}") })?;
     let spec: ProblemSpec = toml::from_str(&text).map_err(|e| SetupError::File { path: path.into(), message: e.to_string() })?;
     let base = path.parent().unwrap_or(Path::new("."));
-    let model = motus_io::load_model(&resolve(base, &spec.model))?;
-    Setup::new(&spec, model, base)
+    let system = motus_io::load_system(&resolve(base, &spec.model))?.system;
+    Setup::new(&spec, system, base)
 }
 
 fn resolve(base: &Path, spec: &str) -> String {
@@ -224,8 +228,8 @@ impl Setup {
     ///
     /// # Errors
     /// A located message for an unknown name, an empty or inverted bound, a bad file.
-    pub fn new(spec: &ProblemSpec, model: Model, base: &Path) -> Result<Self, SetupError> {
-        let mech = Mechanics::new(model)?;
+    pub fn new(spec: &ProblemSpec, system: Musculoskeletal, base: &Path) -> Result<Self, SetupError> {
+        let mech = Mechanics::new(system.model.clone())?;
         let model = &mech.model;
         let n = model.nv;
         let dof = |name: &str, at: &str| -> Result<usize, SetupError> {
@@ -241,7 +245,39 @@ impl Setup {
             check_range(ctl.bounds, &format!("controls[{c}].bounds"))?;
             control_dof.push(d);
         }
-        let nu = control_dof.len();
+        let muscles = match &spec.muscles {
+            None => None,
+            Some(ms) => {
+                if system.muscles.is_empty() {
+                    return Err(item("muscles", format!("model '{}' has no muscles", model.name)));
+                }
+                let driven: Vec<usize> = if ms.driven.is_empty() {
+                    (0..system.muscles.len()).collect()
+                } else {
+                    ms.driven
+                        .iter()
+                        .enumerate()
+                        .map(|(i, name)| system.muscle_index(name).ok_or_else(|| item(format!("muscles.driven[{i}]"), format!("no muscle '{name}' in the model"))))
+                        .collect::<Result<_, _>>()?
+                };
+                if let Some(r) = ms.activation {
+                    check_range(r, "muscles.activation")?;
+                    if r[0] < 0.0 || r[1] > 1.0 {
+                        return Err(item("muscles.activation", format!("[{}, {}]: activations lie in [0, 1]", r[0], r[1])));
+                    }
+                }
+                let drive = MuscleDrive::new(system.clone(), driven);
+                drive.check(&model.default_q()).map_err(|e| item("muscles", e.to_string()))?;
+                if let Some(j) = (0..drive.driven.len()).find(|&j| !drive.spans_any(j)) {
+                    return Err(item("muscles", format!("muscle '{}' spans no coordinate of the model, so it cannot move it", drive.names()[j])));
+                }
+                Some(drive)
+            }
+        };
+        let activation_bounds: Vec<[f64; 2]> = muscles.as_ref().map_or(vec![], |d| {
+            d.driven.iter().map(|&m| spec.muscles.as_ref().and_then(|s| s.activation).unwrap_or([system.muscles[m].minimum_activation, 1.0])).collect()
+        });
+        let nu = control_dof.len() + activation_bounds.len();
         if spec.phases.is_empty() {
             return Err(item("phases", "at least one phase is needed"));
         }
@@ -332,7 +368,7 @@ impl Setup {
             previous_end = Some(end_guess.clone());
             // controls
             let u_at = lo.len();
-            let mut ub: Vec<[f64; 2]> = spec.controls.iter().map(|c| c.bounds).collect();
+            let mut ub: Vec<[f64; 2]> = spec.controls.iter().map(|c| c.bounds).chain(activation_bounds.iter().copied()).collect();
             for (name, r) in &ps.control_bounds {
                 let d = dof(name, &at(&format!("control_bounds.{name}")))?;
                 let c = control_dof.iter().position(|&x| x == d).ok_or_else(|| item(at(&format!("control_bounds.{name}")), format!("'{name}' has no actuator in [[controls]]")))?;
@@ -507,6 +543,7 @@ impl Setup {
             n,
             nu,
             control_dof,
+            muscles,
             phases,
             effort,
             effort_rate,

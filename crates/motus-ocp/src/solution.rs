@@ -47,8 +47,10 @@ pub struct PhaseResult {
     pub q: Vec<Vec<f64>>,
     /// Velocities at the nodes: the boundary unknowns at the ends, central differences inside.
     pub v: Vec<Vec<f64>>,
-    /// Controls per interval (N·m, N).
+    /// Controls per interval (N·m, N; activations).
     pub u: Vec<Vec<f64>>,
+    /// Muscle tensions per interval (N), in the order of [`Solution::muscles`].
+    pub tensions: Vec<Vec<f64>>,
     /// Held points and contacts.
     pub elements: Vec<ElementResult>,
     /// Duration (s).
@@ -82,8 +84,10 @@ pub struct Solution {
     pub coordinates: Vec<String>,
     /// Coordinate kinds (for units).
     pub kinds: Vec<CoordinateKind>,
-    /// Controlled coordinate of each control.
-    pub control_dof: Vec<usize>,
+    /// Column label of each control (`COORD_torque_Nm`, `MUSCLE_activation`).
+    pub control_labels: Vec<String>,
+    /// Names of the driven muscles.
+    pub muscles: Vec<String>,
     /// The final point (all unknowns).
     pub x: Vec<f64>,
 }
@@ -129,7 +133,11 @@ pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &m
         tolerance: setup.solver.tolerance,
         constraint_tolerance: setup.solver.constraint_tolerance,
         max_iterations: setup.solver.max_iterations,
-        exact_hessian: setup.solver.hessian == HessianSpec::Exact,
+        exact_hessian: match setup.solver.hessian {
+            HessianSpec::Exact => true,
+            HessianSpec::LimitedMemory => false,
+            HessianSpec::Auto => setup.muscles.is_none(),
+        },
         print_level: 0,
     };
     let mut t = Transcription::new(setup);
@@ -147,6 +155,9 @@ pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &m
     let mut phases = read_phases(&mut t, &result.x);
     resimulate(&mut t, &result.x, &mut phases);
     let model = &t.setup.mech.model;
+    let kinds: Vec<CoordinateKind> = model.coordinates().map(|c| c.kind).collect();
+    let muscles = t.setup.muscles.as_ref().map_or(vec![], |d| d.names());
+    let control_labels = t.setup.control_dof.iter().map(|&d| control_label(&model.v_names[d], kinds[d])).chain(muscles.iter().map(|m| format!("{m}_activation"))).collect();
     Ok(Solution {
         status: result.status,
         iterations: result.iterations,
@@ -157,13 +168,25 @@ pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &m
         size: (t.nx(), t.m()),
         phases,
         coordinates: model.v_names.clone(),
-        kinds: model.coordinates().map(|c| c.kind).collect(),
-        control_dof: t.setup.control_dof.clone(),
+        kinds,
+        control_labels,
+        muscles,
         x: result.x,
     })
 }
 
 fn read_phases(t: &mut Transcription, x: &[f64]) -> Vec<PhaseResult> {
+    let mut phases = phase_values(t, x);
+    let mut tau = vec![0.0; t.setup.n];
+    for (p, ph) in phases.iter_mut().enumerate() {
+        for (k, tension) in ph.tensions.iter_mut().enumerate() {
+            t.interval_muscle_forces(x, p, k, &mut tau, tension);
+        }
+    }
+    phases
+}
+
+fn phase_values(t: &Transcription, x: &[f64]) -> Vec<PhaseResult> {
     let s = &t.setup;
     let n = s.n;
     let starts = s.phase_starts(x);
@@ -184,6 +207,7 @@ fn read_phases(t: &mut Transcription, x: &[f64]) -> Vec<PhaseResult> {
                 })
                 .collect();
             let u = (0..nn).map(|k| x[ph.u(k)..ph.u(k) + s.nu].to_vec()).collect();
+            let tensions = vec![vec![0.0; s.muscles.as_ref().map_or(0, |d| d.len())]; nn];
             let elements = ph
                 .elements
                 .iter()
@@ -205,6 +229,7 @@ fn read_phases(t: &mut Transcription, x: &[f64]) -> Vec<PhaseResult> {
                 q,
                 v,
                 u,
+                tensions,
                 elements,
                 duration,
                 impulses,
@@ -215,20 +240,21 @@ fn read_phases(t: &mut Transcription, x: &[f64]) -> Vec<PhaseResult> {
 }
 
 /// Re-runs each phase with the variational integrator from its start state, under the
-/// optimal controls and the optimal forces of held points and contacts, and records the
-/// largest deviation from the optimal configurations.
+/// optimal torques, the muscles' generalized forces along the optimum and the optimal forces
+/// of held points and contacts, and records the largest deviation from the optimal
+/// configurations.
 fn resimulate(t: &mut Transcription, x: &[f64], phases: &mut [PhaseResult]) {
     let n = t.setup.n;
     for (p, out) in phases.iter_mut().enumerate() {
         let nn = out.q.len() - 1;
         let h = out.duration / nn as f64;
-        let tau: Vec<Vec<f64>> = out
-            .u
-            .iter()
-            .map(|u| {
+        let mut tension = vec![0.0; out.tensions.first().map_or(0, Vec::len)];
+        let tau: Vec<Vec<f64>> = (0..nn)
+            .map(|k| {
                 let mut g = vec![0.0; n];
+                t.interval_muscle_forces(x, p, k, &mut g, &mut tension);
                 for (c, &d) in t.setup.control_dof.iter().enumerate() {
-                    g[d] += u[c];
+                    g[d] += out.u[k][c];
                 }
                 g
             })
@@ -288,14 +314,22 @@ impl Solution {
                 states.push_row(t, &row);
             }
             files.push((format!("{prefix}states.sto"), ResultFile::Table(states)));
-            if !self.control_dof.is_empty() {
-                let labels = self.control_dof.iter().map(|&d| control_label(&self.coordinates[d], self.kinds[d])).collect();
+            if !self.control_labels.is_empty() {
+                let labels = self.control_labels.clone();
                 let mut controls = Table::new(format!("{}controls", prefix), labels);
                 controls.in_degrees = Some(false);
                 for (k, &t) in ph.time.iter().enumerate() {
                     controls.push_row(t, &ph.u[k.min(ph.u.len() - 1)]);
                 }
                 files.push((format!("{prefix}controls.sto"), ResultFile::Table(controls)));
+            }
+            if !self.muscles.is_empty() {
+                let mut tensions = Table::new(format!("{}muscles", prefix), self.muscles.iter().map(|m| format!("{m}_tension_N")).collect());
+                tensions.in_degrees = Some(false);
+                for (k, &t) in ph.time.iter().enumerate() {
+                    tensions.push_row(t, &ph.tensions[k.min(ph.tensions.len() - 1)]);
+                }
+                files.push((format!("{prefix}muscles.sto"), ResultFile::Table(tensions)));
             }
             if !ph.elements.is_empty() {
                 let mut labels = Vec::new();

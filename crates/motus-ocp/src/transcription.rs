@@ -14,6 +14,7 @@
 
 use crate::discrete::{momentum, slot_derivatives, Mechanics, Workspace};
 use crate::ipopt::{Iteration, Nlp, Structure};
+use crate::muscles::{MuscleDrive, MuscleWorkspace};
 use crate::setup::{Friction, Location, Phase, Setup, TrackingTerm};
 use crate::problem::FrictionModel;
 use motus_core::{forward_kinematics, forward_kinematics_position, rnea, Force, Real};
@@ -70,12 +71,29 @@ enum Source {
     /// The same without the discrete Lagrangian's slot derivatives, which the interval
     /// pieces hold.
     Rest(usize),
-    /// `λ_a·D₁L_d(q_j, q_{j+1}) + s_b λ_b·D₂L_d(q_j, q_{j+1})` for one interval: its first
-    /// slot enters the equations of node `j` (rows from `a`), its second those of node `j+1`
-    /// (rows from `b`, sign `s_b`: −1 in the end Legendre transform).
-    Slots { phase: usize, a: usize, b: usize, sign_b: f64 },
+    /// `λ_a·(D₁L_d + f⁻) + s_b λ_b·(D₂L_d + f⁺)` for one interval (see [`Interval`]).
+    Slots(usize),
     /// `σ f` over an objective block.
     Objective(usize),
+}
+
+/// One interval's share of the equations of motion: the slot derivatives of the discrete
+/// Lagrangian and the muscles' forcing, `D₁L_d(q_j, q_{j+1}) + f⁻_j` in the equations of node
+/// `j` (block `a`) and `D₂L_d(q_j, q_{j+1}) + f⁺_j` in those of node `j+1` (block `b`, with sign
+/// `s_b`: −1 in the end Legendre transform).
+#[derive(Debug, Clone)]
+struct Interval {
+    phase: usize,
+    /// `q_j`, `q_{j+1}`, the interval's activations, the duration if free.
+    inputs: Vec<usize>,
+    /// Activations enter linearly.
+    linear: Vec<bool>,
+    a: usize,
+    b: usize,
+    sign_b: f64,
+    /// Position of each input among block `a`'s and block `b`'s inputs.
+    pos_a: Vec<usize>,
+    pos_b: Vec<usize>,
 }
 
 /// A piece of the Lagrangian whose second derivatives are taken together.
@@ -130,10 +148,13 @@ struct Ws<S: Real> {
     dv: Vec<S>,
     zero: Vec<S>,
     fext: Vec<Force<S>>,
+    muscle: Option<MuscleWorkspace<S>>,
+    qbar: Vec<S>,
+    vbar: Vec<S>,
 }
 
 impl<S: Real> Ws<S> {
-    fn new(mech: &Mechanics, max_inputs: usize, max_out: usize) -> Self {
+    fn new(mech: &Mechanics, muscles: Option<&MuscleDrive>, max_inputs: usize, max_out: usize) -> Self {
         let n = mech.n();
         Self {
             mech: Workspace::new(mech),
@@ -148,6 +169,9 @@ impl<S: Real> Ws<S> {
             dv: vec![S::zero(); n],
             zero: vec![S::zero(); n],
             fext: vec![Force::zero(); mech.model.nbodies()],
+            muscle: muscles.map(MuscleWorkspace::new),
+            qbar: vec![S::zero(); n],
+            vbar: vec![S::zero(); n],
         }
     }
 }
@@ -159,6 +183,10 @@ pub struct Transcription {
     pub setup: Setup,
     blocks: Vec<Block>,
     objective: Vec<Block>,
+    intervals: Vec<Interval>,
+    /// Per block, the inputs whose Jacobian columns the block computes itself (the others
+    /// come from the intervals).
+    own_columns: Vec<Vec<usize>>,
     pieces: Vec<Piece>,
     /// Sizes, bounds and sparsity.
     pub structure: Structure,
@@ -167,6 +195,26 @@ pub struct Transcription {
 }
 
 impl Transcription {
+    /// The muscles' generalized force over interval `k` of phase `p` at `x` into `out`
+    /// (zeros without muscles), and their tensions (N) into `tensions`.
+    pub fn interval_muscle_forces(&mut self, x: &[f64], p: usize, k: usize, out: &mut [f64], tensions: &mut [f64]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        let Some(drive) = &self.setup.muscles else { return };
+        let ph = &self.setup.phases[p];
+        let n = self.setup.n;
+        let h = self.setup.duration(ph, x) / ph.intervals as f64;
+        let w = &mut self.ws.f;
+        for i in 0..n {
+            w.qbar[i] = 0.5 * (x[ph.q(k) + i] + x[ph.q(k + 1) + i]);
+            w.vbar[i] = (x[ph.q(k + 1) + i] - x[ph.q(k) + i]) / h;
+        }
+        let nt = self.setup.control_dof.len();
+        let act = &x[ph.u(k) + nt..ph.u(k) + self.setup.nu];
+        if let Some(mws) = w.muscle.as_mut() {
+            drive.generalized_forces(mws, &w.qbar, &w.vbar, act, 1.0, out, Some(tensions));
+        }
+    }
+
     /// The generalized impulse `w Σ Jₑᵀ Fₑ` of phase `p`'s element forces at node `k` of `x`.
     pub fn node_impulse(&mut self, x: &[f64], p: usize, k: usize, w: f64, out: &mut [f64]) {
         let ph = &self.setup.phases[p];
@@ -307,15 +355,16 @@ impl Transcription {
             structure.g_upper.extend(std::iter::repeat_n(hi, b.nout));
             row += b.nout;
         }
-        let pieces = hessian_pieces(&setup, &blocks, &objective, &mut structure.hessian);
-        let max_in = blocks.iter().chain(&objective).map(|b| b.inputs.len()).max().unwrap_or(0).max(2 * n + 1);
+        let (intervals, own_columns) = intervals(&setup, &blocks);
+        let pieces = hessian_pieces(&blocks, &objective, &intervals, &own_columns, &mut structure.hessian);
+        let max_in = blocks.iter().chain(&objective).map(|b| b.inputs.len()).max().unwrap_or(0).max(2 * n + setup.nu + 1);
         let max_out = blocks.iter().map(|b| b.nout).max().unwrap_or(1).max(1);
         let ws = Workspaces {
-            f: Ws::new(&setup.mech, max_in, max_out),
-            d: Ws::new(&setup.mech, max_in, max_out),
-            h: Ws::new(&setup.mech, max_in, max_out),
+            f: Ws::new(&setup.mech, setup.muscles.as_ref(), max_in, max_out),
+            d: Ws::new(&setup.mech, setup.muscles.as_ref(), max_in, max_out),
+            h: Ws::new(&setup.mech, setup.muscles.as_ref(), max_in, max_out),
         };
-        Self { setup, blocks, objective, pieces, structure, ws, col: vec![0.0; max_out] }
+        Self { setup, blocks, objective, intervals, own_columns, pieces, structure, ws, col: vec![0.0; max_out.max(2 * n)] }
     }
 
     /// Number of unknowns.
@@ -391,6 +440,14 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
                     if slots {
                         slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, q0, q1, h, &mut ws.d1a, &mut ws.d2a);
                         slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, q1, q2, h, &mut ws.d1b, &mut ws.d2b);
+                        let nt = setup.control_dof.len();
+                        let mut d = std::mem::take(&mut ws.d2a);
+                        let ok = muscle_forcing(setup, ws, q0, q1, h, &u0[nt..], half_h, &mut d) && muscle_forcing(setup, ws, q1, q2, h, &u1[nt..], half_h, &mut d);
+                        ws.d2a = d;
+                        if !ok {
+                            out.iter_mut().for_each(|o| *o = S::c(f64::NAN));
+                            return;
+                        }
                     } else {
                         ws.d2a.iter_mut().chain(ws.d1b.iter_mut()).for_each(|d| *d = S::zero());
                     }
@@ -411,6 +468,20 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
                     let f = &rest[..ne3];
                     if slots {
                         slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, qa, qb, h, &mut ws.d1a, &mut ws.d2a);
+                        // the muscles' share of f⁻₀ (start) or f⁺_{N−1} (end), which enter
+                        // with the slot term
+                        let nt = setup.control_dof.len();
+                        let mut d = if start { std::mem::take(&mut ws.d1a) } else { std::mem::take(&mut ws.d2a) };
+                        let ok = muscle_forcing(setup, ws, qa, qb, h, &u[nt..], half_h, &mut d);
+                        if start {
+                            ws.d1a = d;
+                        } else {
+                            ws.d2a = d;
+                        }
+                        if !ok {
+                            out.iter_mut().for_each(|o| *o = S::c(f64::NAN));
+                            return;
+                        }
                     } else {
                         ws.d1a.iter_mut().chain(ws.d2a.iter_mut()).for_each(|d| *d = S::zero());
                     }
@@ -535,6 +606,19 @@ fn cast<S: Real>(v: &Vector3<f64>) -> Vector3<S> {
     Vector3::new(S::c(v[0]), S::c(v[1]), S::c(v[2]))
 }
 
+/// Adds `scale · τ` of the driven muscles over the interval `(q_a, q_b)` (midpoint
+/// configuration, interval velocity) with activations `act` to `out`; `false` when a path
+/// cannot be evaluated.
+#[allow(clippy::too_many_arguments)]
+fn muscle_forcing<S: Real>(setup: &Setup, ws: &mut Ws<S>, qa: &[S], qb: &[S], h: S, act: &[S], scale: S, out: &mut [S]) -> bool {
+    let (Some(drive), Some(mws)) = (&setup.muscles, ws.muscle.as_mut()) else { return true };
+    for i in 0..setup.n {
+        ws.qbar[i] = (qa[i] + qb[i]) * S::c(0.5);
+        ws.vbar[i] = (qb[i] - qa[i]) / h;
+    }
+    drive.generalized_forces(mws, &ws.qbar, &ws.vbar, act, scale, out, None)
+}
+
 /// The interval length `h = T/N` from the block's last input when the duration is free.
 fn step<S: Real>(ph: &Phase, z: &[S]) -> S {
     match ph.fixed_duration() {
@@ -587,14 +671,15 @@ fn eval_f64(setup: &Setup, ws: &mut Workspaces, b: &Block, x: &[f64], out: &mut 
     w.z = z;
 }
 
-/// Column `a` of the block's Jacobian into `col` (len nout).
-fn column(setup: &Setup, ws: &mut Workspaces, b: &Block, x: &[f64], a: usize, col: &mut [f64]) {
+/// Column `a` of the block's Jacobian into `col` (len nout); `slots` as in [`block_value`].
+#[allow(clippy::too_many_arguments)]
+fn column(setup: &Setup, ws: &mut Workspaces, b: &Block, x: &[f64], a: usize, col: &mut [f64], slots: bool) {
     let w = <Dual64 as Scalar>::ws(ws);
     let (mut z, mut out) = (std::mem::take(&mut w.z), std::mem::take(&mut w.out));
     for (k, &i) in b.inputs.iter().enumerate() {
         z[k] = Dual64::new(x[i], if k == a { 1.0 } else { 0.0 });
     }
-    block_value(setup, w, b, &z[..b.inputs.len()], &mut out[..b.nout], true);
+    block_value(setup, w, b, &z[..b.inputs.len()], &mut out[..b.nout], slots);
     for r in 0..b.nout {
         col[r] = out[r].eps;
     }
@@ -605,7 +690,7 @@ fn column(setup: &Setup, ws: &mut Workspaces, b: &Block, x: &[f64], a: usize, co
 /// `∂²φ/∂z_a∂z_c` of the piece's scalar `φ` (multipliers `lambda`, objective factor
 /// `sigma`), by one hyper-dual evaluation.
 #[allow(clippy::too_many_arguments)]
-fn second(setup: &Setup, ws: &mut Workspaces, blocks: &[Block], objective: &[Block], piece: &Piece, x: &[f64], a: usize, c: usize, sigma: f64, lambda: &[f64]) -> f64 {
+fn second(setup: &Setup, ws: &mut Workspaces, blocks: &[Block], objective: &[Block], intervals: &[Interval], piece: &Piece, x: &[f64], a: usize, c: usize, sigma: f64, lambda: &[f64]) -> f64 {
     let w = <HyperDual64 as Scalar>::ws(ws);
     let (mut z, mut out) = (std::mem::take(&mut w.z), std::mem::take(&mut w.out));
     for (k, &i) in piece.inputs.iter().enumerate() {
@@ -623,15 +708,15 @@ fn second(setup: &Setup, ws: &mut Workspaces, blocks: &[Block], objective: &[Blo
             block_value(setup, w, b, z_in, &mut out[..1], true);
             sigma * out[0].eps1eps2
         }
-        Source::Slots { phase, a: ra, b: rb, sign_b } => {
-            let n = setup.n;
-            let h = step(&setup.phases[phase], z_in);
-            let (mut d1, mut d2) = (std::mem::take(&mut w.d1a), std::mem::take(&mut w.d2a));
-            slot_derivatives(&setup.mech, &mut w.mech, setup.quadrature, &z_in[..n], &z_in[n..2 * n], h, &mut d1, &mut d2);
-            let v = (0..n).map(|i| lambda[ra + i] * d1[i].eps1eps2 + sign_b * lambda[rb + i] * d2[i].eps1eps2).sum();
-            w.d1a = d1;
-            w.d2a = d2;
-            v
+        Source::Slots(i) => {
+            let iv = &intervals[i];
+            let (mut d1, mut d2) = (std::mem::take(&mut w.d1b), std::mem::take(&mut w.d2b));
+            let ok = interval_value(setup, w, iv, z_in, &mut d1, &mut d2);
+            let (ra, rb) = (blocks[iv.a].row, blocks[iv.b].row);
+            let v = (0..setup.n).map(|r| lambda[ra + r] * d1[r].eps1eps2 + iv.sign_b * lambda[rb + r] * d2[r].eps1eps2).sum();
+            w.d1b = d1;
+            w.d2b = d2;
+            if ok { v } else { f64::NAN }
         }
     };
     w.z = z;
@@ -639,49 +724,88 @@ fn second(setup: &Setup, ws: &mut Workspaces, blocks: &[Block], objective: &[Blo
     value
 }
 
-/// Splits the Lagrangian into pieces and lays out the Hessian's lower triangle (pairs of
-/// unknowns a piece reads, except pairs in which it is affine).
-fn hessian_pieces(setup: &Setup, blocks: &[Block], objective: &[Block], hessian: &mut Vec<(usize, usize)>) -> Vec<Piece> {
+/// The intervals of every phase, and per block the Jacobian columns it computes itself.
+fn intervals(setup: &Setup, blocks: &[Block]) -> (Vec<Interval>, Vec<Vec<usize>>) {
     let n = setup.n;
-    let mut pieces: Vec<(Piece, Vec<bool>, Vec<usize>)> = Vec::new();
-    let mut node_rows: Vec<Vec<usize>> = setup.phases.iter().map(|p| vec![0; p.intervals + 1]).collect();
+    let mut node_block: Vec<Vec<usize>> = setup.phases.iter().map(|p| vec![0; p.intervals + 1]).collect();
     let mut counters = vec![0usize; setup.phases.len()];
+    let mut own = Vec::with_capacity(blocks.len());
     for (i, b) in blocks.iter().enumerate() {
         let all: Vec<usize> = (0..b.inputs.len()).collect();
-        match b.kind {
-            Kind::Start { phase } | Kind::Del { phase } | Kind::End { phase } => {
-                let k = match b.kind {
-                    Kind::Start { .. } => 0,
-                    Kind::End { .. } => setup.phases[phase].intervals,
-                    _ => {
-                        counters[phase] += 1;
-                        counters[phase]
-                    }
-                };
-                node_rows[phase][k] = b.row;
-                // the slot terms' configurations are in the interval pieces
-                let skip = match b.kind {
-                    Kind::Del { .. } => (0..n).chain(2 * n..3 * n).collect::<Vec<_>>(),
-                    Kind::Start { .. } => (n..2 * n).collect(),
-                    _ => (0..n).collect(),
-                };
-                let active = all.into_iter().filter(|a| !skip.contains(a)).collect();
-                pieces.push((Piece { source: Source::Rest(i), inputs: b.inputs.clone(), hess: vec![] }, b.linear.clone(), active));
+        let skip: Vec<usize> = match b.kind {
+            Kind::Start { phase } => {
+                node_block[phase][0] = i;
+                (n..2 * n).collect()
             }
-            _ if b.affine => {}
-            _ => pieces.push((Piece { source: Source::Block(i), inputs: b.inputs.clone(), hess: vec![] }, b.linear.clone(), all)),
-        }
+            Kind::Del { phase } => {
+                counters[phase] += 1;
+                node_block[phase][counters[phase]] = i;
+                (0..n).chain(2 * n..3 * n).collect()
+            }
+            Kind::End { phase } => {
+                node_block[phase][setup.phases[phase].intervals] = i;
+                (0..n).collect()
+            }
+            _ => vec![],
+        };
+        own.push(all.into_iter().filter(|a| !skip.contains(a)).collect());
     }
+    let nt = setup.control_dof.len();
+    let mut out = Vec::new();
     for (p, ph) in setup.phases.iter().enumerate() {
         for j in 0..ph.intervals {
             let mut inputs: Vec<usize> = (0..n).map(|i| ph.q(j) + i).chain((0..n).map(|i| ph.q(j + 1) + i)).collect();
-            inputs.extend(ph.duration_var());
+            inputs.extend((nt..setup.nu).map(|c| ph.u(j) + c));
+            let mut linear = vec![false; inputs.len()];
+            linear[2 * n..].iter_mut().for_each(|l| *l = true);
+            if let Some(t) = ph.duration_var() {
+                inputs.push(t);
+                linear.push(false);
+            }
+            let (a, b) = (node_block[p][j], node_block[p][j + 1]);
+            let position = |blk: usize| inputs.iter().map(|g| blocks[blk].inputs.iter().position(|x| x == g).expect("interval inputs are block inputs")).collect();
             let sign_b = if j + 1 == ph.intervals { -1.0 } else { 1.0 };
-            let source = Source::Slots { phase: p, a: node_rows[p][j], b: node_rows[p][j + 1], sign_b };
-            let active = (0..inputs.len()).collect();
-            let linear = vec![false; inputs.len()];
-            pieces.push((Piece { source, inputs, hess: vec![] }, linear, active));
+            out.push(Interval { phase: p, pos_a: position(a), pos_b: position(b), inputs, linear, a, b, sign_b });
         }
+    }
+    (out, own)
+}
+
+/// The interval's slot derivatives plus muscle forcing, `D₁L_d + f⁻` into `d1` and
+/// `D₂L_d + f⁺` into `d2`, from `z` laid out as [`Interval::inputs`]; `false` when a muscle
+/// path cannot be evaluated.
+fn interval_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, iv: &Interval, z: &[S], d1: &mut [S], d2: &mut [S]) -> bool {
+    let n = setup.n;
+    let h = step(&setup.phases[iv.phase], z);
+    slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, &z[..n], &z[n..2 * n], h, d1, d2);
+    let Some(drive) = &setup.muscles else { return true };
+    let mut tau = std::mem::take(&mut ws.p);
+    tau.iter_mut().for_each(|t| *t = S::zero());
+    let ok = muscle_forcing(setup, ws, &z[..n], &z[n..2 * n], h, &z[2 * n..2 * n + drive.len()], h * S::c(0.5), &mut tau);
+    for i in 0..n {
+        d1[i] += tau[i];
+        d2[i] += tau[i];
+    }
+    ws.p = tau;
+    ok
+}
+
+/// Splits the Lagrangian into pieces and lays out the Hessian's lower triangle (pairs of
+/// unknowns a piece reads, except pairs in which it is affine).
+fn hessian_pieces(blocks: &[Block], objective: &[Block], intervals: &[Interval], own: &[Vec<usize>], hessian: &mut Vec<(usize, usize)>) -> Vec<Piece> {
+    let mut pieces: Vec<(Piece, Vec<bool>, Vec<usize>)> = Vec::new();
+    for (i, b) in blocks.iter().enumerate() {
+        match b.kind {
+            Kind::Start { .. } | Kind::Del { .. } | Kind::End { .. } => {
+                pieces.push((Piece { source: Source::Rest(i), inputs: b.inputs.clone(), hess: vec![] }, b.linear.clone(), own[i].clone()));
+            }
+            _ if b.affine => {}
+            _ => pieces.push((Piece { source: Source::Block(i), inputs: b.inputs.clone(), hess: vec![] }, b.linear.clone(), (0..b.inputs.len()).collect())),
+        }
+    }
+    for (i, iv) in intervals.iter().enumerate() {
+        let active = (0..iv.inputs.len()).collect();
+        pieces.push((Piece { source: Source::Slots(i), inputs: iv.inputs.clone(), hess: vec![] }, iv.linear.clone(), active));
     }
     for (i, b) in objective.iter().enumerate() {
         if !b.affine {
@@ -730,7 +854,7 @@ impl Nlp for Transcription {
         let mut col = [0.0];
         for b in &self.objective {
             for a in 0..b.inputs.len() {
-                column(&self.setup, &mut self.ws, b, x, a, &mut col);
+                column(&self.setup, &mut self.ws, b, x, a, &mut col, true);
                 grad[b.inputs[a]] += col[0];
             }
         }
@@ -745,16 +869,40 @@ impl Nlp for Transcription {
     }
 
     fn jacobian(&mut self, x: &[f64], values: &mut [f64]) -> bool {
+        values.iter_mut().for_each(|v| *v = 0.0);
         let mut col = std::mem::take(&mut self.col);
-        for b in &self.blocks {
+        for (b, own) in self.blocks.iter().zip(&self.own_columns) {
             let ni = b.inputs.len();
-            for a in 0..ni {
-                column(&self.setup, &mut self.ws, b, x, a, &mut col[..b.nout]);
+            let slots = !matches!(b.kind, Kind::Del { .. } | Kind::Start { .. } | Kind::End { .. });
+            for &a in own {
+                column(&self.setup, &mut self.ws, b, x, a, &mut col[..b.nout], slots);
                 for r in 0..b.nout {
-                    values[b.jac_offset + r * ni + a] = col[r];
+                    values[b.jac_offset + r * ni + a] += col[r];
                 }
             }
         }
+        let n = self.setup.n;
+        let w = <Dual64 as Scalar>::ws(&mut self.ws);
+        let (mut z, mut d1, mut d2) = (std::mem::take(&mut w.z), std::mem::take(&mut w.d1b), std::mem::take(&mut w.d2b));
+        for iv in &self.intervals {
+            let (ba, bb) = (&self.blocks[iv.a], &self.blocks[iv.b]);
+            for c in 0..iv.inputs.len() {
+                for (k, &i) in iv.inputs.iter().enumerate() {
+                    z[k] = Dual64::new(x[i], if k == c { 1.0 } else { 0.0 });
+                }
+                if !interval_value(&self.setup, w, iv, &z[..iv.inputs.len()], &mut d1, &mut d2) {
+                    values[0] = f64::NAN;
+                }
+                let (na, nb) = (ba.inputs.len(), bb.inputs.len());
+                for r in 0..n {
+                    values[ba.jac_offset + r * na + iv.pos_a[c]] += d1[r].eps;
+                    values[bb.jac_offset + r * nb + iv.pos_b[c]] += iv.sign_b * d2[r].eps;
+                }
+            }
+        }
+        w.z = z;
+        w.d1b = d1;
+        w.d2b = d2;
         self.col = col;
         values.iter().all(|v| v.is_finite())
     }
@@ -766,7 +914,7 @@ impl Nlp for Transcription {
                 continue;
             }
             for &(a, c, at) in &piece.hess {
-                values[at] += second(&self.setup, &mut self.ws, &self.blocks, &self.objective, piece, x, a, c, sigma, lambda);
+                values[at] += second(&self.setup, &mut self.ws, &self.blocks, &self.objective, &self.intervals, piece, x, a, c, sigma, lambda);
             }
         }
         values.iter().all(|v| v.is_finite())

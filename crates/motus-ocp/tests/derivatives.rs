@@ -3,7 +3,8 @@
 //! perturbed point, on a problem that uses every kind of block: two phases (the first with
 //! a free duration, a contact with a friction cone at a free place on a moving body, and a
 //! tracking term; the second starting with an impulsive transition and holding a point),
-//! effort, effort-rate and final-time terms.
+//! effort, effort-rate and final-time terms; and a muscle-driven model (OpenSim's arm26,
+//! whose paths wrap over cylinders and ellipsoids).
 
 use motus_ocp::ipopt::Nlp;
 use motus_ocp::problem::ProblemSpec;
@@ -49,11 +50,27 @@ type = "final_time"
 weight = 2.0
 "#;
 
-fn transcription() -> Transcription {
+/// OpenSim's arm26 driven by its six muscles (wrap surfaces included) and a shoulder
+/// torque, over a free duration.
+const MUSCLES: &str = r#"
+model = "../../tests/models/opensim/arm26.osim"
+[[controls]]
+coordinate = "r_shoulder_elev"
+[muscles]
+[[phases]]
+intervals = 3
+duration = { min = 0.2, max = 2.0, guess = 0.5 }
+initial = { coordinates = { r_shoulder_elev = 0.2, r_elbow_flex = 0.5 }, at_rest = true }
+final = { coordinates = { r_elbow_flex = 1.2 } }
+[[objective]]
+type = "effort"
+"#;
+
+fn transcription_of(text: &str) -> Transcription {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/ocp");
-    let spec: ProblemSpec = toml::from_str(PROBLEM).unwrap();
-    let model = motus_io::load_model(dir.join(&spec.model).to_str().unwrap()).unwrap();
-    Transcription::new(Setup::new(&spec, model, &dir).unwrap())
+    let spec: ProblemSpec = toml::from_str(text).unwrap();
+    let system = motus_io::load_system(dir.join(&spec.model).to_str().unwrap()).unwrap().system;
+    Transcription::new(Setup::new(&spec, system, &dir).unwrap())
 }
 
 /// A point away from the guess (deterministic pseudo-random perturbation).
@@ -64,19 +81,46 @@ fn point(t: &Transcription) -> Vec<f64> {
         ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
     };
     t.setup.x0.iter().zip(t.structure.x_lower.iter().zip(&t.structure.x_upper)).map(|(&x, (&lo, &hi))| {
-        let y = x + 0.2 * rand();
+        let y = x + 0.1 * rand();
         if lo == hi { lo } else { y.clamp(lo + 1e-3, hi - 1e-3) }
     }).collect()
 }
 
-fn close(a: f64, b: f64, what: &str) {
+fn close_to(a: f64, b: f64, tolerance: f64, what: &str) {
     let scale = 1.0 + a.abs().max(b.abs());
-    assert!((a - b).abs() <= 1e-6 * scale, "{what}: {a} vs finite difference {b}");
+    assert!((a - b).abs() <= tolerance * scale, "{what}: {a} vs finite difference {b}");
+}
+
+fn close(a: f64, b: f64, what: &str) {
+    close_to(a, b, 1e-6, what);
 }
 
 #[test]
 fn gradient_and_jacobian_equal_finite_differences() {
-    let mut t = transcription();
+    check_first(transcription_of(PROBLEM));
+}
+
+#[test]
+fn gradient_and_jacobian_equal_finite_differences_with_muscles() {
+    check_first(transcription_of(MUSCLES));
+}
+
+#[test]
+fn hessian_of_the_lagrangian_equals_finite_differences_of_its_gradient() {
+    check_second(transcription_of(PROBLEM), 1e-6);
+}
+
+#[test]
+fn hessian_equals_finite_differences_with_muscles() {
+    // Cylinder wraps and straight paths: 1e-6.
+    let cylinders = MUSCLES.replace("[muscles]", "[muscles]\ndriven = [\"TRIlat\", \"TRImed\", \"BICshort\", \"BRA\"]");
+    check_second(transcription_of(&cylinders), 1e-6);
+    // All six: the ellipsoid wraps of BIClong and TRIlong are found iteratively, and their
+    // second derivatives agree with finite differences to 1e-5.
+    check_second(transcription_of(MUSCLES), 1e-5);
+}
+
+fn check_first(mut t: Transcription) {
     let x = point(&t);
     let (nx, m) = (t.nx(), t.m());
     let mut grad = vec![0.0; nx];
@@ -103,9 +147,7 @@ fn gradient_and_jacobian_equal_finite_differences() {
     }
 }
 
-#[test]
-fn hessian_of_the_lagrangian_equals_finite_differences_of_its_gradient() {
-    let mut t = transcription();
+fn check_second(mut t: Transcription, tolerance: f64) {
     let x = point(&t);
     let (nx, m) = (t.nx(), t.m());
     let lambda: Vec<f64> = (0..m).map(|i| ((i * 37 % 11) as f64 - 5.0) / 3.0).collect();
@@ -136,7 +178,7 @@ fn hessian_of_the_lagrangian_equals_finite_differences_of_its_gradient() {
         xm[j] -= eps;
         let (gp, gm) = (lagrangian_gradient(&xp), lagrangian_gradient(&xm));
         for i in j..nx {
-            close(dense[i * nx + j], (gp[i] - gm[i]) / (2.0 * eps), &format!("∂²L/∂x[{i}]∂x[{j}]"));
+            close_to(dense[i * nx + j], (gp[i] - gm[i]) / (2.0 * eps), tolerance, &format!("∂²L/∂x[{i}]∂x[{j}]"));
         }
     }
 }

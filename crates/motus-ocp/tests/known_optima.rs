@@ -20,7 +20,7 @@ fn solve_example(name: &str, intervals: usize, edit: impl FnOnce(&mut ProblemSpe
     }
     edit(&mut spec);
     let model = motus_io::load_model(examples().join(&spec.model).to_str().unwrap()).unwrap();
-    let setup = Setup::new(&spec, model, &examples()).unwrap();
+    let setup = Setup::new(&spec, motus_muscle::Musculoskeletal::from_model(model), &examples()).unwrap();
     let sol = solve(setup, &mut Silent, &Cancel::new(), &mut |_| {}).unwrap();
     assert!(sol.status.is_optimal(), "{name} N={intervals}: {}", sol.status.describe());
     assert!(sol.violation < 1e-7, "{name}: violation {} ({:?}, {} iterations)", sol.violation, sol.status, sol.iterations);

@@ -28,7 +28,7 @@ fn motus(name: &str, intervals: usize, previous: Option<&Solution>) -> Solution 
     let mut spec: ProblemSpec = toml::from_str(&std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap()).unwrap();
     spec.phases[0].intervals = intervals;
     let model = motus_io::load_model(dir.join(&spec.model).to_str().unwrap()).unwrap();
-    let mut setup = Setup::new(&spec, model, &dir).unwrap();
+    let mut setup = Setup::new(&spec, motus_muscle::Musculoskeletal::from_model(model), &dir).unwrap();
     if let Some(p) = previous {
         setup.guess_from(p).unwrap();
     }
