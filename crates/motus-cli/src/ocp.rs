@@ -36,6 +36,7 @@ PROBLEM (TOML; SI units: rad, m, s, N, N·m; paths relative to the file):
   [[objective]]  type = \"effort\"  weight = 1               # ∫u·u;  also effort_rate, final_time,
                  type = \"tracking\"  file = \"ref.mot\"         #   tracking of coordinates from a .sto/.mot
   [solver]  tolerance = 1e-8  max_iterations = 1000  hessian = \"auto\"   # exact or limited-memory; auto: exact without muscles
+            refine = 2                    # solve with N/4, then N/2 intervals first, each from the last
   [guess]   from = \"interpolate\"        # or \"static\", or from = \"file\" path = \"guess.sto\"
 
 OUTPUT: states.sto (coordinates in deg or m, speeds), controls.sto (COORD_torque_Nm / COORD_force_N),
@@ -58,7 +59,7 @@ pub struct OcpArgs {
 
 /// Runs `motus ocp`.
 pub fn run(args: OcpArgs) -> Result<()> {
-    let setup = motus_ocp::load(&args.problem)?;
+    let file = motus_ocp::read(&args.problem)?;
     let out = match args.output {
         Some(o) => o,
         None => {
@@ -76,7 +77,7 @@ pub fn run(args: OcpArgs) -> Result<()> {
             eprintln!("{:>5}{} {:>16.9e}  {:>10.3e}  {:>10.3e}", it.count, if it.restoration { "r" } else { " " }, it.objective, it.infeasibility, it.dual_infeasibility);
         }
     };
-    let solution = motus_ocp::solve(setup, &mut Silent, &cancel_on_interrupt(), &mut log).with_context(|| format!("{}", args.problem.display()))?;
+    let solution = motus_ocp::solve_refined(&file, &mut Silent, &cancel_on_interrupt(), &mut log).with_context(|| format!("{}", args.problem.display()))?;
     let written = motus_io::results::write_results(&out, &solution.files())?;
     print!("{}", solution.summary());
     print_written(&written);

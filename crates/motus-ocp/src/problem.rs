@@ -282,6 +282,11 @@ pub struct SolverSpec {
     /// Exact second derivatives or a limited-memory quasi-Newton approximation.
     #[serde(default)]
     pub hessian: HessianSpec,
+    /// Mesh refinement: solve first with the intervals halved this many times (each
+    /// phase keeping at least 2), each solve starting from the previous one. Coarse solves
+    /// are cheap and keep IPOPT on the optimum a fine first guess might miss.
+    #[serde(default)]
+    pub refine: u32,
 }
 
 fn tolerance() -> f64 {
@@ -293,7 +298,7 @@ fn max_iterations() -> usize {
 
 impl Default for SolverSpec {
     fn default() -> Self {
-        Self { tolerance: tolerance(), constraint_tolerance: tolerance(), max_iterations: max_iterations(), hessian: HessianSpec::default() }
+        Self { tolerance: tolerance(), constraint_tolerance: tolerance(), max_iterations: max_iterations(), hessian: HessianSpec::default(), refine: 0 }
     }
 }
 

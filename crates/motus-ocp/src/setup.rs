@@ -203,16 +203,36 @@ pub struct Setup {
     pub solver: crate::problem::SolverSpec,
 }
 
+/// A problem file read with its model: what [`Setup::new`] needs.
+#[derive(Debug, Clone)]
+pub struct ProblemFile {
+    /// The problem.
+    pub spec: ProblemSpec,
+    /// Its model and muscles.
+    pub system: Musculoskeletal,
+    /// The folder paths in the file are relative to.
+    pub base: PathBuf,
+}
+
 /// Reads a problem file and loads its model (paths relative to the file).
 ///
 /// # Errors
 /// A located message for anything unreadable or inconsistent.
-pub fn load(path: &Path) -> Result<Setup, SetupError> {
+pub fn read(path: &Path) -> Result<ProblemFile, SetupError> {
     let text = std::fs::read_to_string(path).map_err(|e| SetupError::File { path: path.into(), message: format!("cannot read: {e}") })?;
     let spec: ProblemSpec = toml::from_str(&text).map_err(|e| SetupError::File { path: path.into(), message: e.to_string() })?;
-    let base = path.parent().unwrap_or(Path::new("."));
-    let system = motus_io::load_system(&resolve(base, &spec.model))?.system;
-    Setup::new(&spec, system, base)
+    let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let system = motus_io::load_system(&resolve(&base, &spec.model))?.system;
+    Ok(ProblemFile { spec, system, base })
+}
+
+/// Reads a problem file and sets it up.
+///
+/// # Errors
+/// As [`read`] and [`Setup::new`].
+pub fn load(path: &Path) -> Result<Setup, SetupError> {
+    let file = read(path)?;
+    Setup::new(&file.spec, file.system, &file.base)
 }
 
 fn resolve(base: &Path, spec: &str) -> String {

@@ -19,6 +19,41 @@ pub enum SolveError {
     /// IPOPT is missing or refused the problem.
     #[error("{0}")]
     Ipopt(String),
+    /// A level of mesh refinement could not be set up.
+    #[error(transparent)]
+    Setup(#[from] crate::setup::SetupError),
+}
+
+/// Solves a problem file's problem with its mesh refinement (`[solver] refine`): the coarse
+/// levels first, each from the previous one, then the problem as written.
+///
+/// # Errors
+/// As [`Setup::new`] and [`solve`].
+pub fn solve_refined(file: &crate::setup::ProblemFile, progress: &mut dyn Progress, cancel: &Cancel, log: &mut dyn FnMut(&Iteration)) -> Result<Solution, SolveError> {
+    let mut previous: Option<Solution> = None;
+    let (mut seconds, mut iterations, mut levels) = (0.0, 0, Vec::new());
+    for level in (0..=file.spec.solver.refine).rev() {
+        let mut spec = file.spec.clone();
+        for p in &mut spec.phases {
+            p.intervals = (p.intervals >> level).max(2);
+        }
+        let mut setup = Setup::new(&spec, file.system.clone(), &file.base)?;
+        if let Some(prev) = &previous {
+            setup.guess_from(prev)?;
+        }
+        let mut solution = solve(setup, progress, cancel, log)?;
+        seconds += solution.seconds;
+        iterations += solution.iterations;
+        levels.push(spec.phases.iter().map(|p| p.intervals).sum::<usize>());
+        solution.seconds = seconds;
+        solution.iterations = iterations;
+        solution.levels = levels.clone();
+        if level > 0 && !solution.status.is_optimal() {
+            return Ok(solution);
+        }
+        previous = Some(solution);
+    }
+    Ok(previous.expect("at least the final level is solved"))
 }
 
 /// One held point's or contact's force history.
@@ -90,6 +125,9 @@ pub struct Solution {
     pub muscles: Vec<String>,
     /// The final point (all unknowns).
     pub x: Vec<f64>,
+    /// Intervals of each mesh-refinement level solved, coarse to fine (one entry without
+    /// refinement); `iterations` and `seconds` are totals over them.
+    pub levels: Vec<usize>,
 }
 
 struct Driven<'a> {
@@ -172,6 +210,7 @@ pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &m
         control_labels,
         muscles,
         x: result.x,
+        levels: vec![],
     })
 }
 
@@ -382,6 +421,10 @@ impl Solution {
         let mut s = String::new();
         let _ = writeln!(s, "status: {}", self.status.describe());
         let _ = writeln!(s, "iterations: {}", self.iterations);
+        if self.levels.len() > 1 {
+            let chain: Vec<String> = self.levels.iter().map(usize::to_string).collect();
+            let _ = writeln!(s, "mesh refinement: {} intervals", chain.join(" → "));
+        }
         let _ = writeln!(s, "solve time: {:.3} s", self.seconds);
         let _ = writeln!(s, "unknowns: {}, constraints: {}", self.size.0, self.size.1);
         let _ = writeln!(s, "objective: {:.10e}", self.objective);
