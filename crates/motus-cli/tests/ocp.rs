@@ -35,10 +35,18 @@ fn problem(dir: &Path, example: &str, edit: impl Fn(String) -> String) -> PathBu
 fn the_sliding_mass_is_solved_and_its_files_written() {
     let tmp = tempfile::tempdir().expect("temp");
     let out = tmp.path().join("out");
-    let o = motus(&["ocp", "examples/ocp/sliding_mass.toml", "-o", out.to_str().expect("path")], &[]);
+    let o = motus(&["ocp", "examples/ocp/sliding_mass.toml", "-o", out.to_str().expect("path"), "--report"], &[]);
     let (stdout, stderr) = text(&o);
     assert!(o.status.success(), "{stderr}");
     assert!(stdout.contains("status: optimal solution found"), "{stdout}");
+    let report = std::fs::read_to_string(out.join("report.html")).expect("report");
+    for title in ["Optimal control by discrete mechanics", "<h2>Coordinates</h2>", "<h2>Controls (torques, forces, activations)</h2>"] {
+        assert!(report.contains(title), "{title} missing from the report");
+    }
+    let series = report.split("<script type=\"application/json\" class=\"series\">").nth(2).and_then(|s| s.split("</script>").next()).expect("controls series");
+    let series: serde_json::Value = serde_json::from_str(series).expect("json");
+    assert_eq!(series["file"], "controls.sto");
+    let plotted: Vec<f64> = series["series"]["x_force_N"].as_array().expect("column").iter().map(|v| v.as_f64().expect("number")).collect();
     let j: f64 = stdout.lines().find_map(|l| l.strip_prefix("objective: ")).expect("objective line").parse().expect("number");
     assert!((j - 48.0300187617).abs() < 1e-6, "J = {j}");
     assert!(stderr.contains("objective") && stderr.lines().count() >= 3, "IPOPT's iterations are shown: {stderr}");
@@ -49,6 +57,10 @@ fn the_sliding_mass_is_solved_and_its_files_written() {
     assert!((last[0] - 1.0).abs() < 1e-9 && last[1].abs() < 1e-9, "ends at 1 m at rest: {last:?}");
     let controls = motus_io::table::read_table(&out.join("controls.sto")).expect("controls");
     assert_eq!(controls.labels, ["x_force_N"]);
+    assert_eq!(plotted.len(), controls.nrows());
+    for (k, v) in plotted.iter().enumerate() {
+        assert!((v - controls.row(k)[0]).abs() < 1e-6 * (1.0 + v.abs()), "the report plots the file's controls");
+    }
     let summary = std::fs::read_to_string(out.join("summary.txt")).expect("summary");
     assert!(summary.contains("re-simulation by the variational integrator: largest deviation"), "{summary}");
 }

@@ -26,14 +26,19 @@ pub enum Kind {
     Compamm,
     /// `motus sweep`: many runs of one experiment.
     Sweep,
+    /// `motus ocp`: an optimal control problem.
+    OptimalControl,
 }
 
 impl Kind {
     /// Recognizes a results folder by its files.
     pub fn of(dir: &Path) -> Option<Self> {
         let has = |n: &str| dir.join(n).is_file();
+        let optimal_control = std::fs::read_to_string(dir.join("summary.txt")).is_ok_and(|s| s.starts_with("status:") && s.contains("re-simulation by the variational integrator"));
         if has("runs.csv") && has("sweep.sqlite") {
             Some(Kind::Sweep)
+        } else if optimal_control {
+            Some(Kind::OptimalControl)
         } else if has("points.trc") {
             Some(Kind::Compamm)
         } else if has("inverse_dynamics.sto") || has("stage_times.csv") {
@@ -54,6 +59,7 @@ impl Kind {
             Kind::Pipeline => "Gait-lab pipeline: IK, ID, static optimization, joint reactions, EMG",
             Kind::Compamm => "Whole-body analysis in natural coordinates (the COMPAMM paper)",
             Kind::Sweep => "Sweep: one experiment over a design of parameters",
+            Kind::OptimalControl => "Optimal control by discrete mechanics (DMOCC, as in Roller et al.)",
         }
     }
 }
@@ -129,8 +135,10 @@ fn experiment_unit(label: &str, degrees: bool) -> String {
         angle("rad/s² or m/s²")
     } else if label.ends_with("_moment") {
         "N·m or N".into()
-    } else if label.ends_with("_N_m") {
+    } else if label.ends_with("_N_m") || label.ends_with("_Nm") {
         "N·m".into()
+    } else if label.ends_with("_friction_ratio") {
+        "|F_t|/F_n".into()
     } else if label.ends_with("_N") || label.ends_with("_force") {
         "N".into()
     } else if label.ends_with("_m") || label.ends_with("_length_m") {
@@ -181,6 +189,7 @@ pub fn build_report(dir: &Path) -> Result<String> {
         Kind::Pipeline => pipeline_sections(dir, &mut r),
         Kind::Compamm => compamm_sections(dir, &mut r),
         Kind::Sweep => sweep_sections(dir, &mut r),
+        Kind::OptimalControl => optimal_control_sections(dir, &mut r),
     }
     let files: Vec<PathBuf> = std::fs::read_dir(dir).map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect()).unwrap_or_default();
     let mut names: Vec<String> = files.iter().filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).filter(|n| n != "report.html").collect();
@@ -253,6 +262,31 @@ fn experiment_sections(dir: &Path, kind: Kind, summary: &str, r: &mut Report) {
     let figures: String = ["motion.svg", "muscle_activity.svg"].iter().filter_map(|n| inline_svg(dir, n)).collect();
     if !figures.is_empty() {
         r.section("validation", "Figures", &figures);
+    }
+}
+
+/// Per phase (file prefix `PHASE_` when there are several): coordinates, controls, muscle
+/// tensions, and the forces of held points and contacts with their friction ratio.
+fn optimal_control_sections(dir: &Path, r: &mut Report) {
+    let mut prefixes: Vec<String> = std::fs::read_dir(dir)
+        .map(|d| d.filter_map(|e| e.ok()?.file_name().to_str()?.strip_suffix("states.sto").map(str::to_string)).collect())
+        .unwrap_or_default();
+    prefixes.sort();
+    for prefix in prefixes {
+        let phase = prefix.trim_end_matches('_');
+        let named = |what: &str| if phase.is_empty() { what.to_string() } else { format!("{what}, phase {phase}") };
+        let id = |what: &str| if phase.is_empty() { what.to_string() } else { format!("{what}-{phase}") };
+        if let Some(states) = load(dir, &format!("{prefix}states.sto")) {
+            let deg = states.in_degrees.unwrap_or(false);
+            let coordinates: Vec<usize> = (0..states.ncols()).filter(|&c| !states.labels[c].ends_with("_speed")).collect();
+            r.section(&id("coordinates"), &named("Coordinates"), &figure(&states, &format!("{prefix}states.sto"), &named("Coordinates"), &coordinates, 4, &|l| experiment_unit(l, deg)));
+        }
+        for (file, what) in [("controls.sto", "Controls (torques, forces, activations)"), ("muscles.sto", "Muscle tensions"), ("forces.sto", "Held points and contacts")] {
+            if let Some(t) = load(dir, &format!("{prefix}{file}")) {
+                let title = named(what);
+                r.section(&id(file.trim_end_matches(".sto")), &title, &figure(&t, &format!("{prefix}{file}"), &title, &all_columns(&t), 4, &|l| experiment_unit(l, false)));
+            }
+        }
     }
 }
 
