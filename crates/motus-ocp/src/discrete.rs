@@ -13,6 +13,16 @@
 //! acceleration; `g(q)` is the generalized gravity. Each is one O(n) pass
 //! (Björkenstam et al. 2018, J. Comput. Nonlinear Dynam. 13:101001, evaluate the same
 //! quantities recursively).
+//!
+//! Spherical and free joints keep their unit quaternions in the configuration (the
+//! redundant-coordinate approach of Leyendecker, Marsden & Ortiz 2008, ZAMM 88:677–708):
+//! the Lagrangian is extended to `L̃(q, q̇) = L(q̂, N(q) q̇)` on the embedding space, where
+//! `q̂` normalizes each quaternion and `N` maps quaternion rates to the joint's child-frame
+//! angular velocity, `ω = 2 Im(Q* ⊗ Q̇)/|Q|²` (and `v_O = R̂ᵀ ṗ` for a free joint), and the
+//! unit norm is a holonomic constraint at every node. Rotations act linearly on quaternions
+//! and the midpoint rule is equivariant under linear maps, so angular momentum is still a
+//! momentum map of the discrete Lagrangian. For these models the slot derivatives are the
+//! gradient of `L_d` by forward-mode automatic differentiation (one pass per entry of `q`).
 
 use motus_core::{generalized_gravity, rnea, Data, JointModel, Model, Real};
 use num_dual::Dual;
@@ -29,17 +39,15 @@ pub enum Quadrature {
     Trapezoidal,
 }
 
-/// Why a model cannot be discretised.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum DiscreteError {
-    /// Quaternion joints (spherical, free) are not in the transcription.
-    #[error("joint '{joint}' ({kind}) has a quaternion; discrete mechanics in motus-ocp covers revolute, prismatic, custom (planar, universal, OpenSim CustomJoint) and weld joints")]
-    QuaternionJoint {
-        /// The joint's name.
-        joint: String,
-        /// Its kind.
-        kind: &'static str,
-    },
+/// A quaternion joint's place in `q` and `v`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct QuaternionJoint {
+    /// First quaternion entry in `q` (`w, x, y, z`).
+    pub q: usize,
+    /// First angular-velocity entry in `v`.
+    pub v: usize,
+    /// A free joint (translation follows the quaternion in `q`, `v_O` follows `ω` in `v`).
+    pub free: bool,
 }
 
 /// A model prepared for discrete mechanics: the model itself and a copy without gravity
@@ -49,25 +57,115 @@ pub struct Mechanics {
     /// The model (with gravity).
     pub model: Model,
     weightless: Model,
+    /// Spherical and free joints.
+    pub quaternions: Vec<QuaternionJoint>,
 }
 
 impl Mechanics {
     /// Prepares `model`.
-    ///
-    /// # Errors
-    /// The model has a spherical or free joint.
-    pub fn new(model: Model) -> Result<Self, DiscreteError> {
-        for j in &model.joints {
-            let kind = match j.model {
-                JointModel::Spherical => "spherical",
-                JointModel::Free => "free",
-                _ => continue,
-            };
-            return Err(DiscreteError::QuaternionJoint { joint: j.name.clone(), kind });
-        }
+    pub fn new(model: Model) -> Self {
+        let quaternions = model
+            .joints
+            .iter()
+            .filter(|j| matches!(j.model, JointModel::Spherical | JointModel::Free))
+            .map(|j| QuaternionJoint { q: j.idx_q, v: j.idx_v, free: matches!(j.model, JointModel::Free) })
+            .collect();
         let mut weightless = model.clone();
         weightless.gravity = nalgebra::Vector3::zeros();
-        Ok(Self { model, weightless })
+        Self { model, weightless, quaternions }
+    }
+
+    /// Configuration size.
+    pub fn nq(&self) -> usize {
+        self.model.nq
+    }
+
+    /// Velocity size.
+    pub fn nv(&self) -> usize {
+        self.model.nv
+    }
+
+    /// Scales every quaternion of a first guess to unit norm (the identity when it is zero).
+    pub fn normalize_guess(&self, q: &mut [f64]) {
+        for j in &self.quaternions {
+            let x = &mut q[j.q..j.q + 4];
+            let s = x.iter().map(|c| c * c).sum::<f64>().sqrt();
+            if s > 1e-12 {
+                x.iter_mut().for_each(|c| *c /= s);
+            } else {
+                x.copy_from_slice(&[1.0, 0.0, 0.0, 0.0]);
+            }
+        }
+    }
+
+    /// `q` with every quaternion scaled to unit norm, into `out`.
+    pub fn normalized<S: Real>(&self, q: &[S], out: &mut [S]) {
+        out.copy_from_slice(q);
+        for j in &self.quaternions {
+            let x = &mut out[j.q..j.q + 4];
+            let s = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]).sqrt();
+            x.iter_mut().for_each(|c| *c /= s);
+        }
+    }
+
+    /// The quasi-velocities `v = N(q) q̇` (len nv) of configuration rates `q̇` (len nq).
+    pub fn quasi_velocity<S: Real>(&self, q: &[S], qd: &[S], v: &mut [S]) {
+        if self.quaternions.is_empty() {
+            v.copy_from_slice(qd);
+            return;
+        }
+        let mut j = 0;
+        for jt in &self.model.joints {
+            let (iq, iv) = (jt.idx_q, jt.idx_v);
+            match jt.model {
+                JointModel::Spherical | JointModel::Free => {
+                    let (w, u) = (q[iq], nalgebra::Vector3::new(q[iq + 1], q[iq + 2], q[iq + 3]));
+                    let (wd, ud) = (qd[iq], nalgebra::Vector3::new(qd[iq + 1], qd[iq + 2], qd[iq + 3]));
+                    let s2 = w * w + u.dot(&u);
+                    let omega = (ud * w - u * wd - u.cross(&ud)) * (S::c(2.0) / s2);
+                    v[iv..iv + 3].copy_from_slice(omega.as_slice());
+                    if matches!(jt.model, JointModel::Free) {
+                        let s = s2.sqrt();
+                        let r = motus_core::spatial::quat_to_matrix(w / s, u[0] / s, u[1] / s, u[2] / s);
+                        let vo = r.transpose() * nalgebra::Vector3::new(qd[iq + 4], qd[iq + 5], qd[iq + 6]);
+                        v[iv + 3..iv + 6].copy_from_slice(vo.as_slice());
+                    }
+                    j += 1;
+                }
+                _ => v[iv..iv + jt.nv].copy_from_slice(&qd[iq..iq + jt.nq]),
+            }
+        }
+        debug_assert_eq!(j, self.quaternions.len());
+    }
+
+    /// `out = N(q)ᵀ f`: a generalized force `f` on the quasi-velocities (len nv) as a force on
+    /// the configuration entries (len nq), by virtual power `f·v = (Nᵀf)·q̇`.
+    pub fn embed_force<S: Real>(&self, q: &[S], f: &[S], out: &mut [S]) {
+        if self.quaternions.is_empty() {
+            out.copy_from_slice(f);
+            return;
+        }
+        for jt in &self.model.joints {
+            let (iq, iv) = (jt.idx_q, jt.idx_v);
+            match jt.model {
+                JointModel::Spherical | JointModel::Free => {
+                    let (w, u) = (q[iq], nalgebra::Vector3::new(q[iq + 1], q[iq + 2], q[iq + 3]));
+                    let s2 = w * w + u.dot(&u);
+                    let k = S::c(2.0) / s2;
+                    let fa = nalgebra::Vector3::new(f[iv], f[iv + 1], f[iv + 2]);
+                    out[iq] = -u.dot(&fa) * k;
+                    let rest = (fa * w + u.cross(&fa)) * k;
+                    out[iq + 1..iq + 4].copy_from_slice(rest.as_slice());
+                    if matches!(jt.model, JointModel::Free) {
+                        let s = s2.sqrt();
+                        let r = motus_core::spatial::quat_to_matrix(w / s, u[0] / s, u[1] / s, u[2] / s);
+                        let fl = r * nalgebra::Vector3::new(f[iv + 3], f[iv + 4], f[iv + 5]);
+                        out[iq + 4..iq + 7].copy_from_slice(fl.as_slice());
+                    }
+                }
+                _ => out[iq..iq + jt.nq].copy_from_slice(&f[iv..iv + jt.nv]),
+            }
+        }
     }
 
     /// The model without gravity.
@@ -75,10 +173,6 @@ impl Mechanics {
         &self.weightless
     }
 
-    /// Number of coordinates (`nq = nv`).
-    pub fn n(&self) -> usize {
-        self.model.nv
-    }
 }
 
 /// Workspace for the discrete Lagrangian in scalar `S`; allocate once and reuse.
@@ -97,32 +191,45 @@ pub struct Workspace<S: Real> {
     dv: Vec<S>,
     dq_b: Vec<S>,
     dv_b: Vec<S>,
+    qn: Vec<S>,
+    p: Vec<S>,
+    qa_dual: Vec<Dual<S>>,
+    qb_dual: Vec<Dual<S>>,
+    qm_dual: Vec<Dual<S>>,
+    qd_dual: Vec<Dual<S>>,
 }
 
 impl<S: Real> Workspace<S> {
     /// Buffers for `mech`.
     pub fn new(mech: &Mechanics) -> Self {
-        let n = mech.n();
+        let (nq, nv) = (mech.nq(), mech.nv());
+        let zd = || vec![Dual::from_re(S::zero()); nq.max(nv)];
         Self {
             data: Data::new(&mech.model),
             data_dual: Data::new(&mech.model),
-            q_dual: vec![Dual::from_re(S::zero()); n],
-            zero_dual: vec![Dual::from_re(S::zero()); n],
-            v_dual: vec![Dual::from_re(S::zero()); n],
-            q: vec![S::zero(); n],
-            v: vec![S::zero(); n],
-            zero: vec![S::zero(); n],
-            dq: vec![S::zero(); n],
-            dv: vec![S::zero(); n],
-            dq_b: vec![S::zero(); n],
-            dv_b: vec![S::zero(); n],
+            q_dual: vec![Dual::from_re(S::zero()); nq],
+            zero_dual: vec![Dual::from_re(S::zero()); nv],
+            v_dual: vec![Dual::from_re(S::zero()); nv],
+            q: vec![S::zero(); nq],
+            v: vec![S::zero(); nq.max(nv)],
+            zero: vec![S::zero(); nv],
+            dq: vec![S::zero(); nv],
+            dv: vec![S::zero(); nv],
+            dq_b: vec![S::zero(); nv],
+            dv_b: vec![S::zero(); nv],
+            qn: vec![S::zero(); nq],
+            p: vec![S::zero(); nv],
+            qa_dual: zd(),
+            qb_dual: zd(),
+            qm_dual: zd(),
+            qd_dual: zd(),
         }
     }
 }
 
 /// `∂L/∂q` into `dq` and `∂L/∂q̇ = M(q)q̇` into `dv` at `(q, q̇)`.
 pub fn lagrangian_gradient<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: &[S], qd: &[S], dq: &mut [S], dv: &mut [S]) {
-    let n = mech.n();
+    let n = mech.nv();
     for i in 0..n {
         ws.q_dual[i] = Dual::new(q[i], qd[i]);
         ws.v_dual[i] = Dual::from_re(qd[i]);
@@ -142,10 +249,54 @@ pub fn lagrangian_gradient<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: 
     }
 }
 
-/// Generalized momentum `p = M(q) q̇` into `out`, one pass.
-pub fn momentum<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: &[S], qd: &[S], out: &mut [S]) {
-    let p = rnea(&mech.weightless, &mut ws.data, q, &ws.zero, qd, None);
+/// Generalized momentum on the quasi-velocities, `p = M(q) v` (len nv), into `out`, one
+/// pass.
+pub fn momentum<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: &[S], v: &[S], out: &mut [S]) {
+    let mut qn = std::mem::take(&mut ws.qn);
+    mech.normalized(q, &mut qn);
+    let p = rnea(&mech.weightless, &mut ws.data, &qn, &ws.zero, v, None);
     out.copy_from_slice(p.as_slice());
+    ws.qn = qn;
+}
+
+/// The embedded momentum `∂L̃/∂q̇ = N(q)ᵀ M(q) v` (len nq) into `out`: the momentum that
+/// balances the slot derivatives in the discrete Legendre transforms.
+pub fn embedded_momentum<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: &[S], v: &[S], out: &mut [S]) {
+    let mut p = std::mem::take(&mut ws.p);
+    momentum(mech, ws, q, v, &mut p);
+    mech.embed_force(q, &p, out);
+    ws.p = p;
+}
+
+/// The extended Lagrangian `L̃(q, q̇) = T(q̂, N(q)q̇) − V(q̂)` by forward kinematics.
+fn embedded_lagrangian<S: Real>(mech: &Mechanics, data: &mut Data<S>, q: &[S], qd: &[S], qn: &mut [S], v: &mut [S], zero: &[S]) -> S {
+    mech.normalized(q, qn);
+    mech.quasi_velocity(q, qd, v);
+    motus_core::forward_kinematics(&mech.model, data, qn, v, zero);
+    motus_core::kinetic_energy(&mech.model, data) - motus_core::potential_energy(&mech.model, data)
+}
+
+/// `L_d(q_a, q_b)` of the extended Lagrangian, in any scalar.
+#[allow(clippy::too_many_arguments)]
+fn embedded_discrete_lagrangian<S: Real>(mech: &Mechanics, quadrature: Quadrature, data: &mut Data<S>, qa: &[S], qb: &[S], h: S, scratch: [&mut [S]; 4], zero: &[S]) -> S {
+    let nq = mech.nq();
+    let [qm, qd, qn, v] = scratch;
+    for i in 0..nq {
+        qd[i] = (qb[i] - qa[i]) / h;
+    }
+    match quadrature {
+        Quadrature::Midpoint => {
+            for i in 0..nq {
+                qm[i] = (qa[i] + qb[i]) * S::c(0.5);
+            }
+            h * embedded_lagrangian(mech, data, qm, qd, qn, v, zero)
+        }
+        Quadrature::Trapezoidal => {
+            let la = embedded_lagrangian(mech, data, qa, qd, qn, v, zero);
+            let lb = embedded_lagrangian(mech, data, qb, qd, qn, v, zero);
+            h * S::c(0.5) * (la + lb)
+        }
+    }
 }
 
 /// Slot derivatives of the discrete Lagrangian over one step: `D₁L_d(q_a, q_b)` into `d1`,
@@ -161,7 +312,10 @@ pub fn slot_derivatives<S: Real>(
     d1: &mut [S],
     d2: &mut [S],
 ) {
-    let n = mech.n();
+    if !mech.quaternions.is_empty() {
+        return embedded_slot_derivatives(mech, ws, quadrature, qa, qb, h, d1, d2);
+    }
+    let n = mech.nv();
     let half = S::c(0.5);
     let (mut q, mut v, mut dq, mut dv) =
         (std::mem::take(&mut ws.q), std::mem::take(&mut ws.v), std::mem::take(&mut ws.dq), std::mem::take(&mut ws.dv));
@@ -198,21 +352,42 @@ pub fn slot_derivatives<S: Real>(
     ws.dv = dv;
 }
 
+/// Slot derivatives for models with quaternions: the gradient of `L_d` of the extended
+/// Lagrangian by one dual-number pass per configuration entry and slot.
+#[allow(clippy::too_many_arguments)]
+fn embedded_slot_derivatives<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, quadrature: Quadrature, qa: &[S], qb: &[S], h: S, d1: &mut [S], d2: &mut [S]) {
+    let nq = mech.nq();
+    let (mut a, mut b) = (std::mem::take(&mut ws.qa_dual), std::mem::take(&mut ws.qb_dual));
+    let (mut qm, mut qd) = (std::mem::take(&mut ws.qm_dual), std::mem::take(&mut ws.qd_dual));
+    let (mut qn, mut v) = (std::mem::take(&mut ws.q_dual), std::mem::take(&mut ws.v_dual));
+    let hd = Dual::from_re(h);
+    for slot in 0..2 {
+        for i in 0..nq {
+            for k in 0..nq {
+                let seed = if k == i { S::one() } else { S::zero() };
+                a[k] = Dual::new(qa[k], if slot == 0 { seed } else { S::zero() });
+                b[k] = Dual::new(qb[k], if slot == 1 { seed } else { S::zero() });
+            }
+            let l = embedded_discrete_lagrangian(mech, quadrature, &mut ws.data_dual, &a[..nq], &b[..nq], hd, [&mut qm[..nq], &mut qd[..nq], &mut qn[..nq], &mut v[..]], &ws.zero_dual);
+            if slot == 0 {
+                d1[i] = l.eps;
+            } else {
+                d2[i] = l.eps;
+            }
+        }
+    }
+    ws.qa_dual = a;
+    ws.qb_dual = b;
+    ws.qm_dual = qm;
+    ws.qd_dual = qd;
+    ws.q_dual = qn;
+    ws.v_dual = v;
+}
+
 /// The discrete Lagrangian's value (for energy and tests): `h L(q̄, v)` (midpoint) or
 /// `h/2 [L(q_a, v) + L(q_b, v)]` (trapezoidal).
 pub fn discrete_lagrangian(mech: &Mechanics, data: &mut Data<f64>, quadrature: Quadrature, qa: &[f64], qb: &[f64], h: f64) -> f64 {
-    let n = mech.n();
-    let v: Vec<f64> = (0..n).map(|i| (qb[i] - qa[i]) / h).collect();
-    let zero = vec![0.0; n];
-    let lagrangian = |data: &mut Data<f64>, q: &[f64]| {
-        motus_core::forward_kinematics(&mech.model, data, q, &v, &zero);
-        motus_core::kinetic_energy(&mech.model, data) - motus_core::potential_energy(&mech.model, data)
-    };
-    match quadrature {
-        Quadrature::Midpoint => {
-            let q: Vec<f64> = (0..n).map(|i| 0.5 * (qa[i] + qb[i])).collect();
-            h * lagrangian(data, &q)
-        }
-        Quadrature::Trapezoidal => 0.5 * h * (lagrangian(data, qa) + lagrangian(data, qb)),
-    }
+    let (nq, nv) = (mech.nq(), mech.nv());
+    let (mut qm, mut qd, mut qn, mut v) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq], vec![0.0; nv]);
+    embedded_discrete_lagrangian(mech, quadrature, data, qa, qb, h, [&mut qm, &mut qd, &mut qn, &mut v], &vec![0.0; nv])
 }

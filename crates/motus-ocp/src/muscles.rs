@@ -121,6 +121,7 @@ impl MuscleDrive {
     /// Adds `scale · τ` of the driven muscles at `(q, v)` with activations `a` to `out`;
     /// the tensions go to `tensions` when given. Returns `false` when a path cannot be
     /// evaluated at `q`.
+    #[allow(clippy::too_many_arguments)]
     pub fn generalized_forces<S: Real>(&self, ws: &mut MuscleWorkspace<S>, q: &[S], v: &[S], a: &[S], scale: S, out: &mut [S], mut tensions: Option<&mut [S]>) -> bool {
         let model = &self.system.model;
         for (c, &k) in self.spanned.iter().enumerate() {

@@ -1,7 +1,7 @@
 //! A problem resolved against its model: coordinates, bodies and files looked up, every
 //! unknown given its place, bounds and first guess.
 
-use crate::discrete::{DiscreteError, Mechanics, Quadrature};
+use crate::discrete::{Mechanics, Quadrature};
 use crate::muscles::MuscleDrive;
 use motus_muscle::Musculoskeletal;
 use crate::problem::{BoundarySpec, DurationSpec, FrictionModel, GuessSpec, ObjectiveSpec, ProblemSpec};
@@ -24,9 +24,6 @@ pub enum SetupError {
     /// The model could not be loaded.
     #[error(transparent)]
     Model(#[from] motus_io::IoError),
-    /// The model has joints outside the transcription.
-    #[error(transparent)]
-    Discrete(#[from] DiscreteError),
     /// An item of the problem is wrong.
     #[error("{item}: {message}")]
     Item {
@@ -122,14 +119,20 @@ pub struct Phase {
     pub v0: usize,
     /// First unknown of the end velocity.
     pub v_end: usize,
-    n: usize,
+    m_at: usize,
+    nq: usize,
     nu: usize,
+    nc: usize,
 }
 
 impl Phase {
     /// First unknown of node `k`'s configuration.
     pub fn q(&self, k: usize) -> usize {
-        self.q_at + k * self.n
+        self.q_at + k * self.nq
+    }
+    /// First unknown of node `k`'s unit-quaternion multipliers (one per quaternion joint).
+    pub fn m(&self, k: usize) -> usize {
+        self.m_at + k * self.nc
     }
     /// First unknown of interval `k`'s controls.
     pub fn u(&self, k: usize) -> usize {
@@ -175,8 +178,10 @@ pub struct Setup {
     pub mech: Mechanics,
     /// Quadrature.
     pub quadrature: Quadrature,
-    /// Degrees of freedom.
-    pub n: usize,
+    /// Configuration entries per node.
+    pub nq: usize,
+    /// Degrees of freedom (quasi-velocities).
+    pub nv: usize,
     /// Controls: the torques, then the muscle activations.
     pub nu: usize,
     /// Coordinate driven by each torque control (the first `control_dof.len()` controls).
@@ -249,13 +254,23 @@ impl Setup {
     /// # Errors
     /// A located message for an unknown name, an empty or inverted bound, a bad file.
     pub fn new(spec: &ProblemSpec, system: Musculoskeletal, base: &Path) -> Result<Self, SetupError> {
-        let mech = Mechanics::new(system.model.clone())?;
+        let mech = Mechanics::new(system.model.clone());
         let model = &mech.model;
-        let n = model.nv;
+        let (nq, nv, nc) = (model.nq, model.nv, mech.quaternions.len());
         let dof = |name: &str, at: &str| -> Result<usize, SetupError> {
             model.v_index(name).ok_or_else(|| item(at, format!("no coordinate '{name}' in model '{}' (coordinates: {})", model.name, model.v_names.join(", "))))
         };
-        let coords: Vec<_> = model.coordinates().cloned().collect();
+        let q_dof = |name: &str, at: &str| -> Result<usize, SetupError> {
+            model.q_index(name).ok_or_else(|| item(at, format!("no coordinate '{name}' in model '{}' (configuration entries: {})", model.name, model.q_names.join(", "))))
+        };
+        let q_kinds = configuration_kinds(model);
+        let default_q = model.default_q();
+        let q_of_v: Vec<Option<usize>> = (0..nv)
+            .map(|i| {
+                let j = &model.joints[model.dof_body[i]];
+                (!j.model.has_quaternion()).then_some(j.idx_q + (i - j.idx_v))
+            })
+            .collect();
         let mut control_dof = Vec::new();
         for (c, ctl) in spec.controls.iter().enumerate() {
             let d = dof(&ctl.coordinate, &format!("controls[{c}].coordinate"))?;
@@ -318,20 +333,25 @@ impl Setup {
             }
             let nn = ps.intervals;
             // configurations: bounds and the interpolated guess
-            let mut path = vec![[f64::NEG_INFINITY, f64::INFINITY]; n];
-            for (i, c) in coords.iter().enumerate() {
-                if c.locked {
-                    path[i] = [c.default, c.default];
-                } else if c.clamped {
-                    path[i] = c.range;
+            let mut path = vec![[f64::NEG_INFINITY, f64::INFINITY]; nq];
+            for j in &model.joints {
+                if j.model.has_quaternion() {
+                    continue;
+                }
+                for (k, c) in j.coordinates.iter().enumerate() {
+                    if c.locked {
+                        path[j.idx_q + k] = [c.default, c.default];
+                    } else if c.clamped {
+                        path[j.idx_q + k] = c.range;
+                    }
                 }
             }
             for (name, r) in &ps.bounds {
-                let d = dof(name, &at(&format!("bounds.{name}")))?;
+                let d = q_dof(name, &at(&format!("bounds.{name}")))?;
                 check_range(*r, &at(&format!("bounds.{name}")))?;
                 path[d] = [path[d][0].max(r[0]), path[d][1].min(r[1])];
             }
-            let ends = [boundary(&ps.initial, n, &dof, &at("initial"))?, boundary(&ps.end, n, &dof, &at("final"))?];
+            let ends = [boundary(&ps.initial, nq, nv, &q_dof, &dof, &at("initial"))?, boundary(&ps.end, nq, nv, &q_dof, &dof, &at("final"))?];
             let duration_guess = match ps.duration {
                 DurationSpec::Fixed(t) if t > 0.0 && t.is_finite() => t,
                 DurationSpec::Fixed(t) => return Err(item(at("duration"), format!("{t} s: a duration must be positive"))),
@@ -342,7 +362,7 @@ impl Setup {
                     guess.unwrap_or(0.5 * (min + max)).clamp(min, max)
                 }
             };
-            let start_guess: Vec<f64> = (0..n)
+            let mut start_guess: Vec<f64> = (0..nq)
                 .map(|i| {
                     let r = ends[0].q[i];
                     if r[0].is_finite() && r[1].is_finite() {
@@ -350,11 +370,12 @@ impl Setup {
                     } else if let Some(prev) = &previous_end {
                         prev[i]
                     } else {
-                        clamp_into(model.default_q()[i], r)
+                        clamp_into(default_q[i], r)
                     }
                 })
                 .collect();
-            let end_guess: Vec<f64> = (0..n)
+            mech.normalize_guess(&mut start_guess);
+            let mut end_guess: Vec<f64> = (0..nq)
                 .map(|i| {
                     let r = ends[1].q[i];
                     if r[0].is_finite() && r[1].is_finite() {
@@ -364,25 +385,27 @@ impl Setup {
                     }
                 })
                 .collect();
+            mech.normalize_guess(&mut end_guess);
             let q_at = lo.len();
             for k in 0..=nn {
                 let s = k as f64 / nn as f64;
-                for i in 0..n {
+                let mut node: Vec<f64> = match &spec.guess {
+                    GuessSpec::Static => default_q.clone(),
+                    _ => (0..nq).map(|i| start_guess[i] + s * (end_guess[i] - start_guess[i])).collect(),
+                };
+                mech.normalize_guess(&mut node);
+                for i in 0..nq {
                     let mut b = path[i];
                     if k == 0 || k == nn {
                         let e = ends[usize::from(k == nn)].q[i];
                         b = [b[0].max(e[0]), b[1].min(e[1])];
                     }
                     if b[0] > b[1] {
-                        return Err(item(at(&format!("coordinate '{}'", model.v_names[i])), format!("the bounds and boundary values leave no room: [{}, {}]", b[0], b[1])));
+                        return Err(item(at(&format!("coordinate '{}'", model.q_names[i])), format!("the bounds and boundary values leave no room: [{}, {}]", b[0], b[1])));
                     }
                     lo.push(b[0]);
                     hi.push(b[1]);
-                    let guess = match &spec.guess {
-                        GuessSpec::Static => model.default_q()[i],
-                        _ => start_guess[i] + s * (end_guess[i] - start_guess[i]),
-                    };
-                    x0.push(clamp_into(guess, b));
+                    x0.push(clamp_into(node[i], b));
                 }
             }
             previous_end = Some(end_guess.clone());
@@ -447,7 +470,7 @@ impl Setup {
                     Some(l) => Location::Fixed(l),
                     None => {
                         let at = lo.len();
-                        motus_core::forward_kinematics_position(model, &mut data, &x0[q_at..q_at + n]);
+                        motus_core::forward_kinematics_position(model, &mut data, &x0[q_at..q_at + nq]);
                         let world = data.world_from_body[body].transform_point(&point);
                         let g = match on {
                             Some(b) => data.world_from_body[b].inverse().transform_point(&world),
@@ -469,11 +492,14 @@ impl Setup {
             // boundary velocities
             let vel = |which: usize, lo: &mut Vec<f64>, hi: &mut Vec<f64>, x0: &mut Vec<f64>| -> usize {
                 let at = lo.len();
-                for i in 0..n {
+                for i in 0..nv {
                     let b = ends[which].v[i];
                     lo.push(b[0]);
                     hi.push(b[1]);
-                    let slope = (end_guess[i] - start_guess[i]) / duration_guess;
+                    let slope = match q_of_v[i] {
+                        Some(iq) => (end_guess[iq] - start_guess[iq]) / duration_guess,
+                        None => 0.0,
+                    };
                     x0.push(if b[0].is_finite() && b[1].is_finite() { 0.5 * (b[0] + b[1]) } else { slope });
                 }
                 at
@@ -504,6 +530,14 @@ impl Setup {
                     Some(Impulse { var, dofs })
                 }
             };
+            let m_at = lo.len();
+            for _ in 0..=nn {
+                for _ in 0..nc {
+                    lo.push(f64::NEG_INFINITY);
+                    hi.push(f64::INFINITY);
+                    x0.push(0.0);
+                }
+            }
             let duration = match ps.duration {
                 DurationSpec::Fixed(t) => Duration::Fixed(t),
                 DurationSpec::Free { min, max, .. } => {
@@ -524,8 +558,10 @@ impl Setup {
                 f_at,
                 v0,
                 v_end,
-                n,
+                m_at,
+                nq,
                 nu,
+                nc,
             });
         }
         let mut effort = vec![];
@@ -549,18 +585,19 @@ impl Setup {
                 ObjectiveSpec::Tracking { weight, file, coordinates } => {
                     let path = PathBuf::from(resolve(base, file));
                     let table = read_table(&path)?;
-                    tracking.extend(tracking_terms(&table, &path, coordinates, *weight, &phases, model, &coords, o)?);
+                    tracking.extend(tracking_terms(&table, &path, coordinates, *weight, &phases, model, &q_kinds, o)?);
                 }
             }
         }
         if let GuessSpec::File { path } = &spec.guess {
             let path = PathBuf::from(resolve(base, path));
             let table = read_table(&path)?;
-            guess_from_table(&table, &path, &phases, model, &coords, &control_dof, &mut x0, &lo, &hi)?;
+            guess_from_table(&table, &path, &phases, model, &q_kinds, &control_dof, &mut x0, &lo, &hi)?;
         }
         Ok(Setup {
             quadrature: spec.quadrature,
-            n,
+            nq,
+            nv,
             nu,
             control_dof,
             muscles,
@@ -585,7 +622,7 @@ impl Setup {
     /// # Errors
     /// The solution has a different number of phases, coordinates or elements.
     pub fn guess_from(&mut self, previous: &crate::Solution) -> Result<(), SetupError> {
-        if previous.phases.len() != self.phases.len() || previous.coordinates.len() != self.n {
+        if previous.phases.len() != self.phases.len() || previous.coordinates.len() != self.nv || previous.phases.first().is_none_or(|p| p.q[0].len() != self.nq) {
             return Err(item("guess", "the previous solution has another number of phases or coordinates"));
         }
         let lerp = |values: &[Vec<f64>], s: f64, i: usize| {
@@ -607,7 +644,7 @@ impl Setup {
             let nn = ph.intervals;
             for k in 0..=nn {
                 let s = k as f64 / nn as f64;
-                for i in 0..self.n {
+                for i in 0..self.nq {
                     x0[ph.q(k) + i] = lerp(&old.q, s, i);
                 }
                 for (e, el) in old.elements.iter().enumerate() {
@@ -623,8 +660,8 @@ impl Setup {
                 let j = ((s * m as f64) as usize).min(m - 1);
                 x0[ph.u(k)..ph.u(k) + self.nu].copy_from_slice(&old.u[j]);
             }
-            x0[ph.v0..ph.v0 + self.n].copy_from_slice(&old.v[0]);
-            x0[ph.v_end..ph.v_end + self.n].copy_from_slice(&old.v[old.v.len() - 1]);
+            x0[ph.v0..ph.v0 + self.nv].copy_from_slice(&old.v[0]);
+            x0[ph.v_end..ph.v_end + self.nv].copy_from_slice(&old.v[old.v.len() - 1]);
             if let Duration::Free(v) = ph.duration {
                 x0[v] = old.duration;
             }
@@ -673,15 +710,22 @@ struct Ends {
     v: Vec<[f64; 2]>,
 }
 
-fn boundary(b: &BoundarySpec, n: usize, dof: &dyn Fn(&str, &str) -> Result<usize, SetupError>, at: &str) -> Result<Ends, SetupError> {
-    let mut q = vec![[f64::NEG_INFINITY, f64::INFINITY]; n];
-    let mut v = vec![[f64::NEG_INFINITY, f64::INFINITY]; n];
+fn boundary(
+    b: &BoundarySpec,
+    nq: usize,
+    nv: usize,
+    q_dof: &dyn Fn(&str, &str) -> Result<usize, SetupError>,
+    dof: &dyn Fn(&str, &str) -> Result<usize, SetupError>,
+    at: &str,
+) -> Result<Ends, SetupError> {
+    let mut q = vec![[f64::NEG_INFINITY, f64::INFINITY]; nq];
+    let mut v = vec![[f64::NEG_INFINITY, f64::INFINITY]; nv];
     if b.at_rest {
-        v = vec![[0.0, 0.0]; n];
+        v = vec![[0.0, 0.0]; nv];
     }
     for (name, bound) in &b.coordinates {
         let w = format!("{at}.coordinates.{name}");
-        q[dof(name, &w)?] = bound.range();
+        q[q_dof(name, &w)?] = bound.range();
         check_range(bound.range(), &w)?;
     }
     for (name, bound) in &b.velocities {
@@ -693,6 +737,24 @@ fn boundary(b: &BoundarySpec, n: usize, dof: &dyn Fn(&str, &str) -> Result<usize
         check_range(bound.range(), &w)?;
     }
     Ok(Ends { q, v })
+}
+
+/// What each configuration entry measures: a coordinate's kind, `Other` for quaternion
+/// entries, translational for a free joint's translation.
+pub fn configuration_kinds(model: &Model) -> Vec<CoordinateKind> {
+    let mut kinds = vec![CoordinateKind::Other; model.nq];
+    for j in &model.joints {
+        match j.model {
+            motus_core::JointModel::Free => kinds[j.idx_q + 4..j.idx_q + 7].fill(CoordinateKind::Translational),
+            motus_core::JointModel::Spherical => {}
+            _ => {
+                for (k, c) in j.coordinates.iter().enumerate() {
+                    kinds[j.idx_q + k] = c.kind;
+                }
+            }
+        }
+    }
+    kinds
 }
 
 fn surface(model: &Model, on: Option<&str>, at: &str) -> Result<Option<usize>, SetupError> {
@@ -753,14 +815,14 @@ fn tracking_terms(
     weight: f64,
     phases: &[Phase],
     model: &Model,
-    coords: &[motus_core::Coordinate],
+    q_kinds: &[CoordinateKind],
     o: usize,
 ) -> Result<Vec<TrackingTerm>, SetupError> {
     if table.time.is_empty() {
         return Err(item(path.display().to_string(), "the reference has no rows"));
     }
     let names: Vec<String> = if coordinates.is_empty() {
-        model.v_names.iter().filter(|n| coordinate_column(table, n).is_some()).cloned().collect()
+        model.q_names.iter().filter(|n| coordinate_column(table, n).is_some()).cloned().collect()
     } else {
         coordinates.to_vec()
     };
@@ -770,7 +832,7 @@ fn tracking_terms(
     let mut cols = Vec::new();
     let mut dofs = Vec::new();
     for name in &names {
-        let d = model.v_index(name).ok_or_else(|| item(format!("objective[{o}].coordinates"), format!("no coordinate '{name}' in the model")))?;
+        let d = model.q_index(name).ok_or_else(|| item(format!("objective[{o}].coordinates"), format!("no coordinate '{name}' in the model")))?;
         let c = coordinate_column(table, name).ok_or_else(|| item(format!("objective[{o}]"), format!("{} has no column '{name}'", path.display())))?;
         dofs.push(d);
         cols.push(c);
@@ -781,7 +843,7 @@ fn tracking_terms(
         let duration = ph.fixed_duration().ok_or_else(|| item(format!("objective[{o}]"), format!("tracking needs fixed durations; phase '{}' has a free one", ph.name)))?;
         let h = duration / ph.intervals as f64;
         let reference = (0..=ph.intervals)
-            .map(|k| cols.iter().zip(&dofs).map(|(&c, &d)| to_model_units(table, sample(table, c, t0 + k as f64 * h), coords[d].kind)).collect())
+            .map(|k| cols.iter().zip(&dofs).map(|(&c, &d)| to_model_units(table, sample(table, c, t0 + k as f64 * h), q_kinds[d])).collect())
             .collect();
         out.push(TrackingTerm { phase: p, dofs: dofs.clone(), weight, reference });
         t0 += duration;
@@ -795,7 +857,7 @@ fn guess_from_table(
     path: &Path,
     phases: &[Phase],
     model: &Model,
-    coords: &[motus_core::Coordinate],
+    q_kinds: &[CoordinateKind],
     control_dof: &[usize],
     x0: &mut [f64],
     lo: &[f64],
@@ -804,11 +866,15 @@ fn guess_from_table(
     if table.time.is_empty() {
         return Err(item(path.display().to_string(), "the initial guess has no rows"));
     }
-    let cols: Vec<Option<usize>> = model.v_names.iter().map(|n| coordinate_column(table, n)).collect();
+    let cols: Vec<Option<usize>> = model.q_names.iter().map(|n| coordinate_column(table, n)).collect();
     if cols.iter().all(Option::is_none) {
-        return Err(item(path.display().to_string(), format!("no column is named after a coordinate of the model ({})", model.v_names.join(", "))));
+        return Err(item(path.display().to_string(), format!("no column is named after a coordinate of the model ({})", model.q_names.join(", "))));
     }
-    let ctl: Vec<Option<usize>> = control_dof.iter().map(|&d| table.column(&format!("{}_control", model.v_names[d]))).collect();
+    let kinds: Vec<CoordinateKind> = (0..model.nv).map(|d| {
+        let j = &model.joints[model.dof_body[d]];
+        j.coordinates.get(d - j.idx_v).map_or(CoordinateKind::Other, |c| c.kind)
+    }).collect();
+    let ctl: Vec<Option<usize>> = control_dof.iter().map(|&d| table.column(&crate::solution::control_label(&model.v_names[d], kinds[d]))).collect();
     let mut t0 = 0.0;
     for ph in phases {
         let duration = match ph.duration {
@@ -821,7 +887,7 @@ fn guess_from_table(
             for (i, c) in cols.iter().enumerate() {
                 if let Some(c) = c {
                     let at = ph.q(k) + i;
-                    x0[at] = clamp_into(to_model_units(table, sample(table, *c, t), coords[i].kind), [lo[at], hi[at]]);
+                    x0[at] = clamp_into(to_model_units(table, sample(table, *c, t), q_kinds[i]), [lo[at], hi[at]]);
                 }
             }
             if k < ph.intervals {

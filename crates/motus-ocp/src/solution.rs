@@ -78,9 +78,10 @@ pub struct PhaseResult {
     pub name: String,
     /// Node times (s).
     pub time: Vec<f64>,
-    /// Configurations at the nodes (rad, m).
+    /// Configurations at the nodes (rad, m, quaternion entries).
     pub q: Vec<Vec<f64>>,
-    /// Velocities at the nodes: the boundary unknowns at the ends, central differences inside.
+    /// Velocities (quasi-velocities) at the nodes: the boundary unknowns at the ends,
+    /// central differences inside.
     pub v: Vec<Vec<f64>>,
     /// Controls per interval (N·m, N; activations).
     pub u: Vec<Vec<f64>>,
@@ -115,10 +116,14 @@ pub struct Solution {
     pub size: (usize, usize),
     /// Phases.
     pub phases: Vec<PhaseResult>,
-    /// Names of the coordinates and of the controlled ones.
+    /// Names of the velocity entries (coordinates; a quaternion joint's `_wx` … `_vz`).
     pub coordinates: Vec<String>,
-    /// Coordinate kinds (for units).
+    /// What each velocity entry measures (for units).
     pub kinds: Vec<CoordinateKind>,
+    /// Names of the configuration entries.
+    pub q_names: Vec<String>,
+    /// What each configuration entry measures.
+    pub q_kinds: Vec<CoordinateKind>,
     /// Column label of each control (`COORD_torque_Nm`, `MUSCLE_activation`).
     pub control_labels: Vec<String>,
     /// Names of the driven muscles.
@@ -193,7 +198,16 @@ pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &m
     let mut phases = read_phases(&mut t, &result.x);
     resimulate(&mut t, &result.x, &mut phases);
     let model = &t.setup.mech.model;
-    let kinds: Vec<CoordinateKind> = model.coordinates().map(|c| c.kind).collect();
+    let kinds: Vec<CoordinateKind> = (0..model.nv)
+        .map(|d| {
+            let j = &model.joints[model.dof_body[d]];
+            match j.model {
+                motus_core::JointModel::Spherical => CoordinateKind::Rotational,
+                motus_core::JointModel::Free => if d - j.idx_v < 3 { CoordinateKind::Rotational } else { CoordinateKind::Translational },
+                _ => j.coordinates[d - j.idx_v].kind,
+            }
+        })
+        .collect();
     let muscles = t.setup.muscles.as_ref().map_or(vec![], |d| d.names());
     let control_labels = t.setup.control_dof.iter().map(|&d| control_label(&model.v_names[d], kinds[d])).chain(muscles.iter().map(|m| format!("{m}_activation"))).collect();
     Ok(Solution {
@@ -207,6 +221,8 @@ pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &m
         phases,
         coordinates: model.v_names.clone(),
         kinds,
+        q_names: model.q_names.clone(),
+        q_kinds: crate::setup::configuration_kinds(model),
         control_labels,
         muscles,
         x: result.x,
@@ -216,7 +232,7 @@ pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &m
 
 fn read_phases(t: &mut Transcription, x: &[f64]) -> Vec<PhaseResult> {
     let mut phases = phase_values(t, x);
-    let mut tau = vec![0.0; t.setup.n];
+    let mut tau = vec![0.0; t.setup.nv];
     for (p, ph) in phases.iter_mut().enumerate() {
         for (k, tension) in ph.tensions.iter_mut().enumerate() {
             t.interval_muscle_forces(x, p, k, &mut tau, tension);
@@ -227,7 +243,7 @@ fn read_phases(t: &mut Transcription, x: &[f64]) -> Vec<PhaseResult> {
 
 fn phase_values(t: &Transcription, x: &[f64]) -> Vec<PhaseResult> {
     let s = &t.setup;
-    let n = s.n;
+    let (nq, nv) = (s.nq, s.nv);
     let starts = s.phase_starts(x);
     let names = &s.mech.model.v_names;
     s.phases
@@ -237,12 +253,17 @@ fn phase_values(t: &Transcription, x: &[f64]) -> Vec<PhaseResult> {
             let nn = ph.intervals;
             let duration = s.duration(ph, x);
             let h = duration / nn as f64;
-            let q: Vec<Vec<f64>> = (0..=nn).map(|k| x[ph.q(k)..ph.q(k) + n].to_vec()).collect();
+            let q: Vec<Vec<f64>> = (0..=nn).map(|k| x[ph.q(k)..ph.q(k) + nq].to_vec()).collect();
             let v = (0..=nn)
                 .map(|k| match k {
-                    0 => x[ph.v0..ph.v0 + n].to_vec(),
-                    k if k == nn => x[ph.v_end..ph.v_end + n].to_vec(),
-                    k => (0..n).map(|i| (q[k + 1][i] - q[k - 1][i]) / (2.0 * h)).collect(),
+                    0 => x[ph.v0..ph.v0 + nv].to_vec(),
+                    k if k == nn => x[ph.v_end..ph.v_end + nv].to_vec(),
+                    k => {
+                        let qd: Vec<f64> = (0..nq).map(|i| (q[k + 1][i] - q[k - 1][i]) / (2.0 * h)).collect();
+                        let mut v = vec![0.0; nv];
+                        s.mech.quasi_velocity(&q[k], &qd, &mut v);
+                        v
+                    }
                 })
                 .collect();
             let u = (0..nn).map(|k| x[ph.u(k)..ph.u(k) + s.nu].to_vec()).collect();
@@ -283,7 +304,7 @@ fn phase_values(t: &Transcription, x: &[f64]) -> Vec<PhaseResult> {
 /// of held points and contacts, and records the largest deviation from the optimal
 /// configurations.
 fn resimulate(t: &mut Transcription, x: &[f64], phases: &mut [PhaseResult]) {
-    let n = t.setup.n;
+    let (nq, n) = (t.setup.nq, t.setup.nv);
     for (p, out) in phases.iter_mut().enumerate() {
         let nn = out.q.len() - 1;
         let h = out.duration / nn as f64;
@@ -303,7 +324,7 @@ fn resimulate(t: &mut Transcription, x: &[f64], phases: &mut [PhaseResult]) {
         let mut vi = VariationalIntegrator::new(&mech, t.setup.quadrature, h);
         let mut sim = vec![out.q[0].clone()];
         t.node_impulse(x, p, 0, 0.5 * h, &mut node);
-        let mut q1 = vec![0.0; n];
+        let mut q1 = vec![0.0; nq];
         if vi.first_step(&out.q[0], &out.v[0], &tau[0], &node, &mut q1).is_err() {
             continue;
         }
@@ -311,7 +332,7 @@ fn resimulate(t: &mut Transcription, x: &[f64], phases: &mut [PhaseResult]) {
         let mut ok = true;
         for k in 1..nn {
             t.node_impulse(x, p, k, h, &mut node);
-            let mut next = vec![0.0; n];
+            let mut next = vec![0.0; nq];
             if vi.step(&sim[k - 1], &sim[k], &tau[k - 1], &tau[k], &node, &mut next, k).is_err() {
                 ok = false;
                 break;
@@ -345,11 +366,12 @@ impl Solution {
         let deg = |i: usize, x: f64| if self.kinds[i] == CoordinateKind::Rotational { x.to_degrees() } else { x };
         for ph in &self.phases {
             let prefix = if several { format!("{}_", ph.name) } else { String::new() };
-            let labels: Vec<String> = self.coordinates.iter().cloned().chain(self.coordinates.iter().map(|c| format!("{c}_speed"))).collect();
+            let labels: Vec<String> = self.q_names.iter().cloned().chain(self.coordinates.iter().map(|c| format!("{c}_speed"))).collect();
             let mut states = Table::new(format!("{}states", prefix), labels);
             states.in_degrees = Some(true);
+            let qdeg = |i: usize, x: f64| if self.q_kinds[i] == CoordinateKind::Rotational { x.to_degrees() } else { x };
             for (k, &t) in ph.time.iter().enumerate() {
-                let row: Vec<f64> = (0..self.coordinates.len()).map(|i| deg(i, ph.q[k][i])).chain((0..self.coordinates.len()).map(|i| deg(i, ph.v[k][i]))).collect();
+                let row: Vec<f64> = (0..self.q_names.len()).map(|i| qdeg(i, ph.q[k][i])).chain((0..self.coordinates.len()).map(|i| deg(i, ph.v[k][i]))).collect();
                 states.push_row(t, &row);
             }
             files.push((format!("{prefix}states.sto"), ResultFile::Table(states)));

@@ -12,7 +12,7 @@
 //! with hyper-dual numbers, skipping pairs where a block is affine. Nothing allocates once
 //! the transcription is built.
 
-use crate::discrete::{momentum, slot_derivatives, Mechanics, Workspace};
+use crate::discrete::{embedded_momentum, momentum, slot_derivatives, Mechanics, Workspace};
 use crate::ipopt::{Iteration, Nlp, Structure};
 use crate::muscles::{MuscleDrive, MuscleWorkspace};
 use crate::setup::{Friction, Location, Phase, Setup, TrackingTerm};
@@ -41,6 +41,8 @@ enum Kind {
     JoinQ,
     /// Momentum continuity between phases (with impulses at a transition).
     JoinV { next: usize },
+    /// Unit quaternions at a node.
+    Norm,
     /// `w h Σ u²` over one interval.
     Effort { phase: usize, weight: f64 },
     /// `w Σ (Δu)² / h` between consecutive intervals.
@@ -151,27 +153,35 @@ struct Ws<S: Real> {
     muscle: Option<MuscleWorkspace<S>>,
     qbar: Vec<S>,
     vbar: Vec<S>,
+    qdot: Vec<S>,
+    qn: Vec<S>,
+    tv: Vec<S>,
+    te: Vec<S>,
 }
 
 impl<S: Real> Ws<S> {
     fn new(mech: &Mechanics, muscles: Option<&MuscleDrive>, max_inputs: usize, max_out: usize) -> Self {
-        let n = mech.n();
+        let (nq, nv) = (mech.nq(), mech.nv());
         Self {
             mech: Workspace::new(mech),
             z: vec![S::zero(); max_inputs],
             out: vec![S::zero(); max_out],
-            d1a: vec![S::zero(); n],
-            d2a: vec![S::zero(); n],
-            d1b: vec![S::zero(); n],
-            d2b: vec![S::zero(); n],
-            p: vec![S::zero(); n],
-            gen: vec![S::zero(); n],
-            dv: vec![S::zero(); n],
-            zero: vec![S::zero(); n],
+            d1a: vec![S::zero(); nq],
+            d2a: vec![S::zero(); nq],
+            d1b: vec![S::zero(); nq],
+            d2b: vec![S::zero(); nq],
+            p: vec![S::zero(); nq.max(nv)],
+            gen: vec![S::zero(); nv],
+            dv: vec![S::zero(); nv],
+            zero: vec![S::zero(); nv],
             fext: vec![Force::zero(); mech.model.nbodies()],
             muscle: muscles.map(MuscleWorkspace::new),
-            qbar: vec![S::zero(); n],
-            vbar: vec![S::zero(); n],
+            qbar: vec![S::zero(); nq],
+            vbar: vec![S::zero(); nv],
+            qdot: vec![S::zero(); nq],
+            qn: vec![S::zero(); nq],
+            tv: vec![S::zero(); nv],
+            te: vec![S::zero(); nq],
         }
     }
 }
@@ -201,13 +211,15 @@ impl Transcription {
         out.iter_mut().for_each(|o| *o = 0.0);
         let Some(drive) = &self.setup.muscles else { return };
         let ph = &self.setup.phases[p];
-        let n = self.setup.n;
+        let nq = self.setup.nq;
         let h = self.setup.duration(ph, x) / ph.intervals as f64;
         let w = &mut self.ws.f;
-        for i in 0..n {
-            w.qbar[i] = 0.5 * (x[ph.q(k) + i] + x[ph.q(k + 1) + i]);
-            w.vbar[i] = (x[ph.q(k + 1) + i] - x[ph.q(k) + i]) / h;
+        for i in 0..nq {
+            w.qn[i] = 0.5 * (x[ph.q(k) + i] + x[ph.q(k + 1) + i]);
+            w.qdot[i] = (x[ph.q(k + 1) + i] - x[ph.q(k) + i]) / h;
         }
+        self.setup.mech.quasi_velocity(&w.qn, &w.qdot, &mut w.vbar);
+        self.setup.mech.normalized(&w.qn, &mut w.qbar);
         let nt = self.setup.control_dof.len();
         let act = &x[ph.u(k) + nt..ph.u(k) + self.setup.nu];
         if let Some(mws) = w.muscle.as_mut() {
@@ -215,14 +227,14 @@ impl Transcription {
         }
     }
 
-    /// The generalized impulse `w Σ Jₑᵀ Fₑ` of phase `p`'s element forces at node `k` of `x`.
+    /// The generalized impulse `w Σ Jₑᵀ Fₑ` (on the quasi-velocities) of phase `p`'s element
+    /// forces at node `k` of `x`.
     pub fn node_impulse(&mut self, x: &[f64], p: usize, k: usize, w: f64, out: &mut [f64]) {
         let ph = &self.setup.phases[p];
-        let n = self.setup.n;
-        let q = &x[ph.q(k)..ph.q(k) + n];
+        let q = &x[ph.q(k)..ph.q(k) + self.setup.nq];
         let f = &x[ph.f(k)..ph.f(k) + 3 * ph.elements.len()];
         element_forces(&self.setup, &mut self.ws.f, ph, q, f);
-        for i in 0..n {
+        for i in 0..self.setup.nv {
             out[i] = w * self.ws.f.gen[i];
         }
     }
@@ -231,7 +243,7 @@ impl Transcription {
     pub fn new(setup: Setup) -> Self {
         let mut blocks = Vec::new();
         let mut objective = Vec::new();
-        let n = setup.n;
+        let (nq, nv, nc) = (setup.nq, setup.nv, setup.mech.quaternions.len());
         let add = |list: &mut Vec<Block>, kind: Kind, inputs: Vec<usize>, linear: Vec<bool>, nout: usize| {
             let affine = matches!(kind, Kind::JoinQ | Kind::FinalTime { .. })
                 || (matches!(kind, Kind::JoinV { next } if setup.phases[next].impulse.is_none()))
@@ -248,25 +260,34 @@ impl Transcription {
                 }
                 (v, lin)
             };
-            let q = |k: usize| (0..n).map(move |i| ph.q(k) + i);
+            let q = |k: usize| (0..nq).map(move |i| ph.q(k) + i);
             let u = |k: usize| (0..setup.nu).map(move |i| ph.u(k) + i);
             let f = |k: usize| (0..3 * ph.elements.len()).map(move |i| ph.f(k) + i);
-            let v = |at: usize| (0..n).map(move |i| at + i);
+            let m = |k: usize| (0..nc).map(move |i| ph.m(k) + i);
+            let v = |at: usize| (0..nv).map(move |i| at + i);
+            let ne3 = 3 * ph.elements.len();
             // start
-            let ins: Vec<usize> = q(0).chain(q(1)).chain(u(0)).chain(v(ph.v0)).chain(f(0)).collect();
-            let lin = [vec![false; 2 * n], vec![true; setup.nu + n + 3 * ph.elements.len()]].concat();
+            let ins: Vec<usize> = q(0).chain(q(1)).chain(u(0)).chain(v(ph.v0)).chain(f(0)).chain(m(0)).collect();
+            let lin = [vec![false; 2 * nq], vec![true; setup.nu + nv + ne3 + nc]].concat();
             let (ins, lin) = with_t(ins, lin);
-            add(&mut blocks, Kind::Start { phase: p }, ins, lin, n);
+            add(&mut blocks, Kind::Start { phase: p }, ins, lin, nq);
             for k in 1..nn {
-                let ins: Vec<usize> = q(k - 1).chain(q(k)).chain(q(k + 1)).chain(u(k - 1)).chain(u(k)).chain(f(k)).collect();
-                let lin = [vec![false; 3 * n], vec![true; 2 * setup.nu + 3 * ph.elements.len()]].concat();
+                let ins: Vec<usize> = q(k - 1).chain(q(k)).chain(q(k + 1)).chain(u(k - 1)).chain(u(k)).chain(f(k)).chain(m(k)).collect();
+                let lin = [vec![false; 3 * nq], vec![true; 2 * setup.nu + ne3 + nc]].concat();
                 let (ins, lin) = with_t(ins, lin);
-                add(&mut blocks, Kind::Del { phase: p }, ins, lin, n);
+                add(&mut blocks, Kind::Del { phase: p }, ins, lin, nq);
             }
-            let ins: Vec<usize> = q(nn - 1).chain(q(nn)).chain(u(nn - 1)).chain(v(ph.v_end)).chain(f(nn)).collect();
-            let lin = [vec![false; 2 * n], vec![true; setup.nu + n + 3 * ph.elements.len()]].concat();
+            let ins: Vec<usize> = q(nn - 1).chain(q(nn)).chain(u(nn - 1)).chain(v(ph.v_end)).chain(f(nn)).chain(m(nn)).collect();
+            let lin = [vec![false; 2 * nq], vec![true; setup.nu + nv + ne3 + nc]].concat();
             let (ins, lin) = with_t(ins, lin);
-            add(&mut blocks, Kind::End { phase: p }, ins, lin, n);
+            add(&mut blocks, Kind::End { phase: p }, ins, lin, nq);
+            if nc > 0 {
+                for k in 0..=nn {
+                    let ins: Vec<usize> = setup.mech.quaternions.iter().flat_map(|j| (0..4).map(move |a| ph.q(k) + j.q + a)).collect();
+                    let lin = vec![false; ins.len()];
+                    add(&mut blocks, Kind::Norm, ins, lin, nc);
+                }
+            }
             for (e, el) in ph.elements.iter().enumerate() {
                 for k in 0..=nn {
                     let mut ins: Vec<usize> = q(k).collect();
@@ -279,7 +300,7 @@ impl Transcription {
                 for at in [ph.v0, ph.v_end] {
                     let node = if at == ph.v0 { 0 } else { nn };
                     let ins: Vec<usize> = q(node).chain(v(at)).collect();
-                    let lin = [vec![false; n], vec![true; n]].concat();
+                    let lin = [vec![false; nq], vec![true; nv]].concat();
                     add(&mut blocks, Kind::Velocity { phase: p, element: e }, ins, lin, 3);
                 }
                 if let Some(fr) = &el.friction {
@@ -295,15 +316,15 @@ impl Transcription {
             }
             if p > 0 {
                 let prev = &setup.phases[p - 1];
-                let ins: Vec<usize> = (0..n).map(|i| prev.q(prev.intervals) + i).chain(q(0)).collect();
-                add(&mut blocks, Kind::JoinQ, ins, vec![true; 2 * n], n);
+                let ins: Vec<usize> = (0..nq).map(|i| prev.q(prev.intervals) + i).chain(q(0)).collect();
+                add(&mut blocks, Kind::JoinQ, ins, vec![true; 2 * nq], nq);
                 let mut ins: Vec<usize> = q(0).chain(v(prev.v_end)).chain(v(ph.v0)).collect();
-                let mut lin = [vec![false; n], vec![true; 2 * n]].concat();
+                let mut lin = [vec![false; nq], vec![true; 2 * nv]].concat();
                 if let Some(imp) = &ph.impulse {
                     ins.extend(imp.var..imp.var + imp.dofs.len());
                     lin.extend(std::iter::repeat_n(true, imp.dofs.len()));
                 }
-                add(&mut blocks, Kind::JoinV { next: p }, ins, lin, n);
+                add(&mut blocks, Kind::JoinV { next: p }, ins, lin, nv);
             }
         }
         for term in &setup.effort {
@@ -357,14 +378,14 @@ impl Transcription {
         }
         let (intervals, own_columns) = intervals(&setup, &blocks);
         let pieces = hessian_pieces(&blocks, &objective, &intervals, &own_columns, &mut structure.hessian);
-        let max_in = blocks.iter().chain(&objective).map(|b| b.inputs.len()).max().unwrap_or(0).max(2 * n + setup.nu + 1);
+        let max_in = blocks.iter().chain(&objective).map(|b| b.inputs.len()).max().unwrap_or(0).max(2 * nq + setup.nu + 1);
         let max_out = blocks.iter().map(|b| b.nout).max().unwrap_or(1).max(1);
         let ws = Workspaces {
             f: Ws::new(&setup.mech, setup.muscles.as_ref(), max_in, max_out),
             d: Ws::new(&setup.mech, setup.muscles.as_ref(), max_in, max_out),
             h: Ws::new(&setup.mech, setup.muscles.as_ref(), max_in, max_out),
         };
-        Self { setup, blocks, objective, intervals, own_columns, pieces, structure, ws, col: vec![0.0; max_out.max(2 * n)] }
+        Self { setup, blocks, objective, intervals, own_columns, pieces, structure, ws, col: vec![0.0; max_out.max(2 * nq)] }
     }
 
     /// Number of unknowns.
@@ -391,12 +412,13 @@ impl Transcription {
         let Some(b) = self.blocks.iter().find(|b| (b.row..b.row + b.nout).contains(&worst.1)) else { return (worst.0, String::new()) };
         let phase_name = |p: usize| self.setup.phases[p].name.clone();
         let element = |p: usize, e: usize| self.setup.phases[p].elements[e].name.clone();
-        let coordinate = |r: usize| self.setup.mech.model.v_names.get(r).cloned().unwrap_or_default();
+        let q_name = |r: usize| self.setup.mech.model.q_names.get(r).cloned().unwrap_or_default();
         let local = worst.1 - b.row;
         let what = match b.kind {
-            Kind::Del { phase } => format!("the equations of motion of '{}' in phase '{}'", coordinate(local), phase_name(phase)),
-            Kind::Start { phase } => format!("the start velocity of '{}' in phase '{}'", coordinate(local), phase_name(phase)),
-            Kind::End { phase } => format!("the end velocity of '{}' in phase '{}'", coordinate(local), phase_name(phase)),
+            Kind::Del { phase } => format!("the equations of motion of '{}' in phase '{}'", q_name(local), phase_name(phase)),
+            Kind::Start { phase } => format!("the start velocity of '{}' in phase '{}'", q_name(local), phase_name(phase)),
+            Kind::End { phase } => format!("the end velocity of '{}' in phase '{}'", q_name(local), phase_name(phase)),
+            Kind::Norm => "the unit norm of a quaternion".into(),
             Kind::Position { phase, element: e } => format!("the position of '{}' in phase '{}'", element(phase, e), phase_name(phase)),
             Kind::Velocity { phase, element: e } => format!("the rest of '{}' at an end of phase '{}'", element(phase, e), phase_name(phase)),
             Kind::Friction { phase, element: e } => format!("the friction limits of contact '{}' in phase '{}'", element(phase, e), phase_name(phase)),
@@ -421,8 +443,9 @@ impl Transcription {
 /// The block's outputs; `slots = false` leaves out the slot derivatives of the discrete
 /// Lagrangian (held by the interval pieces of the Hessian).
 fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out: &mut [S], slots: bool) {
-    let n = setup.n;
+    let (nq, nv, nc) = (setup.nq, setup.nv, setup.mech.quaternions.len());
     let nu = setup.nu;
+    let nt = setup.control_dof.len();
     match b.kind {
         Kind::Del { phase } | Kind::Start { phase } | Kind::End { phase } => {
             let ph = &setup.phases[phase];
@@ -431,19 +454,24 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
             let half_h = h * S::c(0.5);
             match b.kind {
                 Kind::Del { .. } => {
-                    let (q0, rest) = z.split_at(n);
-                    let (q1, rest) = rest.split_at(n);
-                    let (q2, rest) = rest.split_at(n);
+                    let (q0, rest) = z.split_at(nq);
+                    let (q1, rest) = rest.split_at(nq);
+                    let (q2, rest) = rest.split_at(nq);
                     let (u0, rest) = rest.split_at(nu);
                     let (u1, rest) = rest.split_at(nu);
-                    let f = &rest[..ne3];
+                    let (f, rest) = rest.split_at(ne3);
+                    let mu = &rest[..nc];
                     if slots {
                         slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, q0, q1, h, &mut ws.d1a, &mut ws.d2a);
                         slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, q1, q2, h, &mut ws.d1b, &mut ws.d2b);
-                        let nt = setup.control_dof.len();
-                        let mut d = std::mem::take(&mut ws.d2a);
-                        let ok = muscle_forcing(setup, ws, q0, q1, h, &u0[nt..], half_h, &mut d) && muscle_forcing(setup, ws, q1, q2, h, &u1[nt..], half_h, &mut d);
-                        ws.d2a = d;
+                        let mut tv = std::mem::take(&mut ws.tv);
+                        tv.iter_mut().for_each(|t| *t = S::zero());
+                        let ok = muscle_forcing(setup, ws, q0, q1, h, &u0[nt..], half_h, &mut tv) && muscle_forcing(setup, ws, q1, q2, h, &u1[nt..], half_h, &mut tv);
+                        setup.mech.embed_force(q1, &tv, &mut ws.te);
+                        ws.tv = tv;
+                        for i in 0..nq {
+                            ws.d2a[i] += ws.te[i];
+                        }
                         if !ok {
                             out.iter_mut().for_each(|o| *o = S::c(f64::NAN));
                             return;
@@ -452,31 +480,42 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
                         ws.d2a.iter_mut().chain(ws.d1b.iter_mut()).for_each(|d| *d = S::zero());
                     }
                     element_forces(setup, ws, ph, q1, f);
-                    for i in 0..n {
-                        out[i] = ws.d2a[i] + ws.d1b[i] + h * ws.gen[i];
+                    for i in 0..nv {
+                        ws.tv[i] = h * ws.gen[i];
                     }
                     for (c, &dof) in setup.control_dof.iter().enumerate() {
-                        out[dof] += half_h * (u0[c] + u1[c]);
+                        ws.tv[dof] += half_h * (u0[c] + u1[c]);
                     }
+                    setup.mech.embed_force(q1, &ws.tv, &mut ws.te);
+                    for i in 0..nq {
+                        out[i] = ws.d2a[i] + ws.d1b[i] + ws.te[i];
+                    }
+                    add_norm_forces(setup, q1, mu, h, out);
                 }
                 _ => {
                     let start = matches!(b.kind, Kind::Start { .. });
-                    let (qa, rest) = z.split_at(n);
-                    let (qb, rest) = rest.split_at(n);
+                    let (qa, rest) = z.split_at(nq);
+                    let (qb, rest) = rest.split_at(nq);
                     let (u, rest) = rest.split_at(nu);
-                    let (v, rest) = rest.split_at(n);
-                    let f = &rest[..ne3];
+                    let (v, rest) = rest.split_at(nv);
+                    let (f, rest) = rest.split_at(ne3);
+                    let mu = &rest[..nc];
+                    let at = if start { qa } else { qb };
                     if slots {
                         slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, qa, qb, h, &mut ws.d1a, &mut ws.d2a);
                         // the muscles' share of f⁻₀ (start) or f⁺_{N−1} (end), which enter
                         // with the slot term
-                        let nt = setup.control_dof.len();
-                        let mut d = if start { std::mem::take(&mut ws.d1a) } else { std::mem::take(&mut ws.d2a) };
-                        let ok = muscle_forcing(setup, ws, qa, qb, h, &u[nt..], half_h, &mut d);
-                        if start {
-                            ws.d1a = d;
-                        } else {
-                            ws.d2a = d;
+                        let mut tv = std::mem::take(&mut ws.tv);
+                        tv.iter_mut().for_each(|t| *t = S::zero());
+                        let ok = muscle_forcing(setup, ws, qa, qb, h, &u[nt..], half_h, &mut tv);
+                        setup.mech.embed_force(at, &tv, &mut ws.te);
+                        ws.tv = tv;
+                        for i in 0..nq {
+                            if start {
+                                ws.d1a[i] += ws.te[i];
+                            } else {
+                                ws.d2a[i] += ws.te[i];
+                            }
                         }
                         if !ok {
                             out.iter_mut().for_each(|o| *o = S::c(f64::NAN));
@@ -485,28 +524,41 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
                     } else {
                         ws.d1a.iter_mut().chain(ws.d2a.iter_mut()).for_each(|d| *d = S::zero());
                     }
-                    let at = if start { qa } else { qb };
-                    momentum(&setup.mech, &mut ws.mech, at, v, &mut ws.p);
+                    let mut p = std::mem::take(&mut ws.p);
+                    embedded_momentum(&setup.mech, &mut ws.mech, at, v, &mut p[..nq]);
                     element_forces(setup, ws, ph, at, f);
-                    let sign = if start { S::one() } else { -S::one() };
-                    for i in 0..n {
-                        let d = if start { ws.d1a[i] } else { -ws.d2a[i] };
-                        out[i] = ws.p[i] + d + sign * half_h * ws.gen[i];
+                    for i in 0..nv {
+                        ws.tv[i] = half_h * ws.gen[i];
                     }
                     for (c, &dof) in setup.control_dof.iter().enumerate() {
-                        out[dof] += sign * half_h * u[c];
+                        ws.tv[dof] += half_h * u[c];
                     }
+                    setup.mech.embed_force(at, &ws.tv, &mut ws.te);
+                    let sign = if start { S::one() } else { -S::one() };
+                    for i in 0..nq {
+                        let d = if start { ws.d1a[i] } else { -ws.d2a[i] };
+                        out[i] = p[i] + d + sign * ws.te[i];
+                    }
+                    ws.p = p;
+                    add_norm_forces(setup, at, mu, half_h, out);
                 }
+            }
+        }
+        Kind::Norm => {
+            for c in 0..nc {
+                let x = &z[4 * c..4 * c + 4];
+                out[c] = x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3] - S::one();
             }
         }
         Kind::Position { phase, element } => {
             let el = &setup.phases[phase].elements[element];
-            forward_kinematics_position(&setup.mech.model, &mut ws.mech.data, &z[..n]);
+            setup.mech.normalized(&z[..nq], &mut ws.qn);
+            forward_kinematics_position(&setup.mech.model, &mut ws.mech.data, &ws.qn);
             let d = &ws.mech.data;
             let x = d.world_from_body[el.body].transform_point(&cast(&el.point));
             let loc = match el.location {
                 Location::Fixed(p) => Vector3::new(S::c(p[0]), S::c(p[1]), S::c(p[2])),
-                Location::Var(_) => Vector3::new(z[n], z[n + 1], z[n + 2]),
+                Location::Var(_) => Vector3::new(z[nq], z[nq + 1], z[nq + 2]),
             };
             let target = match el.on {
                 Some(b) => d.world_from_body[b].transform_point(&loc),
@@ -518,7 +570,8 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
         }
         Kind::Velocity { phase, element } => {
             let el = &setup.phases[phase].elements[element];
-            forward_kinematics(&setup.mech.model, &mut ws.mech.data, &z[..n], &z[n..2 * n], &ws.zero);
+            setup.mech.normalized(&z[..nq], &mut ws.qn);
+            forward_kinematics(&setup.mech.model, &mut ws.mech.data, &ws.qn, &z[nq..nq + nv], &ws.zero);
             let d = &ws.mech.data;
             let point_velocity = |body: usize, c: Vector3<S>| d.world_from_body[body].rotation * (d.v[body].linear + d.v[body].angular.cross(&c));
             let mut vw = point_velocity(el.body, cast(&el.point));
@@ -550,23 +603,23 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
             }
         }
         Kind::JoinQ => {
-            for i in 0..n {
-                out[i] = z[n + i] - z[i];
+            for i in 0..nq {
+                out[i] = z[nq + i] - z[i];
             }
         }
         Kind::JoinV { next } => {
             let ph = &setup.phases[next];
-            for i in 0..n {
-                ws.dv[i] = z[2 * n + i] - z[n + i];
+            for i in 0..nv {
+                ws.dv[i] = z[nq + nv + i] - z[nq + i];
             }
             match &ph.impulse {
-                None => out[..n].copy_from_slice(&ws.dv),
+                None => out[..nv].copy_from_slice(&ws.dv),
                 Some(imp) => {
                     let dv = std::mem::take(&mut ws.dv);
-                    momentum(&setup.mech, &mut ws.mech, &z[..n], &dv, &mut out[..n]);
+                    momentum(&setup.mech, &mut ws.mech, &z[..nq], &dv, &mut out[..nv]);
                     ws.dv = dv;
                     for (j, &dof) in imp.dofs.iter().enumerate() {
-                        out[dof] -= z[3 * n + j];
+                        out[dof] -= z[nq + 2 * nv + j];
                     }
                 }
             }
@@ -606,17 +659,29 @@ fn cast<S: Real>(v: &Vector3<f64>) -> Vector3<S> {
     Vector3::new(S::c(v[0]), S::c(v[1]), S::c(v[2]))
 }
 
-/// Adds `scale · τ` of the driven muscles over the interval `(q_a, q_b)` (midpoint
-/// configuration, interval velocity) with activations `act` to `out`; `false` when a path
-/// cannot be evaluated.
+/// Adds `scale · τ` (on the quasi-velocities) of the driven muscles over the interval
+/// `(q_a, q_b)` (midpoint configuration, interval velocity) with activations `act` to
+/// `out`; `false` when a path cannot be evaluated.
 #[allow(clippy::too_many_arguments)]
 fn muscle_forcing<S: Real>(setup: &Setup, ws: &mut Ws<S>, qa: &[S], qb: &[S], h: S, act: &[S], scale: S, out: &mut [S]) -> bool {
     let (Some(drive), Some(mws)) = (&setup.muscles, ws.muscle.as_mut()) else { return true };
-    for i in 0..setup.n {
-        ws.qbar[i] = (qa[i] + qb[i]) * S::c(0.5);
-        ws.vbar[i] = (qb[i] - qa[i]) / h;
+    for i in 0..setup.nq {
+        ws.qn[i] = (qa[i] + qb[i]) * S::c(0.5);
+        ws.qdot[i] = (qb[i] - qa[i]) / h;
     }
+    setup.mech.quasi_velocity(&ws.qn, &ws.qdot, &mut ws.vbar);
+    setup.mech.normalized(&ws.qn, &mut ws.qbar);
     drive.generalized_forces(mws, &ws.qbar, &ws.vbar, act, scale, out, None)
+}
+
+/// Adds `w · G(q)ᵀ μ` to the equations of a node: the unit-norm constraints' forces,
+/// `2 Q μ` on each quaternion.
+fn add_norm_forces<S: Real>(setup: &Setup, q: &[S], mu: &[S], w: S, out: &mut [S]) {
+    for (c, j) in setup.mech.quaternions.iter().enumerate() {
+        for a in 0..4 {
+            out[j.q + a] += w * S::c(2.0) * q[j.q + a] * mu[c];
+        }
+    }
 }
 
 /// The interval length `h = T/N` from the block's last input when the duration is free.
@@ -627,15 +692,16 @@ fn step<S: Real>(ph: &Phase, z: &[S]) -> S {
     }
 }
 
-/// `Σ Jₑᵀ Fₑ` for the world forces `f` (3 per element) at the elements' points, into
-/// `ws.gen`: one inverse-dynamics pass without gravity, velocity or acceleration, whose
-/// result is `−Σ Jᵀ f_ext`.
+/// `Σ Jₑᵀ Fₑ` (on the quasi-velocities) for the forces `f` (3 per element) at the elements'
+/// points, into `ws.gen`: one inverse-dynamics pass without gravity, velocity or
+/// acceleration, whose result is `−Σ Jᵀ f_ext`.
 fn element_forces<S: Real>(setup: &Setup, ws: &mut Ws<S>, ph: &Phase, q: &[S], f: &[S]) {
     if ph.elements.is_empty() {
         ws.gen.iter_mut().for_each(|g| *g = S::zero());
         return;
     }
-    forward_kinematics_position(&setup.mech.model, &mut ws.mech.data, q);
+    setup.mech.normalized(q, &mut ws.qn);
+    forward_kinematics_position(&setup.mech.model, &mut ws.mech.data, &ws.qn);
     ws.fext.iter_mut().for_each(|w| *w = Force::zero());
     for (e, el) in ph.elements.iter().enumerate() {
         let d = &ws.mech.data;
@@ -655,8 +721,8 @@ fn element_forces<S: Real>(setup: &Setup, ws: &mut Ws<S>, ph: &Phase, q: &[S], f
             ws.fext[b] += Force::new(cb.cross(&fs), fs);
         }
     }
-    let tau = rnea(setup.mech.weightless(), &mut ws.mech.data, q, &ws.zero, &ws.zero, Some(&ws.fext));
-    for i in 0..setup.n {
+    let tau = rnea(setup.mech.weightless(), &mut ws.mech.data, &ws.qn, &ws.zero, &ws.zero, Some(&ws.fext));
+    for i in 0..setup.nv {
         ws.gen[i] = -tau[i];
     }
 }
@@ -713,7 +779,7 @@ fn second(setup: &Setup, ws: &mut Workspaces, blocks: &[Block], objective: &[Blo
             let (mut d1, mut d2) = (std::mem::take(&mut w.d1b), std::mem::take(&mut w.d2b));
             let ok = interval_value(setup, w, iv, z_in, &mut d1, &mut d2);
             let (ra, rb) = (blocks[iv.a].row, blocks[iv.b].row);
-            let v = (0..setup.n).map(|r| lambda[ra + r] * d1[r].eps1eps2 + iv.sign_b * lambda[rb + r] * d2[r].eps1eps2).sum();
+            let v = (0..setup.nq).map(|r| lambda[ra + r] * d1[r].eps1eps2 + iv.sign_b * lambda[rb + r] * d2[r].eps1eps2).sum();
             w.d1b = d1;
             w.d2b = d2;
             if ok { v } else { f64::NAN }
@@ -726,7 +792,7 @@ fn second(setup: &Setup, ws: &mut Workspaces, blocks: &[Block], objective: &[Blo
 
 /// The intervals of every phase, and per block the Jacobian columns it computes itself.
 fn intervals(setup: &Setup, blocks: &[Block]) -> (Vec<Interval>, Vec<Vec<usize>>) {
-    let n = setup.n;
+    let n = setup.nq;
     let mut node_block: Vec<Vec<usize>> = setup.phases.iter().map(|p| vec![0; p.intervals + 1]).collect();
     let mut counters = vec![0usize; setup.phases.len()];
     let mut own = Vec::with_capacity(blocks.len());
@@ -775,18 +841,22 @@ fn intervals(setup: &Setup, blocks: &[Block]) -> (Vec<Interval>, Vec<Vec<usize>>
 /// `D₂L_d + f⁺` into `d2`, from `z` laid out as [`Interval::inputs`]; `false` when a muscle
 /// path cannot be evaluated.
 fn interval_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, iv: &Interval, z: &[S], d1: &mut [S], d2: &mut [S]) -> bool {
-    let n = setup.n;
+    let n = setup.nq;
     let h = step(&setup.phases[iv.phase], z);
     slot_derivatives(&setup.mech, &mut ws.mech, setup.quadrature, &z[..n], &z[n..2 * n], h, d1, d2);
     let Some(drive) = &setup.muscles else { return true };
-    let mut tau = std::mem::take(&mut ws.p);
+    let mut tau = std::mem::take(&mut ws.tv);
     tau.iter_mut().for_each(|t| *t = S::zero());
     let ok = muscle_forcing(setup, ws, &z[..n], &z[n..2 * n], h, &z[2 * n..2 * n + drive.len()], h * S::c(0.5), &mut tau);
+    setup.mech.embed_force(&z[..n], &tau, &mut ws.te);
     for i in 0..n {
-        d1[i] += tau[i];
-        d2[i] += tau[i];
+        d1[i] += ws.te[i];
     }
-    ws.p = tau;
+    setup.mech.embed_force(&z[n..2 * n], &tau, &mut ws.te);
+    for i in 0..n {
+        d2[i] += ws.te[i];
+    }
+    ws.tv = tau;
     ok
 }
 
@@ -881,7 +951,7 @@ impl Nlp for Transcription {
                 }
             }
         }
-        let n = self.setup.n;
+        let n = self.setup.nq;
         let w = <Dual64 as Scalar>::ws(&mut self.ws);
         let (mut z, mut d1, mut d2) = (std::mem::take(&mut w.z), std::mem::take(&mut w.d1b), std::mem::take(&mut w.d2b));
         for iv in &self.intervals {

@@ -66,6 +66,33 @@ final = { coordinates = { r_elbow_flex = 1.2 } }
 type = "effort"
 "#;
 
+/// A floating box (free joint) with a hinged link, a torque on the box's own z axis and on
+/// the hinge, the link's tip held at a free place, over a free duration.
+const FLOATING: &str = r#"
+model = "models/free_box.toml"
+[[controls]]
+coordinate = "box_free_wz"
+[[controls]]
+coordinate = "hinge_angle"
+[[phases]]
+intervals = 3
+duration = { min = 0.2, max = 2.0, guess = 0.7 }
+initial = { coordinates = { box_free_qw = 1.0, box_free_qx = 0.0, box_free_qy = 0.0, box_free_qz = 0.0 }, at_rest = true }
+[[phases.points]]
+body = "link"
+point = [0.5, 0.0, 0.0]
+[[objective]]
+type = "effort"
+[[objective]]
+type = "final_time"
+"#;
+
+#[test]
+fn derivatives_equal_finite_differences_with_a_free_joint() {
+    check_first(transcription_of(FLOATING));
+    check_second(transcription_of(FLOATING), 1e-6);
+}
+
 fn transcription_of(text: &str) -> Transcription {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/ocp");
     let spec: ProblemSpec = toml::from_str(text).unwrap();

@@ -89,3 +89,26 @@ fn block_sticks_up_to_the_friction_limit_and_no_further() {
     assert!(worst <= 0.5 + 1e-7, "friction ratio {worst}");
     assert!(worst > 0.5 - 1e-5, "the optimum uses the friction limit: ratio {worst}");
 }
+
+#[test]
+fn a_floating_box_turns_on_its_quaternion_at_second_order() {
+    // J* = 12 I² θ² / T³ with I = 0.5 kg·m², θ = π/2, T = 1 s (the sliding mass's optimum
+    // with inertia for mass): the free joint's unit quaternion, held by its constraint at
+    // every node, carries the rotation.
+    let exact = 12.0 * 0.25 * std::f64::consts::FRAC_PI_2.powi(2);
+    let mut errors = vec![];
+    for n in [10, 20, 40] {
+        let sol = solve_example("floating_box_turn.toml", n, |_| {});
+        eprintln!("N = {n}: J = {:.8} (exact {exact:.8})", sol.objective);
+        for q in &sol.phases[0].q {
+            let norm: f64 = q[..4].iter().map(|x| x * x).sum();
+            assert!((norm - 1.0).abs() < 1e-9, "|Q|² = {norm}");
+        }
+        errors.push((sol.objective - exact).abs());
+    }
+    assert!(errors[2] < 2e-3 * exact, "J error {} (measured 1.0e-3 relative at N = 40)", errors[2]);
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(order > 1.9, "observed order {order} from {errors:?}");
+    }
+}
