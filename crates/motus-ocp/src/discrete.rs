@@ -21,10 +21,11 @@
 //! angular velocity, `ω = 2 Im(Q* ⊗ Q̇)/|Q|²` (and `v_O = R̂ᵀ ṗ` for a free joint), and the
 //! unit norm is a holonomic constraint at every node. Rotations act linearly on quaternions
 //! and the midpoint rule is equivariant under linear maps, so angular momentum is still a
-//! momentum map of the discrete Lagrangian. For these models the slot derivatives are the
-//! gradient of `L_d` by forward-mode automatic differentiation (one pass per entry of `q`).
+//! momentum map of the discrete Lagrangian. The slot derivatives stay recursive (see
+//! [`quaternion_lagrangian_gradient`]).
 
 use motus_core::{generalized_gravity, rnea, Data, JointModel, Model, Real};
+use nalgebra::Vector3;
 use num_dual::Dual;
 use serde::{Deserialize, Serialize};
 
@@ -114,28 +115,20 @@ impl Mechanics {
             v.copy_from_slice(qd);
             return;
         }
-        let mut j = 0;
         for jt in &self.model.joints {
             let (iq, iv) = (jt.idx_q, jt.idx_v);
             match jt.model {
                 JointModel::Spherical | JointModel::Free => {
-                    let (w, u) = (q[iq], nalgebra::Vector3::new(q[iq + 1], q[iq + 2], q[iq + 3]));
-                    let (wd, ud) = (qd[iq], nalgebra::Vector3::new(qd[iq + 1], qd[iq + 2], qd[iq + 3]));
-                    let s2 = w * w + u.dot(&u);
-                    let omega = (ud * w - u * wd - u.cross(&ud)) * (S::c(2.0) / s2);
+                    let free = matches!(jt.model, JointModel::Free);
+                    let (omega, vo) = quaternion_joint_velocity(&q[iq..iq + 4], &qd[iq..iq + 4], free.then(|| &qd[iq + 4..iq + 7]));
                     v[iv..iv + 3].copy_from_slice(omega.as_slice());
-                    if matches!(jt.model, JointModel::Free) {
-                        let s = s2.sqrt();
-                        let r = motus_core::spatial::quat_to_matrix(w / s, u[0] / s, u[1] / s, u[2] / s);
-                        let vo = r.transpose() * nalgebra::Vector3::new(qd[iq + 4], qd[iq + 5], qd[iq + 6]);
+                    if let Some(vo) = vo {
                         v[iv + 3..iv + 6].copy_from_slice(vo.as_slice());
                     }
-                    j += 1;
                 }
                 _ => v[iv..iv + jt.nv].copy_from_slice(&qd[iq..iq + jt.nq]),
             }
         }
-        debug_assert_eq!(j, self.quaternions.len());
     }
 
     /// `out = N(q)ᵀ f`: a generalized force `f` on the quasi-velocities (len nv) as a force on
@@ -175,6 +168,21 @@ impl Mechanics {
 
 }
 
+/// A quaternion joint's child-frame angular velocity `ω = 2 Im(Q* ⊗ Q̇)/|Q|²` and, for a
+/// free joint, its child-frame origin velocity `v_O = R̂ᵀ ṗ`.
+fn quaternion_joint_velocity<T: Real>(q: &[T], qd: &[T], pd: Option<&[T]>) -> (Vector3<T>, Option<Vector3<T>>) {
+    let (w, u) = (q[0], Vector3::new(q[1], q[2], q[3]));
+    let (wd, ud) = (qd[0], Vector3::new(qd[1], qd[2], qd[3]));
+    let s2 = w * w + u.dot(&u);
+    let omega = (ud * w - u * wd - u.cross(&ud)) * (T::c(2.0) / s2);
+    let vo = pd.map(|pd| {
+        let s = s2.sqrt();
+        let r = motus_core::spatial::quat_to_matrix(w / s, u[0] / s, u[1] / s, u[2] / s);
+        r.transpose() * Vector3::new(pd[0], pd[1], pd[2])
+    });
+    (omega, vo)
+}
+
 /// Workspace for the discrete Lagrangian in scalar `S`; allocate once and reuse.
 #[derive(Debug, Clone)]
 pub struct Workspace<S: Real> {
@@ -193,10 +201,9 @@ pub struct Workspace<S: Real> {
     dv_b: Vec<S>,
     qn: Vec<S>,
     p: Vec<S>,
+    vq: Vec<S>,
+    dl: Vec<S>,
     qa_dual: Vec<Dual<S>>,
-    qb_dual: Vec<Dual<S>>,
-    qm_dual: Vec<Dual<S>>,
-    qd_dual: Vec<Dual<S>>,
 }
 
 impl<S: Real> Workspace<S> {
@@ -213,22 +220,26 @@ impl<S: Real> Workspace<S> {
             q: vec![S::zero(); nq],
             v: vec![S::zero(); nq.max(nv)],
             zero: vec![S::zero(); nv],
-            dq: vec![S::zero(); nv],
-            dv: vec![S::zero(); nv],
-            dq_b: vec![S::zero(); nv],
-            dv_b: vec![S::zero(); nv],
+            dq: vec![S::zero(); nq],
+            dv: vec![S::zero(); nq],
+            dq_b: vec![S::zero(); nq],
+            dv_b: vec![S::zero(); nq],
             qn: vec![S::zero(); nq],
             p: vec![S::zero(); nv],
+            vq: vec![S::zero(); nv],
+            dl: vec![S::zero(); nv],
             qa_dual: zd(),
-            qb_dual: zd(),
-            qm_dual: zd(),
-            qd_dual: zd(),
         }
     }
 }
 
-/// `∂L/∂q` into `dq` and `∂L/∂q̇ = M(q)q̇` into `dv` at `(q, q̇)`.
+/// `∂L/∂q` into `dq` and `∂L/∂q̇ = M(q)q̇` into `dv` at `(q, q̇)` (all len nq), by recursive
+/// passes; with quaternion joints, of the extended Lagrangian (see
+/// [`quaternion_lagrangian_gradient`]).
 pub fn lagrangian_gradient<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: &[S], qd: &[S], dq: &mut [S], dv: &mut [S]) {
+    if !mech.quaternions.is_empty() {
+        return quaternion_lagrangian_gradient(mech, ws, q, qd, dq, dv);
+    }
     let n = mech.nv();
     for i in 0..n {
         ws.q_dual[i] = Dual::new(q[i], qd[i]);
@@ -249,6 +260,84 @@ pub fn lagrangian_gradient<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: 
     }
 }
 
+/// The gradient of the extended Lagrangian `L̃(q, q̇) = L(q̂, v)`, `v = N(q) q̇`, still by
+/// recursive passes. On the quasi-velocities, Hamel's (Euler-Poincaré) equations give the
+/// left-trivialized configuration derivative of `T`: `∂ᴸT = Ṁv − Cv + ad*` with, for each
+/// quaternion joint's twist `(ω, v_O)` and momentum `(π, ρ)`, `ad* = (ω × π + v_O × ρ, ω × ρ)`
+/// (`ω × π` alone for a spherical joint) and zero elsewhere; `Ṁv` is the derivative of
+/// `M(q) v` along `q ⊕ εv` by one dual direction. Then `∂L̃/∂q = N(q)ᵀ(∂ᴸT − g) + ∂_q(N(q)q̇)ᵀ p`
+/// (the last term joint by joint) and `∂L̃/∂q̇ = N(q)ᵀ p`.
+pub fn quaternion_lagrangian_gradient<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: &[S], qd: &[S], dq: &mut [S], dv: &mut [S]) {
+    let nv = mech.nv();
+    let (mut qn, mut v, mut p, mut dl) = (std::mem::take(&mut ws.qn), std::mem::take(&mut ws.vq), std::mem::take(&mut ws.p), std::mem::take(&mut ws.dl));
+    mech.normalized(q, &mut qn);
+    mech.quasi_velocity(q, qd, &mut v);
+    for (i, x) in qn.iter().enumerate() {
+        ws.qa_dual[i] = Dual::from_re(*x);
+    }
+    for i in 0..nv {
+        ws.zero_dual[i] = Dual::new(S::zero(), v[i]);
+        ws.v_dual[i] = Dual::from_re(v[i]);
+    }
+    mech.model.integrate(&ws.qa_dual[..mech.nq()], &ws.zero_dual, Dual::from_re(S::one()), &mut ws.q_dual);
+    ws.zero_dual.iter_mut().for_each(|z| *z = Dual::from_re(S::zero()));
+    let pm = rnea(&mech.weightless, &mut ws.data_dual, &ws.q_dual, &ws.zero_dual, &ws.v_dual, None);
+    for i in 0..nv {
+        p[i] = pm[i].re;
+        dl[i] = pm[i].eps;
+    }
+    let cv = rnea(&mech.weightless, &mut ws.data, &qn, &v, &ws.zero, None);
+    for i in 0..nv {
+        dl[i] -= cv[i];
+    }
+    let g = generalized_gravity(&mech.model, &mut ws.data, &qn);
+    for i in 0..nv {
+        dl[i] -= g[i];
+    }
+    for j in &mech.quaternions {
+        let w = Vector3::new(v[j.v], v[j.v + 1], v[j.v + 2]);
+        let pi = Vector3::new(p[j.v], p[j.v + 1], p[j.v + 2]);
+        let mut ang = w.cross(&pi);
+        if j.free {
+            let vo = Vector3::new(v[j.v + 3], v[j.v + 4], v[j.v + 5]);
+            let rho = Vector3::new(p[j.v + 3], p[j.v + 4], p[j.v + 5]);
+            ang += vo.cross(&rho);
+            let lin = w.cross(&rho);
+            for a in 0..3 {
+                dl[j.v + 3 + a] += lin[a];
+            }
+        }
+        for a in 0..3 {
+            dl[j.v + a] += ang[a];
+        }
+    }
+    mech.embed_force(q, &dl, dq);
+    mech.embed_force(q, &p, dv);
+    // ∂_Q (N(Q) Q̇)·p, one dual direction per quaternion entry
+    for j in &mech.quaternions {
+        let qd_q: [Dual<S>; 4] = std::array::from_fn(|a| Dual::from_re(qd[j.q + a]));
+        let pd: Option<[Dual<S>; 3]> = j.free.then(|| std::array::from_fn(|a| Dual::from_re(qd[j.q + 4 + a])));
+        for c in 0..4 {
+            let qq: [Dual<S>; 4] = std::array::from_fn(|a| Dual::new(q[j.q + a], if a == c { S::one() } else { S::zero() }));
+            let (omega, vo) = quaternion_joint_velocity(&qq, &qd_q, pd.as_ref().map(|x| &x[..]));
+            let mut d = S::zero();
+            for a in 0..3 {
+                d += omega[a].eps * p[j.v + a];
+            }
+            if let Some(vo) = vo {
+                for a in 0..3 {
+                    d += vo[a].eps * p[j.v + 3 + a];
+                }
+            }
+            dq[j.q + c] += d;
+        }
+    }
+    ws.qn = qn;
+    ws.vq = v;
+    ws.p = p;
+    ws.dl = dl;
+}
+
 /// Generalized momentum on the quasi-velocities, `p = M(q) v` (len nv), into `out`, one
 /// pass.
 pub fn momentum<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: &[S], v: &[S], out: &mut [S]) {
@@ -262,10 +351,10 @@ pub fn momentum<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: &[S], v: &[
 /// The embedded momentum `∂L̃/∂q̇ = N(q)ᵀ M(q) v` (len nq) into `out`: the momentum that
 /// balances the slot derivatives in the discrete Legendre transforms.
 pub fn embedded_momentum<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: &[S], v: &[S], out: &mut [S]) {
-    let mut p = std::mem::take(&mut ws.p);
+    let mut p = std::mem::take(&mut ws.dl);
     momentum(mech, ws, q, v, &mut p);
     mech.embed_force(q, &p, out);
-    ws.p = p;
+    ws.dl = p;
 }
 
 /// The extended Lagrangian `L̃(q, q̇) = T(q̂, N(q)q̇) − V(q̂)` by forward kinematics.
@@ -312,10 +401,7 @@ pub fn slot_derivatives<S: Real>(
     d1: &mut [S],
     d2: &mut [S],
 ) {
-    if !mech.quaternions.is_empty() {
-        return embedded_slot_derivatives(mech, ws, quadrature, qa, qb, h, d1, d2);
-    }
-    let n = mech.nv();
+    let n = mech.nq();
     let half = S::c(0.5);
     let (mut q, mut v, mut dq, mut dv) =
         (std::mem::take(&mut ws.q), std::mem::take(&mut ws.v), std::mem::take(&mut ws.dq), std::mem::take(&mut ws.dv));
@@ -350,38 +436,6 @@ pub fn slot_derivatives<S: Real>(
     ws.v = v;
     ws.dq = dq;
     ws.dv = dv;
-}
-
-/// Slot derivatives for models with quaternions: the gradient of `L_d` of the extended
-/// Lagrangian by one dual-number pass per configuration entry and slot.
-#[allow(clippy::too_many_arguments)]
-fn embedded_slot_derivatives<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, quadrature: Quadrature, qa: &[S], qb: &[S], h: S, d1: &mut [S], d2: &mut [S]) {
-    let nq = mech.nq();
-    let (mut a, mut b) = (std::mem::take(&mut ws.qa_dual), std::mem::take(&mut ws.qb_dual));
-    let (mut qm, mut qd) = (std::mem::take(&mut ws.qm_dual), std::mem::take(&mut ws.qd_dual));
-    let (mut qn, mut v) = (std::mem::take(&mut ws.q_dual), std::mem::take(&mut ws.v_dual));
-    let hd = Dual::from_re(h);
-    for slot in 0..2 {
-        for i in 0..nq {
-            for k in 0..nq {
-                let seed = if k == i { S::one() } else { S::zero() };
-                a[k] = Dual::new(qa[k], if slot == 0 { seed } else { S::zero() });
-                b[k] = Dual::new(qb[k], if slot == 1 { seed } else { S::zero() });
-            }
-            let l = embedded_discrete_lagrangian(mech, quadrature, &mut ws.data_dual, &a[..nq], &b[..nq], hd, [&mut qm[..nq], &mut qd[..nq], &mut qn[..nq], &mut v[..]], &ws.zero_dual);
-            if slot == 0 {
-                d1[i] = l.eps;
-            } else {
-                d2[i] = l.eps;
-            }
-        }
-    }
-    ws.qa_dual = a;
-    ws.qb_dual = b;
-    ws.qm_dual = qm;
-    ws.qd_dual = qd;
-    ws.q_dual = qn;
-    ws.v_dual = v;
 }
 
 /// The discrete Lagrangian's value (for energy and tests): `h L(q̄, v)` (midpoint) or

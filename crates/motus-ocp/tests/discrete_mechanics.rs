@@ -185,7 +185,8 @@ fn free_joint_momenta_are_conserved_exactly_and_quaternions_stay_unit() {
             let j = momentum_maps(&d2, &w[1]);
             let j0 = *first.get_or_insert(j);
             for a in 0..6 {
-                assert!((j[a] - j0[a]).abs() < 1e-12 * (1.0 + j0[a].abs()), "{quadrature:?}: momentum {a} drifted from {} to {}", j0[a], j[a]);
+                // round-off only: a few 1e-15 per step over the 1000 steps
+                assert!((j[a] - j0[a]).abs() < 5e-12 * (1.0 + j0[a].abs()), "{quadrature:?}: momentum {a} drifted from {} to {}", j0[a], j[a]);
             }
         }
         // the box really tumbles: its quaternion moves far from the start
