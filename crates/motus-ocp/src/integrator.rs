@@ -44,6 +44,9 @@ pub struct VariationalIntegrator<'m> {
     d2_dual: Vec<Dual64>,
     /// The constraint multipliers of the last step.
     pub lambda: Vec<f64>,
+    trial: Vec<f64>,
+    trial_lambda: Vec<f64>,
+    sum: Vec<f64>,
 }
 
 impl<'m> VariationalIntegrator<'m> {
@@ -68,6 +71,9 @@ impl<'m> VariationalIntegrator<'m> {
             d1_dual: vec![Dual64::from(0.0); nq],
             d2_dual: vec![Dual64::from(0.0); nq],
             lambda: vec![0.0; nc],
+            trial: vec![0.0; nq],
+            trial_lambda: vec![0.0; nc],
+            sum: vec![0.0; nv],
         }
     }
 
@@ -90,13 +96,21 @@ impl<'m> VariationalIntegrator<'m> {
     /// # Errors
     /// Newton's method does not converge.
     pub fn first_step(&mut self, q0: &[f64], v0: &[f64], tau0: &[f64], node: &[f64], q1: &mut [f64]) -> Result<(), StepError> {
-        embedded_momentum(self.mech, &mut self.ws, q0, v0, &mut self.rhs);
-        self.add_force(q0, tau0, 0.5 * self.h, node);
         let mut qd = vec![0.0; q0.len()];
         self.mech.model.qdot(q0, v0, &mut qd);
         for i in 0..q0.len() {
             q1[i] = q0[i] + self.h * qd[i];
         }
+        self.first_step_from(q0, v0, tau0, node, q1)
+    }
+
+    /// [`first_step`](Self::first_step) with Newton started from `q1` as given.
+    ///
+    /// # Errors
+    /// Newton's method does not converge.
+    pub fn first_step_from(&mut self, q0: &[f64], v0: &[f64], tau0: &[f64], node: &[f64], q1: &mut [f64]) -> Result<(), StepError> {
+        embedded_momentum(self.mech, &mut self.ws, q0, v0, &mut self.rhs);
+        self.add_force(q0, tau0, 0.5 * self.h, node);
         self.solve(q0, q1, 0.5, 0)
     }
 
@@ -108,35 +122,56 @@ impl<'m> VariationalIntegrator<'m> {
     /// Newton's method does not converge.
     #[allow(clippy::too_many_arguments)]
     pub fn step(&mut self, q_prev: &[f64], q: &[f64], tau_prev: &[f64], tau: &[f64], node: &[f64], q_next: &mut [f64], k: usize) -> Result<(), StepError> {
-        let nq = self.mech.nq();
-        slot_derivatives(self.mech, &mut self.ws, self.quadrature, q_prev, q, self.h, &mut self.d1, &mut self.d2);
-        self.rhs.copy_from_slice(&self.d2);
-        let sum: Vec<f64> = tau_prev.iter().zip(tau).map(|(a, b)| a + b).collect();
-        self.add_force(q, &sum, 0.5 * self.h, node);
-        for i in 0..nq {
+        for i in 0..self.mech.nq() {
             q_next[i] = 2.0 * q[i] - q_prev[i];
         }
+        self.step_from(q_prev, q, tau_prev, tau, node, q_next, k)
+    }
+
+    /// [`step`](Self::step) with Newton started from `q_next` as given.
+    ///
+    /// # Errors
+    /// Newton's method does not converge.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_from(&mut self, q_prev: &[f64], q: &[f64], tau_prev: &[f64], tau: &[f64], node: &[f64], q_next: &mut [f64], k: usize) -> Result<(), StepError> {
+        slot_derivatives(self.mech, &mut self.ws, self.quadrature, q_prev, q, self.h, &mut self.d1, &mut self.d2);
+        self.rhs.copy_from_slice(&self.d2);
+        for i in 0..self.force.len() {
+            self.sum[i] = tau_prev[i] + tau[i];
+        }
+        let sum = std::mem::take(&mut self.sum);
+        self.add_force(q, &sum, 0.5 * self.h, node);
+        self.sum = sum;
         self.solve(q, q_next, 1.0, k)
     }
 
-    /// Newton on `D₁L_d(q, x) + rhs + w h G(q)ᵀ λ = 0`, `g(x) = 0`, starting from `x`.
+    /// The residual of the step's equations at `(x, λ)` into `self.residual`; its max norm.
+    fn residual_at(&mut self, q: &[f64], x: &[f64], lambda: &[f64], w: f64) -> f64 {
+        let nq = self.mech.nq();
+        slot_derivatives(self.mech, &mut self.ws, self.quadrature, q, x, self.h, &mut self.d1, &mut self.d2);
+        for i in 0..nq {
+            self.residual[i] = self.d1[i] + self.rhs[i];
+        }
+        for (c, j) in self.mech.quaternions.iter().enumerate() {
+            for a in 0..4 {
+                self.residual[j.q + a] += w * self.h * 2.0 * q[j.q + a] * lambda[c];
+            }
+            self.residual[nq + c] = (0..4).map(|a| x[j.q + a] * x[j.q + a]).sum::<f64>() - 1.0;
+        }
+        self.residual.iter().fold(0.0, |m, r| if r.is_finite() { m.max(r.abs()) } else { f64::INFINITY })
+    }
+
+    /// Newton on `D₁L_d(q, x) + rhs + w h G(q)ᵀ λ = 0`, `g(x) = 0`, starting from `x`, with
+    /// backtracking on the residual's norm (long steps of a stiff model can throw a full
+    /// Newton step far off).
     fn solve(&mut self, q: &[f64], x: &mut [f64], w: f64, step: usize) -> Result<(), StepError> {
         let (nq, nc) = (self.mech.nq(), self.mech.quaternions.len());
         let scale = 1.0 + self.rhs.iter().fold(0.0f64, |m, r| m.max(r.abs()));
-        let mut residual = f64::INFINITY;
+        let lambda = std::mem::take(&mut self.lambda);
+        let mut residual = self.residual_at(q, x, &lambda, w);
+        self.lambda = lambda;
         let mut polished = false;
         for _ in 0..50 {
-            slot_derivatives(self.mech, &mut self.ws, self.quadrature, q, x, self.h, &mut self.d1, &mut self.d2);
-            for i in 0..nq {
-                self.residual[i] = self.d1[i] + self.rhs[i];
-            }
-            for (c, j) in self.mech.quaternions.iter().enumerate() {
-                for a in 0..4 {
-                    self.residual[j.q + a] += w * self.h * 2.0 * q[j.q + a] * self.lambda[c];
-                }
-                self.residual[nq + c] = (0..4).map(|a| x[j.q + a] * x[j.q + a]).sum::<f64>() - 1.0;
-            }
-            residual = self.residual.iter().fold(0.0, |m, r| m.max(r.abs()));
             // One Newton step past the tolerance takes the residual to round-off, so that
             // conserved momenta do not drift by the tolerance at every step.
             if polished || residual == 0.0 {
@@ -163,11 +198,25 @@ impl<'m> VariationalIntegrator<'m> {
             let Some(dx) = self.jac.clone().lu().solve(&DVector::from_column_slice(&self.residual)) else {
                 break;
             };
-            for i in 0..nq {
-                x[i] -= dx[i];
-            }
-            for c in 0..nc {
-                self.lambda[c] -= dx[nq + c];
+            let mut alpha = 1.0;
+            loop {
+                for i in 0..nq {
+                    self.trial[i] = x[i] - alpha * dx[i];
+                }
+                for c in 0..nc {
+                    self.trial_lambda[c] = self.lambda[c] - alpha * dx[nq + c];
+                }
+                let (trial, trial_lambda) = (std::mem::take(&mut self.trial), std::mem::take(&mut self.trial_lambda));
+                let r = self.residual_at(q, &trial, &trial_lambda, w);
+                self.trial = trial;
+                self.trial_lambda = trial_lambda;
+                if r < residual || alpha < 1e-6 || polished {
+                    x.copy_from_slice(&self.trial);
+                    self.lambda.copy_from_slice(&self.trial_lambda);
+                    residual = r;
+                    break;
+                }
+                alpha *= 0.5;
             }
         }
         if residual <= 1e-10 * scale {

@@ -93,8 +93,11 @@ pub struct PhaseResult {
     pub duration: f64,
     /// Impulses of the transition at the start: (coordinate, N·s or N·m·s).
     pub impulses: Vec<(String, f64)>,
-    /// Largest deviation of the re-simulated configurations from the optimum (rad or m).
-    pub resimulation_deviation: Option<f64>,
+    /// Largest deviation of the re-simulated configurations from the optimum (rad or m), or
+    /// why the re-simulation stopped.
+    pub resimulation: Result<f64, String>,
+    /// Re-simulated steps whose Newton iteration had to start from the optimum's next node.
+    pub resimulation_rescued: usize,
 }
 
 /// The outcome of a solve.
@@ -293,7 +296,8 @@ fn phase_values(t: &Transcription, x: &[f64]) -> Vec<PhaseResult> {
                 elements,
                 duration,
                 impulses,
-                resimulation_deviation: None,
+                resimulation: Err("not run".into()),
+                resimulation_rescued: 0,
             }
         })
         .collect()
@@ -325,24 +329,34 @@ fn resimulate(t: &mut Transcription, x: &[f64], phases: &mut [PhaseResult]) {
         let mut sim = vec![out.q[0].clone()];
         t.node_impulse(x, p, 0, 0.5 * h, &mut node);
         let mut q1 = vec![0.0; nq];
-        if vi.first_step(&out.q[0], &out.v[0], &tau[0], &node, &mut q1).is_err() {
-            continue;
-        }
-        sim.push(q1);
-        let mut ok = true;
-        for k in 1..nn {
-            t.node_impulse(x, p, k, h, &mut node);
-            let mut next = vec![0.0; nq];
-            if vi.step(&sim[k - 1], &sim[k], &tau[k - 1], &tau[k], &node, &mut next, k).is_err() {
-                ok = false;
-                break;
+        // Newton starts from the extrapolated motion; where that misses (long steps of light
+        // segments make the implicit step's equations have several roots), from the optimum's
+        // own next node, and the summary counts those steps.
+        let mut rescued = 0;
+        let run = (|| {
+            if vi.first_step(&out.q[0], &out.v[0], &tau[0], &node, &mut q1).is_err() {
+                q1.copy_from_slice(&out.q[1]);
+                vi.first_step_from(&out.q[0], &out.v[0], &tau[0], &node, &mut q1)?;
+                rescued += 1;
             }
-            sim.push(next);
-        }
-        if ok {
-            let dev = sim.iter().zip(&out.q).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max);
-            out.resimulation_deviation = Some(dev);
-        }
+            sim.push(q1);
+            for k in 1..nn {
+                t.node_impulse(x, p, k, h, &mut node);
+                let mut next = vec![0.0; nq];
+                if vi.step(&sim[k - 1], &sim[k], &tau[k - 1], &tau[k], &node, &mut next, k).is_err() {
+                    next.copy_from_slice(&out.q[k + 1]);
+                    vi.step_from(&sim[k - 1], &sim[k], &tau[k - 1], &tau[k], &node, &mut next, k)?;
+                    rescued += 1;
+                }
+                sim.push(next);
+            }
+            Ok::<_, crate::integrator::StepError>(())
+        })();
+        out.resimulation_rescued = rescued;
+        out.resimulation = match run {
+            Ok(()) => Ok(sim.iter().zip(&out.q).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max)),
+            Err(e) => Err(e.to_string()),
+        };
     }
 }
 
@@ -468,12 +482,16 @@ impl Solution {
                 }
                 let _ = writeln!(s);
             }
-            match ph.resimulation_deviation {
-                Some(d) => {
-                    let _ = writeln!(s, "  re-simulation by the variational integrator: largest deviation {d:.3e}");
+            match &ph.resimulation {
+                Ok(d) => {
+                    let _ = write!(s, "  re-simulation by the variational integrator: largest deviation {d:.3e}");
+                    if ph.resimulation_rescued > 0 {
+                        let _ = write!(s, " ({} of {} steps started Newton from the optimum's next node: the extrapolated start missed)", ph.resimulation_rescued, ph.q.len() - 1);
+                    }
+                    let _ = writeln!(s);
                 }
-                None => {
-                    let _ = writeln!(s, "  re-simulation by the variational integrator: did not converge");
+                Err(e) => {
+                    let _ = writeln!(s, "  re-simulation by the variational integrator: stopped: {e}");
                 }
             }
         }
