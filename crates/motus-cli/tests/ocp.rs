@@ -79,11 +79,14 @@ fn a_missing_ipopt_library_is_named() {
 #[test]
 fn bad_problems_get_located_messages() {
     let tmp = tempfile::tempdir().expect("temp");
-    let cases: [(&str, &dyn Fn(String) -> String, &[&str]); 4] = [
+    let cases: [(&str, &dyn Fn(String) -> String, &[&str]); 7] = [
         ("sliding_mass.toml", &|t: String| t.replace("coordinate = \"x\"", "coordinate = \"elbow\""), &["controls[0].coordinate", "no coordinate 'elbow'", "coordinates: x"]),
         ("sliding_mass.toml", &|t: String| t.replace("intervals = 40", "intervals = forty"), &["sliding_mass.toml", "line"]),
         ("sliding_mass.toml", &|t: String| t.replace("duration = 1.0", "duration = -1.0"), &["phases[0].duration", "positive"]),
         ("block_on_platform.toml", &|t: String| t.replace("body = \"block\"", "body = \"brick\""), &["phases[0].contacts[0].body", "no body 'brick'"]),
+        ("sliding_mass.toml", &|t: String| t + "\n[guess]\nfrom = \"file\"\npath = \"no_such_guess.sto\"\n", &["no_such_guess.sto", "cannot read"]),
+        ("sliding_mass.toml", &|t: String| t + "\n[[phases]]\nintervals = 10\nduration = 1.0\ntransition = { velocities = { y = 0.0 } }\n", &["phases[1].transition.velocities.y", "no coordinate 'y'"]),
+        ("sliding_mass.toml", &|t: String| t.replace("[[phases]]", "[[phases]]\ntransition = { velocities = { x = 0.0 } }"), &["phases[0].transition", "first phase"]),
     ];
     for (example, edit, expected) in cases {
         let path = problem(tmp.path(), example, edit);
@@ -95,6 +98,31 @@ fn bad_problems_get_located_messages() {
         }
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
+}
+
+#[test]
+fn a_malformed_guess_file_is_named() {
+    let tmp = tempfile::tempdir().expect("temp");
+    std::fs::write(tmp.path().join("guess.sto"), "guess\nversion=1\nnRows=2\nnColumns=2\ninDegrees=no\nendheader\ntime\tz\n0\t1\n1\t2\n").expect("write");
+    let path = problem(tmp.path(), "sliding_mass.toml", |t| t + "\n[guess]\nfrom = \"file\"\npath = \"guess.sto\"\n");
+    let o = motus(&["ocp", path.to_str().expect("path"), "-o", tmp.path().join("out").to_str().expect("path")], &[]);
+    let (_, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("guess.sto") && stderr.contains("no column is named after a coordinate"), "{stderr}");
+}
+
+#[test]
+fn an_unbounded_objective_cannot_be_written() {
+    // Every objective term is ≥ 0 for weights ≥ 0, so the objective is bounded below; a
+    // negative weight (what would make it unbounded) is refused before any work.
+    let tmp = tempfile::tempdir().expect("temp");
+    let path = problem(tmp.path(), "sliding_mass_min_time.toml", |t| {
+        t.replace("duration = { min = 0.1, max = 5.0, guess = 1.5 }", "duration = { min = 0.1, max = 1e9, guess = 1.5 }").replace("type = \"final_time\"", "type = \"final_time\"\nweight = 0.0\n[[objective]]\ntype = \"effort\"\nweight = -1.0")
+    });
+    let o = motus(&["ocp", path.to_str().expect("path"), "-o", tmp.path().join("out").to_str().expect("path"), "-q"], &[]);
+    let (_, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("objective[1].weight") && stderr.contains("≥ 0"), "negative weights (an unbounded objective) are refused: {stderr}");
 }
 
 #[test]
