@@ -158,6 +158,10 @@ pub struct PhaseSpec {
     /// Body points in unilateral contact with Coulomb friction.
     #[serde(default)]
     pub contacts: Vec<ContactSpec>,
+    /// Bodies welded (position and orientation held) to another body or the ground, with
+    /// an unrestricted force and moment (hands on a steering wheel).
+    #[serde(default)]
+    pub welds: Vec<WeldSpec>,
     /// Velocities set at the start of this phase by an impulse (the previous phase's end
     /// momentum is kept in every other direction).
     #[serde(default)]
@@ -179,6 +183,27 @@ pub struct PointSpec {
     pub on: Option<String>,
     /// The position in the frame of `on` (m); free (one unknown for the phase) when absent.
     pub location: Option<[f64; 3]>,
+}
+
+/// A body held in position and orientation.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WeldSpec {
+    /// Name in result files.
+    pub name: Option<String>,
+    /// The body.
+    pub body: String,
+    /// The welded point in the body frame (m).
+    #[serde(default)]
+    pub point: [f64; 3],
+    /// The body it is welded to (`ground` when absent).
+    pub on: Option<String>,
+    /// The point's position in the frame of `on` (m); free (fixed over the phase) when
+    /// absent.
+    pub location: Option<[f64; 3]>,
+    /// The body's orientation in the frame of `on`, body-fixed X-Y-Z angles (rad); free
+    /// (fixed over the phase) when absent.
+    pub orientation: Option<[f64; 3]>,
 }
 
 /// Friction limit shape.

@@ -88,6 +88,26 @@ pub struct Element {
     pub location: Location,
     /// Friction limits (contacts only).
     pub friction: Option<Friction>,
+    /// The held orientation (welds only): the body's rotation in the frame of `on`.
+    pub weld: Option<Orientation>,
+    /// First of its force unknowns within a node's (3, or 6 for a weld: force then moment).
+    pub f_off: usize,
+}
+
+/// A weld's orientation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Orientation {
+    /// This rotation matrix.
+    Fixed(nalgebra::Matrix3<f64>),
+    /// A rotation vector among the unknowns (three from this index), fixed over the phase.
+    Var(usize),
+}
+
+impl Element {
+    /// Force unknowns per node: 3, or 6 for a weld.
+    pub fn nf(&self) -> usize {
+        if self.weld.is_some() { 6 } else { 3 }
+    }
 }
 
 /// The impulse of a transition: unknowns from `var`, one per coordinate in `dofs`.
@@ -108,8 +128,10 @@ pub struct Phase {
     pub intervals: usize,
     /// Duration.
     pub duration: Duration,
-    /// Held points and contacts.
+    /// Held points, contacts and welds.
     pub elements: Vec<Element>,
+    /// Force unknowns per node (3 per point or contact, 6 per weld).
+    pub nf: usize,
     /// The transition's impulse at the start.
     pub impulse: Option<Impulse>,
     q_at: usize,
@@ -140,7 +162,7 @@ impl Phase {
     }
     /// First unknown of node `k`'s element forces (three per element).
     pub fn f(&self, k: usize) -> usize {
-        self.f_at + k * 3 * self.elements.len()
+        self.f_at + k * self.nf
     }
     /// The duration's unknown, if free.
     pub fn duration_var(&self) -> Option<usize> {
@@ -451,20 +473,32 @@ impl Setup {
                 let on = surface(model, ct.on.as_deref(), &format!("{w}.on"))?;
                 elements.push((ct.name.clone().unwrap_or_else(|| format!("{}_contact{e}", ct.body)), body, on, ct.point, ct.location, Some(fr)));
             }
+            let mut welds = Vec::new();
+            for (e, wd) in ps.welds.iter().enumerate() {
+                let w = at(&format!("welds[{e}]"));
+                let body = model.body_id(&wd.body).ok_or_else(|| item(format!("{w}.body"), format!("no body '{}' in the model", wd.body)))?;
+                let on = surface(model, wd.on.as_deref(), &format!("{w}.on"))?;
+                elements.push((wd.name.clone().unwrap_or_else(|| format!("{}_weld{e}", wd.body)), body, on, wd.point, wd.location, None));
+                welds.push(wd.orientation);
+            }
+            let nwelds = welds.len();
             let ncontacts = elements.iter().filter(|e| e.5.is_some()).count().max(1);
             let f_at = lo.len();
+            let first_weld = elements.len() - nwelds;
             for _ in 0..=nn {
-                for el in &elements {
+                for (e, el) in elements.iter().enumerate() {
                     let guess = el.5.as_ref().map_or(Vector3::zeros(), |f: &Friction| f.normal * (weight / ncontacts as f64));
-                    for i in 0..3 {
+                    let n_f = if e >= first_weld { 6 } else { 3 };
+                    for i in 0..n_f {
                         lo.push(f64::NEG_INFINITY);
                         hi.push(f64::INFINITY);
-                        x0.push(guess[i]);
+                        x0.push(if i < 3 { guess[i] } else { 0.0 });
                     }
                 }
             }
             let mut resolved = Vec::new();
-            for (name, body, on, point, location, friction) in elements {
+            let mut f_off = 0;
+            for (e, (name, body, on, point, location, friction)) in elements.into_iter().enumerate() {
                 let point = Vector3::from(point);
                 let location = match location {
                     Some(l) => Location::Fixed(l),
@@ -487,8 +521,34 @@ impl Setup {
                 if on == Some(body) {
                     return Err(item(at(&format!("element '{name}'")), "a point cannot be held on its own body"));
                 }
-                resolved.push(Element { name, body, on, point, location, friction });
+                let weld = if e >= first_weld {
+                    Some(match welds[e - first_weld] {
+                        Some(angles) => Orientation::Fixed(motus_core::spatial::rotation_xyz_body(&angles)),
+                        None => {
+                            motus_core::forward_kinematics_position(model, &mut data, &x0[q_at..q_at + nq]);
+                            let ra = data.world_from_body[body].rotation;
+                            let rel = match on {
+                                Some(b) => data.world_from_body[b].rotation.transpose() * ra,
+                                None => ra,
+                            };
+                            let r = nalgebra::Rotation3::from_matrix(&rel).scaled_axis();
+                            let at = lo.len();
+                            for i in 0..3 {
+                                lo.push(f64::NEG_INFINITY);
+                                hi.push(f64::INFINITY);
+                                x0.push(r[i]);
+                            }
+                            Orientation::Var(at)
+                        }
+                    })
+                } else {
+                    None
+                };
+                let element = Element { name, body, on, point, location, friction, weld, f_off };
+                f_off += element.nf();
+                resolved.push(element);
             }
+            let nf = f_off;
             // boundary velocities
             let vel = |which: usize, lo: &mut Vec<f64>, hi: &mut Vec<f64>, x0: &mut Vec<f64>| -> usize {
                 let at = lo.len();
@@ -552,6 +612,7 @@ impl Setup {
                 intervals: nn,
                 duration,
                 elements: resolved,
+                nf,
                 impulse,
                 q_at,
                 u_at,
@@ -647,10 +708,10 @@ impl Setup {
                 for i in 0..self.nq {
                     x0[ph.q(k) + i] = lerp(&old.q, s, i);
                 }
-                for (e, el) in old.elements.iter().enumerate() {
-                    let f: Vec<Vec<f64>> = el.force.iter().map(|f| f.to_vec()).collect();
-                    for a in 0..3 {
-                        x0[ph.f(k) + 3 * e + a] = lerp(&f, s, a);
+                for (el, o) in ph.elements.iter().zip(&old.elements) {
+                    let f: Vec<Vec<f64>> = o.force.iter().zip(&o.moment).map(|(f, m)| f.iter().chain(m.iter()).copied().collect()).collect();
+                    for a in 0..el.nf() {
+                        x0[ph.f(k) + el.f_off + a] = lerp(&f, s, a);
                     }
                 }
             }

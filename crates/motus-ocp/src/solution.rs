@@ -61,14 +61,19 @@ pub fn solve_refined(file: &crate::setup::ProblemFile, progress: &mut dyn Progre
 pub struct ElementResult {
     /// Name.
     pub name: String,
-    /// World force at every node (N).
+    /// Force at every node (N), in the frame of the body it is held on (the ground's for
+    /// the ground).
     pub force: Vec<[f64; 3]>,
+    /// Moment at every node (N·m), same frame (welds; zeros otherwise).
+    pub moment: Vec<[f64; 3]>,
     /// The world position it was held at (m).
     pub location: [f64; 3],
     /// Normal force and friction ratio `|F_t|/F_n` per node (contacts only).
     pub friction: Option<Vec<(f64, f64)>>,
     /// The friction coefficient (contacts only).
     pub mu: Option<f64>,
+    /// A weld (force and moment).
+    pub weld: bool,
 }
 
 /// One phase of the optimum.
@@ -276,13 +281,16 @@ fn phase_values(t: &Transcription, x: &[f64]) -> Vec<PhaseResult> {
                 .iter()
                 .enumerate()
                 .map(|(e, el)| {
-                    let force: Vec<[f64; 3]> = (0..=nn).map(|k| [x[ph.f(k) + 3 * e], x[ph.f(k) + 3 * e + 1], x[ph.f(k) + 3 * e + 2]]).collect();
+                    let at = |k: usize, a: usize| x[ph.f(k) + el.f_off + a];
+                    let force: Vec<[f64; 3]> = (0..=nn).map(|k| [at(k, 0), at(k, 1), at(k, 2)]).collect();
+                    let moment: Vec<[f64; 3]> = (0..=nn).map(|k| if el.weld.is_some() { [at(k, 3), at(k, 4), at(k, 5)] } else { [0.0; 3] }).collect();
+                    let _ = e;
                     let location = match el.location {
                         Location::Fixed(p) => p,
                         Location::Var(at) => [x[at], x[at + 1], x[at + 2]],
                     };
                     let friction = el.friction.as_ref().map(|fr| force.iter().map(|f| friction_ratio(fr, f)).collect());
-                    ElementResult { name: el.name.clone(), force, location, friction, mu: el.friction.as_ref().map(|f| f.mu) }
+                    ElementResult { name: el.name.clone(), force, moment, weld: el.weld.is_some(), location, friction, mu: el.friction.as_ref().map(|f| f.mu) }
                 })
                 .collect();
             let impulses = ph.impulse.as_ref().map_or(vec![], |imp| imp.dofs.iter().enumerate().map(|(j, &d)| (names[d].clone(), x[imp.var + j])).collect());
@@ -412,6 +420,11 @@ impl Solution {
                     for a in ["x", "y", "z"] {
                         labels.push(format!("{}_force_{a}_N", el.name));
                     }
+                    if el.weld {
+                        for a in ["x", "y", "z"] {
+                            labels.push(format!("{}_moment_{a}_Nm", el.name));
+                        }
+                    }
                     if el.friction.is_some() {
                         labels.push(format!("{}_normal_N", el.name));
                         labels.push(format!("{}_friction_ratio", el.name));
@@ -423,6 +436,9 @@ impl Solution {
                     let mut row = Vec::new();
                     for el in &ph.elements {
                         row.extend(el.force[k]);
+                        if el.weld {
+                            row.extend(el.moment[k]);
+                        }
                         if let Some(fr) = &el.friction {
                             row.push(fr[k].0);
                             row.push(fr[k].1);

@@ -15,7 +15,7 @@
 use crate::discrete::{embedded_momentum, momentum, slot_derivatives, Mechanics, Workspace};
 use crate::ipopt::{Iteration, Nlp, Structure};
 use crate::muscles::{MuscleDrive, MuscleWorkspace};
-use crate::setup::{Friction, Location, Phase, Setup, TrackingTerm};
+use crate::setup::{Friction, Location, Orientation, Phase, Setup, TrackingTerm};
 use crate::problem::FrictionModel;
 use motus_core::{forward_kinematics, forward_kinematics_position, rnea, Force, Real};
 use nalgebra::Vector3;
@@ -232,7 +232,7 @@ impl Transcription {
     pub fn node_impulse(&mut self, x: &[f64], p: usize, k: usize, w: f64, out: &mut [f64]) {
         let ph = &self.setup.phases[p];
         let q = &x[ph.q(k)..ph.q(k) + self.setup.nq];
-        let f = &x[ph.f(k)..ph.f(k) + 3 * ph.elements.len()];
+        let f = &x[ph.f(k)..ph.f(k) + ph.nf];
         element_forces(&self.setup, &mut self.ws.f, ph, q, f);
         for i in 0..self.setup.nv {
             out[i] = w * self.ws.f.gen[i];
@@ -262,10 +262,10 @@ impl Transcription {
             };
             let q = |k: usize| (0..nq).map(move |i| ph.q(k) + i);
             let u = |k: usize| (0..setup.nu).map(move |i| ph.u(k) + i);
-            let f = |k: usize| (0..3 * ph.elements.len()).map(move |i| ph.f(k) + i);
+            let f = |k: usize| (0..ph.nf).map(move |i| ph.f(k) + i);
             let m = |k: usize| (0..nc).map(move |i| ph.m(k) + i);
             let v = |at: usize| (0..nv).map(move |i| at + i);
-            let ne3 = 3 * ph.elements.len();
+            let ne3 = ph.nf;
             // start
             let ins: Vec<usize> = q(0).chain(q(1)).chain(u(0)).chain(v(ph.v0)).chain(f(0)).chain(m(0)).collect();
             let lin = [vec![false; 2 * nq], vec![true; setup.nu + nv + ne3 + nc]].concat();
@@ -294,14 +294,19 @@ impl Transcription {
                     if let Location::Var(at) = el.location {
                         ins.extend(at..at + 3);
                     }
+                    if let Some(Orientation::Var(at)) = el.weld {
+                        ins.extend(at..at + 3);
+                    }
                     let lin = vec![false; ins.len()];
-                    add(&mut blocks, Kind::Position { phase: p, element: e }, ins, lin, 3);
+                    let rows = if el.weld.is_some() { 6 } else { 3 };
+                    add(&mut blocks, Kind::Position { phase: p, element: e }, ins, lin, rows);
                 }
                 for at in [ph.v0, ph.v_end] {
                     let node = if at == ph.v0 { 0 } else { nn };
                     let ins: Vec<usize> = q(node).chain(v(at)).collect();
                     let lin = [vec![false; nq], vec![true; nv]].concat();
-                    add(&mut blocks, Kind::Velocity { phase: p, element: e }, ins, lin, 3);
+                    let rows = if el.weld.is_some() { 6 } else { 3 };
+                    add(&mut blocks, Kind::Velocity { phase: p, element: e }, ins, lin, rows);
                 }
                 if let Some(fr) = &el.friction {
                     let rows = match fr.model {
@@ -309,7 +314,7 @@ impl Transcription {
                         FrictionModel::Cone => 2,
                     };
                     for k in 0..=nn {
-                        let ins: Vec<usize> = (0..3).map(|i| ph.f(k) + 3 * e + i).collect();
+                        let ins: Vec<usize> = (0..3).map(|i| ph.f(k) + el.f_off + i).collect();
                         add(&mut blocks, Kind::Friction { phase: p, element: e }, ins, vec![false; 3], rows);
                     }
                 }
@@ -419,7 +424,7 @@ impl Transcription {
             Kind::Start { phase } => format!("the start velocity of '{}' in phase '{}'", q_name(local), phase_name(phase)),
             Kind::End { phase } => format!("the end velocity of '{}' in phase '{}'", q_name(local), phase_name(phase)),
             Kind::Norm => "the unit norm of a quaternion".into(),
-            Kind::Position { phase, element: e } => format!("the position of '{}' in phase '{}'", element(phase, e), phase_name(phase)),
+            Kind::Position { phase, element: e } => format!("the {} of '{}' in phase '{}'", if local < 3 { "position" } else { "orientation" }, element(phase, e), phase_name(phase)),
             Kind::Velocity { phase, element: e } => format!("the rest of '{}' at an end of phase '{}'", element(phase, e), phase_name(phase)),
             Kind::Friction { phase, element: e } => format!("the friction limits of contact '{}' in phase '{}'", element(phase, e), phase_name(phase)),
             Kind::JoinQ => "the configuration's continuity between phases".into(),
@@ -449,7 +454,7 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
     match b.kind {
         Kind::Del { phase } | Kind::Start { phase } | Kind::End { phase } => {
             let ph = &setup.phases[phase];
-            let ne3 = 3 * ph.elements.len();
+            let ne3 = ph.nf;
             let h = step(ph, z);
             let half_h = h * S::c(0.5);
             match b.kind {
@@ -567,6 +572,24 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
             for i in 0..3 {
                 out[i] = x[i] - target[i];
             }
+            if let Some(orientation) = el.weld {
+                let held = match orientation {
+                    Orientation::Fixed(r) => nalgebra::Matrix3::from_fn(|i, j| S::c(r[(i, j)])),
+                    Orientation::Var(_) => {
+                        let at = nq + if matches!(el.location, Location::Var(_)) { 3 } else { 0 };
+                        rotation_vector(&Vector3::new(z[at], z[at + 1], z[at + 2]))
+                    }
+                };
+                let surface = match el.on {
+                    Some(b) => d.world_from_body[b].rotation * held,
+                    None => held,
+                };
+                // the rotation error R_heldᵀ R_body, by its skew-symmetric part
+                let e = surface.transpose() * d.world_from_body[el.body].rotation;
+                out[3] = (e[(2, 1)] - e[(1, 2)]) * S::c(0.5);
+                out[4] = (e[(0, 2)] - e[(2, 0)]) * S::c(0.5);
+                out[5] = (e[(1, 0)] - e[(0, 1)]) * S::c(0.5);
+            }
         }
         Kind::Velocity { phase, element } => {
             let el = &setup.phases[phase].elements[element];
@@ -575,11 +598,17 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
             let d = &ws.mech.data;
             let point_velocity = |body: usize, c: Vector3<S>| d.world_from_body[body].rotation * (d.v[body].linear + d.v[body].angular.cross(&c));
             let mut vw = point_velocity(el.body, cast(&el.point));
+            let angular = |body: usize| d.world_from_body[body].rotation * d.v[body].angular;
+            let mut ww = angular(el.body);
             if let Some(b) = el.on {
                 let world = d.world_from_body[el.body].transform_point(&cast(&el.point));
                 vw -= point_velocity(b, d.world_from_body[b].inverse().transform_point(&world));
+                ww -= angular(b);
             }
             out[..3].copy_from_slice(vw.as_slice());
+            if el.weld.is_some() {
+                out[3..6].copy_from_slice(ww.as_slice());
+            }
         }
         Kind::Friction { phase, element } => {
             let fr = setup.phases[phase].elements[element].friction.as_ref().expect("friction block on a contact");
@@ -655,6 +684,20 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
     }
 }
 
+/// The rotation `exp([r]×)` of a rotation vector (Rodrigues), smooth through `r = 0`.
+fn rotation_vector<S: Real>(r: &Vector3<S>) -> nalgebra::Matrix3<S> {
+    let t2 = r.dot(r);
+    // sin θ/θ and (1 − cos θ)/θ² by their series below 1e-8 rad², exact above
+    let (a, b) = if t2.value() < 1e-8 {
+        (S::one() - t2 / S::c(6.0), S::c(0.5) - t2 / S::c(24.0))
+    } else {
+        let t = t2.sqrt();
+        (t.sin() / t, (S::one() - t.cos()) / t2)
+    };
+    let k = motus_core::spatial::skew(r);
+    nalgebra::Matrix3::identity() + k * a + k * k * b
+}
+
 fn cast<S: Real>(v: &Vector3<f64>) -> Vector3<S> {
     Vector3::new(S::c(v[0]), S::c(v[1]), S::c(v[2]))
 }
@@ -703,22 +746,26 @@ fn element_forces<S: Real>(setup: &Setup, ws: &mut Ws<S>, ph: &Phase, q: &[S], f
     setup.mech.normalized(q, &mut ws.qn);
     forward_kinematics_position(&setup.mech.model, &mut ws.mech.data, &ws.qn);
     ws.fext.iter_mut().for_each(|w| *w = Force::zero());
-    for (e, el) in ph.elements.iter().enumerate() {
+    for el in &ph.elements {
         let d = &ws.mech.data;
-        let local = Vector3::new(f[3 * e], f[3 * e + 1], f[3 * e + 2]);
-        let fw = match el.on {
-            Some(b) => d.world_from_body[b].rotation * local,
-            None => local,
+        let o = el.f_off;
+        let to_world = |x: Vector3<S>| match el.on {
+            Some(b) => d.world_from_body[b].rotation * x,
+            None => x,
         };
+        let fw = to_world(Vector3::new(f[o], f[o + 1], f[o + 2]));
+        let mw = if el.weld.is_some() { to_world(Vector3::new(f[o + 3], f[o + 4], f[o + 5])) } else { Vector3::zeros() };
         let pose = d.world_from_body[el.body];
         let fb = pose.rotation.transpose() * fw;
+        let mb = pose.rotation.transpose() * mw;
         let c = cast::<S>(&el.point);
-        ws.fext[el.body] += Force::new(c.cross(&fb), fb);
+        ws.fext[el.body] += Force::new(c.cross(&fb) + mb, fb);
         if let Some(b) = el.on {
             let surface = d.world_from_body[b];
             let cb = surface.inverse().transform_point(&pose.transform_point(&c));
             let fs = -(surface.rotation.transpose() * fw);
-            ws.fext[b] += Force::new(cb.cross(&fs), fs);
+            let ms = -(surface.rotation.transpose() * mw);
+            ws.fext[b] += Force::new(cb.cross(&fs) + ms, fs);
         }
     }
     let tau = rnea(setup.mech.weightless(), &mut ws.mech.data, &ws.qn, &ws.zero, &ws.zero, Some(&ws.fext));

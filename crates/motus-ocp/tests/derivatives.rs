@@ -87,6 +87,31 @@ type = "effort"
 type = "final_time"
 "#;
 
+/// The same box welded to a moving frame: its link welded to the ground at a free
+/// attitude, the box free.
+const WELDED: &str = r#"
+model = "models/free_box.toml"
+[[controls]]
+coordinate = "hinge_angle"
+[[phases]]
+intervals = 3
+duration = { min = 0.2, max = 2.0, guess = 0.7 }
+initial = { coordinates = { box_free_qw = 0.9, box_free_qx = 0.1, box_free_qy = 0.3, box_free_qz = 0.1 }, at_rest = true }
+[[phases.welds]]
+body = "link"
+point = [0.1, 0.02, 0.0]
+[[objective]]
+type = "effort"
+[[objective]]
+type = "final_time"
+"#;
+
+#[test]
+fn derivatives_equal_finite_differences_with_a_weld() {
+    check_first(transcription_of(WELDED));
+    check_second(transcription_of(WELDED), 1e-6);
+}
+
 #[test]
 fn derivatives_equal_finite_differences_with_a_free_joint() {
     check_first(transcription_of(FLOATING));

@@ -112,3 +112,22 @@ fn a_floating_box_turns_on_its_quaternion_at_second_order() {
         assert!(order > 1.9, "observed order {order} from {errors:?}");
     }
 }
+
+#[test]
+fn a_weld_makes_a_floating_box_a_fixed_base() {
+    // Welded to the ground at a free place and attitude, the box holds still and its hinged
+    // link swings as on a fixed base: J* = 12 I² θ²/T³ with I = 0.0825 kg·m², and the
+    // discretization error is the sliding mass's own at the same N (the same discrete
+    // equations): J/J* = 48.0300187617/48 at N = 40.
+    let sol = solve_example("welded_box_hinge.toml", 40, |_| {});
+    let exact = 12.0 * 0.0825f64.powi(2);
+    let ratio = sol.objective / exact;
+    eprintln!("J = {:.10}, J/J* = {ratio:.10}", sol.objective);
+    assert!((ratio - 48.0300187617 / 48.0).abs() < 1e-7, "J/J* = {ratio}");
+    let ph = &sol.phases[0];
+    for q in &ph.q {
+        assert!(q[..7].iter().zip(&ph.q[0][..7]).all(|(a, b)| (a - b).abs() < 1e-9), "the box moved: {q:?} from {:?}", ph.q[0]);
+    }
+    let weld = &ph.elements[0];
+    assert!(weld.moment.iter().any(|m| m[2].abs() > 1e-3), "the weld carries the hinge's reaction moment");
+}
