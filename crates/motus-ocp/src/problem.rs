@@ -158,6 +158,10 @@ pub struct PhaseSpec {
     /// Body points in unilateral contact with Coulomb friction.
     #[serde(default)]
     pub contacts: Vec<ContactSpec>,
+    /// Body points kept on a plane of another body or the ground, sliding without friction
+    /// (a normal force of either sign).
+    #[serde(default)]
+    pub planes: Vec<PlaneSpec>,
     /// Bodies welded (position and orientation held) to another body or the ground, with
     /// an unrestricted force and moment (hands on a steering wheel).
     #[serde(default)]
@@ -183,6 +187,26 @@ pub struct PointSpec {
     pub on: Option<String>,
     /// The position in the frame of `on` (m); free (one unknown for the phase) when absent.
     pub location: Option<[f64; 3]>,
+}
+
+/// A body point kept on a plane.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneSpec {
+    /// Name in result files.
+    pub name: Option<String>,
+    /// The body.
+    pub body: String,
+    /// The point in the body frame (m).
+    #[serde(default)]
+    pub point: [f64; 3],
+    /// The body carrying the plane (`ground` when absent).
+    pub on: Option<String>,
+    /// The plane's normal in the frame of `on`.
+    pub normal: [f64; 3],
+    /// The plane's distance from the origin of `on` along the normal (m).
+    #[serde(default)]
+    pub offset: f64,
 }
 
 /// A body held in position and orientation.

@@ -90,8 +90,11 @@ pub struct Element {
     pub friction: Option<Friction>,
     /// The held orientation (welds only): the body's rotation in the frame of `on`.
     pub weld: Option<Orientation>,
-    /// First of its force unknowns within a node's (3, or 6 for a weld: force then moment).
+    /// First of its force unknowns within a node's (3, or 6 for a weld: force then moment,
+    /// or 1 for a plane: the normal force).
     pub f_off: usize,
+    /// The plane (points on a plane only): unit normal in the frame of `on`, and offset.
+    pub plane: Option<(Vector3<f64>, f64)>,
 }
 
 /// A weld's orientation.
@@ -106,7 +109,13 @@ pub enum Orientation {
 impl Element {
     /// Force unknowns per node: 3, or 6 for a weld.
     pub fn nf(&self) -> usize {
-        if self.weld.is_some() { 6 } else { 3 }
+        if self.weld.is_some() {
+            6
+        } else if self.plane.is_some() {
+            1
+        } else {
+            3
+        }
     }
 }
 
@@ -473,6 +482,19 @@ impl Setup {
                 let on = surface(model, ct.on.as_deref(), &format!("{w}.on"))?;
                 elements.push((ct.name.clone().unwrap_or_else(|| format!("{}_contact{e}", ct.body)), body, on, ct.point, ct.location, Some(fr)));
             }
+            let mut planes = Vec::new();
+            for (e, pl) in ps.planes.iter().enumerate() {
+                let w = at(&format!("planes[{e}]"));
+                let body = model.body_id(&pl.body).ok_or_else(|| item(format!("{w}.body"), format!("no body '{}' in the model", pl.body)))?;
+                let on = surface(model, pl.on.as_deref(), &format!("{w}.on"))?;
+                let normal = Vector3::from(pl.normal);
+                if normal.norm() <= 1e-12 || !normal.iter().all(|x| x.is_finite()) || !pl.offset.is_finite() {
+                    return Err(item(format!("{w}.normal"), "a nonzero finite normal and a finite offset are needed"));
+                }
+                elements.push((pl.name.clone().unwrap_or_else(|| format!("{}_plane{e}", pl.body)), body, on, pl.point, Some([0.0; 3]), None));
+                planes.push((normal.normalize(), pl.offset));
+            }
+            let first_plane = elements.len() - planes.len();
             let mut welds = Vec::new();
             for (e, wd) in ps.welds.iter().enumerate() {
                 let w = at(&format!("welds[{e}]"));
@@ -488,7 +510,13 @@ impl Setup {
             for _ in 0..=nn {
                 for (e, el) in elements.iter().enumerate() {
                     let guess = el.5.as_ref().map_or(Vector3::zeros(), |f: &Friction| f.normal * (weight / ncontacts as f64));
-                    let n_f = if e >= first_weld { 6 } else { 3 };
+                    let n_f = if e >= first_weld {
+                        6
+                    } else if e >= first_plane {
+                        1
+                    } else {
+                        3
+                    };
                     for i in 0..n_f {
                         lo.push(f64::NEG_INFINITY);
                         hi.push(f64::INFINITY);
@@ -544,7 +572,8 @@ impl Setup {
                 } else {
                     None
                 };
-                let element = Element { name, body, on, point, location, friction, weld, f_off };
+                let plane = (e >= first_plane && e < first_weld).then(|| planes[e - first_plane]);
+                let element = Element { name, body, on, point, location, friction, weld, f_off, plane };
                 f_off += element.nf();
                 resolved.push(element);
             }

@@ -282,7 +282,12 @@ fn phase_values(t: &Transcription, x: &[f64]) -> Vec<PhaseResult> {
                 .enumerate()
                 .map(|(e, el)| {
                     let at = |k: usize, a: usize| x[ph.f(k) + el.f_off + a];
-                    let force: Vec<[f64; 3]> = (0..=nn).map(|k| [at(k, 0), at(k, 1), at(k, 2)]).collect();
+                    let force: Vec<[f64; 3]> = (0..=nn)
+                        .map(|k| match el.plane {
+                            Some((n, _)) => [n[0] * at(k, 0), n[1] * at(k, 0), n[2] * at(k, 0)],
+                            None => [at(k, 0), at(k, 1), at(k, 2)],
+                        })
+                        .collect();
                     let moment: Vec<[f64; 3]> = (0..=nn).map(|k| if el.weld.is_some() { [at(k, 3), at(k, 4), at(k, 5)] } else { [0.0; 3] }).collect();
                     let _ = e;
                     let location = match el.location {

@@ -298,15 +298,13 @@ impl Transcription {
                         ins.extend(at..at + 3);
                     }
                     let lin = vec![false; ins.len()];
-                    let rows = if el.weld.is_some() { 6 } else { 3 };
-                    add(&mut blocks, Kind::Position { phase: p, element: e }, ins, lin, rows);
+                    add(&mut blocks, Kind::Position { phase: p, element: e }, ins, lin, el.nf());
                 }
                 for at in [ph.v0, ph.v_end] {
                     let node = if at == ph.v0 { 0 } else { nn };
                     let ins: Vec<usize> = q(node).chain(v(at)).collect();
                     let lin = [vec![false; nq], vec![true; nv]].concat();
-                    let rows = if el.weld.is_some() { 6 } else { 3 };
-                    add(&mut blocks, Kind::Velocity { phase: p, element: e }, ins, lin, rows);
+                    add(&mut blocks, Kind::Velocity { phase: p, element: e }, ins, lin, el.nf());
                 }
                 if let Some(fr) = &el.friction {
                     let rows = match fr.model {
@@ -561,6 +559,14 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
             forward_kinematics_position(&setup.mech.model, &mut ws.mech.data, &ws.qn);
             let d = &ws.mech.data;
             let x = d.world_from_body[el.body].transform_point(&cast(&el.point));
+            if let Some((normal, offset)) = el.plane {
+                let local = match el.on {
+                    Some(b) => d.world_from_body[b].inverse().transform_point(&x),
+                    None => x,
+                };
+                out[0] = local.dot(&cast(&normal)) - S::c(offset);
+                return;
+            }
             let loc = match el.location {
                 Location::Fixed(p) => Vector3::new(S::c(p[0]), S::c(p[1]), S::c(p[2])),
                 Location::Var(_) => Vector3::new(z[nq], z[nq + 1], z[nq + 2]),
@@ -604,6 +610,14 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
                 let world = d.world_from_body[el.body].transform_point(&cast(&el.point));
                 vw -= point_velocity(b, d.world_from_body[b].inverse().transform_point(&world));
                 ww -= angular(b);
+            }
+            if let Some((normal, _)) = el.plane {
+                let n = match el.on {
+                    Some(b) => d.world_from_body[b].rotation * cast(&normal),
+                    None => cast(&normal),
+                };
+                out[0] = vw.dot(&n);
+                return;
             }
             out[..3].copy_from_slice(vw.as_slice());
             if el.weld.is_some() {
@@ -753,7 +767,10 @@ fn element_forces<S: Real>(setup: &Setup, ws: &mut Ws<S>, ph: &Phase, q: &[S], f
             Some(b) => d.world_from_body[b].rotation * x,
             None => x,
         };
-        let fw = to_world(Vector3::new(f[o], f[o + 1], f[o + 2]));
+        let fw = match el.plane {
+            Some((normal, _)) => to_world(cast::<S>(&normal) * f[o]),
+            None => to_world(Vector3::new(f[o], f[o + 1], f[o + 2])),
+        };
         let mw = if el.weld.is_some() { to_world(Vector3::new(f[o + 3], f[o + 4], f[o + 5])) } else { Vector3::zeros() };
         let pose = d.world_from_body[el.body];
         let fb = pose.rotation.transpose() * fw;

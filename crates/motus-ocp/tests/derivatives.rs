@@ -87,8 +87,8 @@ type = "effort"
 type = "final_time"
 "#;
 
-/// The same box welded to a moving frame: its link welded to the ground at a free
-/// attitude, the box free.
+/// The same box with its link welded to the ground at a free attitude, and a point of the
+/// box kept on a plane.
 const WELDED: &str = r#"
 model = "models/free_box.toml"
 [[controls]]
@@ -100,6 +100,11 @@ initial = { coordinates = { box_free_qw = 0.9, box_free_qx = 0.1, box_free_qy = 
 [[phases.welds]]
 body = "link"
 point = [0.1, 0.02, 0.0]
+[[phases.planes]]
+body = "box"
+point = [0.0, 0.1, 0.05]
+normal = [0.3, 0.0, 1.0]
+offset = 0.02
 [[objective]]
 type = "effort"
 [[objective]]
@@ -107,7 +112,7 @@ type = "final_time"
 "#;
 
 #[test]
-fn derivatives_equal_finite_differences_with_a_weld() {
+fn derivatives_equal_finite_differences_with_a_weld_and_a_plane() {
     check_first(transcription_of(WELDED));
     check_second(transcription_of(WELDED), 1e-6);
 }

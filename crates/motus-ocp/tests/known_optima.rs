@@ -131,3 +131,15 @@ fn a_weld_makes_a_floating_box_a_fixed_base() {
     let weld = &ph.elements[0];
     assert!(weld.moment.iter().any(|m| m[2].abs() > 1e-3), "the weld carries the hinge's reaction moment");
 }
+
+#[test]
+fn a_point_on_a_plane_slides_without_friction_and_carries_the_weight() {
+    // The block slides on the platform's top face: the sliding mass with m = 1 (J* = 12,
+    // the same discretization error, 1.000625 at N = 40), the plane's normal force m g.
+    let sol = solve_example("block_slides_on_platform.toml", 40, |_| {});
+    let ratio = sol.objective / 12.0;
+    assert!((ratio - 48.0300187617 / 48.0).abs() < 1e-7, "J/J* = {ratio}");
+    for f in &sol.phases[0].elements[0].force {
+        assert!(f[0].abs() < 1e-9 && f[2].abs() < 1e-9 && (f[1] - 9.81).abs() < 1e-7, "the plane's force {f:?}");
+    }
+}
