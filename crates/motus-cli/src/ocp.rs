@@ -30,11 +30,14 @@ PROBLEM (TOML; SI units: rad, m, s, N, N·m; paths relative to the file):
   bounds = { q = [-1, 4] }                # coordinate bounds over the phase (path constraints)
   control_bounds = { q = [-50, 50] }
   [[phases.points]]    body = \"hand\"  point = [0, 0, 0]  on = \"wheel\"  location = [0, 0.2, 0]   # held, any force
+  [[phases.planes]]    body = \"block\"  on = \"platform\"  normal = [0, 1, 0]  offset = 0   # slides on a plane
+  [[phases.welds]]     body = \"hand\"  on = \"wheel\"   # position and orientation held (free place and attitude)
   [[phases.contacts]]  body = \"foot\"  point = [0, -0.05, 0.1]  on = \"pedal\"  normal = [0, 1, 0]
                        friction = 0.6  model = \"pyramid\"     # or \"cone\"; omit location for a free one
   [phases.transition]  velocities = { car_x = 0.0 }          # impulsive: velocities set at the phase start
   [[objective]]  type = \"effort\"  weight = 1               # ∫u·u;  also effort_rate, final_time,
-                 type = \"tracking\"  file = \"ref.mot\"         #   tracking of coordinates from a .sto/.mot
+                 type = \"tracking\"  file = \"ref.mot\"         #   tracking of coordinates from a .sto/.mot,
+                 type = \"markers\"  file = \"trial.trc\"  markers = [\"tip\"]   # or of markers from a .trc
   [solver]  tolerance = 1e-8  max_iterations = 1000  hessian = \"auto\"   # exact or limited-memory; auto: exact without muscles
             refine = 2                    # solve with N/4, then N/2 intervals first, each from the last
   [guess]   from = \"interpolate\"        # or \"static\", or from = \"file\" path = \"guess.sto\"

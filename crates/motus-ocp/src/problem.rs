@@ -309,6 +309,18 @@ pub enum ObjectiveSpec {
         #[serde(default)]
         coordinates: Vec<String>,
     },
+    /// `w ∫ Σ |p_m(q) − p_m,ref(t)|² dt` over the model's markers against a `.trc` file
+    /// (or any table with `MARKER.x/.y/.z` columns in metres); all shared markers unless named.
+    Markers {
+        /// Weight.
+        #[serde(default = "one")]
+        weight: f64,
+        /// The marker file (relative to the problem file).
+        file: String,
+        /// Markers to track.
+        #[serde(default)]
+        markers: Vec<String>,
+    },
 }
 
 fn one() -> f64 {

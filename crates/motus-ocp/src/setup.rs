@@ -202,6 +202,19 @@ pub struct TrackingTerm {
     pub reference: Vec<Vec<f64>>,
 }
 
+/// A marker-tracking term: reference positions at every node of one phase.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarkerTerm {
+    /// The phase.
+    pub phase: usize,
+    /// Tracked markers (indices into the model's markers).
+    pub markers: Vec<usize>,
+    /// Weight.
+    pub weight: f64,
+    /// `reference[node][j]`, world position (m) of `markers[j]`.
+    pub reference: Vec<Vec<[f64; 3]>>,
+}
+
 /// A resolved problem.
 #[derive(Debug, Clone)]
 pub struct Setup {
@@ -229,6 +242,8 @@ pub struct Setup {
     pub final_time: Vec<f64>,
     /// Tracking terms.
     pub tracking: Vec<TrackingTerm>,
+    /// Marker-tracking terms.
+    pub marker_tracking: Vec<MarkerTerm>,
     /// Lower bounds of the unknowns.
     pub x_lower: Vec<f64>,
     /// Upper bounds of the unknowns.
@@ -658,9 +673,10 @@ impl Setup {
         let mut effort_rate = vec![];
         let mut final_time = vec![];
         let mut tracking = vec![];
+        let mut marker_tracking = vec![];
         for (o, term) in spec.objective.iter().enumerate() {
             let w = match term {
-                ObjectiveSpec::Effort { weight } | ObjectiveSpec::EffortRate { weight } | ObjectiveSpec::FinalTime { weight } | ObjectiveSpec::Tracking { weight, .. } => *weight,
+                ObjectiveSpec::Effort { weight } | ObjectiveSpec::EffortRate { weight } | ObjectiveSpec::FinalTime { weight } | ObjectiveSpec::Tracking { weight, .. } | ObjectiveSpec::Markers { weight, .. } => *weight,
             };
             if !(w >= 0.0 && w.is_finite()) {
                 return Err(item(format!("objective[{o}].weight"), format!("{w}: weights are finite and ≥ 0")));
@@ -676,6 +692,11 @@ impl Setup {
                     let path = PathBuf::from(resolve(base, file));
                     let table = read_table(&path)?;
                     tracking.extend(tracking_terms(&table, &path, coordinates, *weight, &phases, model, &q_kinds, o)?);
+                }
+                ObjectiveSpec::Markers { weight, file, markers } => {
+                    let path = PathBuf::from(resolve(base, file));
+                    let table = read_table(&path)?;
+                    marker_tracking.extend(marker_terms(&table, &path, markers, *weight, &phases, model, o)?);
                 }
             }
         }
@@ -696,6 +717,7 @@ impl Setup {
             effort_rate,
             final_time,
             tracking,
+            marker_tracking,
             x_lower: lo,
             x_upper: hi,
             x0,
@@ -936,6 +958,42 @@ fn tracking_terms(
             .map(|k| cols.iter().zip(&dofs).map(|(&c, &d)| to_model_units(table, sample(table, c, t0 + k as f64 * h), q_kinds[d])).collect())
             .collect();
         out.push(TrackingTerm { phase: p, dofs: dofs.clone(), weight, reference });
+        t0 += duration;
+    }
+    Ok(out)
+}
+
+/// Marker references sampled at the nodes of every phase (fixed durations only).
+fn marker_terms(table: &Table, path: &Path, names: &[String], weight: f64, phases: &[Phase], model: &Model, o: usize) -> Result<Vec<MarkerTerm>, SetupError> {
+    if table.time.is_empty() {
+        return Err(item(path.display().to_string(), "the marker file has no rows"));
+    }
+    let file_markers = table.markers();
+    let names: Vec<String> = if names.is_empty() {
+        model.markers.iter().map(|m| m.name.clone()).filter(|n| file_markers.contains(&n.as_str())).collect()
+    } else {
+        names.to_vec()
+    };
+    if names.is_empty() {
+        return Err(item(format!("objective[{o}]"), format!("{} has no marker of the model (model: {}; file: {})", path.display(), model.markers.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", "), file_markers.join(", "))));
+    }
+    let mut markers = Vec::new();
+    let mut cols = Vec::new();
+    for name in &names {
+        let m = model.markers.iter().position(|m| &m.name == name).ok_or_else(|| item(format!("objective[{o}].markers"), format!("no marker '{name}' in the model")))?;
+        let c = table.column(&format!("{name}.x")).ok_or_else(|| item(format!("objective[{o}].markers"), format!("{} has no marker '{name}'", path.display())))?;
+        markers.push(m);
+        cols.push(c);
+    }
+    let mut out = Vec::new();
+    let mut t0 = 0.0;
+    for (p, ph) in phases.iter().enumerate() {
+        let duration = ph.fixed_duration().ok_or_else(|| item(format!("objective[{o}]"), format!("marker tracking needs fixed durations; phase '{}' has a free one", ph.name)))?;
+        let h = duration / ph.intervals as f64;
+        let reference = (0..=ph.intervals)
+            .map(|k| cols.iter().map(|&c| std::array::from_fn(|a| sample(table, c + a, t0 + k as f64 * h))).collect())
+            .collect();
+        out.push(MarkerTerm { phase: p, markers: markers.clone(), weight, reference });
         t0 += duration;
     }
     Ok(out)

@@ -51,6 +51,8 @@ enum Kind {
     FinalTime { weight: f64, fixed: f64 },
     /// `w h Σ (q − r)²` at one node.
     Tracking { phase: usize, term: usize, node: usize },
+    /// `w h Σ |p_m(q) − r_m|²` at one node.
+    MarkerTracking { phase: usize, term: usize, node: usize },
 }
 
 #[derive(Debug, Clone)]
@@ -362,6 +364,14 @@ impl Transcription {
                 let ins: Vec<usize> = term.dofs.iter().map(|&d| ph.q(k) + d).collect();
                 let lin = vec![false; ins.len()];
                 add(&mut objective, Kind::Tracking { phase: term.phase, term: ti, node: k }, ins, lin, 1);
+            }
+        }
+        for (ti, term) in setup.marker_tracking.iter().enumerate() {
+            let ph = &setup.phases[term.phase];
+            for k in 0..=ph.intervals {
+                let ins: Vec<usize> = (0..nq).map(|i| ph.q(k) + i).collect();
+                let lin = vec![false; ins.len()];
+                add(&mut objective, Kind::MarkerTracking { phase: term.phase, term: ti, node: k }, ins, lin, 1);
             }
         }
         let mut structure = Structure { x_lower: setup.x_lower.clone(), x_upper: setup.x_upper.clone(), ..Default::default() };
@@ -693,6 +703,29 @@ fn block_value<S: Scalar>(setup: &Setup, ws: &mut Ws<S>, b: &Block, z: &[S], out
                 let d = q - S::c(r);
                 a + d * d
             });
+            out[0] = S::c(w) * s;
+        }
+        Kind::MarkerTracking { phase, term, node } => {
+            let ph = &setup.phases[phase];
+            let tr = &setup.marker_tracking[term];
+            let h = ph.fixed_duration().expect("marker tracking needs fixed durations") / ph.intervals as f64;
+            let w = if node == 0 || node == ph.intervals { 0.5 * h } else { h } * tr.weight;
+            setup.mech.normalized(&z[..nq], &mut ws.qn);
+            forward_kinematics_position(&setup.mech.model, &mut ws.mech.data, &ws.qn);
+            let mut s = S::zero();
+            for (j, &m) in tr.markers.iter().enumerate() {
+                let marker = &setup.mech.model.markers[m];
+                let offset = cast::<S>(&marker.offset);
+                let p = match marker.body {
+                    Some(b) => ws.mech.data.world_from_body[b].transform_point(&offset),
+                    None => offset,
+                };
+                let r = tr.reference[node][j];
+                for a in 0..3 {
+                    let d = p[a] - S::c(r[a]);
+                    s += d * d;
+                }
+            }
             out[0] = S::c(w) * s;
         }
     }

@@ -143,3 +143,38 @@ fn a_point_on_a_plane_slides_without_friction_and_carries_the_weight() {
         assert!(f[0].abs() < 1e-9 && f[2].abs() < 1e-9 && (f[1] - 9.81).abs() < 1e-7, "the plane's force {f:?}");
     }
 }
+
+#[test]
+fn marker_tracking_recovers_a_known_motion() {
+    // The two-link arm's tip follows a reference made in closed form from
+    // q1 = 0.5 sin(πt), q2 = 0.3 + 0.4t (links of 1 m along −y, pins about z: the tip at
+    // (sin q1 + sin(q1 + q2), −cos q1 − cos(q1 + q2))); tracking it with a small effort term
+    // recovers the angles.
+    let tmp = tempfile::tempdir().unwrap();
+    let angles = |t: f64| (0.5 * (std::f64::consts::PI * t).sin(), 0.3 + 0.4 * t);
+    let mut table = motus_io::table::Table::new("reference", vec!["tip.x".into(), "tip.y".into(), "tip.z".into()]);
+    table.metadata.push(("Units".into(), "m".into()));
+    table.metadata.push(("DataRate".into(), "200".into()));
+    for k in 0..=200 {
+        let t = k as f64 / 200.0;
+        let (a, b) = angles(t);
+        table.push_row(t, &[a.sin() + (a + b).sin(), -a.cos() - (a + b).cos(), 0.0]);
+    }
+    motus_io::table::write_table(&table, &tmp.path().join("tip.trc")).unwrap();
+    let sol = solve_example("double_pendulum_reach.toml", 40, |spec| {
+        spec.phases[0].initial = Default::default();
+        spec.phases[0].end = Default::default();
+        spec.phases[0].duration = motus_ocp::problem::DurationSpec::Fixed(1.0);
+        spec.objective = vec![
+            motus_ocp::problem::ObjectiveSpec::Markers { weight: 1e6, file: tmp.path().join("tip.trc").display().to_string(), markers: vec![] },
+            motus_ocp::problem::ObjectiveSpec::Effort { weight: 1e-6 },
+        ];
+    });
+    let ph = &sol.phases[0];
+    let worst = ph.time.iter().zip(&ph.q).map(|(&t, q)| {
+        let (a, b) = angles(t);
+        (q[0] - a).abs().max((q[1] - b).abs())
+    }).fold(0.0, f64::max);
+    eprintln!("largest angle error {worst:.2e} rad");
+    assert!(worst < 1e-3, "angles off by {worst} rad");
+}
