@@ -8,44 +8,57 @@ use std::path::PathBuf;
 
 /// Arguments of `motus ocp`.
 #[derive(Args, Debug)]
-#[command(after_long_help = "The motion is the solution of one optimal control problem (DMOCC: Leyendecker et al. 2010, as in Roller et al.):
-the model's discrete Euler-Lagrange equations are the constraints of a nonlinear program solved by IPOPT (the system
-library, e.g. Debian's coinor-libipopt1v5, loaded at run time; MOTUS_IPOPT_LIBRARY names another).
+#[command(after_long_help = "The motion is the solution of one optimal control problem (DMOCC: Leyendecker et al. 2010,
+as in Roller et al.): the model's discrete Euler-Lagrange equations are the constraints of a
+nonlinear program solved by IPOPT (the system library, e.g. Debian's coinor-libipopt1v5,
+loaded at run time; MOTUS_IPOPT_LIBRARY names another).
 
 EXAMPLES:
-  motus ocp examples/ocp/sliding_mass.toml            # 2 kg, 1 m in 1 s, least ∫u²: J → 48
+  motus ocp examples/ocp/sliding_mass.toml         # 2 kg, 1 m in 1 s, least ∫u²: J → 48
   motus ocp examples/ocp/pendulum_swing_up.toml --report
-  motus ocp examples/ocp/block_on_platform.toml       # fastest carry without the block slipping
+  motus ocp examples/ocp/block_on_platform.toml    # fastest carry without slipping
+  motus ocp examples/ocp/arm26_flexion.toml        # six muscles flex the elbow
 
 PROBLEM (TOML; SI units: rad, m, s, N, N·m; paths relative to the file):
-  model = \"models/pendulum.toml\"          # or .osim/.urdf, or builtin:NAME
-  quadrature = \"midpoint\"                 # or \"trapezoidal\"
-  [[controls]]  coordinate = \"q\"  bounds = [-100, 100]     # torque (N·m) or force (N), constant per interval
-  [muscles]     driven = [\"BIClong\", \"BRA\"]  activation = [0.01, 1]    # all muscles when driven is absent
+  model = \"models/pendulum.toml\"     # or .osim/.urdf, or builtin:NAME
+  quadrature = \"midpoint\"            # or \"trapezoidal\"
+  [[controls]]                        # a torque (N·m) or force (N), constant per interval
+  coordinate = \"q\"  bounds = [-100, 100]
+  [muscles]                           # activations as controls (all muscles without driven)
+  driven = [\"BIClong\", \"BRA\"]  activation = [0.01, 1]
   [[phases]]
   intervals = 50
-  duration = 2.0                          # or { min = 0.5, max = 5, guess = 2 } for a free duration
-  initial = { coordinates = { q = 0.0 }, at_rest = true }    # velocities = { q = 1.0 } for a moving start
-  final = { coordinates = { q = 3.14159 }, at_rest = true }  # a value or a range [lo, hi]
-  bounds = { q = [-1, 4] }                # coordinate bounds over the phase (path constraints)
+  duration = 2.0                      # or { min = 0.5, max = 5, guess = 2 }: free
+  initial = { coordinates = { q = 0.0 }, at_rest = true }   # or velocities = { q = 1 }
+  final = { coordinates = { q = 3.14159 }, at_rest = true } # a value or [lo, hi]
+  bounds = { q = [-1, 4] }            # coordinate bounds over the phase
   control_bounds = { q = [-50, 50] }
-  [[phases.points]]    body = \"hand\"  point = [0, 0, 0]  on = \"wheel\"  location = [0, 0.2, 0]   # held, any force
-  [[phases.planes]]    body = \"block\"  on = \"platform\"  normal = [0, 1, 0]  offset = 0   # slides on a plane
-  [[phases.welds]]     body = \"hand\"  on = \"wheel\"   # position and orientation held (free place and attitude)
-  [[phases.contacts]]  body = \"foot\"  point = [0, -0.05, 0.1]  on = \"pedal\"  normal = [0, 1, 0]
-                       friction = 0.6  model = \"pyramid\"     # or \"cone\"; omit location for a free one
-  [phases.transition]  velocities = { car_x = 0.0 }          # impulsive: velocities set at the phase start
-  [[objective]]  type = \"effort\"  weight = 1               # ∫u·u;  also effort_rate, final_time,
-                 type = \"tracking\"  file = \"ref.mot\"         #   tracking of coordinates from a .sto/.mot,
-                 type = \"markers\"  file = \"trial.trc\"  markers = [\"tip\"]   # or of markers from a .trc
-  [solver]  tolerance = 1e-8  max_iterations = 1000  hessian = \"auto\"   # exact or limited-memory; auto: exact without muscles
-            refine = 2                    # solve with N/4, then N/2 intervals first, each from the last
-  [guess]   from = \"interpolate\"        # or \"static\", or from = \"file\" path = \"guess.sto\"
+  [[phases.points]]                   # a body point held, any force
+  body = \"hand\"  point = [0, 0, 0]  on = \"wheel\"  location = [0, 0.2, 0]
+  [[phases.planes]]                   # a body point sliding on a plane
+  body = \"block\"  on = \"platform\"  normal = [0, 1, 0]  offset = 0
+  [[phases.welds]]                    # position and orientation held
+  body = \"hand\"  on = \"wheel\"       # (location, orientation: free when absent)
+  [[phases.contacts]]                 # unilateral, Coulomb friction
+  body = \"foot\"  point = [0, -0.05, 0.1]  on = \"pedal\"  normal = [0, 1, 0]
+  friction = 0.6  model = \"pyramid\"   # or \"cone\"; location free when absent
+  [phases.transition]                 # impulsive: velocities set at the phase start
+  velocities = { car_x = 0.0 }
+  [[objective]]                       # summed: effort (∫u·u), effort_rate, final_time,
+  type = \"effort\"  weight = 1         # tracking (file = \"ref.mot\"), markers (file =
+                                      # \"trial.trc\", markers = [\"tip\"])
+  [solver]                            # hessian: auto (exact without muscles), exact or
+  tolerance = 1e-8  max_iterations = 1000  hessian = \"auto\"   # limited-memory
+  refine = 2                          # solve at N/4, then N/2 first, each from the last
+  [guess]                             # or \"static\", or from = \"file\" path = \"guess.sto\"
+  from = \"interpolate\"
 
-OUTPUT: states.sto (coordinates in deg or m, speeds), controls.sto (COORD_torque_Nm / COORD_force_N),
-forces.sto (held points and contacts: world force in N, normal force, friction ratio |F_t|/F_n),
-prefixed by the phase name when there are several; summary.txt (status, iterations, time, objective,
-largest constraint violation, impulses, re-simulation of the optimum by the variational integrator).")]
+OUTPUT: states.sto (coordinates in deg or m, speeds), controls.sto (COORD_torque_Nm,
+COORD_force_N, MUSCLE_activation), muscles.sto (tensions), forces.sto (held points, planes,
+welds, contacts: force in N and moment in N·m in the frame they are held in, normal force,
+friction ratio |F_t|/F_n), prefixed by the phase name when there are several; summary.txt
+(status, iterations, time, objective, largest constraint violation, impulses, the
+re-simulation of the optimum by the variational integrator).")]
 pub struct OcpArgs {
     /// The problem file (TOML).
     problem: PathBuf,
