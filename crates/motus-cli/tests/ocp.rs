@@ -61,6 +61,15 @@ fn the_sliding_mass_is_solved_and_its_files_written() {
     for (k, v) in plotted.iter().enumerate() {
         assert!((v - controls.row(k)[0]).abs() < 1e-6 * (1.0 + v.abs()), "the report plots the file's controls");
     }
+    // the picture series: the block's centre starts at 0 m and ends at 1 m along x
+    let frames = std::fs::read_to_string(out.join("frames.svg")).expect("frames");
+    assert!(report.contains("Frames of the motion"), "the report shows the picture series");
+    let data = frames.split("class=\"frames\">").nth(1).and_then(|s| s.split("</script>").next()).expect("frames data");
+    let data: serde_json::Value = serde_json::from_str(data).expect("json");
+    assert_eq!(data["axes"][0], "x");
+    let first = data["frames"][0]["points"][0][0].as_f64().expect("x");
+    let last = data["frames"].as_array().expect("frames").last().expect("a frame")["points"][0][0].as_f64().expect("x");
+    assert!(first.abs() < 1e-9 && (last - 1.0).abs() < 1e-9, "block from {first} to {last}");
     let summary = std::fs::read_to_string(out.join("summary.txt")).expect("summary");
     assert!(summary.contains("re-simulation by the variational integrator: largest deviation"), "{summary}");
 }

@@ -83,3 +83,68 @@ pub fn svg(title: &str, x_label: &str, panels: &[Panel], columns: usize) -> Stri
     out.push_str("</svg>\n");
     out
 }
+
+/// A picture series of a motion (as in Roller et al.'s figure 5): one panel per frame, each
+/// body's origin (its joint) joined to its parent's (ground at the world origin) and to its
+/// centre of mass (a dot), projected on the two world axes along which the bodies spread
+/// most (the one gravity points along drawn upward), all panels at one scale. Every panel's
+/// projected points are embedded as JSON (`<script type="application/json" class="frames">`:
+/// time, the two axes, the body origins then the centres of mass) so that readers can check
+/// them.
+pub fn picture_series(title: &str, model: &motus_core::Model, frames: &[(f64, Vec<f64>)]) -> String {
+    let mut data = motus_core::Data::<f64>::new(model);
+    let world: Vec<Vec<[f64; 3]>> = frames
+        .iter()
+        .map(|(_, q)| {
+            motus_core::forward_kinematics_position(model, &mut data, q);
+            let origins = data.world_from_body.iter().map(|p| [p.translation.x, p.translation.y, p.translation.z]);
+            let coms = data.world_from_body.iter().zip(&model.bodies).map(|(p, b)| {
+                let c = p.transform_point(&b.com);
+                [c.x, c.y, c.z]
+            });
+            origins.chain(coms).collect()
+        })
+        .collect();
+    let spread = |a: usize| {
+        let values = world.iter().flatten().map(|p| p[a]).chain(std::iter::once(0.0));
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)));
+        hi - lo
+    };
+    let mut axes = [0usize, 1, 2];
+    axes.sort_by(|&a, &b| spread(b).total_cmp(&spread(a)));
+    let (ax, ay) = if axes[0] < axes[1] { (axes[0], axes[1]) } else { (axes[1], axes[0]) };
+    // the vertical axis of the picture is the one gravity points along, when it is shown
+    let up = (0..3).max_by(|&a, &b| model.gravity[a].abs().total_cmp(&model.gravity[b].abs())).unwrap_or(2);
+    let (ax, ay) = if ax == up { (ay, ax) } else { (ax, ay) };
+    let sign = if model.gravity[ay] > 0.0 { -1.0 } else { 1.0 };
+    let points: Vec<Vec<(f64, f64)>> = world.iter().map(|f| f.iter().map(|p| (p[ax], sign * p[ay])).collect()).collect();
+    let all = points.iter().flatten().copied().chain(std::iter::once((0.0, 0.0)));
+    let (x0, x1, y0, y1) = all.fold((f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY), |(a, b, c, d), (x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)));
+    let span = (x1 - x0).max(y1 - y0).max(1e-6);
+    let (size, pad, columns) = (150.0, 12.0, frames.len().clamp(1, 6));
+    let rows = frames.len().div_ceil(columns).max(1);
+    let (w, h) = (columns as f64 * size, rows as f64 * (size + 18.0) + 30.0);
+    let names = ["x", "y", "z"];
+    let mut s = format!(r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="sans-serif">"#);
+    let _ = write!(s, r#"<text x="6" y="18" font-size="13">{} (world {} across, {} up; one scale)</text>"#, escape(title), names[ax], names[ay]);
+    let mut json = Vec::new();
+    for (k, ((t, _), pts)) in frames.iter().zip(&points).enumerate() {
+        let (cx, cy) = ((k % columns) as f64 * size, 30.0 + (k / columns) as f64 * (size + 18.0));
+        let map = |(x, y): (f64, f64)| (cx + pad + (x - x0) / span * (size - 2.0 * pad), cy + size - pad - (y - y0) / span * (size - 2.0 * pad));
+        let _ = write!(s, r##"<g class="frame"><rect x="{:.1}" y="{cy:.1}" width="{:.1}" height="{size:.1}" fill="none" stroke="#ddd"/>"##, cx + 1.0, size - 2.0);
+        let nb = model.bodies.len();
+        for (i, body) in model.bodies.iter().enumerate() {
+            let from = body.parent.map_or((0.0, 0.0), |p| pts[p]);
+            let ((xa, ya), (xb, yb)) = (map(from), map(pts[i]));
+            let _ = write!(s, r##"<line x1="{xa:.1}" y1="{ya:.1}" x2="{xb:.1}" y2="{yb:.1}" stroke="#1f77b4" stroke-width="2"/>"##);
+            if !body.massless {
+                let (xc, yc) = map(pts[nb + i]);
+                let _ = write!(s, r##"<line x1="{xb:.1}" y1="{yb:.1}" x2="{xc:.1}" y2="{yc:.1}" stroke="#1f77b4" stroke-width="2"/><circle cx="{xc:.1}" cy="{yc:.1}" r="2.5" fill="#d62728"/>"##);
+            }
+        }
+        let _ = write!(s, r#"<text x="{:.1}" y="{:.1}" font-size="11" text-anchor="middle">t = {} s</text></g>"#, cx + size / 2.0, cy + size + 13.0, motus_core::format::fixed(*t, 3));
+        json.push(format!("{{\"time\":{t},\"points\":[{}]}}", pts.iter().map(|(x, y)| format!("[{x},{y}]")).collect::<Vec<_>>().join(",")));
+    }
+    let _ = write!(s, r#"<script type="application/json" class="frames">{{"axes":["{}","{}"],"frames":[{}]}}</script></svg>"#, names[ax], names[ay], json.join(","));
+    s
+}

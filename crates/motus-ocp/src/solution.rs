@@ -141,6 +141,8 @@ pub struct Solution {
     /// Intervals of each mesh-refinement level solved, coarse to fine (one entry without
     /// refinement); `iterations` and `seconds` are totals over them.
     pub levels: Vec<usize>,
+    /// The picture series of the motion (`frames.svg`).
+    pub pictures: String,
 }
 
 struct Driven<'a> {
@@ -217,6 +219,16 @@ pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &m
         })
         .collect();
     let muscles = t.setup.muscles.as_ref().map_or(vec![], |d| d.names());
+    let mut frames = Vec::new();
+    for ph in &phases {
+        let nn = ph.q.len() - 1;
+        let count = if phases.len() > 1 { 6 } else { 12 }.min(nn + 1);
+        for j in 0..count {
+            let k = if count > 1 { j * nn / (count - 1) } else { 0 };
+            frames.push((ph.time[k], ph.q[k].clone()));
+        }
+    }
+    let pictures = motus_io::plot::picture_series(&format!("{}: frames of the optimal motion", model.name), model, &frames);
     let control_labels = t.setup.control_dof.iter().map(|&d| control_label(&model.v_names[d], kinds[d])).chain(muscles.iter().map(|m| format!("{m}_activation"))).collect();
     Ok(Solution {
         status: result.status,
@@ -235,6 +247,7 @@ pub fn solve(setup: Setup, progress: &mut dyn Progress, cancel: &Cancel, log: &m
         muscles,
         x: result.x,
         levels: vec![],
+        pictures,
     })
 }
 
@@ -454,6 +467,7 @@ impl Solution {
                 files.push((format!("{prefix}forces.sto"), ResultFile::Table(forces)));
             }
         }
+        files.push(("frames.svg".into(), ResultFile::Text(self.pictures.clone())));
         files.push(("summary.txt".into(), ResultFile::Text(self.summary())));
         files
     }

@@ -268,6 +268,9 @@ fn experiment_sections(dir: &Path, kind: Kind, summary: &str, r: &mut Report) {
 /// Per phase (file prefix `PHASE_` when there are several): coordinates, controls, muscle
 /// tensions, and the forces of held points and contacts with their friction ratio.
 fn optimal_control_sections(dir: &Path, r: &mut Report) {
+    if let Some(svg) = inline_svg(dir, "frames.svg") {
+        r.section("frames", "Frames of the motion", &svg);
+    }
     let mut prefixes: Vec<String> = std::fs::read_dir(dir)
         .map(|d| d.filter_map(|e| e.ok()?.file_name().to_str()?.strip_suffix("states.sto").map(str::to_string)).collect())
         .unwrap_or_default();
