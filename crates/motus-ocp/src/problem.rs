@@ -31,6 +31,10 @@ pub struct ProblemSpec {
     /// Quadrature of the discrete Lagrangian.
     #[serde(default)]
     pub quadrature: Quadrature,
+    /// Keep every coordinate within the range its model file gives (the joint limits);
+    /// `false` bounds only clamped coordinates.
+    #[serde(default = "yes")]
+    pub coordinate_ranges: bool,
     /// Torque (or force) actuators, one per driven coordinate; controls are piecewise
     /// constant over each interval.
     #[serde(default)]
@@ -321,6 +325,10 @@ pub enum ObjectiveSpec {
         #[serde(default)]
         markers: Vec<String>,
     },
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn one() -> f64 {

@@ -387,7 +387,7 @@ impl Setup {
                 for (k, c) in j.coordinates.iter().enumerate() {
                     if c.locked {
                         path[j.idx_q + k] = [c.default, c.default];
-                    } else if c.clamped {
+                    } else if c.clamped || spec.coordinate_ranges {
                         path[j.idx_q + k] = c.range;
                     }
                 }
