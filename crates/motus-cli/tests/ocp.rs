@@ -88,7 +88,8 @@ fn a_missing_ipopt_library_is_named() {
 #[test]
 fn bad_problems_get_located_messages() {
     let tmp = tempfile::tempdir().expect("temp");
-    let cases: [(&str, &dyn Fn(String) -> String, &[&str]); 7] = [
+    type Case<'a> = (&'a str, &'a dyn Fn(String) -> String, &'a [&'a str]);
+    let cases: [Case; 7] = [
         ("sliding_mass.toml", &|t: String| t.replace("coordinate = \"x\"", "coordinate = \"elbow\""), &["controls[0].coordinate", "no coordinate 'elbow'", "coordinates: x"]),
         ("sliding_mass.toml", &|t: String| t.replace("intervals = 40", "intervals = forty"), &["sliding_mass.toml", "line"]),
         ("sliding_mass.toml", &|t: String| t.replace("duration = 1.0", "duration = -1.0"), &["phases[0].duration", "positive"]),

@@ -178,3 +178,25 @@ fn marker_tracking_recovers_a_known_motion() {
     eprintln!("largest angle error {worst:.2e} rad");
     assert!(worst < 1e-3, "angles off by {worst} rad");
 }
+
+#[test]
+fn a_cancelled_solve_stops_at_the_next_iteration_and_keeps_its_point() {
+    let path = examples().join("double_pendulum_reach.toml");
+    let spec: ProblemSpec = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let model = motus_io::load_model(examples().join(&spec.model).to_str().unwrap()).unwrap();
+    let setup = Setup::new(&spec, motus_muscle::Musculoskeletal::from_model(model), &examples()).unwrap();
+    let cancel = Cancel::new();
+    let token = cancel.clone();
+    let mut seen = 0;
+    let sol = solve(setup, &mut Silent, &cancel, &mut |it| {
+        seen = it.count;
+        if it.count == 2 {
+            token.cancel();
+        }
+    })
+    .unwrap();
+    assert_eq!(sol.status, motus_ocp::ipopt::Status::UserStop);
+    assert!(seen <= 3, "stopped at iteration {seen}");
+    assert!(sol.failure().is_some_and(|w| w.starts_with("cancelled")), "{:?}", sol.failure());
+    assert_eq!(sol.phases[0].q.len(), 51, "the last iterate is kept");
+}
