@@ -418,6 +418,39 @@ fn analyze<'py>(py: Python<'py>, pipeline: &str, progress: Option<Bound<'py, PyA
     Ok(d)
 }
 
+/// Solves an optimal control problem file (`motus ocp`); writes its result files into
+/// `output` when given. Returns the status in words, whether it is optimal, the objective,
+/// iterations, solve time (s), largest constraint violation, the summary and the tables by
+/// file name. `progress(stage, done, total)` hears IPOPT's iterations.
+#[pyfunction]
+#[pyo3(signature = (problem, output=None, progress=None))]
+fn ocp<'py>(py: Python<'py>, problem: &str, output: Option<&str>, progress: Option<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+    let path = std::path::PathBuf::from(problem);
+    let out = output.map(std::path::PathBuf::from);
+    let mut sink = progress_of(progress);
+    let (solution, files) = py
+        .allow_threads(|| -> anyhow::Result<_> {
+            let file = motus_ocp::read(&path)?;
+            let solution = motus_ocp::solve_refined(&file, &mut sink, &Cancel::new(), &mut |_| {})?;
+            let files = solution.files();
+            if let Some(dir) = &out {
+                motus_io::results::write_results(dir, &files)?;
+            }
+            Ok((solution, files))
+        })
+        .map_err(|e| PyValueError::new_err(format!("{problem}: {e:#}")))?;
+    let d = PyDict::new(py);
+    d.set_item("status", solution.status.describe())?;
+    d.set_item("optimal", solution.status.is_optimal())?;
+    d.set_item("objective", solution.objective)?;
+    d.set_item("iterations", solution.iterations)?;
+    d.set_item("seconds", solution.seconds)?;
+    d.set_item("violation", solution.violation)?;
+    d.set_item("summary", solution.summary())?;
+    d.set_item("tables", tables_of(py, &files)?)?;
+    Ok(d)
+}
+
 /// An OpenSim tool's outcome: its tables by file name, and what it reports.
 fn tool_result<'py>(py: Python<'py>, outcome: anyhow::Result<motus_analysis::tools::ToolOutcome>) -> PyResult<Bound<'py, PyDict>> {
     let outcome = outcome.map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
@@ -603,6 +636,7 @@ fn motus(m: &Bound<'_, PyModule>) -> PyResult<()> {
         wrap_pyfunction!(muscle_forces, m)?,
         wrap_pyfunction!(run, m)?,
         wrap_pyfunction!(analyze, m)?,
+        wrap_pyfunction!(ocp, m)?,
         wrap_pyfunction!(ik, m)?,
         wrap_pyfunction!(id, m)?,
         wrap_pyfunction!(so, m)?,

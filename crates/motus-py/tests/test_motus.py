@@ -211,3 +211,21 @@ def test_long_calls_release_the_gil():
     thread.join()
     assert done.is_set()
     assert ticks > 10000, f"the main thread ran {ticks} loop turns while the analysis ran"
+
+
+def test_optimal_control_of_the_sliding_mass(tmp_path):
+    """motus.ocp solves a problem file: J → 48 (u = 12 − 24t), the files written as motus ocp does."""
+    calls = []
+    result = motus.ocp(str(ROOT / "examples/ocp/sliding_mass.toml"), output=str(tmp_path), progress=lambda *a: calls.append(a))
+    assert result["optimal"] and result["status"] == "optimal solution found"
+    assert abs(result["objective"] - 48.0300187617) < 1e-6
+    controls = result["tables"]["controls.sto"]
+    assert controls.columns == ["x_force_N"]
+    u = np.asarray(controls.data)[:40, 0]
+    t = np.asarray(controls.time)[:40] + 0.0125
+    assert np.max(np.abs(u - (12 - 24 * t))) < 0.05
+    assert (tmp_path / "states.sto").is_file() and (tmp_path / "summary.txt").is_file()
+    with pytest.raises(ValueError, match="no coordinate 'elbow'"):
+        bad = tmp_path / "bad.toml"
+        bad.write_text((ROOT / "examples/ocp/sliding_mass.toml").read_text().replace('coordinate = "x"', 'coordinate = "elbow"').replace('model = "models/', f'model = "{ROOT}/examples/ocp/models/'))
+        motus.ocp(str(bad))
