@@ -22,7 +22,7 @@
 //! unit norm is a holonomic constraint at every node. Rotations act linearly on quaternions
 //! and the midpoint rule is equivariant under linear maps, so angular momentum is still a
 //! momentum map of the discrete Lagrangian. The slot derivatives stay recursive (see
-//! [`quaternion_lagrangian_gradient`]).
+//! [`lagrangian_gradient`]).
 
 use motus_core::{generalized_gravity, rnea, Data, JointModel, Model, Real};
 use nalgebra::Vector3;
@@ -233,41 +233,16 @@ impl<S: Real> Workspace<S> {
     }
 }
 
-/// `∂L/∂q` into `dq` and `∂L/∂q̇ = M(q)q̇` into `dv` at `(q, q̇)` (all len nq), by recursive
-/// passes; with quaternion joints, of the extended Lagrangian (see
-/// [`quaternion_lagrangian_gradient`]).
+/// `∂L/∂q` into `dq` and `∂L/∂q̇` into `dv` at `(q, q̇)` (all len nq) of the extended
+/// Lagrangian `L̃(q, q̇) = L(q̂, v)`, `v = N(q) q̇`, by recursive passes. On the
+/// quasi-velocities, Hamel's (Euler-Poincaré) equations give the left-trivialized
+/// configuration derivative of `T`: `∂ᴸT = Ṁv − Cv + ad*` with, for each quaternion joint's
+/// twist `(ω, v_O)` and momentum `(π, ρ)`, `ad* = (ω × π + v_O × ρ, ω × ρ)` (`ω × π` alone for
+/// a spherical joint) and zero elsewhere; `Ṁv` is the derivative of `M(q) v` along `q ⊕ εv`
+/// by one dual direction. Then `∂L̃/∂q = N(q)ᵀ(∂ᴸT − g) + ∂_q(N(q)q̇)ᵀ p` (the last term joint
+/// by joint) and `∂L̃/∂q̇ = N(q)ᵀ p`. Without quaternion joints `N = I` and this is
+/// `∂T/∂q = Ṁq̇ − Cq̇`, `∂L/∂q̇ = M q̇`.
 pub fn lagrangian_gradient<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: &[S], qd: &[S], dq: &mut [S], dv: &mut [S]) {
-    if !mech.quaternions.is_empty() {
-        return quaternion_lagrangian_gradient(mech, ws, q, qd, dq, dv);
-    }
-    let n = mech.nv();
-    for i in 0..n {
-        ws.q_dual[i] = Dual::new(q[i], qd[i]);
-        ws.v_dual[i] = Dual::from_re(qd[i]);
-    }
-    let p = rnea(&mech.weightless, &mut ws.data_dual, &ws.q_dual, &ws.zero_dual, &ws.v_dual, None);
-    for i in 0..n {
-        dv[i] = p[i].re;
-        dq[i] = p[i].eps;
-    }
-    let cv = rnea(&mech.weightless, &mut ws.data, q, qd, &ws.zero, None);
-    for i in 0..n {
-        dq[i] -= cv[i];
-    }
-    let g = generalized_gravity(&mech.model, &mut ws.data, q);
-    for i in 0..n {
-        dq[i] -= g[i];
-    }
-}
-
-/// The gradient of the extended Lagrangian `L̃(q, q̇) = L(q̂, v)`, `v = N(q) q̇`, still by
-/// recursive passes. On the quasi-velocities, Hamel's (Euler-Poincaré) equations give the
-/// left-trivialized configuration derivative of `T`: `∂ᴸT = Ṁv − Cv + ad*` with, for each
-/// quaternion joint's twist `(ω, v_O)` and momentum `(π, ρ)`, `ad* = (ω × π + v_O × ρ, ω × ρ)`
-/// (`ω × π` alone for a spherical joint) and zero elsewhere; `Ṁv` is the derivative of
-/// `M(q) v` along `q ⊕ εv` by one dual direction. Then `∂L̃/∂q = N(q)ᵀ(∂ᴸT − g) + ∂_q(N(q)q̇)ᵀ p`
-/// (the last term joint by joint) and `∂L̃/∂q̇ = N(q)ᵀ p`.
-pub fn quaternion_lagrangian_gradient<S: Real>(mech: &Mechanics, ws: &mut Workspace<S>, q: &[S], qd: &[S], dq: &mut [S], dv: &mut [S]) {
     let nv = mech.nv();
     let (mut qn, mut v, mut p, mut dl) = (std::mem::take(&mut ws.qn), std::mem::take(&mut ws.vq), std::mem::take(&mut ws.p), std::mem::take(&mut ws.dl));
     mech.normalized(q, &mut qn);

@@ -96,10 +96,9 @@ impl<'m> VariationalIntegrator<'m> {
     /// # Errors
     /// Newton's method does not converge.
     pub fn first_step(&mut self, q0: &[f64], v0: &[f64], tau0: &[f64], node: &[f64], q1: &mut [f64]) -> Result<(), StepError> {
-        let mut qd = vec![0.0; q0.len()];
-        self.mech.model.qdot(q0, v0, &mut qd);
+        self.mech.model.qdot(q0, v0, &mut self.embedded);
         for i in 0..q0.len() {
-            q1[i] = q0[i] + self.h * qd[i];
+            q1[i] = q0[i] + self.h * self.embedded[i];
         }
         self.first_step_from(q0, v0, tau0, node, q1)
     }

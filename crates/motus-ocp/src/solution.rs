@@ -349,29 +349,32 @@ fn resimulate(t: &mut Transcription, x: &[f64], phases: &mut [PhaseResult]) {
                 g
             })
             .collect();
-        let mut node = vec![0.0; n];
-        let mech = t.setup.mech.clone();
-        let mut vi = VariationalIntegrator::new(&mech, t.setup.quadrature, h);
+        let impulses: Vec<Vec<f64>> = (0..nn)
+            .map(|k| {
+                let mut node = vec![0.0; n];
+                t.node_impulse(x, p, k, if k == 0 { 0.5 * h } else { h }, &mut node);
+                node
+            })
+            .collect();
+        let mut vi = VariationalIntegrator::new(&t.setup.mech, t.setup.quadrature, h);
         let mut sim = vec![out.q[0].clone()];
-        t.node_impulse(x, p, 0, 0.5 * h, &mut node);
         let mut q1 = vec![0.0; nq];
         // Newton starts from the extrapolated motion; where that misses (long steps of light
         // segments make the implicit step's equations have several roots), from the optimum's
         // own next node, and the summary counts those steps.
         let mut rescued = 0;
         let run = (|| {
-            if vi.first_step(&out.q[0], &out.v[0], &tau[0], &node, &mut q1).is_err() {
+            if vi.first_step(&out.q[0], &out.v[0], &tau[0], &impulses[0], &mut q1).is_err() {
                 q1.copy_from_slice(&out.q[1]);
-                vi.first_step_from(&out.q[0], &out.v[0], &tau[0], &node, &mut q1)?;
+                vi.first_step_from(&out.q[0], &out.v[0], &tau[0], &impulses[0], &mut q1)?;
                 rescued += 1;
             }
             sim.push(q1);
             for k in 1..nn {
-                t.node_impulse(x, p, k, h, &mut node);
                 let mut next = vec![0.0; nq];
-                if vi.step(&sim[k - 1], &sim[k], &tau[k - 1], &tau[k], &node, &mut next, k).is_err() {
+                if vi.step(&sim[k - 1], &sim[k], &tau[k - 1], &tau[k], &impulses[k], &mut next, k).is_err() {
                     next.copy_from_slice(&out.q[k + 1]);
-                    vi.step_from(&sim[k - 1], &sim[k], &tau[k - 1], &tau[k], &node, &mut next, k)?;
+                    vi.step_from(&sim[k - 1], &sim[k], &tau[k - 1], &tau[k], &impulses[k], &mut next, k)?;
                     rescued += 1;
                 }
                 sim.push(next);

@@ -441,16 +441,6 @@ impl Transcription {
         };
         (worst.0, what)
     }
-
-    /// The largest constraint violation at `x` (bounds on unknowns excluded).
-    pub fn violation(&mut self, x: &[f64]) -> f64 {
-        let mut g = vec![0.0; self.m()];
-        self.constraints(x, &mut g);
-        g.iter()
-            .zip(self.structure.g_lower.iter().zip(&self.structure.g_upper))
-            .map(|(&v, (&lo, &hi))| (lo - v).max(v - hi).max(0.0))
-            .fold(0.0, f64::max)
-    }
 }
 
 /// The block's outputs; `slots = false` leaves out the slot derivatives of the discrete
