@@ -36,6 +36,8 @@ CASES = [
     ("gait2354", "gait2354_simbody.osim", "gait2354_Scale_MarkerSet.xml"),
     ("gait10dof18musc", "gait10dof18musc_subject01.osim", None),
     ("rajagopal2016", "Rajagopal2016.osim", None),
+    ("leg_v3", "synthetic/leg_v3.osim", None),
+    ("odd_mass", "synthetic/odd_mass.osim", None),
 ]
 
 

@@ -184,6 +184,9 @@ pub struct Model {
     /// For each degree of freedom, the previous one on the path to ground (the preceding dof
     /// of the same joint, else the last dof of the nearest moving ancestor), len nv.
     pub dof_parent: Vec<Option<usize>>,
+    /// What was read as given although physically degenerate (zero or triangle-breaking
+    /// inertias, massless end bodies), one line per defect, naming the bodies.
+    pub warnings: Vec<String>,
 }
 
 impl Model {
@@ -334,12 +337,6 @@ pub enum ModelError {
         /// What is wrong.
         reason: String,
     },
-    /// A massless body that nothing with mass hangs from.
-    #[error("{element}: a massless body must carry a subtree with mass, or the dynamics are singular")]
-    MasslessLeaf {
-        /// Where.
-        element: String,
-    },
     /// A joint axis is zero or not finite.
     #[error("{element}: axis must be a non-zero finite vector, got {axis:?}")]
     BadAxis {
@@ -466,9 +463,11 @@ fn unit_axis(element: &str, a: &Vector3<f64>) -> Result<Vector3<f64>, ModelError
     Ok(a / n)
 }
 
-/// Checks a centroidal inertia: symmetric, positive definite principal moments that satisfy
-/// the triangle inequality `I₁ + I₂ ≥ I₃`.
-pub fn check_inertia(element: &str, i: &Matrix3<f64>) -> Result<(), ModelError> {
+/// Checks a centroidal inertia: finite, symmetric, no negative principal moment. Returns
+/// what is physically degenerate but still usable, as OpenSim reads it: a zero principal
+/// moment (a point mass, a thin rod) or moments that break the triangle inequality
+/// `I₁ + I₂ ≥ I₃` (Featherstone 2008, §2.13).
+pub fn check_inertia(element: &str, i: &Matrix3<f64>) -> Result<Option<String>, ModelError> {
     let bad = |reason: String| ModelError::BadInertia { element: element.into(), reason };
     if i.iter().any(|x| !x.is_finite()) {
         return Err(bad("has a non-finite entry".into()));
@@ -480,16 +479,17 @@ pub fn check_inertia(element: &str, i: &Matrix3<f64>) -> Result<(), ModelError> 
     let eig = SymmetricEigen::new(*i).eigenvalues;
     let mut e = [eig[0], eig[1], eig[2]];
     e.sort_by(f64::total_cmp);
-    if e[0] <= 0.0 {
-        return Err(bad(format!("is not positive definite (principal moments {:.6e}, {:.6e}, {:.6e} kg·m²)", e[0], e[1], e[2])));
+    let moments = format!("principal moments {:.6e}, {:.6e}, {:.6e} kg·m²", e[0], e[1], e[2]);
+    if e[0] < -1e-12 * scale {
+        return Err(bad(format!("has a negative principal moment ({moments})")));
+    }
+    if e[0] <= 1e-12 * scale {
+        return Ok(Some(format!("inertia is degenerate ({moments}), read as given; forward dynamics fails if it leaves the mass matrix singular")));
     }
     if e[0] + e[1] < e[2] * (1.0 - 1e-9) {
-        return Err(bad(format!(
-            "breaks the triangle inequality: principal moments {:.6e} + {:.6e} < {:.6e} kg·m²",
-            e[0], e[1], e[2]
-        )));
+        return Ok(Some(format!("inertia breaks the triangle inequality ({:.6e} + {:.6e} < {:.6e} kg·m²), read as given", e[0], e[1], e[2])));
     }
-    Ok(())
+    Ok(None)
 }
 
 impl ModelBuilder {
@@ -535,6 +535,7 @@ impl ModelBuilder {
         let mut v_names = vec![];
         let mut dof_body = vec![];
         let mut coord_names: HashMap<String, ()> = HashMap::new();
+        let mut warnings = vec![];
         for (id, &old) in order.iter().enumerate() {
             let spec = &self.bodies[old];
             let el = format!("body[{}]", spec.name);
@@ -548,7 +549,9 @@ impl ModelBuilder {
                 if !(spec.mass.is_finite() && spec.mass > 0.0) {
                     return Err(ModelError::BadMass { element: el, mass: spec.mass });
                 }
-                check_inertia(&el, &spec.inertia_com)?;
+                if let Some(defect) = check_inertia(&el, &spec.inertia_com)? {
+                    warnings.push(format!("{el}: {defect}"));
+                }
             }
             let jel = format!("{el}.joint[{}]", spec.joint.name);
             let (model, coords) = compile_joint(&jel, &spec.joint)?;
@@ -640,10 +643,13 @@ impl ModelBuilder {
                 subtree_v_end[p] = subtree_v_end[p].max(subtree_v_end[i]);
             }
         }
-        for i in 0..n {
-            if bodies[i].massless && joints[i].nv > 0 && subtree_mass[i] <= 0.0 {
-                return Err(ModelError::MasslessLeaf { element: format!("body[{}]", bodies[i].name) });
-            }
+        let massless_leaves: Vec<&str> =
+            (0..n).filter(|&i| bodies[i].massless && joints[i].nv > 0 && subtree_mass[i] <= 0.0).map(|i| bodies[i].name.as_str()).collect();
+        if !massless_leaves.is_empty() {
+            warnings.push(format!(
+                "massless and carrying nothing with mass: {}; kinematics, muscle geometry and inverse kinematics work, forward dynamics fails (singular mass matrix)",
+                massless_leaves.join(", ")
+            ));
         }
         let mut dof_parent = vec![None; nv];
         for i in 0..n {
@@ -690,6 +696,7 @@ impl ModelBuilder {
             children,
             subtree_v_end,
             dof_parent,
+            warnings,
         })
     }
 

@@ -6,7 +6,8 @@
 //!
 //! - [`model_toml`]: the Motus model format (read and written losslessly),
 //! - [`urdf`]: URDF import,
-//! - [`osim`]: OpenSim 4 model and marker-set import (with muscles),
+//! - [`osim`]: OpenSim 4 and 3 model and marker-set import (with muscles),
+//! - [`xml`]: XML as OpenSim writes it (scoped element names),
 //! - [`table`]: `.sto`, `.mot`, `.trc`, `.anc` and CSV time series,
 //! - [`c3d`]: C3D markers, analogs and force platforms (through `c3dio`),
 //! - [`atomic`]: writes that never leave a partial file behind.
@@ -29,6 +30,7 @@ pub mod setup;
 pub mod table;
 mod toml_common;
 pub mod urdf;
+pub mod xml;
 
 pub use error::IoError;
 
@@ -57,13 +59,15 @@ pub fn load_system(spec: &str) -> Result<Loaded, IoError> {
         return Ok(Loaded { system: m.system, unsupported: m.unsupported, warnings: m.warnings });
     }
     if path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
-        return Ok(Loaded { system: model_toml::read_system_file(path)?, unsupported: vec![], warnings: vec![] });
+        let system = model_toml::read_system_file(path)?;
+        return Ok(Loaded { warnings: system.model.warnings.clone(), system, unsupported: vec![] });
     }
     if matches!(spec, "builtin:human40_hill" | "builtin:driver") {
         let system = motus_muscle::arm_muscles::with_arm_muscles(load_model(spec)?).map_err(|e| IoError::Unsupported { path: spec.into(), element: "arm muscles".into(), message: e.to_string() })?;
         return Ok(Loaded { system, unsupported: vec![], warnings: vec![] });
     }
-    Ok(Loaded { system: Musculoskeletal::from_model(load_model(spec)?), unsupported: vec![], warnings: vec![] })
+    let model = load_model(spec)?;
+    Ok(Loaded { warnings: model.warnings.clone(), system: Musculoskeletal::from_model(model), unsupported: vec![] })
 }
 
 /// Loads a model from a `.osim`, `.toml` or `.urdf` file, or a built-in model named

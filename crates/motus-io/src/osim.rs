@@ -1,5 +1,10 @@
-//! OpenSim 4.x model files (`.osim`, `OpenSimDocument Version ≥ 40000`) and marker-set files
-//! (4.x, and 3.x marker sets that name their `<body>`).
+//! OpenSim model files (`.osim`: 4.x, and 3.x files read as OpenSim 4 upgrades them) and
+//! marker-set files (4.x, and 3.x marker sets that name their `<body>`).
+//!
+//! Read as OpenSim reads them: scoped element names (`<HuntCrossleyForce::ContactParameters>`,
+//! see [`crate::xml`]), point masses and other degenerate or triangle-breaking inertias and
+//! massless end bodies load with one warning per body ([`OsimModel::warnings`]); forward
+//! dynamics then fails naming the singular joint.
 //!
 //! | OpenSim | Motus |
 //! |---|---|
@@ -60,36 +65,32 @@ pub fn parse(text: &str, path: &Path) -> Result<OsimModel, IoError> {
 }
 
 fn parse_with_markers(text: &str, path: &Path, markers: Option<Vec<(String, String, Vector3<f64>)>>) -> Result<OsimModel, IoError> {
-    let doc = Document::parse(text).map_err(|e| {
-        let pos = e.pos();
-        IoError::Parse { path: path.to_path_buf(), line: Some(pos.row as usize), message: format!("malformed XML: {e}") }
-    })?;
+    let text = crate::xml::scoped_names(text);
+    let doc = crate::xml::parse(path, &text)?;
     let cx = Cx { path, doc: &doc };
     let root = doc.root_element();
     let model_node = if root.has_tag_name("OpenSimDocument") { cx.child(root, "Model") } else { None };
     let Some(model_node) = model_node else {
         return Err(cx.err(root, "expected <OpenSimDocument> containing a <Model>"));
     };
-    if let Some(v) = root.attribute("Version").and_then(|v| v.trim().parse::<u32>().ok()) {
-        if v < 40000 {
-            return Err(cx.err(
-                root,
-                &format!("OpenSim document version {v}: only 4.x model files (Version ≥ 40000) are read; open and save the model in OpenSim 4 to convert it"),
-            ));
-        }
+    let version = root.attribute("Version").and_then(|v| v.trim().parse::<u32>().ok()).unwrap_or(40000);
+    if version < 30000 {
+        return Err(cx.err(
+            root,
+            &format!("OpenSim document version {version}: model files from OpenSim 3 (Version 30000) on are read; open and save this one in OpenSim to convert it"),
+        ));
     }
-    Reader::new(cx, model_node).read(markers)
+    let mut reader = Reader::new(cx, model_node);
+    reader.v3 = version < 40000;
+    reader.read(markers)
 }
 
 /// Reads a marker-set file (OpenSim 4 `socket_parent_frame` or 3.x `body`) and returns
 /// `(name, body, location in the body frame)`; frames are resolved against `system`.
 pub fn read_marker_set(path: &Path) -> Result<Vec<(String, String, Vector3<f64>)>, IoError> {
     let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
-    let doc = Document::parse(&text).map_err(|e| IoError::Parse {
-        path: path.to_path_buf(),
-        line: Some(e.pos().row as usize),
-        message: format!("malformed XML: {e}"),
-    })?;
+    let text = crate::xml::scoped_names(&text);
+    let doc = crate::xml::parse(path, &text)?;
     let cx = Cx { path, doc: &doc };
     let mut out = vec![];
     let Some(set) = doc.descendants().find(|n| n.has_tag_name("MarkerSet")) else {
@@ -271,11 +272,15 @@ impl<'a, 'input> Cx<'a, 'input> {
     }
 
     /// The function element inside `n` (an element that is not `coordinates` or `axis`).
+    /// In 3.x files the function sits inside a `<function>` element.
     fn function_in(&self, n: Node) -> Result<Function, IoError> {
-        let f = n
+        let mut f = n
             .children()
             .find(|c| c.is_element() && !matches!(c.tag_name().name(), "coordinates" | "axis"))
             .ok_or_else(|| self.err(n, "missing a function"))?;
+        if f.has_tag_name("function") {
+            f = f.children().find(|c| c.is_element()).ok_or_else(|| self.err(f, "missing a function"))?;
+        }
         self.function(f)
     }
 }
@@ -286,8 +291,8 @@ fn xml_path(n: Node) -> String {
         .ancestors()
         .filter(|a| a.is_element())
         .map(|a| match a.attribute("name") {
-            Some(name) => format!("{}[name={name}]", a.tag_name().name()),
-            None => a.tag_name().name().to_string(),
+            Some(name) => format!("{}[name={name}]", crate::xml::display_name(a.tag_name().name())),
+            None => crate::xml::display_name(a.tag_name().name()).into_owned(),
         })
         .collect();
     parts.reverse();
@@ -311,6 +316,12 @@ struct Reader<'a, 'input> {
     frames: HashMap<String, Node<'a, 'input>>,
     unsupported: Vec<String>,
     warnings: Vec<String>,
+    /// An OpenSim 3.x file: joints inside their child bodies (`parent_body`,
+    /// `location_in_parent`, …), ground in the body set, `<body>` instead of frame sockets.
+    /// Read as OpenSim 4 upgrades it: each joint's parent and child offsets become frames.
+    v3: bool,
+    /// The 3.x ground body (it holds ground's wrap objects).
+    ground_v3: Option<Node<'a, 'input>>,
 }
 
 impl<'a, 'input> Reader<'a, 'input> {
@@ -319,7 +330,7 @@ impl<'a, 'input> Reader<'a, 'input> {
         for f in model.descendants().filter(|n| n.has_tag_name("PhysicalOffsetFrame")) {
             frames.insert(component_path(model, f), f);
         }
-        Self { cx, model, bodies: HashMap::new(), frames, unsupported: vec![], warnings: vec![] }
+        Self { cx, model, bodies: HashMap::new(), frames, unsupported: vec![], warnings: vec![], v3: false, ground_v3: None }
     }
 
     fn read(mut self, marker_set: Option<Vec<(String, String, Vector3<f64>)>>) -> Result<OsimModel, IoError> {
@@ -333,6 +344,10 @@ impl<'a, 'input> Reader<'a, 'input> {
                     return Err(cx.err(b, "expected a <Body>"));
                 }
                 let name = cx.name(b)?;
+                if name == "ground" && self.v3 {
+                    self.ground_v3 = Some(b);
+                    continue;
+                }
                 if name == "ground" {
                     return Err(cx.err(b, "a body cannot be called 'ground'"));
                 }
@@ -355,7 +370,13 @@ impl<'a, 'input> Reader<'a, 'input> {
             let b = self.bodies[&body_name];
             let mass = cx.scalar_or(b, "mass", 0.0)?;
             let com = cx.vec3_or(b, "mass_center", Vector3::zeros())?;
-            let i = cx.numbers_n(b, "inertia", 6)?.unwrap_or(vec![0.0; 6]);
+            let i = match cx.numbers_n(b, "inertia", 6)? {
+                Some(i) => i,
+                None => ["inertia_xx", "inertia_yy", "inertia_zz", "inertia_xy", "inertia_xz", "inertia_yz"]
+                    .iter()
+                    .map(|t| cx.scalar_or(b, t, 0.0))
+                    .collect::<Result<_, _>>()?,
+            };
             let inertia_com = Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2]);
             builder.bodies.push(BodySpec { name: body_name, parent, mass, com, inertia_com, massless: mass == 0.0, joint });
         }
@@ -367,7 +388,7 @@ impl<'a, 'input> Reader<'a, 'input> {
         if let Some(set) = cx.child(self.model, "MarkerSet") {
             for m in cx.objects(set) {
                 let name = cx.name(m)?;
-                let frame = cx.text(m, "socket_parent_frame").ok_or_else(|| cx.err(m, "missing <socket_parent_frame>"))?;
+                let frame = self.parent_frame(m)?;
                 let placed = self.resolve(m, frame, None)?;
                 let location = placed.pose.transform_point(&cx.vec3(m, "location")?);
                 builder.markers.push((name, placed.body.unwrap_or_else(|| "ground".into()), location));
@@ -381,6 +402,7 @@ impl<'a, 'input> Reader<'a, 'input> {
             line: model_error_line(&cx, self.model, &source),
             source,
         })?;
+        self.warnings.extend(model.warnings.iter().map(|w| format!("{}: {w}", cx.path.display())));
         let file_order: Vec<usize> = builder
             .bodies
             .iter()
@@ -443,8 +465,60 @@ impl<'a, 'input> Reader<'a, 'input> {
         Err(cx.err(at, &format!("frame '{s}' does not exist (expected /ground, /bodyset/BODY or a PhysicalOffsetFrame)")))
     }
 
+    /// The frame a marker or path point is fixed to: `socket_parent_frame` (4.x) or `body` (3.x).
+    fn parent_frame<'b>(&self, n: Node<'b, 'input>) -> Result<&'b str, IoError> {
+        self.cx.text(n, "socket_parent_frame").or_else(|| self.cx.text(n, "body")).ok_or_else(|| self.cx.err(n, "missing <socket_parent_frame>"))
+    }
+
+    /// A coordinate socket (4.x `socket_NAME`) or its 3.x property (`NAME`).
+    fn coordinate_socket<'b>(&self, n: Node<'b, 'input>, name: &str) -> Option<&'b str> {
+        self.cx.text(n, &format!("socket_{name}")).or_else(|| self.cx.text(n, name))
+    }
+
+    /// 3.x joints: each body's `<Joint>` holds its joint to `parent_body`, placed at
+    /// `location_in_parent` / `orientation_in_parent` in the parent and `location` /
+    /// `orientation` in the body (x-y-z body-fixed angles).
+    fn joints_v3(&mut self) -> Result<Vec<JointEntry<'a, 'input>>, IoError> {
+        let cx = self.cx;
+        let mut bodies: Vec<(&String, &Node<'a, 'input>)> = self.bodies.iter().collect();
+        bodies.sort_by_key(|(_, n)| n.range().start);
+        let mut out = vec![];
+        for (body, b) in bodies {
+            let j = cx
+                .child(*b, "Joint")
+                .and_then(|w| w.children().find(|c| c.is_element()))
+                .ok_or_else(|| cx.err(*b, &format!("body '{body}' has no <Joint>")))?;
+            let name = cx.name(j).unwrap_or_else(|_| format!("{body}_joint"));
+            if cx.flag(j, "reverse", false)? {
+                return Err(cx.err(j, "reversed joints are not supported"));
+            }
+            let parent = cx.text(j, "parent_body").map(str::trim).ok_or_else(|| cx.err(j, "missing <parent_body>"))?;
+            if parent != "ground" && !self.bodies.contains_key(parent) {
+                return Err(cx.err(j, &format!("parent body '{parent}' does not exist")));
+            }
+            let pose = |loc: &str, ori: &str| -> Result<Pose<f64>, IoError> {
+                let r = cx.vec3_or(j, ori, Vector3::zeros())?;
+                Ok(Pose { rotation: rotation_xyz_body(&[r.x, r.y, r.z]), translation: cx.vec3_or(j, loc, Vector3::zeros())? })
+            };
+            let coords = self.coordinates(j)?;
+            let (kind, coordinates) = self.joint_kind(j, coords)?;
+            let spec = JointSpec {
+                name,
+                kind,
+                placement: pose("location_in_parent", "orientation_in_parent")?,
+                child_placement: pose("location", "orientation")?,
+                coordinates,
+            };
+            out.push((j, body.clone(), (parent.to_string(), spec)));
+        }
+        Ok(out)
+    }
+
     /// Each joint with its child body name, parent body name and spec.
     fn joints(&mut self) -> Result<Vec<JointEntry<'a, 'input>>, IoError> {
+        if self.v3 {
+            return self.joints_v3();
+        }
         let cx = self.cx;
         let mut out = vec![];
         let Some(set) = cx.child(self.model, "JointSet") else { return Ok(out) };
@@ -468,7 +542,13 @@ impl<'a, 'input> Reader<'a, 'input> {
     fn coordinates(&self, j: Node) -> Result<Vec<Coordinate>, IoError> {
         let cx = self.cx;
         let mut out = vec![];
-        let Some(list) = j.children().find(|c| c.has_tag_name("coordinates")) else { return Ok(out) };
+        let list = match j.children().find(|c| c.has_tag_name("coordinates")) {
+            Some(list) => list,
+            None => match cx.child(j, "CoordinateSet").and_then(|s| cx.child(s, "objects")) {
+                Some(list) => list,
+                None => return Ok(out),
+            },
+        };
         for c in list.children().filter(|c| c.has_tag_name("Coordinate")) {
             let mut coord = Coordinate::new(cx.name(c)?, CoordinateKind::Rotational);
             coord.default = cx.scalar_or(c, "default_value", 0.0)?;
@@ -608,7 +688,7 @@ impl<'a, 'input> Reader<'a, 'input> {
 
     fn wrap_objects(&mut self, system: &mut Musculoskeletal) -> Result<(), IoError> {
         let cx = self.cx;
-        let holders: Vec<(Option<String>, Node)> = std::iter::once((None, cx.child(self.model, "Ground")))
+        let holders: Vec<(Option<String>, Node)> = std::iter::once((None, cx.child(self.model, "Ground").or(self.ground_v3)))
             .chain(self.bodies.iter().map(|(n, b)| (Some(n.clone()), Some(*b))))
             .filter_map(|(n, b)| b.map(|b| (n, b)))
             .collect();
@@ -686,6 +766,10 @@ impl<'a, 'input> Reader<'a, 'input> {
             let [ind] = ind.as_slice() else {
                 return Err(cx.err(c, "exactly one independent coordinate is supported"));
             };
+            let enforced = match cx.child(c, "isDisabled") {
+                Some(_) => !cx.flag(c, "isDisabled", false)?,
+                None => cx.flag(c, "isEnforced", true)?,
+            };
             let dep = cx.text(c, "dependent_coordinate_name").ok_or_else(|| cx.err(c, "missing <dependent_coordinate_name>"))?;
             let f = cx
                 .child(c, "coupled_coordinates_function")
@@ -697,7 +781,7 @@ impl<'a, 'input> Reader<'a, 'input> {
                 independent: self.q_index(system, c, ind)?,
                 function: cx.function(f)?,
                 scale: cx.scalar_or(c, "scale_factor", 1.0)?,
-                enforced: cx.flag(c, "isEnforced", true)?,
+                enforced,
             });
         }
         Ok(())
@@ -928,7 +1012,7 @@ impl<'a, 'input> Reader<'a, 'input> {
     fn path_point(&self, system: &Musculoskeletal, p: Node) -> Result<PathPoint, IoError> {
         let cx = self.cx;
         let name = cx.name(p)?;
-        let frame = cx.text(p, "socket_parent_frame").ok_or_else(|| cx.err(p, "missing <socket_parent_frame>"))?;
+        let frame = self.parent_frame(p)?;
         let placed = self.resolve(p, frame, None)?;
         let body = self.body_id(system, &placed.body);
         match p.tag_name().name() {
@@ -936,7 +1020,7 @@ impl<'a, 'input> Reader<'a, 'input> {
                 Ok(PathPoint { name, body, location: placed.pose.transform_point(&cx.vec3(p, "location")?), kind: PointKind::Fixed })
             }
             "ConditionalPathPoint" => {
-                let coordinate = cx.text(p, "socket_coordinate").ok_or_else(|| cx.err(p, "missing <socket_coordinate>"))?;
+                let coordinate = self.coordinate_socket(p, "coordinate").ok_or_else(|| cx.err(p, "missing <socket_coordinate>"))?;
                 let r = cx.numbers_n(p, "range", 2)?.ok_or_else(|| cx.err(p, "missing <range>"))?;
                 Ok(PathPoint {
                     name,
@@ -953,7 +1037,7 @@ impl<'a, 'input> Reader<'a, 'input> {
                 let mut location = Vector3::zeros();
                 for (k, axis) in ["x", "y", "z"].iter().enumerate() {
                     let fnode = cx.child(p, &format!("{axis}_location")).and_then(|n| n.children().find(|c| c.is_element()));
-                    let socket = cx.text(p, &format!("socket_{axis}_coordinate")).map(str::trim).filter(|s| !s.is_empty());
+                    let socket = self.coordinate_socket(p, &format!("{axis}_coordinate")).map(str::trim).filter(|s| !s.is_empty());
                     match (fnode, socket) {
                         (Some(fnode), Some(socket)) => components[k] = Some((self.q_index(system, p, socket)?, cx.function(fnode)?)),
                         (Some(fnode), None) => {

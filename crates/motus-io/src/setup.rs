@@ -69,16 +69,13 @@ fn text<'a>(n: Node<'a, '_>, tag: &str) -> Option<&'a str> {
 /// that names the file and line.
 fn read_tool<T>(path: &Path, tag: &str, f: impl FnOnce(Node, &dyn Fn(Node, String) -> IoError) -> Result<T, IoError>) -> Result<T, IoError> {
     let source = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
-    let doc = parse(path, &source)?;
+    let source = crate::xml::scoped_names(&source);
+    let doc = crate::xml::parse(path, &source)?;
     let err = |n: Node, message: String| node_error(path, &doc, n, message);
     let Some(tool) = doc.descendants().find(|n| n.has_tag_name(tag)) else {
         return Err(err(doc.root_element(), format!("expected <{tag}>")));
     };
     f(tool, &err)
-}
-
-fn parse<'a>(path: &Path, source: &'a str) -> Result<Document<'a>, IoError> {
-    Document::parse(source).map_err(|e| IoError::Parse { path: path.to_path_buf(), line: Some(e.pos().row as usize), message: format!("malformed XML: {e}") })
 }
 
 fn node_error(path: &Path, doc: &Document, n: Node, message: String) -> IoError {

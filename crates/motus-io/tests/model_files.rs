@@ -101,14 +101,12 @@ fn bad_model_files_are_reported_with_file_line_and_element() {
         (BASE.replace("mass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\"", "mass = -2.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\""), &["bad.toml:15", "body[b]", "mass must be positive", "-2"]),
         (BASE.replace("parent = \"a\"", "parent = \"nowhere\""), &["bad.toml:15", "body[b]", "parent body 'nowhere' does not exist"]),
         (BASE.replace("parent = \"ground\"", "parent = \"b\""), &["cycle", "\"a\"", "\"b\""]),
-        (BASE.replacen("inertia = [0.1, 0.1, 0.1,", "inertia = [0.1, 0.1, 0.5,", 1), &["bad.toml:3", "body[a]", "triangle inequality"]),
-        (BASE.replacen("inertia = [0.1, 0.1, 0.1,", "inertia = [0.1, -0.1, 0.1,", 1), &["body[a]", "not positive definite"]),
+        (BASE.replacen("inertia = [0.1, 0.1, 0.1,", "inertia = [0.1, -0.1, 0.1,", 1), &["bad.toml:3", "body[a]", "negative principal moment"]),
         (BASE.replace("type = \"revolute\"\naxis = [1.0", "type = \"hinge\"\naxis = [1.0"), &["bad.toml", "joint[jb]", "unknown joint type 'hinge'", "revolute"]),
         (BASE.replace("axis = [1.0, 0.0, 0.0]", "axis = [0.0, 0.0, 0.0]"), &["joint[jb]", "axis must be a non-zero"]),
         (BASE.replace("name = \"qb\"", "name = \"qa\""), &["qa", "used twice"]),
         (BASE.replace("mass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\"", "mass = 0.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\""), &["body[b]", "mass must be positive", "massless = true"]),
         (BASE.replace("[[bodies.joint.coordinates]]\nname = \"qb\"\n", ""), &["joint[jb]", "needs 1 coordinate", "got 0"]),
-        (BASE.replace("mass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\"", "mass = 0.0\nmassless = true\n[bodies.joint]\nname = \"jb\""), &["body[b]", "massless body must carry"]),
         (BASE.replace("name = \"bad\"", "name = \"bad\"\ncolour = 3"), &["bad.toml:2", "unknown field `colour`"]),
         (BASE.replace("mass = 1.0", "mass = \"heavy\""), &["bad.toml:5", "invalid type"]),
         (BASE.replace("axis = [1.0, 0.0, 0.0]", "axis = [1.0, 0.0]"), &["bad.toml:22"]),
@@ -121,6 +119,29 @@ fn bad_model_files_are_reported_with_file_line_and_element() {
             assert!(msg.contains(n), "expected {n:?} in the error message: {msg}");
         }
     }
+}
+
+/// Degenerate but usable mass properties load, as OpenSim loads them, with one warning that
+/// names the body; forward dynamics then says which joint is singular.
+#[test]
+fn degenerate_mass_properties_load_with_a_warning() {
+    let warnings_of = |text: &str| model_toml::read_str(text, Path::new("odd.toml")).expect("loads").warnings;
+    let w = warnings_of(&BASE.replacen("inertia = [0.1, 0.1, 0.1,", "inertia = [0.1, 0.1, 0.5,", 1));
+    assert!(w.len() == 1 && w[0].contains("body[a]") && w[0].contains("triangle inequality"), "{w:?}");
+    let w = warnings_of(&BASE.replacen("inertia = [0.1, 0.1, 0.1,", "inertia = [0.0, 0.0, 0.1,", 1));
+    assert!(w.len() == 1 && w[0].contains("body[a]") && w[0].contains("degenerate"), "{w:?}");
+    let leaf = BASE.replace("mass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[bodies.joint]\nname = \"jb\"", "mass = 0.0\nmassless = true\n[bodies.joint]\nname = \"jb\"");
+    let w = warnings_of(&leaf);
+    assert!(w.len() == 1 && w[0].contains(": b;") && w[0].contains("forward dynamics fails"), "{w:?}");
+    let model = model_toml::read_str(&leaf, Path::new("odd.toml")).expect("loads");
+    let mut data = motus_core::Data::new(&model);
+    let err = motus_core::aba(&model, &mut data, &[0.0, 0.0], &[0.0, 0.0], &[0.0, 0.0], None).expect_err("singular");
+    assert!(err.to_string().contains("'jb'"), "{err}");
+    let mut data = motus_core::Data::new(&model);
+    motus_core::forward_kinematics(&model, &mut data, &[0.3, 0.2], &[0.0, 0.0], &[0.0, 0.0]);
+    let expected = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), 0.3) * nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::x_axis(), 0.2);
+    let b = model.body_id("b").expect("b");
+    assert!((data.world_from_body[b].rotation - expected.matrix()).abs().max() < 1e-15, "the massless body's kinematics");
 }
 
 #[test]

@@ -111,6 +111,68 @@ fn rajagopal2016_kinematics_and_dynamics_match_opensim() {
     check_dynamics("rajagopal2016");
 }
 
+/// An OpenSim 3.x file (joints inside bodies, `<body>` sockets, wrapped functions), read as
+/// OpenSim 4.6 upgrades it.
+#[test]
+fn opensim_3_model_files_read_as_opensim_upgrades_them() {
+    check_dynamics("leg_v3");
+    check_muscles("leg_v3", 1e-9, 1e-6);
+    let m = load(&golden("leg_v3"));
+    assert_eq!(m.system.couplers.len(), 1, "the 3.x coordinate coupler");
+    assert_eq!(m.system.actuators.len(), 1, "the 3.x coordinate actuator");
+}
+
+/// Scoped element names (`<HuntCrossleyForce::ContactParametersSet>`), a point mass, a body
+/// with two zero principal moments and one breaking the triangle inequality: OpenSim 4.6
+/// loads them, so does Motus, with one warning per body.
+#[test]
+fn degenerate_inertias_and_scoped_names_load_as_in_opensim() {
+    check_dynamics("odd_mass");
+    let m = load(&golden("odd_mass"));
+    for (body, what) in [("rod", "degenerate"), ("toes", "degenerate"), ("flat", "triangle inequality")] {
+        let hits: Vec<&String> = m.warnings.iter().filter(|w| w.contains(&format!("body[{body}]"))).collect();
+        assert!(hits.len() == 1 && hits[0].contains(what), "{body}: {:?}", m.warnings);
+    }
+    assert!(m.unsupported.iter().any(|u| u.ends_with("HuntCrossleyForce[name=contact]")), "{:?}", m.unsupported);
+}
+
+/// A geometry-only model (every body massless): kinematics as with mass (against the
+/// OpenSim golden of the massive model), one warning naming the bodies, and forward dynamics
+/// refused with the singular joint named.
+#[test]
+fn massless_models_load_for_kinematics_and_refuse_forward_dynamics() {
+    let golden = golden("odd_mass");
+    let text = std::fs::read_to_string(root().join("tests/models/opensim/synthetic/odd_mass.osim")).unwrap();
+    let mut massless = text.clone();
+    for line in text.lines().filter(|l| l.contains("<mass>") || l.contains("<inertia>")) {
+        let tag = if line.contains("<mass>") { "<mass>0</mass>" } else { "<inertia>0 0 0 0 0 0</inertia>" };
+        massless = massless.replacen(line, &format!("\t\t\t\t\t{tag}"), 1);
+    }
+    let m = osim::parse(&massless, std::path::Path::new("massless.osim")).expect("a massless model loads");
+    let leaves: Vec<&String> = m.warnings.iter().filter(|w| w.contains("massless")).collect();
+    assert!(leaves.len() == 1 && leaves[0].contains("rod, toes, flat") && leaves[0].contains("forward dynamics fails"), "{:?}", m.warnings);
+    let model = &m.system.model;
+    let mut data = Data::<f64>::new(model);
+    let mut worst = 0.0f64;
+    for pose in golden["poses"].as_array().unwrap() {
+        let mut q = model.default_q();
+        for (c, x) in pose["q"].as_object().unwrap() {
+            q[model.q_index(c).unwrap()] = f(x);
+        }
+        forward_kinematics_position(model, &mut data, &q);
+        for marker in &model.markers {
+            let p = data.world_from_body[marker.body.unwrap()].transform_point(&marker.offset);
+            for k in 0..3 {
+                worst = worst.max((p[k] - f(&pose["markers"][&marker.name][k])).abs());
+            }
+        }
+    }
+    assert!(worst < 1e-12, "massless kinematics differ from OpenSim's by {worst:e} m");
+    let zeros = vec![0.0; model.nv];
+    let err = motus_core::aba(model, &mut data, &model.default_q(), &zeros, &zeros, None).expect_err("singular");
+    assert!(err.to_string().contains("singular"), "{err}");
+}
+
 /// Muscle-tendon lengths against OpenSim's paths (same tangent points, measured from fresh
 /// positions: OpenSim 4.6's `getLength` reuses stale tangent points on multi-surface wraps,
 /// see tools/oracle/opensim_models.py), and AD moment arms against central differences of
@@ -218,8 +280,13 @@ fn bad_osim_files_name_the_line_and_the_element() {
     assert!(e.contains("SimmSpline") && e.contains("strictly increasing"), "{e}");
     let e = parse_error(&gait.replacen("<coordinates>knee_angle_r</coordinates>", "<coordinates>knee_angle_q</coordinates>", 1));
     assert!(e.contains("coordinate 'knee_angle_q' is not one of this joint's coordinates"), "{e}");
-    let e = parse_error(r#"<?xml version="1.0"?><OpenSimDocument Version="30000"><Model name="old"/></OpenSimDocument>"#);
-    assert!(e.contains("only 4.x model files"), "{e}");
+    let e = parse_error(r#"<?xml version="1.0"?><OpenSimDocument Version="20302"><Model name="old"/></OpenSimDocument>"#);
+    assert!(e.contains("from OpenSim 3 (Version 30000) on"), "{e}");
+    let v3 = std::fs::read_to_string(root().join("tests/models/opensim/synthetic/leg_v3.osim")).unwrap();
+    let e = parse_error(&v3.replacen("<parent_body>pelvis</parent_body>", "<parent_body>hips</parent_body>", 1));
+    assert!(e.contains("CustomJoint[name=hip]") && e.contains("parent body 'hips' does not exist"), "{e}");
+    let e = parse_error(&v3.replacen("<body>foot</body>", "<body>feet</body>", 1));
+    assert!(e.contains("PathPoint[name=soleus-P2]") && e.contains("frame 'feet' does not exist"), "{e}");
 }
 
 #[test]

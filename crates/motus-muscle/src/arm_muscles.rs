@@ -78,7 +78,7 @@ pub const REFERENCE_POSTURE: [(&str, f64); 7] = [
     ("shoulder_adduction", -0.3490658503988659),
     ("shoulder_rotation", 0.0),
     ("elbow_flexion", 1.2217304763960306),
-    ("pronation", 0.7853981633974483),
+    ("pronation", std::f64::consts::FRAC_PI_4),
     ("wrist_flexion", 0.0),
     ("wrist_deviation", 0.0),
 ];

@@ -79,6 +79,10 @@ impl FreeMotion {
         let mut sim = Simulator::new(&model, self.integrator);
         let mut data = Data::<f64>::new(&model);
         let zero = vec![0.0; nv];
+        if let Err(e) = motus_core::aba(&model, &mut data, &y[..nq], &zero, &zero, None) {
+            let why = if model.warnings.is_empty() { String::new() } else { format!(" ({})", model.warnings.join("; ")) };
+            bail!("{}: cannot simulate: {e}{why}", self.model);
+        }
         let energy = |data: &mut Data<f64>, y: &[f64]| {
             forward_kinematics(&model, data, &y[..nq], &y[nq..], &zero);
             kinetic_energy(&model, data) + potential_energy(&model, data)

@@ -93,6 +93,7 @@ pub fn inverse_dynamics_tool(setup_path: &Path, overrides: &IdOverrides, progres
         frames[frames.len() - 1],
         start.elapsed().as_secs_f64()
     )];
+    lines.extend(m.warnings.iter().map(|w| format!("warning: {w}")));
     if !traj.missing().is_empty() {
         lines.push(format!("coordinates not in the motion, held at their defaults: {}", traj.missing().join(", ")));
     }

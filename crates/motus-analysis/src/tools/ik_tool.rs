@@ -208,6 +208,7 @@ pub fn inverse_kinematics_tool(setup_path: &Path, overrides: &IkOverrides, progr
         1e3 * solution.mean_rms,
         1e3 * solution.max_error
     )];
+    lines.extend(system.model.warnings.iter().map(|w| format!("warning: {w}")));
     if !unused.is_empty() {
         lines.push(format!("marker tasks without a model marker or data, not used: {}", unused.join(", ")));
     }

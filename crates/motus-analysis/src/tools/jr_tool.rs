@@ -140,6 +140,7 @@ pub fn joint_reaction_tool(setup_path: &Path, overrides: &AnalyzeOverrides, forc
         frames.len(),
         start.elapsed().as_secs_f64()
     )];
+    lines.extend(p.system.model.warnings.iter().map(|w| format!("warning: {w}")));
     if !missing.is_empty() {
         lines.push(format!("not in {}, taken as zero: {}", forces_path.display(), missing.join(", ")));
     }

@@ -108,6 +108,7 @@ pub fn static_optimization_tool(setup_path: &Path, overrides: &AnalyzeOverrides,
         start.elapsed().as_secs_f64(),
         largest_actuator_force(&p, &forces)
     )];
+    lines.extend(p.system.model.warnings.iter().map(|w| format!("warning: {w}")));
     if !p.unsupported.is_empty() {
         lines.push(format!("force set entries not used: {}", p.unsupported.join(", ")));
     }
