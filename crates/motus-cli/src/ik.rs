@@ -20,7 +20,7 @@ pub enum BadFramesArg {
 
 /// Arguments of `motus ik`.
 #[derive(Args, Debug)]
-#[command(after_long_help = "EXAMPLE:\n  motus ik subject01_Setup_IK.xml                      # as OpenSim would run it\n  motus ik setup.xml --model scaled.osim --output ik.mot\n\nOUTPUT:\n  the motion (.mot, OpenSim's layout: every coordinate in file order, rotations in degrees)\n  and NAME_marker_errors.sto (total_squared_error m², marker_error_RMS m, marker_error_max m)")]
+#[command(after_long_help = "EXAMPLE:\n  motus ik subject01_Setup_IK.xml                      # as OpenSim would run it\n  motus ik setup.xml --model scaled.osim --output ik.mot\n\nOUTPUT:\n  the motion (.mot, OpenSim's layout: every coordinate in file order, rotations in degrees)\n  at output_motion_file (from the setup's folder, as OpenSim resolves it), and in results_directory\n  TOOL_ik_marker_errors.sto (total_squared_error m², marker_error_RMS m, marker_error_max m) and,\n  with <report_marker_locations>true, TOOL_ik_model_marker_locations.sto (MARKER_tx/ty/tz m);\n  TOOL is the setup's tool name. With --output the reports go beside the motion.")]
 pub struct IkArgs {
     /// An OpenSim InverseKinematicsTool setup file; its relative paths are resolved from its folder.
     setup: PathBuf,
@@ -36,6 +36,11 @@ pub struct IkArgs {
     /// Frames with fewer than three observed markers (gaps, NaN) or no finite solution.
     #[arg(long, value_enum, default_value_t = BadFramesArg::Skip)]
     bad_frames: BadFramesArg,
+    /// Accept a .trc whose rows stop early (the missing samples become gaps) or that has fewer
+    /// frames than its header says; by default such a file is refused, naming the line, as
+    /// OpenSim refuses it.
+    #[arg(long)]
+    lenient_markers: bool,
 }
 
 /// Runs `motus ik`.
@@ -45,7 +50,7 @@ pub fn run(args: IkArgs) -> Result<()> {
         BadFramesArg::Interpolate => BadFrames::Interpolate,
         BadFramesArg::Fail => BadFrames::Fail,
     };
-    let overrides = IkOverrides { model: args.model, markers: args.markers, output: args.output, bad_frames };
+    let overrides = IkOverrides { model: args.model, markers: args.markers, output: args.output, bad_frames, lenient_markers: args.lenient_markers };
     let outcome = inverse_kinematics_tool(&args.setup, &overrides, &mut Bar::default(), &cancel_on_interrupt())?;
     let written = outcome.write()?;
     outcome.lines.iter().for_each(|l| println!("{l}"));

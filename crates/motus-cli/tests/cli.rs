@@ -315,7 +315,7 @@ fn ik_runs_an_opensim_setup_and_writes_opensim_files() {
     assert_eq!(ours.in_degrees, Some(true));
     let worst = ours.data.iter().zip(&golden.data).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(worst < 0.2, "within 0.2 deg (or m) of OpenSim everywhere: {worst}");
-    let errors = motus_io::table::read_table(&dir.path().join("walk_ik_marker_errors.sto")).unwrap();
+    let errors = motus_io::table::read_table(&dir.path().join("_ik_marker_errors.sto")).unwrap();
     assert_eq!(errors.labels, ["total_squared_error", "marker_error_RMS", "marker_error_max"]);
     let o = motus(&["ik", setup.to_str().unwrap()], dir.path());
     assert_eq!(o.status.code(), Some(2), "the setup's own model path does not exist here");
@@ -370,4 +370,105 @@ fn ik_reports_frames_without_markers_and_skips_interpolates_or_fails() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains(&format!("t = {}", gap_times[0])), "{}", stderr(&o));
     assert!(!dir.path().join("fail.mot").exists());
+}
+
+/// A marker file cut short (its last row stops mid-way, fewer frames than the header says)
+/// is refused naming the line, as OpenSim refuses it, and nothing is written;
+/// `--lenient-markers` reads it with the missing samples as gaps.
+#[test]
+fn ik_refuses_a_truncated_marker_file_unless_asked_to_be_lenient() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let setup = root.join("tests/data/opensim/gait10dof_Setup_IK.xml");
+    let model = root.join("tests/models/opensim/gait10dof18musc_subject01.osim");
+    let text = std::fs::read_to_string(root.join("tests/data/opensim/gait10dof_walk.trc")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let cut = 30;
+    let last: Vec<&str> = lines[cut].split('\t').collect();
+    let truncated = format!("{}\n{}", lines[..cut].join("\n"), last[..last.len() / 2].join("\t"));
+    std::fs::write(dir.path().join("cut.trc"), truncated).unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["ik", setup.to_str().unwrap(), "--model", model.to_str().unwrap(), "--markers", "cut.trc", "--output", "cut.mot"];
+        args.extend_from_slice(extra);
+        motus(&args, dir.path())
+    };
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains(&format!("cut.trc:{}", cut + 1)) && stderr(&o).contains("marker coordinates"), "{}", stderr(&o));
+    assert!(!dir.path().join("cut.mot").exists(), "nothing written");
+    let o = run(&["--lenient-markers", "--bad-frames", "skip"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("cut.mot").exists());
+}
+
+/// `pattern` as the oracle's `re.sub(..., count=1)` applies it: a literal, or `<tag>[^<]*</tag>`.
+fn edit_once(text: &str, pattern: &str, replacement: &str) -> String {
+    match pattern.split_once("[^<]*") {
+        Some((open, close)) => {
+            let start = text.find(open).expect("element present");
+            let end = start + text[start..].find(close).expect("element closed") + close.len();
+            format!("{}{replacement}{}", &text[..start], &text[end..])
+        }
+        None => text.replacen(pattern, replacement, 1),
+    }
+}
+
+fn files_under(root: &Path) -> std::collections::BTreeSet<String> {
+    let mut out = std::collections::BTreeSet::new();
+    let mut dirs = vec![root.to_path_buf()];
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            if e.path().is_dir() {
+                dirs.push(e.path());
+            } else {
+                out.insert(e.path().strip_prefix(root).unwrap().to_string_lossy().replace('\\', "/"));
+            }
+        }
+    }
+    out
+}
+
+/// IK setups run as OpenSim 4.6 runs them (tools/oracle/opensim_ik_setups.py): the motion at
+/// `output_motion_file` from the setup's folder even when it already names
+/// `results_directory`, the reports in `results_directory` under the tool's name, the
+/// model's marker locations when `report_marker_locations` is on; the same files, and the
+/// same marker columns, as OpenSim writes.
+#[test]
+fn ik_setups_write_the_files_opensim_writes_where_it_writes_them() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let golden: Value = serde_json::from_str(&std::fs::read_to_string(root.join("tests/golden/opensim_ik_setups.json")).unwrap()).unwrap();
+    let sources = [("subject01.osim", root.join("tests/models/opensim/gait10dof18musc_subject01.osim")), ("ExperimentalData/subject01_walk.trc", root.join("tests/data/opensim/gait10dof_walk.trc"))];
+    let shipped = std::fs::read_to_string(root.join("tests/data/opensim").join(golden["setup"].as_str().unwrap())).unwrap();
+    for (name, case) in golden["cases"].as_object().unwrap() {
+        let tree = tempfile::tempdir().unwrap();
+        std::fs::create_dir_all(tree.path().join("IK/results_walk")).unwrap();
+        for (rel, src) in &sources {
+            std::fs::create_dir_all(tree.path().join(rel).parent().unwrap()).unwrap();
+            std::fs::copy(src, tree.path().join(rel)).unwrap();
+        }
+        let mut text = shipped.clone();
+        for e in case["edits"].as_array().unwrap() {
+            text = edit_once(&text, e[0].as_str().unwrap(), e[1].as_str().unwrap());
+        }
+        text = edit_once(&text, "<time_range>[^<]*</time_range>", &format!("<time_range>{}</time_range>", golden["time_range"].as_str().unwrap()));
+        text = edit_once(&text, "<report_marker_locations>[^<]*</report_marker_locations>", "<report_marker_locations>true</report_marker_locations>");
+        std::fs::write(tree.path().join("IK/setup.xml"), text).unwrap();
+        let before = files_under(tree.path());
+        let elsewhere = tempfile::tempdir().unwrap();
+        let o = motus(&["ik", tree.path().join("IK/setup.xml").to_str().unwrap()], elsewhere.path());
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let written: Vec<String> = files_under(tree.path()).difference(&before).cloned().collect();
+        let expected: Vec<String> = case["written"].as_array().unwrap().iter().map(|w| w.as_str().unwrap().to_string()).collect();
+        assert_eq!(written, expected, "{name}: the files OpenSim writes");
+        assert!(files_under(elsewhere.path()).is_empty(), "{name}: nothing in the working folder");
+        if name == "nested" {
+            let ours = motus_io::table::read_table(&tree.path().join("IK/results_walk/walk_ik_model_marker_locations.sto")).unwrap();
+            let theirs = motus_io::table::read_table(&root.join("tests/golden/opensim_ik_model_marker_locations.sto")).unwrap();
+            assert_eq!(ours.labels, theirs.labels, "OpenSim's marker columns in its order");
+            assert_eq!(ours.time, theirs.time);
+            let worst = ours.data.iter().zip(&theirs.data).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            eprintln!("model marker locations: worst difference from OpenSim {:.2} mm", 1e3 * worst);
+            assert!(worst < 2e-3, "model marker locations within 2 mm of OpenSim's: {worst} m");
+        }
+    }
 }

@@ -143,3 +143,33 @@ fn bad_inverse_dynamics_inputs_fail_cleanly() {
     assert!(err.contains("radians.mot") && err.contains("inDegrees=yes"), "degrees read as radians are caught: {err}");
     assert!(!d.join("out").exists(), "no output after a failure");
 }
+
+/// Rajagopal2016's coupled coordinates (`knee_angle_r_beta`): read unconverted from a
+/// degrees file, their generalized forces named `_force`, values as OpenSim's ID gives them.
+#[test]
+fn coupled_coordinates_are_read_and_named_as_opensim_does() {
+    let r = root();
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "<?xml version=\"1.0\"?>\n<OpenSimDocument Version=\"40000\">\n<InverseDynamicsTool name=\"t\">\n<results_directory>out</results_directory>\n\
+<model_file>{}</model_file>\n<time_range>0.1 0.9</time_range>\n<forces_to_exclude>Muscles</forces_to_exclude>\n\
+<coordinates_file>{}</coordinates_file>\n<lowpass_cutoff_frequency_for_coordinates>6</lowpass_cutoff_frequency_for_coordinates>\n\
+<output_gen_force_file>id.sto</output_gen_force_file>\n</InverseDynamicsTool>\n</OpenSimDocument>\n",
+        r.join("tests/models/opensim/Rajagopal2016.osim").display(),
+        r.join("tests/data/opensim/rajagopal_motion.mot").display()
+    );
+    std::fs::write(dir.path().join("setup.xml"), text).unwrap();
+    let o = motus(&["id", "setup.xml"], dir.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ours = read_table(&dir.path().join("out/id.sto")).unwrap();
+    let theirs = read_table(&r.join("tests/golden/opensim_id_tool_rajagopal.sto")).unwrap();
+    assert_eq!(ours.labels, theirs.labels, "OpenSim's labels (knee_angle_r_beta_force) and order");
+    let (worst, rms) = compare(&ours, &theirs);
+    let beta = rms.iter().find(|(l, _)| l == "knee_angle_r_beta_force").expect("beta column").1;
+    eprintln!("Rajagopal ID: knee_angle_r_beta_force RMS difference {beta:.2e}; largest difference {worst:.2e} N·m or N (pelvis and legs)");
+    assert!(beta < 1e-6, "the coupled coordinate's force: RMS {beta}");
+    // Pelvis and leg columns differ from OpenSim by up to 0.13 N (pelvis_tx_force, 2.7e-4
+    // of its 458 N), with or without the couplers enforced in OpenSim; the velocity terms
+    // equal the Lagrangian and the at-rest goldens hold to 1e-9, and the cause is not found yet.
+    assert!(worst < 0.2, "largest difference {worst} N·m or N");
+}

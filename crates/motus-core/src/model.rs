@@ -19,6 +19,11 @@ pub enum CoordinateKind {
     Translational,
     /// A quaternion entry or another unitless quantity.
     Other,
+    /// OpenSim's "coupled" motion type: a coordinate whose first transform axis is not a
+    /// linear function of slope ±1 of it (e.g. Rajagopal's `knee_angle_r_beta`, the argument of the
+    /// patella's splines). OpenSim keeps it unconverted (no degrees) in files and names its
+    /// generalized force `_force`.
+    Coupled,
 }
 
 /// A named generalized coordinate with its default, range and locked flag.

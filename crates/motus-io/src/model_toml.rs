@@ -293,8 +293,9 @@ fn to_builder(file: &ModelFile) -> Located<ModelBuilder> {
                     None => if j.kind == "prismatic" { CoordinateKind::Translational } else { CoordinateKind::Rotational },
                     Some("rotational") => CoordinateKind::Rotational,
                     Some("translational") => CoordinateKind::Translational,
+                    Some("coupled") => CoordinateKind::Coupled,
                     Some(other) => {
-                        return Err((format!("{jel}.coordinate[{}]", c.name), format!("kind '{other}' is not rotational or translational")))
+                        return Err((format!("{jel}.coordinate[{}]", c.name), format!("kind '{other}' is not rotational, translational or coupled")))
                     }
                 };
                 Ok(Coordinate {
@@ -423,6 +424,7 @@ fn from_model(model: &Model) -> ModelFile {
                             clamped: c.clamped,
                             kind: Some(match c.kind {
                                 CoordinateKind::Translational => "translational".into(),
+                                CoordinateKind::Coupled => "coupled".into(),
                                 _ => "rotational".into(),
                             }),
                         })

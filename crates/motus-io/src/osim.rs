@@ -627,6 +627,7 @@ impl<'a, 'input> Reader<'a, 'input> {
                 let mut custom = CustomJoint { rotations: vec![], translations: vec![] };
                 let mut used_in_rotation = vec![false; coordinates.len()];
                 let mut used = vec![false; coordinates.len()];
+                let mut first_is_unit_linear: Vec<Option<bool>> = vec![None; coordinates.len()];
                 for ta in st.children().filter(|c| c.has_tag_name("TransformAxis")) {
                     let which = ta.attribute("name").unwrap_or("");
                     let rotation = which.starts_with("rotation");
@@ -651,6 +652,7 @@ impl<'a, 'input> Reader<'a, 'input> {
                     if let Some(c) = coordinate {
                         used[c] = true;
                         used_in_rotation[c] |= rotation;
+                        first_is_unit_linear[c].get_or_insert(matches!(function, Function::Linear { slope, .. } if slope.abs() == 1.0));
                     }
                     let axis = cx.vec3(ta, "axis")?;
                     let t = TransformAxis { axis, coordinate, function };
@@ -663,6 +665,9 @@ impl<'a, 'input> Reader<'a, 'input> {
                 for (k, c) in coordinates.iter_mut().enumerate() {
                     if used[k] && !used_in_rotation[k] {
                         c.kind = CoordinateKind::Translational;
+                    }
+                    if first_is_unit_linear[k] == Some(false) {
+                        c.kind = CoordinateKind::Coupled;
                     }
                 }
                 JointKind::Custom(custom)

@@ -43,6 +43,14 @@ pub struct IkCoordinateTask {
 /// An `InverseKinematicsTool` setup.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IkSetup {
+    /// The tool's name, the prefix of its report files (`NAME_ik_marker_errors.sto`).
+    pub name: String,
+    /// Where the reports go (`results_directory`, from the setup's folder).
+    pub results_directory: PathBuf,
+    /// Whether to write the marker errors (`report_errors`, on by default).
+    pub report_errors: bool,
+    /// Whether to write the model's marker positions (`report_marker_locations`).
+    pub report_marker_locations: bool,
     /// Model file.
     pub model_file: Option<PathBuf>,
     /// Marker file (`.trc`).
@@ -51,7 +59,8 @@ pub struct IkSetup {
     pub coordinate_file: Option<PathBuf>,
     /// Time range (s).
     pub time_range: [f64; 2],
-    /// Output motion file.
+    /// Output motion file, resolved from the setup's folder (as OpenSim does, so that
+    /// `./results/walk.mot` next to `results_directory` `./results` is one folder).
     pub output_motion_file: PathBuf,
     /// Solver accuracy.
     pub accuracy: f64,
@@ -113,14 +122,26 @@ pub fn read_ik_setup(path: &Path) -> Result<IkSetup, IoError> {
             }
         };
         let flag = |n: Node, tag: &str| text(n, tag).is_none_or(|t| t == "true" || t == "1");
+        let weight = |n: Node| -> Result<f64, IoError> {
+            let w = number(n, "weight", 1.0)?;
+            if w.is_finite() && w >= 0.0 {
+                Ok(w)
+            } else {
+                Err(err(n, format!("<weight> {w} must be a finite number ≥ 0 (OpenSim's IK refuses it too)")))
+            }
+        };
         let marker_file = text(tool, "marker_file").ok_or_else(|| err(tool, "missing <marker_file>".into()))?;
         let [t0, t1] = time_range(tool, err)?;
         let mut marker_tasks = vec![];
         let mut coordinate_tasks = vec![];
         if let Some(set) = tool.descendants().find(|n| n.has_tag_name("IKTaskSet")) {
+            let objects = set.descendants().filter(|n| n.has_tag_name("objects")).flat_map(|o| o.children().filter(|c| c.is_element()));
+            if let Some(t) = objects.clone().find(|t| !matches!(t.tag_name().name(), "IKMarkerTask" | "IKCoordinateTask")) {
+                return Err(err(t, format!("<{}> is not a task type: expected <IKMarkerTask> or <IKCoordinateTask>", crate::xml::display_name(t.tag_name().name()))));
+            }
             for t in set.descendants().filter(|n| n.has_tag_name("IKMarkerTask")) {
                 let name = t.attribute("name").ok_or_else(|| err(t, "IKMarkerTask without a name".into()))?.to_string();
-                marker_tasks.push(IkMarkerTask { name, apply: flag(t, "apply"), weight: number(t, "weight", 1.0)? });
+                marker_tasks.push(IkMarkerTask { name, apply: flag(t, "apply"), weight: weight(t)? });
             }
             for t in set.descendants().filter(|n| n.has_tag_name("IKCoordinateTask")) {
                 let name = t.attribute("name").ok_or_else(|| err(t, "IKCoordinateTask without a name".into()))?.to_string();
@@ -130,15 +151,27 @@ pub fn read_ik_setup(path: &Path) -> Result<IkSetup, IoError> {
                     "from_file" => CoordinateValue::FromFile,
                     other => return Err(err(t, format!("value_type '{other}' must be default_value, manual_value or from_file"))),
                 };
-                coordinate_tasks.push(IkCoordinateTask { name, apply: flag(t, "apply"), weight: number(t, "weight", 1.0)?, value });
+                coordinate_tasks.push(IkCoordinateTask { name, apply: flag(t, "apply"), weight: weight(t)?, value });
             }
         }
+        let bool_flag = |tag: &str, default: bool| -> Result<bool, IoError> {
+            match text(tool, tag) {
+                None => Ok(default),
+                Some("true") | Some("1") => Ok(true),
+                Some("false") | Some("0") => Ok(false),
+                Some(other) => Err(err(tool, format!("<{tag}> must be true or false, got '{other}'"))),
+            }
+        };
         Ok(IkSetup {
+            name: tool.attribute("name").map(str::trim).filter(|n| !n.is_empty()).unwrap_or("").to_string(),
+            report_errors: bool_flag("report_errors", true)?,
+            report_marker_locations: bool_flag("report_marker_locations", false)?,
             model_file: text(tool, "model_file").map(|m| dir.join(m)),
             marker_file: input.join(marker_file),
             coordinate_file: text(tool, "coordinate_file").map(|c| input.join(c)),
             time_range: [t0, t1],
-            output_motion_file: results.join(text(tool, "output_motion_file").unwrap_or("ik.mot")),
+            output_motion_file: dir.join(text(tool, "output_motion_file").unwrap_or("ik.mot")),
+            results_directory: results,
             accuracy: number(tool, "accuracy", 1e-5)?,
             marker_tasks,
             coordinate_tasks,
@@ -180,6 +213,10 @@ pub fn read_external_loads(path: &Path) -> Result<ExternalLoadsSpec, IoError> {
         let dir = path.parent().unwrap_or(Path::new("."));
         let datafile = text(loads, "datafile").ok_or_else(|| err(loads, "missing <datafile>".into()))?;
         let mut forces = vec![];
+        let objects = loads.children().filter(|n| n.has_tag_name("objects")).flat_map(|o| o.children().filter(|c| c.is_element()));
+        if let Some(o) = objects.clone().find(|o| !o.has_tag_name("ExternalForce")) {
+            return Err(err(o, format!("<{}> is not a load type: expected <ExternalForce>", crate::xml::display_name(o.tag_name().name()))));
+        }
         for f in loads.descendants().filter(|n| n.has_tag_name("ExternalForce")) {
             if text(f, "isDisabled") == Some("true") || text(f, "appliesForce") == Some("false") {
                 continue;

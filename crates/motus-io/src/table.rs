@@ -82,12 +82,44 @@ fn parse_err(path: &Path, line: usize, message: String) -> IoError {
     IoError::Parse { path: path.to_path_buf(), line: Some(line), message }
 }
 
+/// Values beyond this magnitude are overflows at the edge of double precision (whose
+/// largest value is 1.8e308), not numbers: corrupt data.
+const ABSURD: f64 = 1e300;
+
+/// A field: empty or `NaN` is a missing sample; infinite, absurd (beyond ±1e300) or
+/// unparsable values are errors naming the line.
 fn number(path: &Path, line: usize, field: &str, what: &str) -> Result<f64, IoError> {
     let f = field.trim();
     if f.is_empty() || f.eq_ignore_ascii_case("nan") {
         return Ok(f64::NAN);
     }
-    f.parse::<f64>().map_err(|_| parse_err(path, line, format!("{what}: '{f}' is not a number")))
+    let v = f.parse::<f64>().map_err(|_| parse_err(path, line, format!("{what}: '{f}' is not a number")))?;
+    if !v.is_finite() || v.abs() > ABSURD {
+        return Err(parse_err(path, line, format!("{what}: '{f}' is not a plausible value (infinite or beyond ±1e300)")));
+    }
+    Ok(v)
+}
+
+/// Checks that a sample time is known and later than the previous one, as OpenSim requires.
+fn check_time(path: &Path, line: usize, time: &[f64]) -> Result<(), IoError> {
+    let t = time[time.len() - 1];
+    if t.is_nan() {
+        return Err(parse_err(path, line, "the time is missing".into()));
+    }
+    if time.len() > 1 && t <= time[time.len() - 2] {
+        let verb = if t == time[time.len() - 2] { "repeats" } else { "goes back from" };
+        return Err(parse_err(path, line, format!("the time {t} {verb} the previous row's {}: times must increase", time[time.len() - 2])));
+    }
+    Ok(())
+}
+
+/// Checks that no column label appears twice.
+fn check_unique(path: &Path, line: usize, names: &[String], what: &str) -> Result<(), IoError> {
+    let mut seen = std::collections::HashSet::new();
+    match names.iter().find(|n| !seen.insert(n.as_str())) {
+        Some(n) => Err(parse_err(path, line, format!("the {what} '{n}' appears twice"))),
+        None => Ok(()),
+    }
 }
 
 /// Reads a `.sto`, `.mot`, `.trc` or `.csv` file by its extension.
@@ -96,7 +128,7 @@ pub fn read_table(path: &Path) -> Result<Table, IoError> {
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("sto") | Some("mot") => parse_storage(&text, path),
-        Some("trc") => parse_trc(&text, path),
+        Some("trc") => parse_trc(&text, path, Leniency::Strict),
         Some("csv") => parse_csv(&text, path),
         Some("anc") => parse_anc(&text, path),
         _ => Err(IoError::UnknownFormat { path: path.to_path_buf(), expected: ".sto, .mot, .trc, .anc or .csv" }),
@@ -194,6 +226,7 @@ pub fn parse_storage(text: &str, path: &Path) -> Result<Table, IoError> {
         return Err(parse_err(path, k + 1, format!("the first column must be 'time', got {:?}", labels.first())));
     }
     let mut table = Table { name, labels: labels[1..].to_vec(), time: vec![], data: vec![], in_degrees, metadata };
+    check_unique(path, k + 1, &table.labels, "column")?;
     let n = table.ncols();
     for (k, line) in lines {
         if line.trim().is_empty() {
@@ -204,6 +237,7 @@ pub fn parse_storage(text: &str, path: &Path) -> Result<Table, IoError> {
             return Err(parse_err(path, k + 1, format!("expected {} values (time and {n} columns), got {}", n + 1, fields.len())));
         }
         table.time.push(number(path, k + 1, fields[0], "time")?);
+        check_time(path, k + 1, &table.time)?;
         for (c, f) in fields[1..].iter().enumerate() {
             table.data.push(number(path, k + 1, f, &table.labels[c])?);
         }
@@ -216,9 +250,29 @@ pub fn parse_storage(text: &str, path: &Path) -> Result<Table, IoError> {
     Ok(table)
 }
 
+/// How a `.trc` reader treats incomplete rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Leniency {
+    /// As OpenSim reads: a row with fewer or more fields than the markers' coordinates, or
+    /// fewer rows than the header's `NumFrames`, is an error naming the line.
+    Strict,
+    /// Short rows are padded with missing samples and a frame count that disagrees with
+    /// `NumFrames` is accepted.
+    Lenient,
+}
+
+/// Reads a `.trc` marker file with the given [`Leniency`].
+pub fn read_trc(path: &Path, leniency: Leniency) -> Result<Table, IoError> {
+    let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    parse_trc(&text, path, leniency)
+}
+
 /// Parses a `.trc` marker file; coordinates are converted to metres from the header's
-/// `Units` (`mm`, `cm` or `m`).
-pub fn parse_trc(text: &str, path: &Path) -> Result<Table, IoError> {
+/// `Units` (`mm`, `cm` or `m`). Empty fields and `NaN` are missing samples; a marker at
+/// exactly (0, 0, 0), how many capture systems write a lost one, is kept as read so that
+/// the tools can report it, and taken as missing by inverse kinematics and COMPAMM. Times
+/// must increase and marker names be unique.
+pub fn parse_trc(text: &str, path: &Path, leniency: Leniency) -> Result<Table, IoError> {
     let lines: Vec<&str> = text.lines().collect();
     if lines.len() < 5 || !lines[0].starts_with("PathFileType") {
         return Err(parse_err(path, 1, "not a .trc file (expected 'PathFileType' on the first line and 5 header lines)".into()));
@@ -241,6 +295,8 @@ pub fn parse_trc(text: &str, path: &Path) -> Result<Table, IoError> {
             return Err(parse_err(path, 4, format!("NumMarkers is {n} but {} marker names are listed", names.len())));
         }
     }
+    check_unique(path, 4, &names, "marker name")?;
+    let frames = get("NumFrames").and_then(|v| v.parse::<usize>().ok());
     let labels = names.iter().flat_map(|m| ["x", "y", "z"].map(|a| format!("{m}.{a}"))).collect();
     let file_name = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
     let mut table = Table { name: file_name, labels, time: vec![], data: vec![], in_degrees: None, metadata: vec![] };
@@ -251,17 +307,36 @@ pub fn parse_trc(text: &str, path: &Path) -> Result<Table, IoError> {
         if line.trim().is_empty() {
             continue;
         }
-        let fields: Vec<&str> = line.split('\t').collect();
+        let fields: Vec<&str> = line.trim_end_matches('\r').split('\t').collect();
         if fields.len() < 2 {
             return Err(parse_err(path, k + 1, "expected a frame number and a time".into()));
         }
+        let given = fields.len() - 2;
+        if given < n && leniency == Leniency::Strict {
+            let marker = &names[given / 3];
+            return Err(parse_err(
+                path,
+                k + 1,
+                format!("{given} of the {n} marker coordinates (the row stops at {marker}); write missing samples as empty fields between tabs, or read leniently"),
+            ));
+        }
         table.time.push(number(path, k + 1, fields[1], "Time")?);
+        check_time(path, k + 1, &table.time)?;
         for c in 0..n {
             let v = fields.get(c + 2).map_or(Ok(f64::NAN), |f| number(path, k + 1, f, &table.labels[c]))?;
             table.data.push(v * scale);
         }
         if fields.len() > n + 2 && fields[n + 2..].iter().any(|f| !f.trim().is_empty()) {
             return Err(parse_err(path, k + 1, format!("more values than the {} markers' coordinates", n / 3)));
+        }
+    }
+    if let (Some(frames), Leniency::Strict) = (frames, leniency) {
+        if frames != table.nrows() {
+            return Err(parse_err(
+                path,
+                lines.len(),
+                format!("the header's NumFrames is {frames} but the file has {} frames (truncated?); read leniently to accept it", table.nrows()),
+            ));
         }
     }
     Ok(table)

@@ -506,3 +506,68 @@ fn anatomy_matrix_equals_minus_dl_dq_on_straight_paths() {
         assert!(entries > 100 && worst < 1e-12, "{worst}");
     }
 }
+
+/// Every coordinate's motion type as OpenSim 4.6 gives it (tools/oracle/opensim_motion_types.py):
+/// rotational, translational, or coupled (a first transform axis that is not linear with slope ±1).
+#[test]
+fn coordinate_motion_types_are_opensims() {
+    use motus_core::CoordinateKind;
+    let golden: Value = serde_json::from_str(&std::fs::read_to_string(root().join("tests/golden/opensim_motion_types.json")).unwrap()).unwrap();
+    let mut checked = 0;
+    for (file, types) in golden["models"].as_object().unwrap() {
+        let m = osim::read_file(&root().join("tests/models/opensim").join(file)).unwrap_or_else(|e| panic!("{e}"));
+        for (name, kind) in types.as_object().unwrap() {
+            let c = m.system.model.coordinates().find(|c| c.name == *name).unwrap_or_else(|| panic!("{file}: {name}"));
+            let ours = match c.kind {
+                CoordinateKind::Rotational => "rotational",
+                CoordinateKind::Translational => "translational",
+                CoordinateKind::Coupled => "coupled",
+                CoordinateKind::Other => "other",
+            };
+            assert_eq!(ours, kind.as_str().unwrap(), "{file}: {name}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked} coordinates");
+}
+
+/// Velocity terms on OpenSim's joints (custom joints whose axes turn with spline functions,
+/// such as Rajagopal's walker knee): the bias forces minus gravity equal the Lagrangian
+/// `c(q, q̇) = Ṁ q̇ − ½ ∂(q̇ᵀ M q̇)/∂q`, with M's derivatives by central differences.
+#[test]
+fn velocity_terms_on_opensim_joints_equal_the_lagrangian() {
+    for name in ["rajagopal2016", "gait2354", "leg_v3"] {
+        let golden = golden(name);
+        let m = load(&golden);
+        let model = &m.system.model;
+        let mut data = Data::<f64>::new(model);
+        let pose = &golden["poses"][3];
+        let mut q = model.default_q();
+        for (c, x) in pose["q"].as_object().unwrap() {
+            q[model.q_index(c).unwrap()] = f(x);
+        }
+        let qd: Vec<f64> = (0..model.nv).map(|k| 0.8 * ((k as f64) * 1.7).sin()).collect();
+        let zero = vec![0.0; model.nv];
+        let bias = nalgebra::DVector::from_column_slice(motus_core::nonlinear_effects(model, &mut data, &q, &qd).as_slice());
+        let g = generalized_gravity(model, &mut data, &q).clone();
+        let ours = bias - g;
+        let h = 1e-6;
+        let mass = |q: &[f64], data: &mut Data<f64>| crba(model, data, q).clone();
+        let mut mdot = nalgebra::DMatrix::zeros(model.nv, model.nv);
+        let mut grad = nalgebra::DVector::zeros(model.nv);
+        let qdv = nalgebra::DVector::from_column_slice(&qd);
+        for k in 0..model.nv {
+            let (mut up, mut down) = (q.clone(), q.clone());
+            up[k] += h;
+            down[k] -= h;
+            let dm = (mass(&up, &mut data) - mass(&down, &mut data)) / (2.0 * h);
+            mdot += &dm * qd[k];
+            grad[k] = 0.5 * qdv.dot(&(&dm * &qdv));
+        }
+        let lagrange = &mdot * &qdv - grad;
+        let worst = (&ours - &lagrange).abs().max() / lagrange.abs().max().max(1.0);
+        eprintln!("{name}: velocity terms vs the Lagrangian {worst:.2e} (relative)");
+        assert!(worst < 1e-6, "{name}: {worst:e}");
+        let _ = zero;
+    }
+}

@@ -2,7 +2,7 @@
 //! times and values of `.trc` (converted to metres), `.mot` and `.sto` files; write/read
 //! round trips in every format; malformed files fail with a line number.
 
-use motus_io::table::{parse_storage, parse_trc, read_table, write_table, Table};
+use motus_io::table::{parse_storage, parse_trc, read_table, write_table, Leniency, Table};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -88,9 +88,9 @@ fn malformed_tables_name_the_line() {
     assert!(e.contains("endheader"), "{e}");
     let e = parse_storage("n\nendheader\nq\tr\n", p).unwrap_err().to_string();
     assert!(e.contains("first column must be 'time'"), "{e}");
-    let e = parse_trc("PathFileType\t4\nDataRate\tUnits\n60\tinches\nFrame#\tTime\tA\n\t\tX1\tY1\tZ1\n", Path::new("bad.trc")).unwrap_err().to_string();
+    let e = parse_trc("PathFileType\t4\nDataRate\tUnits\n60\tinches\nFrame#\tTime\tA\n\t\tX1\tY1\tZ1\n", Path::new("bad.trc"), Leniency::Strict).unwrap_err().to_string();
     assert!(e.contains("bad.trc:3:") && e.contains("Units 'inches'"), "{e}");
-    let e = parse_trc("nonsense", Path::new("bad.trc")).unwrap_err().to_string();
+    let e = parse_trc("nonsense", Path::new("bad.trc"), Leniency::Strict).unwrap_err().to_string();
     assert!(e.contains("not a .trc file"), "{e}");
     let text = std::fs::read_to_string(root().join("tests/data/opensim/subject01_walk1_ik.mot")).unwrap();
     for cut in (0..text.len()).step_by(text.len() / 50) {
@@ -130,4 +130,117 @@ fn external_loads_file_names_the_force_columns() {
             assert!(grf.column(&format!("{}{a}", f.torque_identifier.as_ref().unwrap())).is_some());
         }
     }
+}
+
+/// Every table the repository ships (and OpenSim's own, when ../shared/data is present)
+/// reads under the strict rules.
+#[test]
+fn shipped_tables_read_strictly() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut dirs = vec![root.join("tests"), root.join("examples")];
+    if root.join("../shared/data").is_dir() {
+        dirs.push(root.join("../shared/data"));
+    }
+    let mut count = 0;
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).expect("readable folder").flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else if path.extension().and_then(|e| e.to_str()).is_some_and(|e| matches!(e, "trc" | "sto" | "mot")) {
+                read_table(&path).unwrap_or_else(|e| panic!("{e}"));
+                count += 1;
+            }
+        }
+    }
+    assert!(count >= 20, "{count} tables read");
+}
+
+const TRC_HEAD: &str = "PathFileType\t4\t(X/Y/Z)\tt.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n100\t100\t3\t2\tmm\t100\t1\t3\nFrame#\tTime\tA\t\t\tB\t\t\n\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n\n";
+
+fn trc(rows: &[&str]) -> String {
+    format!("{TRC_HEAD}{}\n", rows.join("\n"))
+}
+
+fn trc_error(text: &str) -> String {
+    parse_trc(text, Path::new("t.trc"), Leniency::Strict).expect_err("must be refused").to_string()
+}
+
+/// The strict `.trc` rules, each with the line it names (rows start at line 7).
+#[test]
+fn corrupt_marker_files_are_refused_naming_the_line() {
+    let ok = ["1\t0.00\t1\t2\t3\t4\t5\t6", "2\t0.01\t1\t2\t3\t4\t5\t6", "3\t0.02\t1\t2\t3\t4\t5\t6"];
+    let t = parse_trc(&trc(&ok), Path::new("t.trc"), Leniency::Strict).expect("valid");
+    assert_eq!((t.nrows(), t.row(1)[2]), (3, 0.003));
+    let cases: [(Vec<&str>, &[&str]); 7] = [
+        (vec![ok[0], "2\t0.01\t1\t2\t3\t4\t5", ok[2]], &["t.trc:8", "5 of the 6 marker coordinates", "stops at B"]),
+        (vec![ok[0], ok[1]], &["NumFrames is 3", "2 frames", "truncated"]),
+        (vec![ok[0], "2\t0.01\t1\t2\tinf\t4\t5\t6", ok[2]], &["t.trc:8", "A.z", "'inf' is not a plausible value"]),
+        (vec![ok[0], "2\t0.01\t1\t2\t1e308\t4\t5\t6", ok[2]], &["t.trc:8", "1e308"]),
+        (vec![ok[0], "2\t0.00\t1\t2\t3\t4\t5\t6", ok[2]], &["t.trc:8", "time 0 repeats"]),
+        (vec![ok[0], ok[2], ok[1]], &["t.trc:9", "time 0.01 goes back from the previous row's 0.02"]),
+        (vec![ok[0], "2\t\t1\t2\t3\t4\t5\t6", ok[2]], &["t.trc:8", "time is missing"]),
+    ];
+    for (rows, needles) in cases {
+        let e = trc_error(&trc(&rows));
+        for n in needles {
+            assert!(e.contains(n), "expected {n:?} in: {e}");
+        }
+    }
+    let e = trc_error(&trc(&ok).replacen("\tB\t", "\tA\t", 1));
+    assert!(e.contains("t.trc:4") && e.contains("marker name 'A' appears twice"), "{e}");
+    let short = trc(&[ok[0], "2\t0.01\t1\t2\t3\t4\t5", ok[2]]);
+    let t = parse_trc(&short, Path::new("t.trc"), Leniency::Lenient).expect("lenient reading pads the row");
+    assert!(t.row(1)[5].is_nan() && t.row(1)[4] == 0.005);
+    let t = parse_trc(&trc(&ok[..2]), Path::new("t.trc"), Leniency::Lenient).expect("lenient reading accepts a short file");
+    assert_eq!(t.nrows(), 2);
+}
+
+/// Gaps: empty fields and NaN are missing samples (markers at the origin are kept for the
+/// tools to report, see motus-analysis/tests/lost_markers.rs).
+#[test]
+fn lost_markers_are_missing_samples() {
+    let rows = ["1\t0.00\t1\t2\t3\t4\t5\t6", "2\t0.01\t\t\t\t4\t5\t6", "3\t0.02\tNaN\tNaN\tNaN\t0\t5\t6"];
+    let t = parse_trc(&trc(&rows), Path::new("t.trc"), Leniency::Strict).expect("valid");
+    assert!(t.row(1)[..3].iter().all(|v| v.is_nan()), "empty fields");
+    assert!(t.row(2)[..3].iter().all(|v| v.is_nan()), "NaN");
+    assert_eq!(&t.row(2)[3..], &[0.0, 0.005, 0.006]);
+}
+
+#[test]
+fn corrupt_storage_files_are_refused_naming_the_line() {
+    let head = "walk\nversion=1\ninDegrees=yes\nendheader\ntime\tknee\thip\n";
+    let e = parse_storage(&format!("{head}0\t1\t2\n0.01\t1e306\t2\n"), Path::new("m.mot")).unwrap_err().to_string();
+    assert!(e.contains("m.mot:7") && e.contains("knee") && e.contains("1e306"), "{e}");
+    let e = parse_storage(&format!("{head}0\t1\t2\n0\t1\t2\n"), Path::new("m.mot")).unwrap_err().to_string();
+    assert!(e.contains("m.mot:7") && e.contains("repeats"), "{e}");
+    let e = parse_storage(&format!("{head}0\t1\t2\n-0.01\t1\t2\n"), Path::new("m.mot")).unwrap_err().to_string();
+    assert!(e.contains("m.mot:7") && e.contains("goes back"), "{e}");
+    let e = parse_storage(&head.replace("hip", "knee"), Path::new("m.mot")).unwrap_err().to_string();
+    assert!(e.contains("m.mot:5") && e.contains("column 'knee' appears twice"), "{e}");
+}
+
+/// Setups: an object type OpenSim does not know (a misspelled task or load) and a marker
+/// weight that OpenSim's IK refuses are errors naming the line.
+#[test]
+fn setups_with_unknown_objects_or_bad_weights_are_refused() {
+    let dir = tempfile::tempdir().expect("temp");
+    let ik = std::fs::read_to_string(root().join("tests/data/opensim/gait10dof_Setup_IK.xml")).unwrap();
+    let write = |name: &str, text: String| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let bad_task = ik.replacen("<IKMarkerTask name=\"Sternum\">", "<IKMarkerTsk name=\"Sternum\">", 1).replacen("</IKMarkerTask>", "</IKMarkerTsk>", 1);
+    let e = motus_io::setup::read_ik_setup(&write("task.xml", bad_task)).unwrap_err().to_string();
+    assert!(e.contains("task.xml:17") && e.contains("<IKMarkerTsk> is not a task type"), "{e}");
+    for w in ["NaN", "-1", "inf"] {
+        let e = motus_io::setup::read_ik_setup(&write("w.xml", ik.replacen("<weight>1</weight>", &format!("<weight>{w}</weight>"), 1))).unwrap_err().to_string();
+        assert!(e.contains("w.xml:17") && e.contains("must be a finite number ≥ 0"), "{w}: {e}");
+    }
+    let grf = std::fs::read_to_string(root().join("tests/data/opensim/subject01_walk1_grf.xml")).unwrap();
+    let e = motus_io::setup::read_external_loads(&write("grf.xml", grf.replacen("<ExternalForce name=\"right\">", "<ExternalFroce name=\"right\">", 1).replacen("</ExternalForce>", "</ExternalFroce>", 1)))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("grf.xml:5") && e.contains("<ExternalFroce> is not a load type"), "{e}");
 }

@@ -548,7 +548,7 @@ pub fn control_label(name: &str, kind: CoordinateKind) -> String {
     match kind {
         CoordinateKind::Rotational => format!("{name}_torque_Nm"),
         CoordinateKind::Translational => format!("{name}_force_N"),
-        CoordinateKind::Other => format!("{name}_control"),
+        CoordinateKind::Other | CoordinateKind::Coupled => format!("{name}_control"),
     }
 }
 

@@ -9,6 +9,7 @@ use motus_muscle::{Quadrant, WrapShape};
 fn range_text(c: &motus_core::Coordinate) -> String {
     let (unit, f) = match c.kind {
         CoordinateKind::Rotational => ("deg", 180.0 / std::f64::consts::PI),
+        CoordinateKind::Coupled => ("rad (coupled)", 1.0),
         _ => ("m", 1.0),
     };
     let fmt = |x: f64| if x.is_finite() { format!("{:.1}", x * f) } else if x > 0.0 { "+inf".into() } else { "-inf".into() };

@@ -60,6 +60,9 @@ pub struct IkSolution {
     pub motion: Table,
     /// Marker errors per frame (total squared m², RMS m, max m).
     pub errors: Table,
+    /// The model's task markers in ground per frame (`MARKER_tx`, `_ty`, `_tz`, m), in the
+    /// trial's marker order, as OpenSim's `report_marker_locations` writes them.
+    pub marker_locations: Table,
     /// Mean over frames of the marker RMS (m).
     pub mean_rms: f64,
     /// Largest marker error (m).
@@ -106,6 +109,17 @@ pub fn solve_trial(
     motion.in_degrees = Some(true);
     let mut errors = Table::new("Model Marker Errors from IK", vec!["total_squared_error".into(), "marker_error_RMS".into(), "marker_error_max".into()]);
     errors.in_degrees = Some(false);
+    let tracked: Vec<usize> = trial
+        .markers()
+        .iter()
+        .filter_map(|name| m.markers.iter().position(|mk| mk.name == *name))
+        .filter(|k| markers.iter().any(|t| t.marker == *k))
+        .collect();
+    let mut marker_locations =
+        Table::new("Model Marker Locations from IK", tracked.iter().flat_map(|&k| ["tx", "ty", "tz"].map(|a| format!("{}_{a}", m.markers[k].name))).collect());
+    marker_locations.in_degrees = Some(false);
+    let mut located = vec![0.0; 3 * tracked.len()];
+    let mut data = motus_core::Data::<f64>::new(m);
     let mut ik = InverseKinematics::new(system, markers, coordinates);
     let mut q = m.default_q();
     progress.stage("IK", frames.len() as u64, "frames");
@@ -145,11 +159,19 @@ pub fn solve_trial(
                 };
                 motion.push_row(tp, &filled);
                 errors.push_row(tp, &[f64::NAN, f64::NAN, f64::NAN]);
+                marker_locations.push_row(tp, &vec![f64::NAN; 3 * tracked.len()]);
             }
         }
         pending.clear();
         motion.push_row(t, &row);
         errors.push_row(t, &[res.total_squared_error, res.rms, res.max]);
+        motus_core::forward_kinematics_position(m, &mut data, &q);
+        for (slot, &k) in located.chunks_mut(3).zip(&tracked) {
+            let mk = &m.markers[k];
+            let p = mk.body.map_or(mk.offset, |b| data.world_from_body[b].transform_point(&mk.offset));
+            slot.copy_from_slice(p.as_slice());
+        }
+        marker_locations.push_row(t, &located);
         last_good = Some((t, row.clone()));
         rms_sum += res.rms;
         rms_max = rms_max.max(res.max);
@@ -160,6 +182,7 @@ pub fn solve_trial(
             for &tp in &pending {
                 motion.push_row(tp, r0);
                 errors.push_row(tp, &[f64::NAN, f64::NAN, f64::NAN]);
+                marker_locations.push_row(tp, &vec![f64::NAN; 3 * tracked.len()]);
             }
         }
     }
@@ -167,7 +190,7 @@ pub fn solve_trial(
     if solved == 0 {
         bail!("{}: no frame in {:?} s has three observed markers of the tasks", path.display(), time_range);
     }
-    Ok(IkSolution { motion, errors, mean_rms: rms_sum / solved as f64, max_error: rms_max, bad_frames: bad })
+    Ok(IkSolution { motion, errors, marker_locations, mean_rms: rms_sum / solved as f64, max_error: rms_max, bad_frames: bad })
 }
 
 
@@ -182,23 +205,35 @@ pub struct IkOverrides {
     pub output: Option<PathBuf>,
     /// Frames with fewer than three observed markers or no finite solution.
     pub bad_frames: BadFrames,
+    /// Read a `.trc` whose rows stop early or whose frame count disagrees with its header
+    /// (missing samples padded), instead of refusing it as OpenSim does.
+    pub lenient_markers: bool,
 }
 
-/// Runs an InverseKinematicsTool setup: the motion (`.mot`, OpenSim's layout) and its
-/// marker errors (`NAME_marker_errors.sto` beside it).
+/// Runs an InverseKinematicsTool setup as OpenSim does: the motion (`.mot`, OpenSim's
+/// layout) at `output_motion_file` from the setup's folder, and in `results_directory` the
+/// marker errors (`TOOL_ik_marker_errors.sto`, unless `report_errors` is off) and, with
+/// `report_marker_locations`, the model's markers (`TOOL_ik_model_marker_locations.sto`).
+/// With an output override the reports go beside the motion.
 pub fn inverse_kinematics_tool(setup_path: &Path, overrides: &IkOverrides, progress: &mut dyn Progress, cancel: &Cancel) -> Result<ToolOutcome> {
     let start = std::time::Instant::now();
     let setup = read_ik_setup(setup_path)?;
     let model_path = overrides.model.clone().or(setup.model_file.clone()).ok_or_else(|| anyhow!("{}: no model_file; give a model", setup_path.display()))?;
     let system = motus_io::load_system(&model_path.to_string_lossy()).with_context(|| format!("loading the model {}", model_path.display()))?.system;
     let marker_path = overrides.markers.clone().unwrap_or(setup.marker_file.clone());
-    let trial = read_table(&marker_path)?;
+    let is_trc = marker_path.extension().is_some_and(|e| e.eq_ignore_ascii_case("trc"));
+    let trial = if is_trc && overrides.lenient_markers { motus_io::table::read_trc(&marker_path, motus_io::table::Leniency::Lenient)? } else { read_table(&marker_path)? };
     let (markers, coordinates, unused) = tasks(&system, &setup, &trial, setup_path)?;
     let out = overrides.output.clone().unwrap_or(setup.output_motion_file.clone());
     check_parent(&out)?;
+    let reports = match &overrides.output {
+        Some(o) => o.parent().map(Path::to_path_buf).unwrap_or_default(),
+        None => setup.results_directory.clone(),
+    };
+    if setup.report_errors || setup.report_marker_locations {
+        check_parent(&reports.join("report"))?;
+    }
     let solution = solve_trial(&system, markers, coordinates, &trial, setup.time_range, overrides.bad_frames, &marker_path, progress, cancel)?;
-    let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ik".into());
-    let errors_path = out.with_file_name(format!("{stem}_marker_errors.sto"));
     let mut lines = vec![format!(
         "IK of {} on {}: {} frames in {:.2} s; marker RMS mean {:.2} mm, largest marker error {:.2} mm",
         system.model.name,
@@ -216,7 +251,14 @@ pub fn inverse_kinematics_tool(setup_path: &Path, overrides: &IkOverrides, progr
         let verb = if overrides.bad_frames == BadFrames::Skip { "skipped" } else { "interpolated" };
         lines.push(format!("{} frames with fewer than three observed markers, {verb}: {}", solution.bad_frames.len(), times_text(&solution.bad_frames)));
     }
-    Ok(ToolOutcome { files: vec![(out, ResultFile::Table(solution.motion)), (errors_path, ResultFile::Table(solution.errors))], lines })
+    let mut files = vec![(out, ResultFile::Table(solution.motion))];
+    if setup.report_errors {
+        files.push((reports.join(format!("{}_ik_marker_errors.sto", setup.name)), ResultFile::Table(solution.errors)));
+    }
+    if setup.report_marker_locations {
+        files.push((reports.join(format!("{}_ik_model_marker_locations.sto", setup.name)), ResultFile::Table(solution.marker_locations)));
+    }
+    Ok(ToolOutcome { files, lines })
 }
 
 /// Frame times for people: `t = 0.10, 0.12 s`.
