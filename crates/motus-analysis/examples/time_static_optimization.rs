@@ -53,6 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut loads = vec![];
     for f in &spec.forces {
         loads.push(ExternalLoadTrajectory {
+            name: f.name.clone(),
             body: m.body_id(&f.applied_to_body).ok_or("missing body")?,
             force_frame: None,
             point_frame: None,

@@ -120,6 +120,8 @@ impl SampledVector {
 /// An external load over time (OpenSim's `ExternalForce` with its data columns).
 #[derive(Debug, Clone)]
 pub struct ExternalLoadTrajectory {
+    /// The `ExternalForce`'s name (OpenSim labels its columns `BODY_NAME_Fx` …).
+    pub name: String,
     /// Body the load acts on.
     pub body: BodyId,
     /// Frame of force and torque (ground when `None`).

@@ -326,7 +326,7 @@ impl Pipeline {
                 largest_actuator_force(&prepared, &force)
             ));
             if let Some(jr) = &pipe.jr {
-                let spec = JointReactionSpec { forces_file: None, joint_names: jr.joints.clone(), apply_on_bodies: vec![jr.on.clone()], express_in_frame: vec![jr.expressed_in.clone()], time_range: range };
+                let spec = JointReactionSpec { forces_file: None, joint_names: jr.joints.clone(), apply_on_bodies: vec![jr.on.clone()], express_in_frame: vec![jr.expressed_in.clone()], time_range: range, step_interval: 1 };
                 let t0 = Instant::now();
                 let (table, _) = joint_reactions(&prepared, &spec, &force, &frames, progress, cancel)?;
                 stage_times.push(("JR".to_string(), t0.elapsed().as_secs_f64()));

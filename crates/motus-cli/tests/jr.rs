@@ -87,3 +87,29 @@ fn parent_side_is_the_opposite_load() {
         }
     }
 }
+
+/// `step_interval` 10 records the frames OpenSim records (tools/oracle/opensim_analyze_setups.py):
+/// the first and last frames and those whose index on the padded grid is a multiple of 10.
+/// Their values equal OpenSim's every-frame run at those times; OpenSim's own step-10 run
+/// differs from its every-frame run by up to 0.28 N there, so it is matched more loosely.
+#[test]
+fn joint_reactions_keep_opensims_step_interval() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let setup = root().join("tests/data/opensim/gait10dof_Setup_JR_step10.xml");
+    let forces = root().join("tests/golden/opensim_so_gait10dof_force.sto");
+    motus(&["jr", setup.to_str().unwrap(), "--forces", forces.to_str().unwrap(), "--results", d]);
+    let ours = read_table(&dir.path().join("walk_JointReaction_ReactionLoads.sto")).unwrap();
+    let step10 = read_table(&root().join("tests/golden/opensim_jr_step10_gait10dof.sto")).unwrap();
+    let every = read_table(&root().join("tests/golden/opensim_jr_gait10dof.sto")).unwrap();
+    assert_eq!(ours.nrows(), 8);
+    for (r, (a, b)) in ours.time.iter().zip(&step10.time).enumerate() {
+        assert!((a - b).abs() < 1e-6, "frame times {a} and {b}");
+        let k = every.time.iter().position(|t| (t - a).abs() < 1e-6).expect("an every-frame row");
+        let same = ours.row(r).iter().zip(every.row(k)).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(same < 1e-6, "t = {a}: {same} from OpenSim's every-frame run");
+    }
+    for (label, d, peak) in worst(&ours, &step10) {
+        assert!(d < 0.3 && d < 1e-3 * peak.max(1.0), "{label}: {d} of {peak}");
+    }
+}

@@ -81,3 +81,41 @@ fn cubic_static_optimization_agrees_with_opensim() {
         assert!(*rms < 0.01 && *max < 0.03 && *r > 0.999, "{label}: RMS {rms}, max {max}, r {r}");
     }
 }
+
+/// The force file ends with each external force as OpenSim records it (`calcn_r_right_Fx`
+/// … force and torque in ground, point in the foot's frame), equal to OpenSim's columns.
+#[test]
+fn static_optimization_force_file_records_the_external_forces() {
+    let (_, force) = run_so(&[]);
+    let theirs = read_table(&root().join("tests/golden/opensim_so_gait10dof_force.sto")).unwrap();
+    let loads: Vec<&String> = theirs.labels.iter().filter(|l| l.starts_with("calcn_")).collect();
+    assert_eq!(loads.len(), 18, "two forces, nine columns each");
+    assert_eq!(force.labels[force.ncols() - 18..].iter().collect::<Vec<_>>(), loads, "OpenSim's labels, in its order, at the end");
+    let mut worst = [0.0f64; 3];
+    for l in &loads {
+        let (a, b) = (force.column_values(force.column(l).unwrap()), theirs.column_values(theirs.column(l).unwrap()));
+        let kind = ["_F", "_p", "_T"].iter().position(|k| l.contains(k)).expect("force, point or torque");
+        for (x, y) in a.iter().zip(&b) {
+            worst[kind] = worst[kind].max((x - y).abs());
+        }
+    }
+    eprintln!("external forces vs OpenSim: force {:.1e} N, point {:.1e} m, torque {:.1e} N·m", worst[0], worst[1], worst[2]);
+    assert!(worst.iter().all(|w| *w < 1e-6), "the file prints 8 decimals: {worst:?}");
+}
+
+/// An AnalyzeTool setup that gives a `states_file` (OpenSim's StatesReporter output, value
+/// and speed columns by component path) instead of a `coordinates_file`: the coordinates
+/// are read from its `/value` columns, and the activations agree with OpenSim's run of the
+/// same setup (tools/oracle/opensim_analyze_setups.py).
+#[test]
+fn static_optimization_reads_a_states_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let setup = root().join("tests/data/opensim/gait10dof_Setup_SO_states.xml");
+    let o = Command::new(env!("CARGO_BIN_EXE_motus")).args(["so", setup.to_str().unwrap(), "--results", dir.path().to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let act = read_table(&dir.path().join("walk_StaticOptimization_activation.sto")).unwrap();
+    let rows = against(&act, "opensim_so_states_gait10dof_activation.sto");
+    for (label, rms, _, r) in rows.iter().take(18) {
+        assert!(*rms <= 0.03 && *r >= 0.95, "{label}: RMS {rms}, r {r}");
+    }
+}

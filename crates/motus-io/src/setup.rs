@@ -290,7 +290,7 @@ pub struct StaticOptimizationSpec {
     pub use_model_force_set: bool,
     /// Time window of the analysis (s).
     pub time_range: [f64; 2],
-    /// Every `step_interval`-th frame is solved.
+    /// The first and last frames and those whose index is a multiple of it are solved.
     pub step_interval: usize,
 }
 
@@ -307,6 +307,8 @@ pub struct JointReactionSpec {
     pub express_in_frame: Vec<String>,
     /// Time window of the analysis (s).
     pub time_range: [f64; 2],
+    /// Frames recorded: see the static optimization's.
+    pub step_interval: usize,
 }
 
 /// What an OpenSim `AnalyzeTool` setup asks for; paths resolved from its folder.
@@ -324,7 +326,8 @@ pub struct AnalyzeSetup {
     pub results_directory: PathBuf,
     /// `initial_time` and `final_time` (s).
     pub time_range: [f64; 2],
-    /// Coordinates over time.
+    /// Coordinates over time: the `coordinates_file`, or else the `states_file` (whose
+    /// `/jointset/JOINT/COORDINATE/value` columns give them).
     pub coordinates_file: PathBuf,
     /// Low-pass cut-off for the coordinates (Hz), `None` when negative.
     pub lowpass_cutoff_hz: Option<f64>,
@@ -378,9 +381,12 @@ pub fn read_analyze_setup(path: &Path) -> Result<AnalyzeSetup, IoError> {
                 apply_on_bodies: words(a, "apply_on_bodies"),
                 express_in_frame: words(a, "express_in_frame"),
                 time_range: window(a)?,
+                step_interval: number_or(a, "step_interval", 1.0, err)?.max(1.0) as usize,
             }),
         };
-        let coordinates = text(tool, "coordinates_file").ok_or_else(|| err(tool, "missing <coordinates_file> (states files are not supported)".into()))?;
+        let coordinates = text(tool, "coordinates_file")
+            .or_else(|| text(tool, "states_file"))
+            .ok_or_else(|| err(tool, "missing <coordinates_file> or <states_file>".into()))?;
         let cutoff = number_or(tool, "lowpass_cutoff_frequency_for_coordinates", -1.0, err)?;
         Ok(AnalyzeSetup {
             name: tool.attribute("name").unwrap_or("analyze").to_string(),

@@ -77,6 +77,7 @@ pub fn external_loads(model: &Model, path: &Path) -> Result<Vec<ExternalLoadTraj
             let applied = body(&f.applied_to_body, "applied_to_body", &f.name)?
                 .ok_or_else(|| anyhow!("{}: ExternalForce '{}' is applied to ground", path.display(), f.name))?;
             Ok(ExternalLoadTrajectory {
+                name: f.name.clone(),
                 body: applied,
                 force_frame: body(&f.force_expressed_in_body, "force_expressed_in_body", &f.name)?,
                 point_frame: body(&f.point_expressed_in_body, "point_expressed_in_body", &f.name)?,
@@ -217,11 +218,15 @@ pub fn prepare(setup_path: &Path, model: Option<&Path>, coordinates: Option<&Pat
     Ok(Prepared { setup, system, actuators, trajectories, loads, coordinates_path, unsupported })
 }
 
-/// The frames an analysis visits: the tool's window intersected with the analysis's, every
-/// `step`-th frame.
-pub fn analysis_frames(p: &Prepared, window: [f64; 2], step: usize) -> Vec<f64> {
+/// The frames an analysis records, as OpenSim's `Analysis::step` does: the tool's window
+/// intersected with the analysis's, its first and last frames, and between them the frames
+/// whose index on the whole (padded) grid is a multiple of `step_interval`.
+pub fn analysis_frames(p: &Prepared, window: [f64; 2], step_interval: usize) -> Vec<f64> {
     let range = [p.setup.time_range[0].max(window[0]), p.setup.time_range[1].min(window[1])];
     let grid = p.trajectories.times();
-    grid[frames_in_range(grid, range)].iter().step_by(step.max(1)).copied().collect()
+    let frames = frames_in_range(grid, range);
+    let (first, last) = (*frames.start(), *frames.end());
+    let step = step_interval.max(1);
+    frames.filter(|&i| i == first || i == last || i % step == 0).map(|i| grid[i]).collect()
 }
 

@@ -128,7 +128,7 @@ pub fn joint_reaction_tool(setup_path: &Path, overrides: &AnalyzeOverrides, forc
     if table.nrows() == 0 {
         bail!("{}: no rows", forces_path.display());
     }
-    let frames = analysis_frames(&p, spec.time_range, 1);
+    let frames = analysis_frames(&p, spec.time_range, spec.step_interval);
     let dir = overrides.results.clone().unwrap_or(p.setup.results_directory.clone());
     motus_io::results::check_folder(&dir)?;
     let (reactions, missing) = joint_reactions(&p, &spec, &table, &frames, progress, cancel)?;

@@ -24,8 +24,14 @@ pub fn static_optimization(p: &Prepared, frames: &[f64], opensim_pennation: bool
     let labels: Vec<String> = p.system.muscles.iter().map(|mu| mu.name.clone()).chain(p.actuators.iter().map(|a| a.name.clone())).collect();
     let mut activations = Table::new("Static Optimization", labels.clone());
     activations.in_degrees = Some(false);
-    let mut forces = Table::new("Static Optimization Forces", labels);
+    let load_labels = p.loads.iter().flat_map(|l| {
+        let prefix = format!("{}_{}", m.bodies[l.body].name, l.name);
+        ["Fx", "Fy", "Fz", "px", "py", "pz", "Tx", "Ty", "Tz"].map(move |c| format!("{prefix}_{c}"))
+    });
+    let mut forces = Table::new("Static Optimization Forces", labels.into_iter().chain(load_labels).collect());
     forces.in_degrees = Some(false);
+    let mut data = motus_core::Data::<f64>::new(m);
+    let mut row = Vec::with_capacity(forces.ncols());
     let options = StaticOptimizationOptions {
         muscle_physiology: so_spec.use_muscle_physiology,
         passive_forces: false,
@@ -45,11 +51,28 @@ pub fn static_optimization(p: &Prepared, frames: &[f64], opensim_pennation: bool
         let tau = id.solve(m, &q, &v, &a, &applied).as_slice().to_vec();
         let frame = so.solve(&p.system, &p.actuators, &q, &v, &tau).map_err(|e| anyhow!("static optimization at t = {t} s: {e}"))?;
         activations.push_row(t, &frame.controls);
-        forces.push_row(t, &frame.forces);
+        row.clear();
+        row.extend_from_slice(&frame.forces);
+        motus_core::forward_kinematics_position(m, &mut data, &q);
+        for l in &applied {
+            row.extend(external_force_record(&data, l));
+        }
+        forces.push_row(t, &row);
         tick(progress, cancel, done as u64 + 1, t)?;
     }
     progress.finish();
     Ok((activations, forces))
+}
+
+/// An external load as OpenSim's `ExternalForce` records it in the force table: the force
+/// and torque in ground, the point in the frame of the body it is applied to.
+fn external_force_record(data: &motus_core::Data<f64>, l: &crate::ExternalLoad) -> [f64; 9] {
+    let rotate = |frame: Option<usize>, v: nalgebra::Vector3<f64>| frame.map_or(v, |b| data.world_from_body[b].rotation * v);
+    let force = rotate(l.force_frame, l.force);
+    let torque = rotate(l.force_frame, l.torque);
+    let point_ground = l.point_frame.map_or(l.point, |b| data.world_from_body[b].transform_point(&l.point));
+    let point = data.world_from_body[l.body].inverse().transform_point(&point_ground);
+    [force.x, force.y, force.z, point.x, point.y, point.z, torque.x, torque.y, torque.z]
 }
 
 
@@ -71,7 +94,7 @@ pub fn largest_actuator_force(p: &Prepared, forces: &Table) -> String {
     let m = &p.system.model;
     let mut best: Option<(f64, usize)> = None;
     for r in 0..forces.nrows() {
-        for (k, x) in forces.row(r)[nm..].iter().enumerate() {
+        for (k, x) in forces.row(r)[nm..nm + p.actuators.len()].iter().enumerate() {
             if best.is_none_or(|(b, _)| x.abs() > b) {
                 best = Some((x.abs(), k));
             }
@@ -88,7 +111,8 @@ pub fn largest_actuator_force(p: &Prepared, forces: &Table) -> String {
 }
 
 /// Runs an AnalyzeTool setup's StaticOptimization: `NAME_StaticOptimization_activation.sto`
-/// and `NAME_StaticOptimization_force.sto` in the results folder.
+/// and `NAME_StaticOptimization_force.sto` (muscles, actuators, then each external force as
+/// OpenSim records it: `BODY_NAME_Fx` … `_pz` … `_Tz`) in the results folder.
 pub fn static_optimization_tool(setup_path: &Path, overrides: &AnalyzeOverrides, opensim_pennation: bool, progress: &mut dyn Progress, cancel: &Cancel) -> Result<ToolOutcome> {
     let start = std::time::Instant::now();
     let p = prepare(setup_path, overrides.model.as_deref(), overrides.coordinates.as_deref())?;
