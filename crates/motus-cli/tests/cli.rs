@@ -472,3 +472,55 @@ fn ik_setups_write_the_files_opensim_writes_where_it_writes_them() {
         }
     }
 }
+
+/// `motus c3d`: `--rotate x:-90` turns the Z-up lab into OpenSim's Y-up (markers and every
+/// force, point and torque: y' = z, z' = −y), outputs must be distinct files, and a broken
+/// C3D is described in words.
+#[test]
+fn c3d_export_rotates_to_opensims_frame_and_refuses_clashing_outputs() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let c3d = root.join("tests/data/c3d/Qualisys.c3d");
+    let run = |extra: &[&str], m: &str, f: &str| motus(&[&["c3d", c3d.to_str().unwrap(), "--markers", m, "--forces", f][..], extra].concat(), dir.path());
+    assert!(run(&[], "z.trc", "z.mot").status.success());
+    let o = run(&["--rotate", "x:-90"], "y.trc", "y.mot");
+    assert!(o.status.success(), "{}", stderr(&o));
+    for (z, y, pairs) in [("z.trc", "y.trc", vec![(".x", ".y", ".z")]), ("z.mot", "y.mot", vec![("_vx", "_vy", "_vz"), ("_px", "_py", "_pz"), ("_torque_x", "_torque_y", "_torque_z")])] {
+        let (a, b) = (motus_io::table::read_table(&dir.path().join(z)).unwrap(), motus_io::table::read_table(&dir.path().join(y)).unwrap());
+        assert_eq!(a.labels, b.labels);
+        let mut checked = 0;
+        for (c, label) in a.labels.iter().enumerate() {
+            for (sx, sy, sz) in &pairs {
+                let Some(stem) = label.strip_suffix(sx) else { continue };
+                let col = |s: &str| a.column(&format!("{stem}{s}")).unwrap();
+                for r in (0..a.nrows()).step_by(37) {
+                    let (x, yv, zv) = (a.row(r)[c], a.row(r)[col(sy)], a.row(r)[col(sz)]);
+                    let (x2, y2, z2) = (b.row(r)[c], b.row(r)[col(sy)], b.row(r)[col(sz)]);
+                    if x.is_nan() {
+                        continue;
+                    }
+                    assert!((x2 - x).abs() < 1e-9 && (y2 - zv).abs() < 1e-9 && (z2 + yv).abs() < 1e-9, "{label} at row {r}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 20, "{z}: {checked} vectors checked");
+    }
+    assert!(motus(&["c3d", c3d.to_str().unwrap(), "--analogs", "a.sto"], dir.path()).status.success());
+    let header = std::fs::read_to_string(dir.path().join("a.sto")).unwrap();
+    let labels = header.split("endheader\n").nth(1).unwrap().lines().next().unwrap();
+    assert_eq!(labels.split_whitespace().count(), labels.split('\t').count(), "OpenSim's Storage splits labels on any whitespace: {labels}");
+    let o = run(&[], "same.trc", "same.trc");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("same.trc is named twice"), "{}", stderr(&o));
+    let o = motus(&["c3d", c3d.to_str().unwrap(), "--rotate", "w:90", "--markers", "m.trc"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("the axis must be x, y or z"), "{}", stderr(&o));
+    let bytes = std::fs::read(&c3d).unwrap();
+    std::fs::write(dir.path().join("cut.c3d"), &bytes[..300]).unwrap();
+    let o = motus(&["c3d", "cut.c3d", "--markers", "cut.trc"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("cut.c3d") && !e.contains("InsufficientBlocks") && (e.contains("truncated") || e.contains("corrupt")), "{e}");
+    assert!(!dir.path().join("cut.trc").exists());
+}

@@ -17,7 +17,7 @@ pub struct ForcePlatform {
     /// The analog channels (1-based, as in the file) of Fx, Fy, Fz, Mx, My, Mz (and more for
     /// some plate types).
     pub channels: Vec<usize>,
-    /// `FORCE_PLATFORM:TYPE` (1 to 4).
+    /// `FORCE_PLATFORM:TYPE` (1 to 4; 3 is Kistler's eight-channel platform).
     pub plate_type: u8,
     /// `FORCE_PLATFORM:CAL_MATRIX` of type-4 plates (row-major, output = matrix · channels).
     pub cal_matrix: Option<[[f64; 6]; 6]>,
@@ -35,17 +35,35 @@ impl ForcePlatform {
     }
 }
 
+/// How a platform's channels give its wrench (`FORCE_PLATFORM:TYPE`).
+#[derive(Clone, Copy)]
+enum Channels {
+    /// Type 1: Fx, Fy, Fz, the centre of pressure (x, y) in the plate frame and the free
+    /// moment Tz.
+    CentreOfPressure,
+    /// Types 2 and 4 (through the calibration matrix): Fx, Fy, Fz, Mx, My, Mz at the sensor
+    /// origin.
+    Wrench,
+    /// Type 3 (Kistler): fx12, fx34, fy14, fy23, fz1 … fz4 from four sensors at (±a, ±b)
+    /// (`ORIGIN` x and y).
+    Kistler { a: f64, b: f64 },
+}
+
 /// Ground reactions of the force platforms of `data` at every analog sample, in the lab frame
 /// and SI units, with OpenSim's ExternalLoads column names: `N_ground_force_vx/vy/vz` (N),
 /// `N_ground_force_px/py/pz` (centre of pressure, m) and `N_ground_torque_x/y/z` (free
 /// moment about the centre of pressure, N·m), `N` the platform number from 1.
 ///
-/// Type 2 and 4 plates (six channels, type 4 through its calibration matrix): the moments are
-/// moved from the sensor origin to the surface (`M + F × r`, `r` = `FORCE_PLATFORM:ORIGIN`
-/// pointing from the surface centre into the plate), the centre of pressure is
-/// `(−M_y/F_z, M_x/F_z, 0)` in the plate frame and the free moment `M + F × CoP` (Kwon's
-/// and ezc3d's conventions). Where `|F_z| < min_vertical_force` the centre of pressure is the
-/// surface centre and the torque zero.
+/// Types 2, 3 and 4 give a force and a moment at the sensor origin: type 2 directly, type 4
+/// through its calibration matrix, type 3 (Kistler) from its eight sensor channels as
+/// `F = (fx12 + fx34, fy14 + fy23, Σ fzᵢ)`, `Mx = b (fz1 + fz2 − fz3 − fz4)`,
+/// `My = a (−fz1 + fz2 + fz3 − fz4)`, `Mz = b (fx34 − fx12) + a (fy14 − fy23)` (Kistler's
+/// manual). The moment is moved to the surface (`M + F × r`, `r` the sensor origin below the
+/// surface centre: `FORCE_PLATFORM:ORIGIN`, its x and y only for types 2 and 4), the centre
+/// of pressure is `(−M_y/F_z, M_x/F_z, 0)` in the plate frame and the free moment
+/// `M + F × CoP` (Kwon's and ezc3d's conventions). Type 1 plates give the centre of pressure
+/// and the free moment directly. Where `|F_z| < min_vertical_force` the centre of pressure is
+/// the surface centre and the torque zero.
 pub fn ground_reactions(data: &C3dData, path: &Path, min_vertical_force: f64) -> Result<Table, IoError> {
     let bad = |message: String| IoError::Parse { path: path.to_path_buf(), line: None, message };
     let a = &data.analogs;
@@ -59,55 +77,84 @@ pub fn ground_reactions(data: &C3dData, path: &Path, min_vertical_force: f64) ->
     out.metadata = a.metadata.iter().filter(|(k, _)| k == "DataRate").cloned().collect();
     let mut plates = vec![];
     for (k, fp) in data.force_platforms.iter().enumerate() {
-        if fp.plate_type != 2 && fp.plate_type != 4 {
-            return Err(bad(format!("force platform {}: type {} is not supported yet (types 2 and 4 are)", k + 1, fp.plate_type)));
+        let origin = nalgebra::Vector3::from(fp.origin);
+        let cal = match fp.plate_type {
+            4 => Some(fp.cal_matrix.ok_or_else(|| bad(format!("force platform {}: type 4 needs FORCE_PLATFORM:CAL_MATRIX", k + 1)))?),
+            _ => None,
+        };
+        let (kind, needed, origin) = match fp.plate_type {
+            1 => (Channels::CentreOfPressure, 6, nalgebra::Vector3::zeros()),
+            2 | 4 => (Channels::Wrench, 6, origin),
+            3 => (Channels::Kistler { a: origin.x.abs(), b: origin.y.abs() }, 8, nalgebra::Vector3::new(0.0, 0.0, origin.z)),
+            other => return Err(bad(format!("force platform {}: type {other} is not supported (types 1 to 4 are)", k + 1))),
+        };
+        if fp.channels.len() < needed {
+            return Err(bad(format!("force platform {}: {} channels, a type {} platform has {needed}", k + 1, fp.channels.len(), fp.plate_type)));
         }
-        if fp.channels.len() < 6 {
-            return Err(bad(format!("force platform {}: {} channels, expected 6", k + 1, fp.channels.len())));
-        }
-        let mut cols = [0usize; 6];
-        let mut scale = [1.0; 6];
-        for (j, &ch) in fp.channels[..6].iter().enumerate() {
+        let mut cols = [0usize; 8];
+        let mut scale = [1.0; 8];
+        for (j, &ch) in fp.channels[..needed].iter().enumerate() {
             if ch == 0 || ch > a.ncols() {
                 return Err(bad(format!("force platform {}: channel {ch} does not exist ({} analog channels)", k + 1, a.ncols())));
             }
             cols[j] = ch - 1;
-            let unit = a.meta(&format!("Units.{}", a.labels[ch - 1])).unwrap_or(if j < 3 { "N" } else { "Nmm" });
-            scale[j] = match unit {
-                "N" | "Nm" | "N.m" | "N*m" => 1.0,
-                "Nmm" | "N.mm" | "N*mm" => 1e-3,
-                "kN" => 1e3,
-                other => return Err(bad(format!("force platform {}: channel {ch} is in '{other}', expected N, Nm or Nmm", k + 1))),
+            let is_force = matches!(kind, Channels::Kistler { .. }) || j < 3;
+            let is_length = matches!(kind, Channels::CentreOfPressure) && (j == 3 || j == 4);
+            let default = if is_force { "N" } else if is_length { "mm" } else { "Nmm" };
+            let unit = a.meta(&format!("Units.{}", a.labels[ch - 1])).unwrap_or(default);
+            scale[j] = match (unit, is_length) {
+                ("N" | "Nm" | "N.m" | "N*m", false) | ("m", true) => 1.0,
+                ("Nmm" | "N.mm" | "N*mm", false) | ("mm", true) => 1e-3,
+                ("kN", false) => 1e3,
+                ("cm", true) => 1e-2,
+                (other, _) => {
+                    let expected = if is_length { "m, cm or mm" } else { "N, Nm or Nmm" };
+                    return Err(bad(format!("force platform {}: channel {ch} is in '{other}', expected {expected}", k + 1)));
+                }
             };
         }
-        let origin = nalgebra::Vector3::from(fp.origin);
         let origin = if origin.z > 0.0 { -origin } else { origin };
         let (rotation, centre) = fp.frame();
-        plates.push((cols, scale, origin, rotation, centre, fp.cal_matrix, fp.plate_type == 4));
+        plates.push((kind, needed, cols, scale, origin, rotation, centre, cal));
     }
     let mut row = Vec::with_capacity(out.ncols());
     for r in 0..a.nrows() {
         row.clear();
-        for &(cols, scale, origin, rotation, centre, cal, is_type4) in &plates {
-            let mut raw = [0.0; 6];
-            for j in 0..6 {
+        for &(kind, needed, cols, scale, origin, rotation, centre, cal) in &plates {
+            let mut raw = [0.0; 8];
+            for j in 0..needed {
                 raw[j] = a.row(r)[cols[j]] * scale[j];
             }
-            if let Some(cal) = cal.filter(|_| is_type4) {
-                let v = raw;
-                for (i, x) in raw.iter_mut().enumerate() {
-                    *x = (0..6).map(|j| cal[i][j] * v[j]).sum();
+            let f = match (kind, cal) {
+                (Channels::Kistler { .. }, _) => nalgebra::Vector3::new(raw[0] + raw[1], raw[2] + raw[3], raw[4] + raw[5] + raw[6] + raw[7]),
+                (Channels::Wrench, Some(cal)) => {
+                    let v = raw;
+                    for (i, x) in raw.iter_mut().take(6).enumerate() {
+                        *x = (0..6).map(|j| cal[i][j] * v[j]).sum();
+                    }
+                    nalgebra::Vector3::new(raw[0], raw[1], raw[2])
                 }
-            }
-            let f = nalgebra::Vector3::new(raw[0], raw[1], raw[2]);
-            let m = nalgebra::Vector3::new(raw[3], raw[4], raw[5]) + f.cross(&origin);
-            let (cop, torque) = if f.z.abs() >= min_vertical_force {
-                let cop = nalgebra::Vector3::new(-m.y / f.z, m.x / f.z, 0.0);
-                (rotation * cop + centre, rotation * (m + f.cross(&cop)))
+                _ => nalgebra::Vector3::new(raw[0], raw[1], raw[2]),
+            };
+            let (cop, torque) = if f.z.abs() < min_vertical_force {
+                (nalgebra::Vector3::zeros(), nalgebra::Vector3::zeros())
+            } else if let Channels::CentreOfPressure = kind {
+                (nalgebra::Vector3::new(raw[3], raw[4], 0.0), nalgebra::Vector3::new(0.0, 0.0, raw[5]))
             } else {
-                (centre, nalgebra::Vector3::zeros())
+                let sensor = match kind {
+                    Channels::Kistler { a, b } => nalgebra::Vector3::new(
+                        b * (raw[4] + raw[5] - raw[6] - raw[7]),
+                        a * (-raw[4] + raw[5] + raw[6] - raw[7]),
+                        b * (raw[1] - raw[0]) + a * (raw[2] - raw[3]),
+                    ),
+                    _ => nalgebra::Vector3::new(raw[3], raw[4], raw[5]),
+                };
+                let m = sensor + f.cross(&origin);
+                let cop = nalgebra::Vector3::new(-m.y / f.z, m.x / f.z, 0.0);
+                (cop, m + f.cross(&cop))
             };
             let fw = rotation * f;
+            let (cop, torque) = (rotation * cop + centre, rotation * torque);
             row.extend(fw.iter().chain(cop.iter()).chain(torque.iter()));
         }
         out.push_row(a.time[r], &row);
@@ -187,12 +234,81 @@ fn drop_empty_parameters(bytes: &mut [u8]) {
     }
 }
 
+/// Analog labels as OpenSim's Storage can read them back: whitespace inside a label becomes
+/// `_` (Storage splits its header on whitespace), and a label made equal to another, or
+/// empty, gets its channel number.
+fn storage_labels(raw: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = vec![];
+    for (k, l) in raw.iter().enumerate() {
+        let mut label = l.split_whitespace().collect::<Vec<_>>().join("_");
+        if label.is_empty() || out.contains(&label) {
+            label = format!("{}{}channel_{}", label, if label.is_empty() { "" } else { "_" }, k + 1);
+        }
+        out.push(label);
+    }
+    out
+}
+
+/// A `c3dio` error in words.
+fn describe(e: &c3dio::C3dParseError) -> String {
+    use c3dio::C3dParseError as E;
+    match e {
+        E::ReadError(io) => format!("the file could not be read ({io})"),
+        E::InsufficientBlocks(section) => format!("the file ends inside its {section} section: it is truncated or not a C3D file"),
+        E::InvalidHeaderStartBlock | E::HeaderNotParsed => "the header is not a C3D header (the first bytes do not point to a parameter section)".into(),
+        E::InvalidParameterStartBlock | E::InvalidParametersOffset | E::InvalidNextParameter | E::InvalidParameterData => {
+            "the parameter section is corrupt (its records do not chain)".into()
+        }
+        E::InvalidDataStartBlock => "the header points to a data section outside the file".into(),
+        E::InvalidProcessorType => "the processor type (Intel, DEC or MIPS byte order) is not one C3D defines".into(),
+        E::MissingGroup(g) | E::GroupNotFound(g) => format!("the parameter group {g} is missing"),
+        E::MissingParameter(p) | E::RequiredParameterNotFound(p) => format!("the parameter {p} is missing"),
+        E::ParameterNotFound(g, p) => format!("the parameter {g}:{p} is missing"),
+        E::NotEnoughData | E::AnalogBytesPerFrameMismatch => "the data section is shorter than the frames the header announces (truncated file)".into(),
+        E::NumFramesMismatch(a, b) => format!("the header announces {a} frames but the parameters {b}"),
+        E::FrameRateMismatch(a, b) => format!("the header's frame rate {a} Hz differs from POINT:RATE {b} Hz"),
+        E::ScaleFactorMismatch(a, b) => format!("the header's scale factor {a} differs from POINT:SCALE {b}"),
+        E::AnalogOffsetScaleMismatch | E::InsufficientAnalogOffsets => "ANALOG:OFFSET and ANALOG:SCALE do not cover every analog channel".into(),
+        E::InvalidParameterDimensions(p) | E::InvalidParameterType(p) | E::InvalidParameterFormat(p) => format!("the parameter {p} has the wrong size or type"),
+        E::InvalidData(_, what) => format!("a parameter holds invalid data ({what})"),
+        other => format!("the file is not a valid C3D file ({other})"),
+    }
+}
+
+/// Rotates every 3-D quantity of a table written from a C3D file into another lab frame
+/// (`rotation` maps the file's axes to the new ones): markers (`NAME.x/.y/.z`) and ground
+/// reactions (`N_ground_force_vx/vy/vz`, `N_ground_force_px/py/pz`, `N_ground_torque_x/y/z`).
+/// Other columns are left as they are.
+pub fn rotate_lab(table: &mut Table, rotation: &nalgebra::Matrix3<f64>) {
+    let triples: Vec<[usize; 3]> = table
+        .labels
+        .iter()
+        .enumerate()
+        .filter_map(|(c, l)| {
+            let stem = l.strip_suffix(".x").map(|s| (s, ".")).or_else(|| l.strip_suffix("_vx").map(|s| (s, "_v"))).or_else(|| l.strip_suffix("_px").map(|s| (s, "_p")));
+            let stem = stem.or_else(|| l.strip_suffix("_torque_x").map(|s| (s, "_torque_")));
+            let (stem, sep) = stem?;
+            let find = |axis: &str| table.column(&format!("{stem}{sep}{axis}"));
+            Some([c, find("y")?, find("z")?])
+        })
+        .collect();
+    let n = table.ncols();
+    for r in 0..table.nrows() {
+        for cols in &triples {
+            let v = rotation * nalgebra::Vector3::new(table.data[r * n + cols[0]], table.data[r * n + cols[1]], table.data[r * n + cols[2]]);
+            for (k, &c) in cols.iter().enumerate() {
+                table.data[r * n + c] = v[k];
+            }
+        }
+    }
+}
+
 /// Reads a `.c3d` file.
 pub fn read_c3d(path: &Path) -> Result<C3dData, IoError> {
     let mut bytes = std::fs::read(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
     drop_empty_parameters(&mut bytes);
     let bad = |message: String| IoError::Parse { path: path.to_path_buf(), line: None, message };
-    let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes).map_err(|e| format!("{e:?}")))
+    let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes).map_err(|e| describe(&e)))
         .map_err(|_| bad("cannot read C3D: the file is corrupt".into()))?;
     let c3d = parsed.map_err(|e| bad(format!("cannot read C3D: {e}")))?;
     let p = &c3d.points;
@@ -224,10 +340,10 @@ pub fn read_c3d(path: &Path) -> Result<C3dData, IoError> {
         markers.push_row(t, &row);
     }
     let a = &c3d.analog;
-    let mut analogs = Table::new(markers.name.clone(), a.labels.iter().map(|l| l.trim().to_string()).collect());
+    let mut analogs = Table::new(markers.name.clone(), storage_labels(&a.labels));
     analogs.metadata = vec![("DataRate".into(), a.rate.to_string())];
-    for (label, unit) in a.labels.iter().zip(&a.units) {
-        analogs.metadata.push((format!("Units.{}", label.trim()), unit.trim().to_string()));
+    for (label, unit) in analogs.labels.clone().iter().zip(&a.units) {
+        analogs.metadata.push((format!("Units.{label}"), unit.trim().to_string()));
     }
     let arate = f64::from(a.rate);
     for s in 0..a.analog.rows() {

@@ -52,8 +52,8 @@ fn c3d_files_read_as_ezc3d_reads_them() {
         assert!(worst < 1e-6, "{name}: {worst}");
         if let Some(alabels) = g["analog_labels"].as_array() {
             let a = &d.analogs;
-            let alabels: Vec<&str> = alabels.iter().map(|l| l.as_str().unwrap().trim()).collect();
-            assert_eq!(a.labels, alabels, "{name}: analog labels");
+            let alabels: Vec<String> = alabels.iter().map(|l| l.as_str().unwrap().split_whitespace().collect::<Vec<_>>().join("_")).collect();
+            assert_eq!(a.labels, alabels, "{name}: analog labels, with '_' for spaces (OpenSim's Storage splits on whitespace)");
             assert_eq!(a.nrows(), g["samples"].as_u64().unwrap() as usize);
             let mut worst = 0.0f64;
             for (r, row) in g["analog_rows"].as_object().unwrap() {
@@ -154,4 +154,29 @@ fn force_platform_wrenches_match_ezc3d() {
     eprintln!("compared {compared}: force {worst_f:e} N, CoP {worst_cop:e} m, free moment {worst_t:e} N·m");
     assert!(compared > 50, "loaded samples compared: {compared}");
     assert!(worst_f < 1e-9 && worst_cop < 1e-12 && worst_t < 1e-9, "force {worst_f} N, CoP {worst_cop} m, free moment {worst_t} N·m");
+}
+
+/// Kistler (type 3, eight sensor channels) and type 1 (centre of pressure given) platforms
+/// against ezc3d's force-platform module on synthetic files (tools/oracle/ezc3d_plate_types.py).
+#[test]
+fn kistler_and_type1_platforms_match_ezc3d() {
+    let golden: Value = serde_json::from_str(&std::fs::read_to_string(root().join("tests/golden/ezc3d_plate_types.json")).unwrap()).unwrap();
+    for (name, plate) in golden["files"].as_object().unwrap() {
+        let path = root().join("tests/data/c3d").join(name);
+        let data = motus_io::c3d::read_c3d(&path).unwrap();
+        assert_eq!(data.force_platforms[0].plate_type as u64, plate["type"].as_u64().unwrap());
+        let grf = motus_io::c3d::ground_reactions(&data, &path, 20.0).unwrap();
+        assert_eq!(grf.nrows(), plate["force"].as_array().unwrap().len());
+        let (mut worst_f, mut worst_cop, mut worst_t) = (0.0f64, 0.0f64, 0.0f64);
+        for r in 0..grf.nrows() {
+            let row = grf.row(r);
+            for a in 0..3 {
+                worst_f = worst_f.max((row[a] - f(&plate["force"][r][a])).abs());
+                worst_cop = worst_cop.max((row[3 + a] - 1e-3 * f(&plate["center_of_pressure"][r][a])).abs());
+                worst_t = worst_t.max((row[6 + a] - 1e-3 * f(&plate["Tz"][r][a])).abs());
+            }
+        }
+        eprintln!("{name}: force {worst_f:.1e} N, CoP {worst_cop:.1e} m, free moment {worst_t:.1e} N·m");
+        assert!(worst_f < 1e-9 && worst_cop < 1e-12 && worst_t < 1e-9, "{name}: force {worst_f} N, CoP {worst_cop} m, free moment {worst_t} N·m");
+    }
 }
