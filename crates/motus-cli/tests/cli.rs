@@ -523,4 +523,14 @@ fn c3d_export_rotates_to_opensims_frame_and_refuses_clashing_outputs() {
     let e = stderr(&o);
     assert!(e.contains("cut.c3d") && !e.contains("InsufficientBlocks") && (e.contains("truncated") || e.contains("corrupt")), "{e}");
     assert!(!dir.path().join("cut.trc").exists());
+    for (found, says) in [
+        ("regression-missing-channel", "FORCE_PLATFORM:CHANNEL"),
+        ("regression-parameter-past-end", "runs past its end"),
+        ("regression-name-length-128", "name length of -128"),
+    ] {
+        let o = motus(&["c3d", root.join("fuzz/corpus/c3d").join(found).to_str().unwrap(), "--markers", "f.trc"], dir.path());
+        assert_eq!(o.status.code(), Some(2));
+        let e = stderr(&o);
+        assert!(e.contains(says) && !e.contains("panicked"), "{found}, found by fuzzing: {e}");
+    }
 }

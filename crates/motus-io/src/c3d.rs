@@ -305,9 +305,66 @@ pub fn rotate_lab(table: &mut Table, rotation: &nalgebra::Matrix3<f64>) {
 
 /// Reads a `.c3d` file.
 pub fn read_c3d(path: &Path) -> Result<C3dData, IoError> {
-    let mut bytes = std::fs::read(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    let bytes = std::fs::read(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    parse_c3d(bytes, path)
+}
+
+/// The `(group, parameter)` names of the parameter section, upper-case, after checking that
+/// every record lies inside the section as `c3dio` 0.8 walks it (it indexes without bounds
+/// checks, and unwraps some parameters it assumes present): from byte 4, each record's
+/// offset field pointing to the next, until a record whose group id is 0.
+fn parameter_names(bytes: &[u8]) -> Result<Vec<(String, String)>, String> {
+    let Some(&start_block) = bytes.first() else { return Ok(vec![]) };
+    let start = (start_block as usize).saturating_sub(1) * 512;
+    let Some(&blocks) = bytes.get(start + 2) else { return Ok(vec![]) };
+    let section = &bytes[start..(start + blocks as usize * 512).min(bytes.len())];
+    let little = section.get(3) != Some(&86);
+    let corrupt = |k: usize| Err(format!("the parameter section is corrupt: record {k} runs past its end"));
+    let (mut groups, mut params) = (std::collections::HashMap::new(), vec![]);
+    let (mut i, mut k) = (4usize, 0usize);
+    while i + 1 < section.len() {
+        let id = section[i + 1] as i8;
+        if id == 0 {
+            break;
+        }
+        k += 1;
+        if section[i] == 0x80 {
+            return Err(format!("the parameter section is corrupt: record {k} has a name length of -128"));
+        }
+        let n = (section[i] as i8).unsigned_abs() as usize;
+        let at = i + 2 + n;
+        let Some(pair) = section.get(at..at + 2) else { return corrupt(k) };
+        let name = String::from_utf8_lossy(&section[i + 2..at]).to_ascii_uppercase();
+        let offset = if little { u16::from_le_bytes([pair[0], pair[1]]) } else { u16::from_be_bytes([pair[0], pair[1]]) } as usize;
+        let mut j = at + 2;
+        if id > 0 {
+            let (Some(&kind), Some(&dims)) = (section.get(j), section.get(j + 1)) else { return corrupt(k) };
+            let Some(sizes) = section.get(j + 2..j + 2 + dims as usize) else { return corrupt(k) };
+            j += 2 + dims as usize + sizes.iter().map(|&d| d as usize).product::<usize>() * (kind as i8).unsigned_abs() as usize;
+        }
+        let Some(&description) = section.get(j) else { return corrupt(k) };
+        if j + 1 + description as usize > section.len() {
+            return corrupt(k);
+        }
+        if id < 0 {
+            groups.insert(-(id as i16), name);
+        } else {
+            params.push((id as i16, name));
+        }
+        i = at + offset;
+    }
+    Ok(params.into_iter().filter_map(|(g, p)| groups.get(&g).map(|g| (g.clone(), p))).collect())
+}
+
+/// Parses the bytes of a `.c3d` file; `path` names it in errors.
+pub fn parse_c3d(mut bytes: Vec<u8>, path: &Path) -> Result<C3dData, IoError> {
     drop_empty_parameters(&mut bytes);
     let bad = |message: String| IoError::Parse { path: path.to_path_buf(), line: None, message };
+    let names = parameter_names(&bytes).map_err(|e| bad(format!("cannot read C3D: {e}")))?;
+    let has = |p: &str| names.iter().any(|(g, n)| g == "FORCE_PLATFORM" && n == p);
+    if has("USED") && has("TYPE") && !has("CHANNEL") {
+        return Err(bad("cannot read C3D: the force platforms have a FORCE_PLATFORM:TYPE but no FORCE_PLATFORM:CHANNEL".into()));
+    }
     let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes).map_err(|e| describe(&e)))
         .map_err(|_| bad("cannot read C3D: the file is corrupt".into()))?;
     let c3d = parsed.map_err(|e| bad(format!("cannot read C3D: {e}")))?;

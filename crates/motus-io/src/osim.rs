@@ -11,7 +11,7 @@
 //! | `Ground`, `Body` (mass, `mass_center`, `inertia` Ixx Iyy Izz Ixy Ixz Iyz about the COM) | [`motus_core::BodySpec`] (mass 0 → massless) |
 //! | `PhysicalOffsetFrame` (translation, x-y-z body-fixed `orientation`, nested) | joint `placement` / `child_placement`, marker and path-point offsets |
 //! | `PinJoint` (z), `SliderJoint` (x), `WeldJoint`, `UniversalJoint` (x then y) | revolute, prismatic, weld, universal |
-//! | `BallJoint`, `GimbalJoint` (x-y-z body-fixed angles), `FreeJoint` (angles then parent-frame translations), `PlanarJoint` (rz, tx, ty) | custom joints with those axes; speeds are the coordinate rates |
+//! | `BallJoint`, `GimbalJoint` (x-y-z body-fixed angles), `FreeJoint` (angles then parent-frame translations), `PlanarJoint` (rz, tx, ty) | custom joints with those axes; speeds are the coordinate rates (for `BallJoint` and `FreeJoint` OpenSim's speeds are instead the angular velocity in the parent frame, so a states file's `/speed` columns are never read: coordinates come from its `/value` columns and are differentiated, and Motus's own `_speed` columns are angle rates) |
 //! | `CustomJoint` `SpatialTransform` (rotation1-3 body-fixed in sequence, translation1-3 in the parent frame) | [`motus_core::CustomJoint`]; axes whose function is the constant 0 are dropped |
 //! | `Constant`, `LinearFunction`, `SimmSpline`, `NaturalCubicSpline`, `PolynomialFunction`, `MultiplierFunction` | [`motus_core::Function`] (`SimmSpline` → `FmmSpline`) |
 //! | `Coordinate` (default, range, clamped, locked) | [`motus_core::Coordinate`] |

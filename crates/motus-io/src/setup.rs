@@ -74,11 +74,14 @@ fn text<'a>(n: Node<'a, '_>, tag: &str) -> Option<&'a str> {
     n.children().find(|c| c.has_tag_name(tag)).and_then(|c| c.text()).map(str::trim).filter(|t| !t.is_empty() && *t != "Unassigned")
 }
 
-/// Reads `path`, finds its first `<tag>` element and hands it to `f` with an error builder
-/// that names the file and line.
-fn read_tool<T>(path: &Path, tag: &str, f: impl FnOnce(Node, &dyn Fn(Node, String) -> IoError) -> Result<T, IoError>) -> Result<T, IoError> {
-    let source = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
-    let source = crate::xml::scoped_names(&source);
+fn read_source(path: &Path) -> Result<String, IoError> {
+    std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })
+}
+
+/// Parses `source` (the text of `path`), finds its first `<tag>` element and hands it to `f`
+/// with an error builder that names the file and line.
+fn parse_tool<T>(path: &Path, source: &str, tag: &str, f: impl FnOnce(Node, &dyn Fn(Node, String) -> IoError) -> Result<T, IoError>) -> Result<T, IoError> {
+    let source = crate::xml::scoped_names(source);
     let doc = crate::xml::parse(path, &source)?;
     let err = |n: Node, message: String| node_error(path, &doc, n, message);
     let Some(tool) = doc.descendants().find(|n| n.has_tag_name(tag)) else {
@@ -110,7 +113,12 @@ fn time_range(tool: Node, err: &dyn Fn(Node, String) -> IoError) -> Result<[f64;
 
 /// Reads an `InverseKinematicsTool` setup file.
 pub fn read_ik_setup(path: &Path) -> Result<IkSetup, IoError> {
-    read_tool(path, "InverseKinematicsTool", |tool, err| {
+    parse_ik_setup(&read_source(path)?, path)
+}
+
+/// Parses the text of an `InverseKinematicsTool` setup; `path` names it in errors and anchors its relative paths.
+pub fn parse_ik_setup(source: &str, path: &Path) -> Result<IkSetup, IoError> {
+    parse_tool(path, source, "InverseKinematicsTool", |tool, err| {
         let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let input = text(tool, "input_directory").map(|d| dir.join(d)).unwrap_or_else(|| dir.clone());
         let results = text(tool, "results_directory").map(|d| dir.join(d)).unwrap_or_else(|| dir.clone());
@@ -209,7 +217,12 @@ pub struct ExternalLoadsSpec {
 
 /// Reads an OpenSim `ExternalLoads` file; the data file is resolved from its folder.
 pub fn read_external_loads(path: &Path) -> Result<ExternalLoadsSpec, IoError> {
-    read_tool(path, "ExternalLoads", |loads, err| {
+    parse_external_loads(&read_source(path)?, path)
+}
+
+/// Parses the text of an `ExternalLoads` file; `path` names it in errors and anchors its relative paths.
+pub fn parse_external_loads(source: &str, path: &Path) -> Result<ExternalLoadsSpec, IoError> {
+    parse_tool(path, source, "ExternalLoads", |loads, err| {
         let dir = path.parent().unwrap_or(Path::new("."));
         let datafile = text(loads, "datafile").ok_or_else(|| err(loads, "missing <datafile>".into()))?;
         let mut forces = vec![];
@@ -258,7 +271,12 @@ pub struct IdSetup {
 
 /// Reads an `InverseDynamicsTool` setup file.
 pub fn read_id_setup(path: &Path) -> Result<IdSetup, IoError> {
-    read_tool(path, "InverseDynamicsTool", |tool, err| {
+    parse_id_setup(&read_source(path)?, path)
+}
+
+/// Parses the text of an `InverseDynamicsTool` setup; `path` names it in errors and anchors its relative paths.
+pub fn parse_id_setup(source: &str, path: &Path) -> Result<IdSetup, IoError> {
+    parse_tool(path, source, "InverseDynamicsTool", |tool, err| {
         let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let input = text(tool, "input_directory").map(|d| dir.join(d)).unwrap_or_else(|| dir.clone());
         let results = text(tool, "results_directory").map(|d| dir.join(d)).unwrap_or_else(|| dir.clone());
@@ -357,7 +375,12 @@ fn number_or(n: Node, tag: &str, default: f64, err: &dyn Fn(Node, String) -> IoE
 /// Reads an `AnalyzeTool` setup file with its `StaticOptimization` and `JointReaction`
 /// analyses (other analyses are ignored).
 pub fn read_analyze_setup(path: &Path) -> Result<AnalyzeSetup, IoError> {
-    read_tool(path, "AnalyzeTool", |tool, err| {
+    parse_analyze_setup(&read_source(path)?, path)
+}
+
+/// Parses the text of an `AnalyzeTool` setup; `path` names it in errors and anchors its relative paths.
+pub fn parse_analyze_setup(source: &str, path: &Path) -> Result<AnalyzeSetup, IoError> {
+    parse_tool(path, source, "AnalyzeTool", |tool, err| {
         let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let flag = |n: Node, tag: &str, default: bool| text(n, tag).map_or(default, |t| t.eq_ignore_ascii_case("true") || t == "1");
         let window = |a: Node| -> Result<[f64; 2], IoError> { Ok([number_or(a, "start_time", f64::NEG_INFINITY, err)?, number_or(a, "end_time", f64::INFINITY, err)?]) };
@@ -459,7 +482,12 @@ pub enum ActuatorSpec {
 /// Reads the actuators of an OpenSim `ForceSet` file (e.g. reserve actuators); returns them
 /// and the XML paths of elements that are not actuators Motus supports.
 pub fn read_force_set(path: &Path) -> Result<(Vec<ActuatorSpec>, Vec<String>), IoError> {
-    read_tool(path, "ForceSet", |set, err| {
+    parse_force_set(&read_source(path)?, path)
+}
+
+/// Parses the text of a `ForceSet` file; `path` names it in errors and anchors its relative paths.
+pub fn parse_force_set(source: &str, path: &Path) -> Result<(Vec<ActuatorSpec>, Vec<String>), IoError> {
+    parse_tool(path, source, "ForceSet", |set, err| {
         let Some(objects) = set.children().find(|n| n.has_tag_name("objects")) else { return Ok((vec![], vec![])) };
         let vec3 = |n: Node, tag: &str, default: [f64; 3]| -> Result<[f64; 3], IoError> {
             let Some(t) = text(n, tag) else { return Ok(default) };

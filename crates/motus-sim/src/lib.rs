@@ -8,6 +8,7 @@
 //! | orders in natural language (Multon et al. 1997 §4) | [`Session`] | a [`Reply`] per order: plan, answers, outcome |
 //! | the state database | [`StateDatabase`] | named channels with units, `.sto`/CSV files |
 //! | an HTML report of a results folder | [`report::write_report`] | one self-contained HTML file |
+//! | every reader on raw bytes (fuzzing) | [`readers::Reader`] | a value or a located error |
 //!
 //! Long calls take a [`Progress`] sink and a [`Cancel`] token: a cancelled call stops
 //! within one control instant and returns what it had.
@@ -23,6 +24,7 @@ pub mod model_info;
 mod muscle_drive;
 mod muscle_stage;
 pub mod plots;
+pub mod readers;
 pub mod report;
 pub mod session;
 mod six_muscle_arm;
