@@ -119,6 +119,7 @@ pub fn solve_trial(
         Table::new("Model Marker Locations from IK", tracked.iter().flat_map(|&k| ["tx", "ty", "tz"].map(|a| format!("{}_{a}", m.markers[k].name))).collect());
     marker_locations.in_degrees = Some(false);
     let mut located = vec![0.0; 3 * tracked.len()];
+    let unlocated = vec![f64::NAN; 3 * tracked.len()];
     let mut data = motus_core::Data::<f64>::new(m);
     let mut ik = InverseKinematics::new(system, markers, coordinates);
     let mut q = m.default_q();
@@ -159,7 +160,7 @@ pub fn solve_trial(
                 };
                 motion.push_row(tp, &filled);
                 errors.push_row(tp, &[f64::NAN, f64::NAN, f64::NAN]);
-                marker_locations.push_row(tp, &vec![f64::NAN; 3 * tracked.len()]);
+                marker_locations.push_row(tp, &unlocated);
             }
         }
         pending.clear();
@@ -182,7 +183,7 @@ pub fn solve_trial(
             for &tp in &pending {
                 motion.push_row(tp, r0);
                 errors.push_row(tp, &[f64::NAN, f64::NAN, f64::NAN]);
-                marker_locations.push_row(tp, &vec![f64::NAN; 3 * tracked.len()]);
+                marker_locations.push_row(tp, &unlocated);
             }
         }
     }
