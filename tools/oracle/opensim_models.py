@@ -38,6 +38,7 @@ CASES = [
     ("rajagopal2016", "Rajagopal2016.osim", None),
     ("leg_v3", "synthetic/leg_v3.osim", None),
     ("odd_mass", "synthetic/odd_mass.osim", None),
+    ("natural_spline", "synthetic/natural_spline.osim", None),
 ]
 
 
@@ -100,6 +101,28 @@ def set_pose(model, state, q):
     model.realizePosition(state)
 
 
+def body_poses(model, state):
+    """Each body's origin and rotation matrix in ground."""
+    bodies = {}
+    for b in model.getBodySet():
+        t = b.getTransformInGround(state)
+        r = t.R()
+        bodies[b.getName()] = {
+            "position": [t.p().get(k) for k in range(3)],
+            "rotation": [[r.get(i, j) for j in range(3)] for i in range(3)],
+        }
+    return bodies
+
+
+def marker_positions(model, state):
+    """Each marker's position in ground."""
+    out = {}
+    for m in model.getMarkerSet():
+        p = m.getLocationInGround(state)
+        out[m.getName()] = [p.get(k) for k in range(3)]
+    return out
+
+
 def path_length(muscle, state):
     """The length of the muscle's current path recomputed from fresh tangent points.
 
@@ -149,18 +172,8 @@ def main():
             q = random_pose(rng, coords, coupled)
             set_pose(model, state, q)
             q = {c.getName(): c.getValue(state) for c in coords}
-            bodies = {}
-            for b in model.getBodySet():
-                t = b.getTransformInGround(state)
-                r = t.R()
-                bodies[b.getName()] = {
-                    "position": [t.p().get(k) for k in range(3)],
-                    "rotation": [[r.get(i, j) for j in range(3)] for i in range(3)],
-                }
-            marker_pos = {}
-            for m in model.getMarkerSet():
-                p = m.getLocationInGround(state)
-                marker_pos[m.getName()] = [p.get(k) for k in range(3)]
+            bodies = body_poses(model, state)
+            marker_pos = marker_positions(model, state)
             lengths = {m.getName(): m.getLength(state) for m in muscles}
             consistent = {m.getName(): path_length(m, state) for m in muscles}
             moment_arms = {}

@@ -14,11 +14,17 @@ pub enum ModelCommand {
         /// Model: a .osim, .toml or .urdf file, or builtin:NAME.
         model: String,
     },
-    /// Convert a model, with its muscles, to the Motus TOML format (written atomically).
+    /// Convert a model, with its muscles, to the Motus TOML format (`OUT.toml`) or to an
+    /// OpenSim 4 model (`OUT.osim`) that OpenSim's GUI and API open. Written atomically.
+    ///
+    /// In the .osim file, multi-axis joints built from massless links become one CustomJoint
+    /// each, quaternion joints become FreeJoint/BallJoint (x-y-z angle coordinates), and
+    /// Roller et al.'s path Hill muscles become rigid-tendon Millard2012EquilibriumMuscles; the command
+    /// lists every such change.
     Convert {
         /// Model: a .osim, .toml or .urdf file, or builtin:NAME.
         model: String,
-        /// Output .toml file.
+        /// Output file: .toml or .osim.
         output: PathBuf,
     },
     /// List the built-in models.
@@ -30,6 +36,10 @@ pub fn run(command: ModelCommand) -> Result<()> {
     match command {
         ModelCommand::Info { model } => print!("{}", summary(&motus_io::load_system(&model)?)),
         ModelCommand::Convert { model, output } => {
+            let format = output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+            if !matches!(format.as_deref(), Some("toml" | "osim")) {
+                anyhow::bail!("{}: cannot write this format; give an output ending in .toml (Motus model) or .osim (OpenSim 4 model)", output.display());
+            }
             let loaded = motus_io::load_system(&model)?;
             for w in &loaded.warnings {
                 eprintln!("warning: {w}");
@@ -38,7 +48,13 @@ pub fn run(command: ModelCommand) -> Result<()> {
                 eprintln!("warning: {} unsupported elements are not written (see `motus model info`)", loaded.unsupported.len());
             }
             let s = &loaded.system;
-            motus_io::model_toml::write_system_file(s, &output)?;
+            if format.as_deref() == Some("osim") {
+                for w in motus_io::osim_write::write_file(s, &model, &output)? {
+                    eprintln!("note: {w}");
+                }
+            } else {
+                motus_io::model_toml::write_system_file(s, &output)?;
+            }
             println!(
                 "wrote {} ({} bodies, nv = {}, {} muscles, {} wrap surfaces)",
                 output.display(),

@@ -153,6 +153,27 @@ fn model_info_and_convert_round_trip() {
     assert_eq!(a.stdout, b.stdout, "the converted model evaluates identically");
 }
 
+/// `convert` writes OpenSim 4 files (their content is checked against OpenSim in
+/// motus-io's osim_export test), says what it changed, and refuses a format it does not
+/// write before reading anything, instead of writing TOML under another extension.
+#[test]
+fn convert_writes_osim_and_refuses_unknown_formats() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = motus(&["model", "convert", "builtin:human40_hill", "out/h.osim"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.path().join("out/h.osim")).unwrap();
+    assert!(text.starts_with("<?xml") && text.contains("<OpenSimDocument Version=\"40000\">") && text.contains("<FreeJoint name=\"pelvis_free\">"));
+    assert!(stderr(&o).contains("folded into") && stderr(&o).contains("Millard2012EquilibriumMuscles"), "{}", stderr(&o));
+    let read = motus(&["model", "info", "out/h.osim"], dir.path());
+    assert!(read.status.success() && String::from_utf8_lossy(&read.stdout).contains("muscles (54)"), "{}", stderr(&read));
+    for out in ["h.urdf", "h.xml", "h"] {
+        let o = motus(&["model", "convert", "no_such_model.osim", out], dir.path());
+        assert_eq!(o.status.code(), Some(2), "{out}");
+        assert!(stderr(&o).contains("cannot write this format") && stderr(&o).contains(".osim"), "{}", stderr(&o));
+        assert!(!dir.path().join(out).exists());
+    }
+}
+
 /// Mutated `eval` inputs never crash the binary: it exits 0 or 2, never with a panic.
 #[test]
 fn mutated_eval_inputs_never_panic() {

@@ -24,6 +24,7 @@ pub mod geometry;
 pub mod model_toml;
 pub mod muscle_toml;
 pub mod osim;
+pub mod osim_write;
 pub mod plot;
 pub mod results;
 pub mod setup;

@@ -224,7 +224,7 @@ pub fn write_file(model: &Model, path: &Path) -> Result<(), IoError> {
 /// Writes `system` (model, muscles, wrap surfaces, couplers, actuators) to `path` atomically.
 pub fn write_system_file(system: &Musculoskeletal, path: &Path) -> Result<(), IoError> {
     if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
-        return Err(IoError::UnknownFormat { path: path.to_path_buf(), expected: ".toml (the Motus model format; writing .osim is not supported yet)" });
+        return Err(IoError::UnknownFormat { path: path.to_path_buf(), expected: ".toml (the Motus model format; .osim files are written by osim_write)" });
     }
     write_atomic(path, system_to_string(system).as_bytes())
 }

@@ -13,7 +13,7 @@
 //! | `PinJoint` (z), `SliderJoint` (x), `WeldJoint`, `UniversalJoint` (x then y) | revolute, prismatic, weld, universal |
 //! | `BallJoint`, `GimbalJoint` (x-y-z body-fixed angles), `FreeJoint` (angles then parent-frame translations), `PlanarJoint` (rz, tx, ty) | custom joints with those axes; speeds are the coordinate rates (for `BallJoint` and `FreeJoint` OpenSim's speeds are instead the angular velocity in the parent frame, so a states file's `/speed` columns are never read: coordinates come from its `/value` columns and are differentiated, and Motus's own `_speed` columns are angle rates) |
 //! | `CustomJoint` `SpatialTransform` (rotation1-3 body-fixed in sequence, translation1-3 in the parent frame) | [`motus_core::CustomJoint`]; axes whose function is the constant 0 are dropped |
-//! | `Constant`, `LinearFunction`, `SimmSpline`, `NaturalCubicSpline`, `PolynomialFunction`, `MultiplierFunction` | [`motus_core::Function`] (`SimmSpline` → `FmmSpline`) |
+//! | `Constant`, `LinearFunction`, `SimmSpline`, `NaturalCubicSpline`, `PolynomialFunction`, `MultiplierFunction` | [`motus_core::Function`] (`SimmSpline` → `FmmSpline`; OpenSim reads `NaturalCubicSpline` as an old name of `SimmSpline`, and so does Motus) |
 //! | `Coordinate` (default, range, clamped, locked) | [`motus_core::Coordinate`] |
 //! | `CoordinateCouplerConstraint` (one independent coordinate) | [`CoordinateCoupler`] |
 //! | `Marker`, `MarkerSet` | markers |
@@ -30,7 +30,7 @@ use crate::error::IoError;
 use motus_core::spatial::rotation_xyz_body;
 use motus_core::{
     BodySpec, Coordinate, CoordinateKind, CustomJoint, FmmSpline, Function, JointKind, JointSpec, ModelBuilder,
-    NaturalCubicSpline, Pose, TransformAxis,
+    Pose, TransformAxis,
 };
 use motus_muscle::millard::{ActiveForceLength, FiberForceLength, ForceVelocity, MillardCurves, TendonForceLength};
 use motus_muscle::{
@@ -242,12 +242,7 @@ impl<'a, 'input> Cx<'a, 'input> {
             "SimmSpline" | "NaturalCubicSpline" => {
                 let x = self.numbers(n, "x")?.ok_or_else(|| self.err(n, "missing <x>"))?;
                 let y = self.numbers(n, "y")?.ok_or_else(|| self.err(n, "missing <y>"))?;
-                let spline = if tag == "SimmSpline" {
-                    FmmSpline::new(x, y).map(Function::FmmSpline)
-                } else {
-                    NaturalCubicSpline::new(x, y).map(Function::NaturalCubicSpline)
-                };
-                spline.map_err(|e| self.err(n, &e.to_string()))?
+                FmmSpline::new(x, y).map(Function::FmmSpline).map_err(|e| self.err(n, &e.to_string()))?
             }
             "PolynomialFunction" => {
                 let c = self.numbers(n, "coefficients")?.ok_or_else(|| self.err(n, "missing <coefficients>"))?;

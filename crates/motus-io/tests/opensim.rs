@@ -571,3 +571,11 @@ fn velocity_terms_on_opensim_joints_equal_the_lagrangian() {
         let _ = zero;
     }
 }
+
+/// OpenSim reads `<NaturalCubicSpline>` as an old name of `SimmSpline` (a knee translation
+/// here), and so must Motus: the natural spline through the same knots differs by up to
+/// 0.9 mm.
+#[test]
+fn natural_cubic_spline_elements_are_read_as_opensim_reads_them() {
+    check_dynamics("natural_spline");
+}
