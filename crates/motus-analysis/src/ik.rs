@@ -105,9 +105,15 @@ impl InverseKinematics {
         Self { markers, coordinates, free, tolerance: 1e-7, max_iterations: 100, bounds, data: Data::new(model) }
     }
 
+    /// Weighted residuals `√wᵢ (pᵢ − xᵢ)` of the observed markers and `√(w_c W) (q_c − q̄_c)` of
+    /// the coordinate tasks, `W` the total weight of the observed markers: OpenSim's assembler
+    /// minimises `½ Σ wᵢ|pᵢ − xᵢ|² / W + ½ Σ w_c (q_c − q̄_c)²` (Simbody's Markers goal is
+    /// normalised by `W`, its QValue goals are not), which is this objective divided by `2W`.
     fn residuals(&mut self, system: &Musculoskeletal, q: &[f64], observed: &[Vector3<f64>], with_jacobian: bool, r: &mut DVector<f64>, jac: &mut DMatrix<f64>) -> f64 {
         let model = &system.model;
         forward_kinematics_position(model, &mut self.data, q);
+        let observed_weight: f64 = self.markers.iter().filter(|t| observed[t.marker].iter().all(|v| v.is_finite())).map(|t| t.weight).sum();
+        let scale = if observed_weight > 0.0 { observed_weight } else { 1.0 };
         let nf = self.free.len();
         let mut row = 0;
         let mut cost = 0.0;
@@ -142,11 +148,11 @@ impl InverseKinematics {
             row += 3;
         }
         for task in &self.coordinates {
-            let sw = task.weight.sqrt();
+            let sw = (task.weight * scale).sqrt();
             let qi = model.q_index(&model.v_names[task.coordinate]).unwrap_or(task.coordinate);
             let e = q[qi] - task.target;
             r[row] = sw * e;
-            cost += task.weight * e * e;
+            cost += task.weight * scale * e * e;
             if with_jacobian {
                 for (c, &v) in self.free.iter().enumerate() {
                     jac[(row, c)] = if v == task.coordinate { sw } else { 0.0 };
@@ -182,10 +188,26 @@ impl InverseKinematics {
         let mut step_v = vec![0.0; model.nv];
         let mut iterations = 0;
         let mut converged = false;
+        let bound_of: Vec<Option<(usize, [f64; 2])>> = self
+            .free
+            .iter()
+            .map(|&v| model.q_index(&model.v_names[v]).and_then(|qi| self.bounds.iter().find(|(k, _)| *k == qi).copied()))
+            .collect();
         while iterations < self.max_iterations {
             iterations += 1;
-            let jtj = jac.transpose() * &jac;
-            let g = jac.transpose() * &r;
+            let mut jtj = jac.transpose() * &jac;
+            let mut g = jac.transpose() * &r;
+            // Active set: a coordinate on a bound that descent would push through is held there,
+            // so the other coordinates still reach the constrained minimum.
+            for (c, b) in bound_of.iter().enumerate() {
+                let Some((qi, [lo, hi])) = *b else { continue };
+                if (q[qi] <= lo && g[c] > 0.0) || (q[qi] >= hi && g[c] < 0.0) {
+                    jtj.row_mut(c).fill(0.0);
+                    jtj.column_mut(c).fill(0.0);
+                    jtj[(c, c)] = 1.0;
+                    g[c] = 0.0;
+                }
+            }
             let mut accepted = false;
             for _ in 0..20 {
                 let mut a = jtj.clone();

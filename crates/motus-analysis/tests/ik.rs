@@ -60,7 +60,6 @@ fn check(case: &str, model: &str, setup: &str, trc: &str, reference: &str, angle
             let c = m.coordinates().find(|c| c.name == t.name)?;
             let target = match t.value {
                 CoordinateValue::Default => c.default,
-                CoordinateValue::Manual(x) if c.kind == CoordinateKind::Rotational => x.to_radians(),
                 CoordinateValue::Manual(x) => x,
                 CoordinateValue::FromFile => return None,
             };

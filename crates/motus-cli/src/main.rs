@@ -13,6 +13,7 @@ mod progress;
 mod report;
 mod run;
 mod say;
+mod scale;
 mod simulate;
 mod so;
 mod studio;
@@ -27,7 +28,7 @@ use std::process::ExitCode;
 /// (`builtin:arm2`, `builtin:human40`). Units are SI throughout: metres, kilograms,
 /// seconds, radians, newtons.
 #[derive(Parser, Debug)]
-#[command(name = "motus", version, about = "Motus: virtual experiments on human motion. OpenSim's tools (IK, ID, SO, JR) on OpenSim's files, controller patterns and orders in natural language (Multon et al. 1997), NMPC and muscle stages (Rusta et al. 2023), whole-body analysis in natural coordinates (the COMPAMM method), HTML reports.", long_about = None, propagate_version = true, after_help = "Start with: motus say \"abduct the arm rapidly, and flex the elbow\"   or   motus run examples/experiments/reach_computed_torque.toml --report\nEvery command has examples and the method it follows in `motus COMMAND --help`.")]
+#[command(name = "motus", version, about = "Motus: virtual experiments on human motion. OpenSim's tools (Scale, IK, ID, SO, JR) on OpenSim's files, controller patterns and orders in natural language (Multon et al. 1997), NMPC and muscle stages (Rusta et al. 2023), whole-body analysis in natural coordinates (the COMPAMM method), HTML reports.", long_about = None, propagate_version = true, after_help = "Start with: motus say \"abduct the arm rapidly, and flex the elbow\"   or   motus run examples/experiments/reach_computed_torque.toml --report\nEvery command has examples and the method it follows in `motus COMMAND --help`.")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -37,6 +38,8 @@ struct Cli {
 enum Command {
     /// Evaluate model quantities (mass matrix, inverse/forward dynamics, poses, ...) at given states.
     Eval(eval::EvalArgs),
+    /// Scale a generic model to a subject from an OpenSim ScaleTool setup file (measurements, manual scales, marker placement; .osim out).
+    Scale(scale::ScaleArgs),
     /// Inverse kinematics from an OpenSim InverseKinematicsTool setup file (.mot and marker errors out).
     Ik(ik::IkArgs),
     /// Inverse dynamics from an OpenSim InverseDynamicsTool setup file (generalized forces .sto out).
@@ -88,6 +91,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Eval(args) => eval::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Scale(args) => scale::run(args),
         Command::Ik(args) => ik::run(args),
         Command::Id(args) => id::run(args),
         Command::So(args) => so::run(args),

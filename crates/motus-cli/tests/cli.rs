@@ -2,7 +2,7 @@
 //! non-zero with a clear message, and leaves no output file behind.
 
 use serde_json::{json, Value};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn motus(args: &[&str], dir: &Path) -> Output {
@@ -172,6 +172,44 @@ fn convert_writes_osim_and_refuses_unknown_formats() {
         assert!(stderr(&o).contains("cannot write this format") && stderr(&o).contains(".osim"), "{}", stderr(&o));
         assert!(!dir.path().join(out).exists());
     }
+}
+
+/// `motus scale` runs the Gait2354 pipeline's ScaleTool setup (its numbers are checked against
+/// OpenSim in motus-analysis's scale test) and refuses broken setups naming the line, writing
+/// nothing.
+#[test]
+fn scale_runs_opensim_setups_and_refuses_broken_ones() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let setup = root.join("tests/data/opensim/scale/subject01_Setup_Scale.xml");
+    let model = root.join("tests/models/opensim/gait2354_simbody.osim");
+    let o = motus(&["scale", setup.to_str().unwrap(), "--model", model.to_str().unwrap(), "--results", "out"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("measurement thigh: scale factor 1.070633") && text.contains("scaled 3DGaitModel2354 to 72.600 kg") && text.contains("patella_r"), "{text}");
+    for f in ["subject01_scaledOnly.osim", "subject01_scaleSet_applied.xml", "subject01_simbody.osim", "subject01_static_output.mot"] {
+        assert!(dir.path().join("out").join(f).exists(), "{f}");
+    }
+    let info = motus(&["model", "info", "out/subject01_simbody.osim"], dir.path());
+    assert!(info.status.success() && String::from_utf8_lossy(&info.stdout).contains("muscles (54)"), "{}", stderr(&info));
+    let original = std::fs::read_to_string(&setup).unwrap();
+    for (from, to, expected) in [
+        ("<scaling_order> measurements manualScale </scaling_order>", "<scaling_order> measurements byEye </scaling_order>", "'byEye' must be measurements or manualScale"),
+        ("<scales>       1.14724000       1.14724000       1.14724000 </scales>", "<scales> 1.1 big 1.1 </scales>", "must be three numbers"),
+        ("<markers> R.ASIS L.ASIS </markers>", "<markers> R.ASIS </markers>", "must name two markers"),
+        ("<axes> X Y Z </axes>", "<axes> X W Z </axes>", "axis 'W' must be X, Y or Z"),
+    ] {
+        assert!(original.contains(from), "{from}");
+        let broken = dir.path().join("broken_Setup_Scale.xml");
+        std::fs::write(&broken, original.replacen(from, to, 1)).unwrap();
+        let o = motus(&["scale", broken.to_str().unwrap(), "--model", model.to_str().unwrap(), "--results", "broken"], dir.path());
+        assert_eq!(o.status.code(), Some(2), "{to}");
+        assert!(stderr(&o).contains("broken_Setup_Scale.xml:") && stderr(&o).contains(expected), "{to}: {}", stderr(&o));
+        assert!(!dir.path().join("broken").exists(), "{to}: nothing written");
+    }
+    let o = motus(&["scale", setup.to_str().unwrap(), "--results", "none"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("gait2354_simbody.osim"), "the missing model is named: {}", stderr(&o));
 }
 
 /// Mutated `eval` inputs never crash the binary: it exits 0 or 2, never with a panic.

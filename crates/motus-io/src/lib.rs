@@ -27,6 +27,7 @@ pub mod osim;
 pub mod osim_write;
 pub mod plot;
 pub mod results;
+pub mod scale_setup;
 pub mod setup;
 pub mod table;
 mod toml_common;

@@ -31,6 +31,17 @@ pub struct OsimExport {
     pub warnings: Vec<String>,
 }
 
+/// The FNV-1a (64-bit) fingerprint of a written file, in hex: the oracle scripts record it
+/// with OpenSim's reading of the file, so a test knows a golden was made from exactly the text
+/// Motus writes today.
+pub fn fingerprint(text: &str) -> String {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for b in text.bytes() {
+        h = (h ^ u64::from(b)).wrapping_mul(0x100000001b3);
+    }
+    format!("{h:016x}")
+}
+
 /// Writes `system` to `path` atomically as an OpenSim 4 model; `source` names where it came
 /// from (recorded in the model's credits). Returns the warnings of [`to_string`].
 pub fn write_file(system: &Musculoskeletal, source: &str, path: &Path) -> Result<Vec<String>, IoError> {
@@ -132,17 +143,7 @@ pub fn to_string(system: &Musculoskeletal, source: &str) -> OsimExport {
     x.close("objects");
     x.close("ForceSet");
 
-    x.open_named("MarkerSet", "markerset");
-    x.open("objects");
-    for m in &model.markers {
-        x.open_named("Marker", &m.name);
-        x.leaf("socket_parent_frame", &frame(m.body));
-        x.leaf("location", &vec3(&m.offset));
-        x.leaf("fixed", "false");
-        x.close("Marker");
-    }
-    x.close("objects");
-    x.close("MarkerSet");
+    marker_set(&mut x, model);
     x.close("Model");
     x.close("OpenSimDocument");
 
@@ -160,6 +161,30 @@ pub fn to_string(system: &Musculoskeletal, source: &str) -> OsimExport {
         warnings.push("quaternion joints are written as OpenSim's FreeJoint/BallJoint: x-y-z body-fixed angle coordinates, speeds are angular velocities in the parent frame".into());
     }
     OsimExport { text: x.out, warnings }
+}
+
+/// An OpenSim marker set file (`MarkerSet`) of the model's markers, in their body frames.
+pub fn marker_set_to_string(model: &Model) -> String {
+    let mut x = Xml::default();
+    x.line("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>");
+    x.open("OpenSimDocument Version=\"40000\"");
+    marker_set(&mut x, model);
+    x.close("OpenSimDocument");
+    x.out
+}
+
+fn marker_set(x: &mut Xml, model: &Model) {
+    x.open_named("MarkerSet", "markerset");
+    x.open("objects");
+    for m in &model.markers {
+        x.open_named("Marker", &m.name);
+        x.leaf("socket_parent_frame", &m.body.map_or_else(|| "/ground".to_string(), |b| format!("/bodyset/{}", model.bodies[b].name)));
+        x.leaf("location", &vec3(&m.offset));
+        x.leaf("fixed", "false");
+        x.close("Marker");
+    }
+    x.close("objects");
+    x.close("MarkerSet");
 }
 
 /// How a planned OpenSim joint moves.

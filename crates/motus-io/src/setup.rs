@@ -21,7 +21,8 @@ pub struct IkMarkerTask {
 pub enum CoordinateValue {
     /// The coordinate's default value.
     Default,
-    /// A fixed value (rad or m; OpenSim files store degrees for rotations).
+    /// A fixed value in the coordinate's internal unit (rad or m): OpenSim's IK and marker
+    /// placer use `<value>` as it is, without converting degrees.
     Manual(f64),
     /// The coordinate file's column.
     FromFile,
@@ -70,17 +71,17 @@ pub struct IkSetup {
     pub coordinate_tasks: Vec<IkCoordinateTask>,
 }
 
-fn text<'a>(n: Node<'a, '_>, tag: &str) -> Option<&'a str> {
+pub(crate) fn text<'a>(n: Node<'a, '_>, tag: &str) -> Option<&'a str> {
     n.children().find(|c| c.has_tag_name(tag)).and_then(|c| c.text()).map(str::trim).filter(|t| !t.is_empty() && *t != "Unassigned")
 }
 
-fn read_source(path: &Path) -> Result<String, IoError> {
+pub(crate) fn read_source(path: &Path) -> Result<String, IoError> {
     std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })
 }
 
 /// Parses `source` (the text of `path`), finds its first `<tag>` element and hands it to `f`
 /// with an error builder that names the file and line.
-fn parse_tool<T>(path: &Path, source: &str, tag: &str, f: impl FnOnce(Node, &dyn Fn(Node, String) -> IoError) -> Result<T, IoError>) -> Result<T, IoError> {
+pub(crate) fn parse_tool<T>(path: &Path, source: &str, tag: &str, f: impl FnOnce(Node, &dyn Fn(Node, String) -> IoError) -> Result<T, IoError>) -> Result<T, IoError> {
     let source = crate::xml::scoped_names(source);
     let doc = crate::xml::parse(path, &source)?;
     let err = |n: Node, message: String| node_error(path, &doc, n, message);
@@ -94,7 +95,7 @@ fn node_error(path: &Path, doc: &Document, n: Node, message: String) -> IoError 
     IoError::Parse { path: path.to_path_buf(), line: Some(doc.text_pos_at(n.range().start).row as usize), message }
 }
 
-fn time_range(tool: Node, err: &dyn Fn(Node, String) -> IoError) -> Result<[f64; 2], IoError> {
+pub(crate) fn time_range(tool: Node, err: &dyn Fn(Node, String) -> IoError) -> Result<[f64; 2], IoError> {
     let range = text(tool, "time_range").unwrap_or("-inf inf");
     let bounds: Vec<f64> = range
         .split_whitespace()
@@ -109,6 +110,43 @@ fn time_range(tool: Node, err: &dyn Fn(Node, String) -> IoError) -> Result<[f64;
         [t0, t1] if t0 <= t1 => Ok([*t0, *t1]),
         _ => Err(err(tool, format!("<time_range> '{range}' must be two increasing numbers"))),
     }
+}
+
+/// The marker and coordinate tasks of the `IKTaskSet` inside `tool` (IK and MarkerPlacer);
+/// weights must be finite and ≥ 0, as OpenSim requires.
+pub(crate) fn ik_task_set(tool: Node, err: &dyn Fn(Node, String) -> IoError) -> Result<(Vec<IkMarkerTask>, Vec<IkCoordinateTask>), IoError> {
+    let flag = |n: Node, tag: &str| text(n, tag).is_none_or(|t| t == "true" || t == "1");
+    let weight = |n: Node| -> Result<f64, IoError> {
+        let w = number_or(n, "weight", 1.0, err)?;
+        if w.is_finite() && w >= 0.0 {
+            Ok(w)
+        } else {
+            Err(err(n, format!("<weight> {w} must be a finite number ≥ 0 (OpenSim's IK refuses it too)")))
+        }
+    };
+    let mut marker_tasks = vec![];
+    let mut coordinate_tasks = vec![];
+    if let Some(set) = tool.descendants().find(|n| n.has_tag_name("IKTaskSet")) {
+        let objects = set.descendants().filter(|n| n.has_tag_name("objects")).flat_map(|o| o.children().filter(|c| c.is_element()));
+        if let Some(t) = objects.clone().find(|t| !matches!(t.tag_name().name(), "IKMarkerTask" | "IKCoordinateTask")) {
+            return Err(err(t, format!("<{}> is not a task type: expected <IKMarkerTask> or <IKCoordinateTask>", crate::xml::display_name(t.tag_name().name()))));
+        }
+        for t in set.descendants().filter(|n| n.has_tag_name("IKMarkerTask")) {
+            let name = t.attribute("name").ok_or_else(|| err(t, "IKMarkerTask without a name".into()))?.to_string();
+            marker_tasks.push(IkMarkerTask { name, apply: flag(t, "apply"), weight: weight(t)? });
+        }
+        for t in set.descendants().filter(|n| n.has_tag_name("IKCoordinateTask")) {
+            let name = t.attribute("name").ok_or_else(|| err(t, "IKCoordinateTask without a name".into()))?.to_string();
+            let value = match text(t, "value_type").unwrap_or("default_value") {
+                "default_value" => CoordinateValue::Default,
+                "manual_value" => CoordinateValue::Manual(number_or(t, "value", 0.0, err)?),
+                "from_file" => CoordinateValue::FromFile,
+                other => return Err(err(t, format!("value_type '{other}' must be default_value, manual_value or from_file"))),
+            };
+            coordinate_tasks.push(IkCoordinateTask { name, apply: flag(t, "apply"), weight: weight(t)?, value });
+        }
+    }
+    Ok((marker_tasks, coordinate_tasks))
 }
 
 /// Reads an `InverseKinematicsTool` setup file.
@@ -129,39 +167,9 @@ pub fn parse_ik_setup(source: &str, path: &Path) -> Result<IkSetup, IoError> {
                 Some(t) => t.parse().map_err(|_| err(n, format!("<{tag}> '{t}' is not a number"))),
             }
         };
-        let flag = |n: Node, tag: &str| text(n, tag).is_none_or(|t| t == "true" || t == "1");
-        let weight = |n: Node| -> Result<f64, IoError> {
-            let w = number(n, "weight", 1.0)?;
-            if w.is_finite() && w >= 0.0 {
-                Ok(w)
-            } else {
-                Err(err(n, format!("<weight> {w} must be a finite number ≥ 0 (OpenSim's IK refuses it too)")))
-            }
-        };
         let marker_file = text(tool, "marker_file").ok_or_else(|| err(tool, "missing <marker_file>".into()))?;
         let [t0, t1] = time_range(tool, err)?;
-        let mut marker_tasks = vec![];
-        let mut coordinate_tasks = vec![];
-        if let Some(set) = tool.descendants().find(|n| n.has_tag_name("IKTaskSet")) {
-            let objects = set.descendants().filter(|n| n.has_tag_name("objects")).flat_map(|o| o.children().filter(|c| c.is_element()));
-            if let Some(t) = objects.clone().find(|t| !matches!(t.tag_name().name(), "IKMarkerTask" | "IKCoordinateTask")) {
-                return Err(err(t, format!("<{}> is not a task type: expected <IKMarkerTask> or <IKCoordinateTask>", crate::xml::display_name(t.tag_name().name()))));
-            }
-            for t in set.descendants().filter(|n| n.has_tag_name("IKMarkerTask")) {
-                let name = t.attribute("name").ok_or_else(|| err(t, "IKMarkerTask without a name".into()))?.to_string();
-                marker_tasks.push(IkMarkerTask { name, apply: flag(t, "apply"), weight: weight(t)? });
-            }
-            for t in set.descendants().filter(|n| n.has_tag_name("IKCoordinateTask")) {
-                let name = t.attribute("name").ok_or_else(|| err(t, "IKCoordinateTask without a name".into()))?.to_string();
-                let value = match text(t, "value_type").unwrap_or("default_value") {
-                    "default_value" => CoordinateValue::Default,
-                    "manual_value" => CoordinateValue::Manual(number(t, "value", 0.0)?),
-                    "from_file" => CoordinateValue::FromFile,
-                    other => return Err(err(t, format!("value_type '{other}' must be default_value, manual_value or from_file"))),
-                };
-                coordinate_tasks.push(IkCoordinateTask { name, apply: flag(t, "apply"), weight: weight(t)?, value });
-            }
-        }
+        let (marker_tasks, coordinate_tasks) = ik_task_set(tool, err)?;
         let bool_flag = |tag: &str, default: bool| -> Result<bool, IoError> {
             match text(tool, tag) {
                 None => Ok(default),
@@ -361,7 +369,7 @@ fn words(n: Node, tag: &str) -> Vec<String> {
     text(n, tag).map(|t| t.split_whitespace().map(str::to_string).collect()).unwrap_or_default()
 }
 
-fn number_or(n: Node, tag: &str, default: f64, err: &dyn Fn(Node, String) -> IoError) -> Result<f64, IoError> {
+pub(crate) fn number_or(n: Node, tag: &str, default: f64, err: &dyn Fn(Node, String) -> IoError) -> Result<f64, IoError> {
     match text(n, tag) {
         None => Ok(default),
         Some(t) => match t.to_ascii_lowercase().as_str() {

@@ -23,15 +23,6 @@ fn f(x: &Value) -> f64 {
     x.as_f64().unwrap()
 }
 
-/// FNV-1a, 64 bits (the oracle records it to tie the golden to the exact text).
-fn fnv1a64(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for b in bytes {
-        h = (h ^ u64::from(*b)).wrapping_mul(0x100000001b3);
-    }
-    format!("{h:016x}")
-}
-
 fn check(name: &str) {
     let golden: Value = serde_json::from_str(&std::fs::read_to_string(root().join(format!("tests/golden/opensim_export_{name}.json"))).unwrap()).unwrap();
     let source = golden["model"].as_str().unwrap();
@@ -39,7 +30,7 @@ fn check(name: &str) {
     let system = motus_io::load_system(&spec).unwrap_or_else(|e| panic!("{e}")).system;
     let export = motus_io::osim_write::to_string(&system, source);
     assert_eq!(
-        fnv1a64(export.text.as_bytes()),
+        motus_io::osim_write::fingerprint(&export.text),
         golden["fnv1a64"].as_str().unwrap(),
         "{name}: the .osim text changed since OpenSim checked it; run tools/oracle/opensim_export.py {name}"
     );

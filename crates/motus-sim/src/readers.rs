@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 pub enum Reader {
     /// OpenSim model files (`.osim`, 4.x and 3.x).
     Osim,
-    /// OpenSim tool setups: IK, ID, AnalyzeTool and force-set files.
+    /// OpenSim tool setups: Scale, IK, ID, AnalyzeTool and force-set files.
     Setup,
     /// OpenSim `ExternalLoads` files.
     ExternalLoads,
@@ -78,6 +78,7 @@ impl Reader {
             Reader::Osim => s(motus_io::osim::parse(&text, path).map(drop)),
             Reader::Setup => {
                 let results = [
+                    s(motus_io::scale_setup::parse_scale_setup(&text, path).map(drop)),
                     s(motus_io::setup::parse_ik_setup(&text, path).map(drop)),
                     s(motus_io::setup::parse_id_setup(&text, path).map(drop)),
                     s(motus_io::setup::parse_analyze_setup(&text, path).map(drop)),

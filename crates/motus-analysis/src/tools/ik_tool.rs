@@ -6,7 +6,7 @@ use crate::{CoordinateTask, InverseKinematics, MarkerTask};
 use anyhow::{anyhow, bail, Context, Result};
 use motus_core::{Cancel, CoordinateKind, Progress};
 use motus_io::results::ResultFile;
-use motus_io::setup::{read_ik_setup, CoordinateValue, IkSetup};
+use motus_io::setup::{read_ik_setup, CoordinateValue, IkCoordinateTask, IkMarkerTask, IkSetup};
 use motus_io::table::{read_table, Table};
 use motus_muscle::Musculoskeletal;
 use nalgebra::Vector3;
@@ -29,23 +29,35 @@ pub enum BadFrames {
 /// The tasks of an IK setup resolved on a model and a marker trial; also the marker tasks
 /// that have no model marker or no data.
 pub fn tasks(system: &Musculoskeletal, setup: &IkSetup, trial: &Table, setup_path: &Path) -> Result<(Vec<MarkerTask>, Vec<CoordinateTask>, Vec<String>)> {
+    resolve_tasks(system, &setup.marker_tasks, &setup.coordinate_tasks, trial, setup_path)
+}
+
+/// Marker and coordinate tasks of an `IKTaskSet` (IK or MarkerPlacer) resolved on a model and
+/// a marker trial; also the marker tasks that have no model marker or no data. A manual
+/// coordinate value is taken as it is written (rad or m), as OpenSim takes it.
+pub fn resolve_tasks(
+    system: &Musculoskeletal,
+    marker_tasks: &[IkMarkerTask],
+    coordinate_tasks: &[IkCoordinateTask],
+    trial: &Table,
+    setup_path: &Path,
+) -> Result<(Vec<MarkerTask>, Vec<CoordinateTask>, Vec<String>)> {
     let m = &system.model;
     let mut markers = vec![];
     let mut unused = vec![];
-    for t in setup.marker_tasks.iter().filter(|t| t.apply && t.weight > 0.0) {
+    for t in marker_tasks.iter().filter(|t| t.apply && t.weight > 0.0) {
         match m.markers.iter().position(|mk| mk.name == t.name) {
             Some(marker) if trial.column(&format!("{}.x", t.name)).is_some() => markers.push(MarkerTask { marker, weight: t.weight }),
             _ => unused.push(t.name.clone()),
         }
     }
     let mut coordinates = vec![];
-    for t in setup.coordinate_tasks.iter().filter(|t| t.apply && t.weight > 0.0) {
+    for t in coordinate_tasks.iter().filter(|t| t.apply && t.weight > 0.0) {
         let (Some(v), Some(c)) = (m.v_index(&t.name), m.coordinates().find(|c| c.name == t.name)) else {
             bail!("{}: coordinate task '{}' names no coordinate of the model", setup_path.display(), t.name);
         };
         let target = match t.value {
             CoordinateValue::Default => c.default,
-            CoordinateValue::Manual(x) if c.kind == CoordinateKind::Rotational => x.to_radians(),
             CoordinateValue::Manual(x) => x,
             CoordinateValue::FromFile => bail!("coordinate task '{}': value_type from_file is not supported yet", t.name),
         };
