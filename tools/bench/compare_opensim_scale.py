@@ -6,7 +6,8 @@ Setups (tests/data/opensim/scale): the Gait2354 pipeline's own subject01_Setup_S
 Gait10dof18musc and Rajagopal2016 setups written for the tests. Whole process each time:
 OpenSim constructs the tool from the setup (which loads nothing yet) and runs it (generic
 model, measurements, scaling, marker placement, four output files) in this Python process;
-Motus is the `motus scale` command (process start, model loading and file output included).
+Motus is the `motus scale` command (process start, model loading and file output included),
+timed from exec to exit by bash.
 Rounds alternate between the two; the best and worst of ROUNDS are printed.
 
 Needs: pip install opensim; a release build (cargo build --release -p motus-cli).
@@ -14,6 +15,7 @@ Run from the repository root:
     python3 tools/bench/compare_opensim_scale.py
 """
 import os
+import shlex
 import shutil
 import subprocess
 import tempfile
@@ -45,10 +47,11 @@ def opensim_run(work, setup):
 
 
 def motus_run(work, setup, model):
-    t = time.perf_counter()
-    subprocess.run([MOTUS, "scale", os.path.join(work, setup), "--model", os.path.join(MODELS, model), "--results", os.path.join(work, "motus")],
-                   check=True, capture_output=True)
-    return time.perf_counter() - t
+    """Wall time of the command from its start to its exit, taken by bash's `time` so that
+    forking this (large) Python process is not counted."""
+    command = " ".join(shlex.quote(a) for a in [MOTUS, "scale", os.path.join(work, setup), "--model", os.path.join(MODELS, model), "--results", os.path.join(work, "motus")])
+    out = subprocess.run(["bash", "-c", f"TIMEFORMAT=%4R; time {command} > /dev/null"], check=True, capture_output=True, text=True)
+    return float(out.stderr.strip().splitlines()[-1])
 
 
 def main():

@@ -740,30 +740,44 @@ struct Xml {
 }
 
 impl Xml {
+    fn indent(&mut self) {
+        self.out.extend(std::iter::repeat_n(' ', 2 * self.depth));
+    }
     fn line(&mut self, s: &str) {
-        let _ = writeln!(self.out, "{:w$}{s}", "", w = 2 * self.depth);
+        self.indent();
+        self.out.push_str(s);
+        self.out.push('\n');
     }
     fn open(&mut self, tag: &str) {
-        self.line(&format!("<{tag}>"));
+        self.indent();
+        let _ = writeln!(self.out, "<{tag}>");
         self.depth += 1;
     }
     fn open_named(&mut self, tag: &str, name: &str) {
-        self.line(&format!("<{tag} name=\"{}\">", escape(name)));
+        self.indent();
+        let _ = writeln!(self.out, "<{tag} name=\"{}\">", escape(name));
         self.depth += 1;
     }
     fn close(&mut self, tag: &str) {
         self.depth = self.depth.saturating_sub(1);
         let tag = tag.split(' ').next().unwrap_or(tag);
-        self.line(&format!("</{tag}>"));
+        self.indent();
+        let _ = writeln!(self.out, "</{tag}>");
     }
     fn leaf(&mut self, tag: &str, text: &str) {
-        self.line(&format!("<{tag}>{}</{tag}>", escape(text)));
+        self.indent();
+        let _ = writeln!(self.out, "<{tag}>{}</{tag}>", escape(text));
     }
     fn empty(&mut self, tag: &str) {
-        self.line(&format!("<{tag} />"));
+        self.indent();
+        let _ = writeln!(self.out, "<{tag} />");
     }
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+fn escape(s: &str) -> std::borrow::Cow<'_, str> {
+    if s.contains(['&', '<', '>', '"']) {
+        s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").into()
+    } else {
+        s.into()
+    }
 }

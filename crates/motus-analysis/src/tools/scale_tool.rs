@@ -108,10 +108,15 @@ fn frame_range(time: &[f64], [t0, t1]: [f64; 2]) -> std::ops::RangeInclusive<usi
     start..=end
 }
 
-fn marker_at(trial: &Table, name: &str, r: usize) -> Option<Vector3<f64>> {
+/// The columns of a marker's x, y and z in a trial.
+fn marker_columns(trial: &Table, name: &str) -> Option<[usize; 3]> {
     let c = ["x", "y", "z"].map(|a| trial.column(&format!("{name}.{a}")));
-    let [Some(x), Some(y), Some(z)] = c else { return None };
-    Some(Vector3::new(trial.row(r)[x], trial.row(r)[y], trial.row(r)[z]))
+    Some([c[0]?, c[1]?, c[2]?])
+}
+
+fn marker_at(trial: &Table, [x, y, z]: [usize; 3], r: usize) -> Vector3<f64> {
+    let row = trial.row(r);
+    Vector3::new(row[x], row[y], row[z])
 }
 
 /// One measurement's factor, or `None` when a marker is missing from the model or the trial.
@@ -128,12 +133,8 @@ fn measurement_factor(system: &Musculoskeletal, m: &Measurement, trial: &Table, 
     let frames = frame_range(&trial.time, range);
     let mut sum = 0.0;
     for [a, b] in &m.pairs {
-        let (Some(pa), Some(pb)) = (place(a), place(b)) else { return Ok(None) };
-        if marker_at(trial, a, 0).is_none() || marker_at(trial, b, 0).is_none() {
-            return Ok(None);
-        }
-        let measured: f64 = frames.clone().map(|r| (marker_at(trial, b, r).unwrap_or_default() - marker_at(trial, a, r).unwrap_or_default()).norm()).sum::<f64>()
-            / frames.clone().count() as f64;
+        let (Some(pa), Some(pb), Some(ca), Some(cb)) = (place(a), place(b), marker_columns(trial, a), marker_columns(trial, b)) else { return Ok(None) };
+        let measured: f64 = frames.clone().map(|r| (marker_at(trial, cb, r) - marker_at(trial, ca, r)).norm()).sum::<f64>() / frames.clone().count() as f64;
         sum += measured / (pa - pb).norm();
     }
     Ok(Some(sum / m.pairs.len() as f64))
@@ -297,16 +298,17 @@ pub fn place_markers(system: &Musculoskeletal, spec: &motus_io::scale_setup::Mar
         bail!("{}: no frame of the static trial in the time range {:?} s", path.display(), spec.time_range);
     }
     let averaged_rows = |name: &str| -> Option<Vector3<f64>> {
-        let sum: Vector3<f64> = rows.iter().map(|&r| marker_at(trial, name, r)).sum::<Option<Vector3<f64>>>()?;
-        Some(sum / rows.len() as f64)
+        let c = marker_columns(trial, name)?;
+        Some(rows.iter().map(|&r| marker_at(trial, c, r)).sum::<Vector3<f64>>() / rows.len() as f64)
     };
     let frames = frame_range(&trial.time, range);
     let averaged_frames = |name: &str| -> Option<Vector3<f64>> {
-        let seen: Vec<Vector3<f64>> = frames.clone().filter_map(|r| marker_at(trial, name, r)).filter(|p| p.iter().all(|v| v.is_finite())).collect();
+        let c = marker_columns(trial, name)?;
+        let seen: Vec<Vector3<f64>> = frames.clone().map(|r| marker_at(trial, c, r)).filter(|p| p.iter().all(|v| v.is_finite())).collect();
         (!seen.is_empty()).then(|| seen.iter().sum::<Vector3<f64>>() / seen.len() as f64)
     };
     let mut builder = model.to_builder();
-    builder.markers.retain(|(name, _, _)| marker_at(trial, name, 0).is_some());
+    builder.markers.retain(|(name, _, _)| marker_columns(trial, name).is_some());
     let mut placed = system.clone();
     placed.model = builder.compile().context("the model without the markers the trial lacks")?;
     let (markers, coordinates, _) = resolve_tasks(&placed, &spec.marker_tasks, &spec.coordinate_tasks, trial, path)?;
@@ -392,9 +394,11 @@ pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut 
     let mut files = vec![];
     let mut lines = vec![];
     progress.stage("scale", 2, "steps");
+    let mut scaler_trial: Option<(PathBuf, Table)> = None;
     if let Some(scaler) = &setup.scaler {
-        let trial = scaler.marker_file.as_deref().map(read_table).transpose()?;
-        let factors = scale_factors(&loaded.system, scaler, trial.as_ref())?;
+        scaler_trial = scaler.marker_file.as_deref().map(|p| read_table(p).map(|t| (p.to_path_buf(), t))).transpose()?;
+        let trial = scaler_trial.as_ref().map(|(_, t)| t);
+        let factors = scale_factors(&loaded.system, scaler, trial)?;
         for (name, f) in &factors.measured {
             lines.push(format!("measurement {name}: scale factor {f:.6}"));
         }
@@ -418,7 +422,10 @@ pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut 
         bail!("cancelled; nothing was written");
     }
     if let Some(placer) = &setup.placer {
-        let trial = read_table(&placer.marker_file)?;
+        let trial = match scaler_trial.take() {
+            Some((path, trial)) if path == placer.marker_file => trial,
+            _ => read_table(&placer.marker_file)?,
+        };
         let (placed, q, rms, max) = place_markers(&loaded.system, placer, &trial, &placer.marker_file)?;
         lines.push(format!("static pose: marker RMS {:.2} mm, largest {:.2} mm; {} markers placed", 1e3 * rms, 1e3 * max, placed.model.markers.len()));
         if let Some(p) = &placer.output_model_file {
