@@ -12,7 +12,7 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 #[command(after_long_help = "EXAMPLE:\n  motus compamm examples/compamm/gait2354_markers.rhai --points tests/data/opensim/subject01_walk1.trc \\\n      --mass 72.6 --grf tests/data/opensim/subject01_walk1_grf.mot\n\n\
 SCRIPT (Rhai, sandboxed; see motus_analysis::script): primary points are variables named after the\n  markers (R.ASIS -> R_ASIS); point(name, v), vector(name, v), element(name, p, q) declare outputs.\n  A multibody model: element(name, [points], [vectors]), body(name, kg, com, from, to, k_long,\n  k_transverse), revolute(name, parent, child, point, axis), cardan(name, parent, child, point,\n  parent_axis, child_axis), floating(name); BODY_MASS is --mass. Local frames by hand (the COMPAMM paper\n  figure 6): MeanLength(p, q) (trial mean), local_point(element, p, x, y, z), local_vector(...).\n\n\
-OUTPUT (--output): points.trc (primary and derived points, m), points_consistent.trc (projected onto\n  rods of constant length, the COMPAMM paper eq. 2), vectors.csv, angles.sto (the script's dof() values),\n  member_lengths.csv (length m, RMS and max error %), member_lengths.svg, summary.txt.\n  With a multibody model (kinematic simulation and inverse dynamics in natural coordinates):\n  nc_angles.sto (driven angles, deg), nc_points.trc (simulated points, m), motor_efforts.sto (N·m)\n  and .svg, joint_reactions.sto (N, N·m), ground_reaction.sto (N, N·m), energy.sto (J) and .svg, momentum.sto;\n  with --grf: grf_comparison.csv and .svg (vertical force, r and RMS in summary.txt); with\n  --apply-grf the plates act on the feet and the base keeps only the residual")]
+OUTPUT (--output): points.trc (primary and derived points, m), points_consistent.trc (projected onto\n  rods of constant length, the COMPAMM paper eq. 2), vectors.csv, angles.sto (the script's dof() values),\n  member_lengths.csv (length m, RMS and max error %), member_lengths.svg, summary.txt.\n  With a multibody model (kinematic simulation and inverse dynamics in natural coordinates):\n  nc_angles.sto (driven angles, deg), nc_points.trc (simulated points, m), motor_efforts.sto (N·m)\n  and .svg, joint_reactions.sto (N, N·m), ground_reaction.sto (N, N·m), energy.sto (J) and .svg, momentum.sto;\n  with --grf: grf_comparison.csv and .svg (forces and moments about the lab origin, plates filtered like\n  the markers, frames with the plates loaded beyond --contact-threshold; r and RMS in summary.txt); with\n  --apply-grf the plates act on the feet and the base keeps only the residual")]
 pub struct CompammArgs {
     /// The model script.
     script: PathBuf,
@@ -48,9 +48,33 @@ pub struct CompammArgs {
     /// reaction is then the residual; plates are filtered like the points.
     #[arg(long, value_delimiter = ',', requires = "grf")]
     apply_grf: Vec<String>,
+    /// Vertical plate load (N) below which a frame counts as unloaded (flight, a foot off the
+    /// plates, the trial's ends): such frames are left out of the comparison with --grf and
+    /// reported apart, and a plate's centre of pressure is ignored there.
+    #[arg(long, default_value_t = 20.0, value_parser = non_negative)]
+    contact_threshold: f64,
+    /// Compare with the plates only between these times (s), "start,end", to trim the ends of
+    /// the trial.
+    #[arg(long, value_parser = parse_range)]
+    time_range: Option<[f64; 2]>,
     /// Also write report.html into the results folder.
     #[arg(long)]
     report: bool,
+}
+
+fn non_negative(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x >= 0.0 && x.is_finite() => Ok(x),
+        _ => Err(format!("expected a number ≥ 0, got '{s}'")),
+    }
+}
+
+fn parse_range(s: &str) -> Result<[f64; 2], String> {
+    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| format!("expected \"start,end\" in seconds: {e}"))?;
+    match v.as_slice() {
+        [a, b] if a < b && a.is_finite() && b.is_finite() => Ok([*a, *b]),
+        _ => Err(format!("expected two increasing times \"start,end\" (s), got '{s}'")),
+    }
 }
 
 fn positive(s: &str) -> Result<f64, String> {
@@ -81,6 +105,8 @@ pub fn run(args: CompammArgs) -> Result<()> {
         gravity: args.gravity,
         grf: args.grf,
         apply_grf: args.apply_grf,
+        contact_threshold_n: args.contact_threshold,
+        time_range: args.time_range,
     };
     let analysis = Analysis::new(options)?;
     motus_io::results::check_folder(&analysis.options.output)?;

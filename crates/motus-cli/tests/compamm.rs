@@ -1,7 +1,7 @@
 //! `motus compamm` with the shipped Gait2354 marker script: derived points written with the
 //! primary ones, member lengths reported, script errors located.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// Runs `motus compamm SCRIPT --points POINTS EXTRA… -o OUT`.
@@ -225,4 +225,89 @@ fn a_finer_simulation_step_runs_between_frames() {
     let o = compamm(&root.join("examples/compamm/gait2354_markers.rhai"), &root.join("tests/data/opensim/subject01_walk1.trc"), &["--step=0"], &dir.path().join("bad"));
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--step"));
+}
+
+/// The first number after `key` in the summary.
+fn summary_number(summary: &str, key: &str) -> f64 {
+    let at = summary.find(key).unwrap_or_else(|| panic!("no '{key}' in\n{summary}")) + key.len();
+    summary[at..].trim_start_matches([' ', '=']).split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-')).next().unwrap().parse().unwrap()
+}
+
+/// How many frames the ground-reaction comparison used.
+fn frames_compared(summary: &str) -> usize {
+    let at = summary.find(" frames with the plates loaded beyond").unwrap_or_else(|| panic!("{summary}"));
+    summary[..at].rsplit('(').next().unwrap().parse().unwrap()
+}
+
+/// The plates of subject01_walk1 edited: `edit(time, row)` changes a data row's values.
+fn edited_plates(dir: &Path, name: &str, edit: impl Fn(f64, &mut [f64])) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("tests/data/opensim/subject01_walk1_grf.mot")).unwrap();
+    let mut out = String::new();
+    let mut data = false;
+    for line in text.lines() {
+        if data && !line.starts_with("time") {
+            let mut v: Vec<f64> = line.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            let t = v[0];
+            edit(t, &mut v[1..]);
+            out += &v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join("\t");
+        } else {
+            out += line;
+        }
+        out.push('\n');
+        data |= line.trim() == "endheader";
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+/// Plates recorded at 600 Hz with a 150 Hz, 80 N vibration on both vertical channels give the
+/// comparison the clean plates give (they are filtered like the markers before comparing);
+/// plates unloaded for the first 0.3 s (as in a flight phase) are left out of the statistics
+/// and reported apart, their centres of pressure ignored; `--time-range` trims; every force
+/// and moment component is compared.
+#[test]
+fn plates_are_filtered_and_unloaded_frames_left_out() {
+    let root = root();
+    let dir = tempfile::tempdir().unwrap();
+    let trc = root.join("tests/data/opensim/subject01_walk1.trc");
+    let script = root.join("examples/compamm/gait2354_markers.rhai");
+    let run = |grf: &Path, extra: &[&str], out: &str| -> String {
+        let mut args = vec!["--grf", grf.to_str().unwrap(), "--mass", "72.6"];
+        args.extend(extra);
+        let o = compamm(&script, &trc, &args, &dir.path().join(out));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(dir.path().join(out).join("summary.txt")).unwrap()
+    };
+    let clean = run(&root.join("tests/data/opensim/subject01_walk1_grf.mot"), &[], "clean");
+    for key in ["force x r", "vertical r", "force z r", "moment about the lab origin x r", "moment about the lab origin y r", "moment about the lab origin z r"] {
+        assert!(summary_number(&clean, key) > 0.9, "{key}\n{clean}");
+    }
+    let vibrating = edited_plates(dir.path(), "vibrating.mot", |t, v| {
+        let hum = 80.0 * (2.0 * std::f64::consts::PI * 150.0 * t).sin();
+        v[1] += hum;
+        v[7] += hum;
+    });
+    let noisy = run(&vibrating, &[], "noisy");
+    let (r_clean, r_noisy) = (summary_number(&clean, "vertical r"), summary_number(&noisy, "vertical r"));
+    assert!((r_clean - r_noisy).abs() < 0.003, "vertical r {r_clean} clean, {r_noisy} with the vibration\n{noisy}");
+    let flight = edited_plates(dir.path(), "flight.mot", |t, v| {
+        if t < 0.3 {
+            for c in [0, 1, 2, 6, 7, 8] {
+                v[c] = 0.0;
+            }
+        }
+    });
+    let with_flight = run(&flight, &[], "flight");
+    let compared = frames_compared(&with_flight);
+    assert!((130..=136).contains(&compared), "frames compared: {compared} (151 less the 18 before 0.3 s, give or take the filter's edge)\n{with_flight}");
+    assert!(with_flight.contains("frames with the plates unloaded (flight or off the plates, t = 0.000-"), "{with_flight}");
+    // The subject stood on the plates then, so the report shows the model needing about its
+    // weight where the edited plates carry nothing.
+    assert!(summary_number(&with_flight, "the model's vertical force there averages") > 500.0, "{with_flight}");
+    let trimmed = run(&root.join("tests/data/opensim/subject01_walk1_grf.mot"), &["--time-range", "0.5,2"], "trimmed");
+    assert!(frames_compared(&trimmed) == 91 && trimmed.contains("window 0.5-2 s"), "{trimmed}");
+    let o = compamm(&script, &trc, &["--grf", vibrating.to_str().unwrap(), "--time-range", "2,1"], &dir.path().join("bad"));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("two increasing times"));
 }

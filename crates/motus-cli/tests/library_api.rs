@@ -99,6 +99,8 @@ fn every_example_script_gives_the_cli_files_through_the_library() {
             gravity: nalgebra::Vector3::new(0.0, -9.81, 0.0),
             grf: Some(grf),
             apply_grf: vec![],
+            contact_threshold_n: 20.0,
+            time_range: None,
         };
         motus_analysis::compamm::Analysis::new(options).expect("options").run(&mut Silent, &Cancel::new()).expect("run").write().expect("write");
         same_folders(&cli, &lib, script);

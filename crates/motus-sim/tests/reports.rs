@@ -105,6 +105,8 @@ fn pipeline_and_compamm_reports_show_their_validation() {
         gravity: nalgebra::Vector3::new(0.0, -9.81, 0.0),
         grf: Some(data.join("subject01_walk1_grf.mot")),
         apply_grf: vec![],
+        contact_threshold_n: 20.0,
+        time_range: None,
     };
     motus_analysis::compamm::Analysis::new(options).expect("options").run(&mut Silent, &Cancel::new()).expect("compamm").write().expect("write");
     check_report(&tmp.path().join("compamm"), &["summary", "coordinates", "torques", "ground-reaction", "energy", "member-lengths", "validation"]);

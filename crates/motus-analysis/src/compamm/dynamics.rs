@@ -139,7 +139,7 @@ pub fn run(args: &CompammOptions, spec: &MechanismSpec, times: &[f64], summary: 
             100.0 * force / weight
         ));
     } else if let Some(grf) = &args.grf {
-        outputs.extend(compare_ground(grf, &a, &args.gravity, summary)?);
+        outputs.extend(super::ground::compare(grf, &a, args, summary)?);
     }
     Ok(outputs)
 }
@@ -209,55 +209,4 @@ fn restitution_rms(mech: &Mechanism, spec: &MechanismSpec, a: &NcAnalysis) -> f6
         }
     }
     (sum / n.max(1) as f64).sqrt()
-}
-
-/// Vertical total of the force-plate columns (`…force_v<axis>`) against the computed
-/// external force along `−gravity`.
-fn compare_ground(path: &Path, a: &NcAnalysis, gravity: &Vector3<f64>, summary: &mut Vec<String>) -> Result<Vec<(String, ResultFile)>> {
-    let grf = read_table(path)?;
-    let up = -gravity.normalize();
-    let axis = (0..3).max_by(|&i, &j| up[i].abs().total_cmp(&up[j].abs())).unwrap_or(1);
-    let suffix = format!("force_v{}", ["x", "y", "z"][axis]);
-    let cols: Vec<usize> = (0..grf.ncols()).filter(|&c| grf.labels[c].ends_with(&suffix)).collect();
-    if cols.is_empty() {
-        return Err(anyhow!("{}: no ground force columns ending in '{suffix}' (OpenSim ExternalLoads names, e.g. ground_force_vy)", path.display()));
-    }
-    let total: Vec<f64> = (0..grf.nrows()).map(|r| cols.iter().map(|&c| grf.row(r)[c]).sum()).collect();
-    let (first, last) = (grf.time[0], grf.time[grf.nrows() - 1]);
-    let inside: Vec<usize> = (0..a.times.len()).filter(|&k| (first - 1e-9..=last + 1e-9).contains(&a.times[k])).collect();
-    let at: Vec<f64> = inside.iter().map(|&k| a.times[k]).collect();
-    let measured = motus_signal::resample_linear(&grf.time, &total, &at);
-    let sign = up[axis].signum();
-    let pairs: Vec<(f64, f64, f64)> = inside.iter().zip(measured).map(|(&k, m)| (a.times[k], m, sign * a.ground[k].0[axis])).collect();
-    if pairs.len() < 3 {
-        return Err(anyhow!("{}: its times do not overlap the markers' times", path.display()));
-    }
-    let (m, c): (Vec<f64>, Vec<f64>) = pairs.iter().map(|p| (p.1, p.2)).unzip();
-    let r = motus_signal::pearson(&m, &c).map(|x| (x.r, x.p)).unwrap_or((f64::NAN, f64::NAN));
-    let rms = motus_signal::rms_error(&m, &c);
-    let mut csv = String::from("time_s,measured_vertical_N,computed_vertical_N\n");
-    for (t, m, c) in &pairs {
-        csv.push_str(&format!("{t:.6},{m:.3},{c:.3}\n"));
-    }
-
-    let panel = Panel {
-        title: format!("vertical ground reaction: r = {:.3}, RMS {:.0} N", r.0, rms),
-        curves: vec![
-            ("force plates".into(), "#1f77b4", pairs.iter().map(|p| (p.0, p.1)).collect()),
-            ("inverse dynamics".into(), "#d62728", pairs.iter().map(|p| (p.0, p.2)).collect()),
-        ],
-    };
-    let plot = svg("Total ground reaction: force plates against the model (the COMPAMM paper, figure 9)", "time (s)", &[panel], 1);
-    let peak = |v: &[f64]| v.iter().cloned().fold(f64::MIN, f64::max);
-    summary.push(format!(
-        "  ground reaction vs {}: vertical r = {:.3} ({}), RMS error {:.1} N, peaks {:.0} N measured / {:.0} N computed, {} frames",
-        path.display(),
-        r.0,
-        p_text(r.1),
-        rms,
-        peak(&m),
-        peak(&c),
-        pairs.len()
-    ));
-    Ok(vec![("grf_comparison.csv".into(), ResultFile::Text(csv)), ("grf_comparison.svg".into(), ResultFile::Text(plot))])
 }

@@ -6,6 +6,7 @@
 //! to the feet.
 
 pub mod dynamics;
+pub mod ground;
 pub mod options;
 pub mod points;
 

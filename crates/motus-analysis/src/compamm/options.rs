@@ -27,4 +27,9 @@ pub struct CompammOptions {
     pub grf: Option<PathBuf>,
     /// Plates applied to elements, `FORCE_ID=ELEMENT`.
     pub apply_grf: Vec<String>,
+    /// Vertical load (N) below which the plates are taken as unloaded: those frames (flight,
+    /// off the plates) are left out of the comparison and reported apart.
+    pub contact_threshold_n: f64,
+    /// The part of the trial compared with the plates (s), when not all of it.
+    pub time_range: Option<[f64; 2]>,
 }
