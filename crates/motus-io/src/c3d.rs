@@ -315,7 +315,10 @@ pub fn read_c3d(path: &Path) -> Result<C3dData, IoError> {
 /// offset field pointing to the next, until a record whose group id is 0.
 fn parameter_names(bytes: &[u8]) -> Result<Vec<(String, String)>, String> {
     let Some(&start_block) = bytes.first() else { return Ok(vec![]) };
-    let start = (start_block as usize).saturating_sub(1) * 512;
+    if start_block == 0 {
+        return Err("the header's first byte, the parameter section's block number, is 0 (it counts from 1)".into());
+    }
+    let start = (start_block as usize - 1) * 512;
     let Some(&blocks) = bytes.get(start + 2) else { return Ok(vec![]) };
     let section = &bytes[start..(start + blocks as usize * 512).min(bytes.len())];
     let little = section.get(3) != Some(&86);
