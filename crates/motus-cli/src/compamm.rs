@@ -45,7 +45,9 @@ pub struct CompammArgs {
     /// Apply the --grf plates to elements in the inverse dynamics, FORCE_ID=ELEMENT (OpenSim
     /// ExternalLoads identifiers: the point is FORCE_ID with force_v → force_p, the free moment
     /// with force_v → torque_), e.g. ground_force_v=RFoot,1_ground_force_v=LFoot. The base's
-    /// reaction is then the residual; plates are filtered like the points.
+    /// reaction is then the residual; plates are filtered like the points, act only while
+    /// loaded beyond --contact-threshold, and each plate's centre of pressure is checked to
+    /// lie under its element (a warning names swapped feet).
     #[arg(long, value_delimiter = ',', requires = "grf")]
     apply_grf: Vec<String>,
     /// Vertical plate load (N) below which a frame counts as unloaded (flight, a foot off the

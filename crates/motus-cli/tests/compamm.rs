@@ -311,3 +311,48 @@ fn plates_are_filtered_and_unloaded_frames_left_out() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("two increasing times"));
 }
+
+/// `--apply-grf` checks the feet: swapped plates are named in a warning (the summary was
+/// identical before), a plate acts only while loaded beyond the contact threshold (no filtered
+/// drift on a foot in the air), and the comparison table is the one the comparison mode writes.
+#[test]
+fn applied_plates_are_checked_against_the_feet() {
+    let root = root();
+    let dir = tempfile::tempdir().unwrap();
+    let trc = root.join("tests/data/opensim/subject01_walk1.trc");
+    let summary = |out: &str| std::fs::read_to_string(dir.path().join(out).join("summary.txt")).unwrap();
+    let o = with_plates("gait2354_markers.rhai", &trc, &["--apply-grf", "ground_force_v=RFoot,1_ground_force_v=LFoot"], &dir.path().join("right"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let right = summary("right");
+    assert!(right.contains("plate ground_force_v under RFoot") && right.contains("plate 1_ground_force_v under LFoot") && !right.contains("warning"), "{right}");
+    let o = with_plates("gait2354_markers.rhai", &trc, &["--apply-grf", "ground_force_v=LFoot,1_ground_force_v=RFoot"], &dir.path().join("swapped"));
+    assert!(o.status.success());
+    let swapped = summary("swapped");
+    assert!(swapped.contains("warning: plate ground_force_v's centre of pressure lies under RFoot") && swapped.contains("are the feet swapped?"), "{swapped}");
+    let o = with_plates("gait2354_markers.rhai", &trc, &[], &dir.path().join("compared"));
+    assert!(o.status.success());
+    let vertical = |s: &str| summary_number(s, "vertical r");
+    assert_eq!(vertical(&right), vertical(&summary("compared")), "the same comparison in both modes");
+    // Plates zeroed for the first 0.3 s: while unloaded they apply nothing, so the base's
+    // residual there is the whole external force of the comparison mode.
+    let flight = edited_plates(dir.path(), "flight.mot", |t, v| {
+        if t < 0.3 {
+            for c in [0, 1, 2, 6, 7, 8] {
+                v[c] = 0.0;
+            }
+        }
+    });
+    let run = |args: &[&str], out: &str| {
+        let mut all = vec!["--grf", flight.to_str().unwrap(), "--mass", "72.6"];
+        all.extend(args);
+        let o = compamm(&root.join("examples/compamm/gait2354_markers.rhai"), &trc, &all, &dir.path().join(out));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        motus_io::table::read_table(&dir.path().join(out).join("ground_reaction.sto")).unwrap()
+    };
+    let applied = run(&["--apply-grf", "ground_force_v=RFoot,1_ground_force_v=LFoot"], "applied_flight");
+    let total = run(&[], "total_flight");
+    let c = applied.column("ground_force_vy").unwrap();
+    for r in (0..applied.nrows()).filter(|&r| applied.time[r] < 0.2) {
+        assert!((applied.row(r)[c] - total.row(r)[c]).abs() < 1e-6, "t = {}: the unloaded plates pushed {} N", applied.time[r], total.row(r)[c] - applied.row(r)[c]);
+    }
+}

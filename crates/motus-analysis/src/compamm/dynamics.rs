@@ -138,18 +138,35 @@ pub fn run(args: &CompammOptions, spec: &MechanismSpec, times: &[f64], summary: 
             plates.iter().map(|p| mech.elements[p.element].name.as_str()).collect::<Vec<_>>().join(", "),
             100.0 * force / weight
         ));
+        summary.extend(foot_check(&mech, &a, &plates));
+        let total: Vec<(Vector3<f64>, Vector3<f64>)> = a
+            .times
+            .iter()
+            .zip(&a.ground)
+            .map(|(&t, &(f, m))| {
+                plates.iter().map(|p| p.at(t)).fold((f, m), |(f, m), l| (f + l.force, m + l.moment + l.point.cross(&l.force)))
+            })
+            .collect();
+        if let Some(grf) = &args.grf {
+            outputs.extend(super::ground::compare(grf, &a.times, &total, args, summary)?);
+        }
     } else if let Some(grf) = &args.grf {
-        outputs.extend(super::ground::compare(grf, &a, args, summary)?);
+        outputs.extend(super::ground::compare(grf, &a.times, &a.ground, args, summary)?);
     }
     Ok(outputs)
 }
 
-/// A force plate's filtered samples, applied to one element.
+/// A force plate's filtered samples, applied to one element while it is loaded.
 struct Plate {
+    /// The plate's force identifier (`ground_force_v`).
+    id: String,
     element: usize,
     times: Vec<f64>,
     /// Force, point and free moment columns (x, y, z each).
     columns: [[Vec<f64>; 3]; 3],
+    /// The lab's up direction and the vertical load below which the plate is unloaded (N).
+    up: Vector3<f64>,
+    threshold: f64,
 }
 
 impl Plate {
@@ -159,11 +176,68 @@ impl Plate {
         let (t0, t1) = (self.times[k - 1], self.times[k]);
         let w = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
         let v = |c: &[Vec<f64>; 3]| Vector3::new((1.0 - w) * c[0][k - 1] + w * c[0][k], (1.0 - w) * c[1][k - 1] + w * c[1][k], (1.0 - w) * c[2][k - 1] + w * c[2][k]);
-        ExternalLoad { element: self.element, force: v(&self.columns[0]), point: v(&self.columns[1]), moment: v(&self.columns[2]) }
+        let force = v(&self.columns[0]);
+        if force.dot(&self.up) < self.threshold {
+            return ExternalLoad { element: self.element, force: Vector3::zeros(), point: Vector3::zeros(), moment: Vector3::zeros() };
+        }
+        ExternalLoad { element: self.element, force, point: v(&self.columns[1]), moment: v(&self.columns[2]) }
     }
 }
 
-/// Reads the plates named by `--apply-grf` from `path`, filtered with the points' Butterworth.
+/// Checks that each applied plate's centre of pressure lies under the element it is applied
+/// to: the median, over the loaded frames, of the horizontal distance from the centre of
+/// pressure to the element's nearest point. Warns when another plate's element is nearer
+/// (feet swapped) or when the distance exceeds 0.15 m; returns the summary lines.
+fn foot_check(mech: &Mechanism, a: &NcAnalysis, plates: &[Plate]) -> Vec<String> {
+    let mut lines = vec![];
+    let median = |mut v: Vec<f64>| -> f64 {
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v[v.len() / 2]
+        }
+    };
+    for plate in plates {
+        let distance_to = |element: usize| -> f64 {
+            let d: Vec<f64> = a
+                .times
+                .iter()
+                .zip(&a.q)
+                .filter_map(|(&t, q)| {
+                    let load = plate.at(t);
+                    (load.force != Vector3::zeros()).then(|| {
+                        mech.elements[element]
+                            .points
+                            .iter()
+                            .map(|&p| {
+                                let gap = mech.point(q, p) - load.point;
+                                (gap - plate.up * gap.dot(&plate.up)).norm()
+                            })
+                            .fold(f64::INFINITY, f64::min)
+                    })
+                })
+                .collect();
+            median(d)
+        };
+        let own = distance_to(plate.element);
+        let name = &mech.elements[plate.element].name;
+        let nearer = plates.iter().map(|p| p.element).filter(|&e| e != plate.element).map(|e| (e, distance_to(e))).filter(|&(_, d)| d < own).min_by(|x, y| x.1.total_cmp(&y.1));
+        match nearer {
+            Some((e, d)) => lines.push(format!(
+                "  warning: plate {}'s centre of pressure lies under {} (median {d:.3} m from its points), not under {name} ({own:.3} m) it is applied to: are the feet swapped?",
+                plate.id, mech.elements[e].name
+            )),
+            None if own > 0.15 => lines.push(format!("  warning: plate {}'s centre of pressure lies a median {own:.3} m from the points of {name}, which it is applied to", plate.id)),
+            None => lines.push(format!("  plate {} under {name}: centre of pressure a median {own:.3} m from its points", plate.id)),
+        }
+    }
+    lines
+}
+
+/// Reads the plates named by `--apply-grf` from `path`, filtered with the points' Butterworth;
+/// each acts only while it carries at least the contact threshold vertically, so an unloaded
+/// plate's drift and its (0, 0, 0) centre of pressure never reach a foot in the air.
 fn plates(path: &Path, specs: &[String], mech: &Mechanism, args: &CompammOptions) -> Result<Vec<Plate>> {
     let grf = read_table(path)?;
     if grf.nrows() < 4 {
@@ -192,7 +266,8 @@ fn plates(path: &Path, specs: &[String], mech: &Mechanism, args: &CompammOptions
                     };
                 }
             }
-            Ok(Plate { element, times: grf.time.clone(), columns })
+            let up = -args.gravity.normalize();
+            Ok(Plate { id: id.to_string(), element, times: grf.time.clone(), columns, up, threshold: args.contact_threshold_n })
         })
         .collect()
 }

@@ -11,7 +11,6 @@
 
 use super::dynamics::p_text;
 use super::options::CompammOptions;
-use crate::natural::analysis::Analysis as NcAnalysis;
 use anyhow::{anyhow, Result};
 use motus_io::plot::{svg, Panel};
 use motus_io::results::ResultFile;
@@ -47,9 +46,10 @@ fn statistics(measured: &[f64], computed: &[f64]) -> (f64, f64, f64) {
     (r, p, motus_signal::rms_error(measured, computed))
 }
 
-/// Compares the model's total external reaction with the plates of `path`; returns
-/// `grf_comparison.csv` and `.svg` and appends the table to `summary`.
-pub fn compare(path: &Path, a: &NcAnalysis, args: &CompammOptions, summary: &mut Vec<String>) -> Result<Vec<(String, ResultFile)>> {
+/// Compares the model's total external reaction at `times` (force, moment about the lab
+/// origin) with the plates of `path`; returns `grf_comparison.csv` and `.svg` and appends the
+/// table to `summary`.
+pub fn compare(path: &Path, times: &[f64], ground: &[(Vector3<f64>, Vector3<f64>)], args: &CompammOptions, summary: &mut Vec<String>) -> Result<Vec<(String, ResultFile)>> {
     let grf = read_table(path)?;
     let plates = plate_columns(&grf.labels);
     if plates.is_empty() {
@@ -100,14 +100,14 @@ pub fn compare(path: &Path, a: &NcAnalysis, args: &CompammOptions, summary: &mut
     }
     let (first, last) = (grf.time[0], grf.time[grf.nrows() - 1]);
     let [t0, t1] = args.time_range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
-    let inside: Vec<usize> = (0..a.times.len()).filter(|&k| (first - 1e-9..=last + 1e-9).contains(&a.times[k]) && a.times[k] >= t0 - 1e-9 && a.times[k] <= t1 + 1e-9).collect();
+    let inside: Vec<usize> = (0..times.len()).filter(|&k| (first - 1e-9..=last + 1e-9).contains(&times[k]) && times[k] >= t0 - 1e-9 && times[k] <= t1 + 1e-9).collect();
     if inside.len() < 3 {
         return Err(anyhow!("{}: its times do not overlap the markers' times{}", path.display(), if args.time_range.is_some() { " in --time-range" } else { "" }));
     }
-    let at: Vec<f64> = inside.iter().map(|&k| a.times[k]).collect();
+    let at: Vec<f64> = inside.iter().map(|&k| times[k]).collect();
     let sample = |series: &[Vector3<f64>], axis: usize| motus_signal::resample_linear(&grf.time, &series.iter().map(|v| v[axis]).collect::<Vec<_>>(), &at);
     let measured: Vec<[Vec<f64>; 3]> = vec![[sample(&force, 0), sample(&force, 1), sample(&force, 2)], [sample(&moment, 0), sample(&moment, 1), sample(&moment, 2)]];
-    let computed = |which: usize, axis: usize| -> Vec<f64> { inside.iter().map(|&k| if which == 0 { a.ground[k].0[axis] } else { a.ground[k].1[axis] }).collect() };
+    let computed = |which: usize, axis: usize| -> Vec<f64> { inside.iter().map(|&k| if which == 0 { ground[k].0[axis] } else { ground[k].1[axis] }).collect() };
     let contact: Vec<bool> = measured[0][vertical].iter().map(|f| sign * f >= args.contact_threshold_n).collect();
     let stance: Vec<usize> = (0..at.len()).filter(|&i| contact[i]).collect();
     if stance.len() < 3 {
