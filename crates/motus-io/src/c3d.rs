@@ -315,10 +315,7 @@ pub fn read_c3d(path: &Path) -> Result<C3dData, IoError> {
 /// offset field pointing to the next, until a record whose group id is 0.
 fn parameter_names(bytes: &[u8]) -> Result<Vec<(String, String)>, String> {
     let Some(&start_block) = bytes.first() else { return Ok(vec![]) };
-    if start_block == 0 {
-        return Err("the header's first byte, the parameter section's block number, is 0 (it counts from 1)".into());
-    }
-    let start = (start_block as usize - 1) * 512;
+    let start = (start_block as usize).saturating_sub(1) * 512;
     let Some(&blocks) = bytes.get(start + 2) else { return Ok(vec![]) };
     let section = &bytes[start..(start + blocks as usize * 512).min(bytes.len())];
     let little = section.get(3) != Some(&86);
@@ -359,10 +356,30 @@ fn parameter_names(bytes: &[u8]) -> Result<Vec<(String, String)>, String> {
     Ok(params.into_iter().filter_map(|(g, p)| groups.get(&g).map(|g| (g.clone(), p))).collect())
 }
 
+/// Checks the header's section pointers that c3dio does arithmetic on: the parameter
+/// section's block number (byte 1, counted from 1) and the data section's (word 9, which must
+/// come after the parameter section's first block).
+fn check_header(bytes: &[u8]) -> Result<(), String> {
+    if bytes.len() < 512 {
+        return Ok(());
+    }
+    let parameters = bytes[0] as usize;
+    if parameters == 0 {
+        return Err("the header's first byte, the parameter section's block number, is 0 (it counts from 1)".into());
+    }
+    let little = bytes.get((parameters - 1) * 512 + 3) != Some(&86);
+    let data = if little { u16::from_le_bytes([bytes[16], bytes[17]]) } else { u16::from_be_bytes([bytes[16], bytes[17]]) } as usize;
+    if data <= parameters {
+        return Err(format!("the header puts the data section at block {data}, not after the parameter section at block {parameters}"));
+    }
+    Ok(())
+}
+
 /// Parses the bytes of a `.c3d` file; `path` names it in errors.
 pub fn parse_c3d(mut bytes: Vec<u8>, path: &Path) -> Result<C3dData, IoError> {
     drop_empty_parameters(&mut bytes);
     let bad = |message: String| IoError::Parse { path: path.to_path_buf(), line: None, message };
+    check_header(&bytes).map_err(|e| bad(format!("cannot read C3D: {e}")))?;
     let names = parameter_names(&bytes).map_err(|e| bad(format!("cannot read C3D: {e}")))?;
     let has = |p: &str| names.iter().any(|(g, n)| g == "FORCE_PLATFORM" && n == p);
     if has("USED") && has("TYPE") && !has("CHANNEL") {
