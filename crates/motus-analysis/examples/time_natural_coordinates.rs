@@ -1,5 +1,5 @@
 //! Times the COMPAMM paper's kinematic simulation plus inverse dynamics of the 32-element whole-body
-//! model (examples/compamm/whole_body_32.rhai: 243 natural coordinates, 275 constraint
+//! model (examples/compamm/whole_body_32.rhai: 249 natural coordinates, 274 constraint
 //! equations, 40 driven degrees of freedom) on the 151 frames of Gait2354 subject01_walk1.
 //!
 //! Timed: the whole `analyse` pass (driving splines, positions by Newton-Raphson, velocities,

@@ -356,3 +356,33 @@ fn applied_plates_are_checked_against_the_feet() {
         assert!((applied.row(r)[c] - total.row(r)[c]).abs() < 1e-6, "t = {}: the unloaded plates pushed {} N", applied.time[r], total.row(r)[c] - applied.row(r)[c]);
     }
 }
+
+/// A joint whose elements share more than the joint needs is refused, naming what they share:
+/// the shipped model's old Cardan ankle (the foot held the shank's ankle vector, so the second
+/// ankle angle was 0 in every frame). The fixed model's ankles turn about both axes.
+#[test]
+fn joints_that_shared_entities_lock_are_refused() {
+    let root = root();
+    let dir = tempfile::tempdir().unwrap();
+    let trc = root.join("tests/data/opensim/subject01_walk1.trc");
+    let script = std::fs::read_to_string(root.join("examples/compamm/whole_body_32.rhai")).unwrap();
+    let hinge = script.replace(
+        r#"element(side + "Foot", [side + "AnkleP", he, side + "MtpP"], [side + "FootLongV", side + "MtpV"]);"#,
+        r#"element(side + "Foot", [side + "AnkleP", he, side + "MtpP"], [side + "FootLongV", side + "MtpV", side + "AnkleV"]);"#,
+    );
+    assert_ne!(hinge, script);
+    std::fs::write(dir.path().join("hinge.rhai"), hinge).unwrap();
+    let o = compamm(&dir.path().join("hinge.rhai"), &trc, &[], &dir.path().join("hinge"));
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("joint 'RAnkle': declared as a Cardan joint (2 rotations), but 'RShankExt' and 'RFoot' share vector 'RAnkleV'") && e.contains("0 in every frame"), "{e}");
+    assert!(!dir.path().join("hinge").exists());
+    let o = compamm(&root.join("examples/compamm/whole_body_32.rhai"), &trc, &["--mass", "72.6"], &dir.path().join("fixed"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let angles = motus_io::table::read_table(&dir.path().join("fixed/nc_angles.sto")).unwrap();
+    for name in ["RAnkle.2", "LAnkle.2", "Throat.2"] {
+        let v = angles.column_values(angles.column(name).unwrap());
+        let range = v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min);
+        assert!(range > 2.0, "{name} spans {range} degrees");
+    }
+}

@@ -522,6 +522,7 @@ impl Mechanism {
                 }
                 _ => return Err(MechanismError::Joint(js.name.clone(), "give one axis (revolute) or two (Cardan)".into())),
             };
+            check_freedom(&js.name, &kind, &elements[a], &elements[b], &point_names, &vector_names)?;
             raw.push((js.name.clone(), kind, a, b));
         }
         let mut parent_joint: Vec<Option<usize>> = vec![None; elements.len()];
@@ -710,6 +711,56 @@ impl Mechanism {
         }
         q
     }
+}
+
+/// Refuses a joint whose elements share more than the joint needs: each entity both elements
+/// hold, besides the joint point, fixes a direction in both (a shared vector, or the line from
+/// the joint point to a shared point). One independent shared direction leaves a single
+/// rotation about it and two leave none, so a Cardan joint whose elements also share a vector
+/// is a hinge (its second angle is 0 in every frame), and a revolute joint whose elements
+/// share a point or vector off its axis is rigid. Directions are compared in the first
+/// element's local frame.
+fn check_freedom(name: &str, kind: &JointKind, a: &Element, b: &Element, point_names: &[String], vector_names: &[String]) -> Result<(), MechanismError> {
+    let (JointKind::Revolute { point: joint_point, .. } | JointKind::Cardan { point: joint_point, .. }) = *kind;
+    let local_point = |p: usize| a.points.iter().position(|&q| q == p).map(|k| a.local_points[k]);
+    let origin = local_point(joint_point).unwrap_or_default();
+    let mut shared: Vec<(String, Vector3<f64>)> = a
+        .points
+        .iter()
+        .filter(|p| **p != joint_point && b.points.contains(p))
+        .filter_map(|&p| Some((format!("point '{}'", point_names[p]), local_point(p)? - origin)))
+        .collect();
+    shared.extend(a.vectors.iter().enumerate().filter(|(_, v)| b.vectors.contains(v)).map(|(k, &v)| (format!("vector '{}'", vector_names[v]), a.local_vectors[k])));
+    let mut independent: Vec<Vector3<f64>> = vec![];
+    for (_, d) in &shared {
+        let Some(u) = d.try_normalize(1e-12) else { continue };
+        if independent.iter().all(|w| w.cross(&u).norm() > 0.05) {
+            independent.push(u);
+        }
+    }
+    let (declared, what) = match kind {
+        JointKind::Revolute { .. } => (1, "a revolute joint (1 rotation)"),
+        JointKind::Cardan { .. } => (2, "a Cardan joint (2 rotations)"),
+    };
+    let left = match independent.len() {
+        0 => 3,
+        1 => 1,
+        _ => 0,
+    };
+    if left < declared {
+        let fix = if declared == 2 { "give one element its own vector for the other joint it shares, or declare a revolute joint" } else { "share only the joint point and the axis" };
+        return Err(MechanismError::Joint(
+            name.into(),
+            format!(
+                "declared as {what}, but '{}' and '{}' share {}, which leaves {}; {fix}",
+                a.name,
+                b.name,
+                shared.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(" and "),
+                if left == 1 { "only the rotation about it (the second angle would be 0 in every frame)" } else { "no rotation at all" }
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn push_cardan(constraints: &mut Vec<Constraint>, u: Dir, v: Dir, cos: f64) {
