@@ -588,6 +588,7 @@ fn c3d_export_rotates_to_opensims_frame_and_refuses_clashing_outputs() {
         ("regression-name-length-128", "name length of -128"),
         ("regression-parameter-block-zero", "block number, is 0"),
         ("regression-data-block-zero", "not after the parameter section"),
+        ("regression-offset-backwards", "data type C3D does not define"),
     ] {
         let o = motus(&["c3d", root.join("fuzz/corpus/c3d").join(found).to_str().unwrap(), "--markers", "f.trc"], dir.path());
         assert_eq!(o.status.code(), Some(2));

@@ -206,6 +206,9 @@ fn drop_empty_parameters(bytes: &mut [u8]) {
         let offset_at = i + 2 + name_len;
         let Some(offset) = read16(bytes, offset_at) else { break };
         let next = offset_at as i64 + offset as i64;
+        if offset != 0 && next <= i as i64 {
+            break;
+        }
         if group > 0 {
             let j = offset_at + 2;
             let dims = bytes.get(j + 1).copied().unwrap_or(0) as usize;
@@ -226,7 +229,7 @@ fn drop_empty_parameters(bytes: &mut [u8]) {
                 }
             }
         }
-        if offset == 0 || next <= i as i64 {
+        if offset == 0 {
             break;
         }
         previous_offset_at = Some(offset_at);
@@ -271,6 +274,7 @@ fn describe(e: &c3dio::C3dParseError) -> String {
         E::AnalogOffsetScaleMismatch | E::InsufficientAnalogOffsets => "ANALOG:OFFSET and ANALOG:SCALE do not cover every analog channel".into(),
         E::InvalidParameterDimensions(p) | E::InvalidParameterType(p) | E::InvalidParameterFormat(p) => format!("the parameter {p} has the wrong size or type"),
         E::InvalidData(_, what) => format!("a parameter holds invalid data ({what})"),
+        E::InvalidDataType => "a parameter record has a data type C3D does not define (expected -1 for characters, 1 for bytes, 2 for integers or 4 for reals)".into(),
         other => format!("the file is not a valid C3D file ({other})"),
     }
 }
