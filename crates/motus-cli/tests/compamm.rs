@@ -38,7 +38,7 @@ fn gait2354_markers_give_a_consistent_point_model() {
     let pelvis: Vec<&str> = csv.lines().find(|l| l.starts_with("Pelvis,")).unwrap().split(',').collect();
     let (length, rms): (f64, f64) = (pelvis[1].parse().unwrap(), pelvis[2].parse().unwrap());
     assert!((0.15..0.25).contains(&length) && rms < 1.0, "pelvis width {length} m, RMS {rms} %");
-    assert_eq!(csv.lines().count(), 15, "14 elements");
+    assert_eq!(csv.lines().count(), 26, "14 rods and the 11 origin-to-point distances of the multibody elements that no rod measures");
     assert!(dir.path().join("member_lengths.svg").exists());
     let consistent = motus_io::table::read_table(&dir.path().join("points_consistent.trc")).unwrap();
     let length = |t: &motus_io::table::Table, row: usize, a: &str, b: &str| {
@@ -141,6 +141,10 @@ fn whole_body_32_element_model_runs_the_trial() {
     let (measured, computed): (Vec<f64>, Vec<f64>) = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>()).map(|r| (r[1], r[2])).unzip();
     let r = motus_signal::pearson(&measured, &computed).unwrap().r;
     assert!(r >= 0.9, "vertical ground reaction r = {r}");
+    let lengths = std::fs::read_to_string(dir.path().join("member_lengths.csv")).unwrap();
+    let shank = lengths.lines().find(|l| l.starts_with("RShankExt RKneeP-RAnkleP,")).unwrap_or_else(|| panic!("the multibody elements' member lengths:\n{lengths}"));
+    let length: f64 = shank.split(',').nth(1).unwrap().parse().unwrap();
+    assert!((0.3..0.6).contains(&length), "shank {length} m");
     let efforts = motus_io::table::read_table(&dir.path().join("motor_efforts.sto")).unwrap();
     assert_eq!(efforts.ncols(), 34, "28 revolute angles and 3 Cardan pairs");
     assert!(efforts.data.iter().all(|x| x.is_finite()));

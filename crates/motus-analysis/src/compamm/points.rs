@@ -180,6 +180,25 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
             lengths[k].1.push(d);
         }
     }
+    let spec = {
+        let primaries: Vec<Vec<(String, Vector3<f64>)>> = frames.iter().map(|(p, _)| p.clone()).collect();
+        let evaluations: Vec<_> = frames.iter().map(|(_, e)| e.clone()).collect();
+        spec_from_script(&primaries, &evaluations)
+    };
+    let spec = spec.transpose().map_err(|e| anyhow!("{}: {e}", args.script.display()))?;
+    // A multibody element is rigid too: the distance from its origin to each of its other
+    // points is a member length (unless a rod of the script already measures it).
+    let same = |a: &str, b: &str| crate::script::identifier(a) == crate::script::identifier(b);
+    let measured_by_rod = |a: &str, b: &str| first.elements.iter().any(|(_, p, q)| (same(p, a) && same(q, b)) || (same(p, b) && same(q, a)));
+    for element in spec.iter().flat_map(|s| &s.elements) {
+        let trajectory = |n: &str| spec.as_ref().and_then(|s| s.points.iter().find(|(m, _)| m == n)).map(|(_, t)| t);
+        let Some(origin) = element.points.first().and_then(|p| trajectory(p)) else { continue };
+        for other in element.points[1..].iter().filter(|o| !measured_by_rod(&element.points[0], o)) {
+            if let Some(t) = trajectory(other) {
+                lengths.push((format!("{} {}-{}", element.name, element.points[0], other), origin.iter().zip(t).map(|(a, b)| (a - b).norm()).collect()));
+            }
+        }
+    }
     let report: Vec<_> = lengths.iter().map(|(n, l)| member_length(n, l)).collect();
     // The consistent model: every frame's points projected onto rods of constant length.
     let index = |name: &str| point_names.iter().position(|n| n == name || crate::script::identifier(n) == name);
@@ -234,12 +253,6 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
     if !unfiltered.is_empty() {
         summary.push(format!("  runs too short to filter, left raw: {}", unfiltered.join(", ")));
     }
-    let spec = {
-        let primaries: Vec<Vec<(String, Vector3<f64>)>> = frames.iter().map(|(p, _)| p.clone()).collect();
-        let evaluations: Vec<_> = frames.iter().map(|(_, e)| e.clone()).collect();
-        spec_from_script(&primaries, &evaluations)
-    };
-    let spec = spec.transpose().map_err(|e| anyhow!("{}: {e}", args.script.display()))?;
     let mut files = vec![("points.trc".to_string(), ResultFile::Table(points)), ("points_consistent.trc".to_string(), ResultFile::Table(consistent))];
     if angles.ncols() > 0 {
         files.push(("angles.sto".into(), ResultFile::Table(angles)));
