@@ -27,7 +27,7 @@ import tempfile
 import numpy as np
 import opensim as osim
 
-from opensim_models import body_poses, couplers, marker_positions, path_length, random_pose, set_pose, u_indices
+from opensim_models import body_poses, couplers, marker_positions, mass_matrix, path_length, random_pose, set_pose, u_indices
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 GOLDEN = os.path.join(ROOT, "tests", "golden")
@@ -87,9 +87,7 @@ def main():
                 bodies = body_poses(model, state)
                 markers = marker_positions(model, state)
                 set_pose(gmodel, gstate, q)
-                mm = osim.Matrix()
-                gmodel.getMatterSubsystem().calcM(gstate, mm)
-                mass = [[mm.get(uidx[i], uidx[j]) for j in range(len(coords))] for i in range(len(coords))]
+                mass = mass_matrix(gmodel, gstate, uidx)
                 poses.append({"q": q, "bodies": bodies, "markers": markers, "mass_matrix": mass,
                               "path_lengths": {m.getName(): path_length(m, state) for m in muscles}})
             golden = {"source": f"OpenSim {osim.__version__}, tools/oracle/opensim_export.py", "model": source,

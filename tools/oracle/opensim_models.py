@@ -101,6 +101,13 @@ def set_pose(model, state, q):
     model.realizePosition(state)
 
 
+def mass_matrix(model, state, uidx):
+    """The mass matrix at `state`, rows and columns taken at the mobilities `uidx`."""
+    mm = osim.Matrix()
+    model.getMatterSubsystem().calcM(state, mm)
+    return [[mm.get(i, j) for j in uidx] for i in uidx]
+
+
 def body_poses(model, state):
     """Each body's origin and rotation matrix in ground."""
     bodies = {}
@@ -197,9 +204,7 @@ def main():
                     solver = m.computeMomentArm(state, c)
                     moment_arms.setdefault(n, {})[c.getName()] = [fd, solver, fd_path]
             set_pose(gmodel, gstate, q)
-            mm = osim.Matrix()
-            gmodel.getMatterSubsystem().calcM(gstate, mm)
-            mass = [[mm.get(uidx[i], uidx[j]) for j in range(len(coords))] for i in range(len(coords))]
+            mass = mass_matrix(gmodel, gstate, uidx)
             gstate.setU(osim.Vector(gstate.getNU(), 0.0))
             gmodel.realizeAcceleration(gstate)
             tau = osim.InverseDynamicsSolver(gmodel).solve(gstate, osim.Vector(gstate.getNU(), 0.0))

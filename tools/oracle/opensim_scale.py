@@ -40,7 +40,7 @@ import numpy as np
 import opensim as osim
 
 from opensim_export import fnv1a64
-from opensim_models import body_poses, couplers, path_length, random_pose, set_pose, u_indices
+from opensim_models import body_poses, couplers, mass_matrix, path_length, random_pose, set_pose, u_indices
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DATA = os.path.join(ROOT, "tests", "data", "opensim", "scale")
@@ -130,9 +130,7 @@ def mass_matrices(path, poses, names):
     out = []
     for q in poses:
         set_pose(model, state, q)
-        mm = osim.Matrix()
-        model.getMatterSubsystem().calcM(state, mm)
-        out.append([[mm.get(i, j) for j in uidx] for i in uidx])
+        out.append(mass_matrix(model, state, uidx))
     return out
 
 

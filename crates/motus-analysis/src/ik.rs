@@ -79,6 +79,8 @@ pub struct InverseKinematics {
     pub max_iterations: usize,
     /// Clamped coordinates: configuration index and range, enforced by projecting every step.
     pub bounds: Vec<(usize, [f64; 2])>,
+    /// The configuration index of each solved velocity (`None` for multi-entry joints).
+    free_q: Vec<Option<usize>>,
     data: Data<f64>,
 }
 
@@ -102,7 +104,8 @@ impl InverseKinematics {
             .filter_map(|c| Some((model.q_index(&c.name)?, c.range)))
             .filter(|(q, _)| model.v_index(&model.q_names[*q]).is_some_and(|v| free.contains(&v)))
             .collect();
-        Self { markers, coordinates, free, tolerance: 1e-7, max_iterations: 100, bounds, data: Data::new(model) }
+        let free_q = free.iter().map(|&v| model.q_index(&model.v_names[v])).collect();
+        Self { markers, coordinates, free, tolerance: 1e-7, max_iterations: 100, bounds, free_q, data: Data::new(model) }
     }
 
     /// Weighted residuals `√wᵢ (pᵢ − xᵢ)` of the observed markers and `√(w_c W) (q_c − q̄_c)` of
@@ -188,19 +191,14 @@ impl InverseKinematics {
         let mut step_v = vec![0.0; model.nv];
         let mut iterations = 0;
         let mut converged = false;
-        let bound_of: Vec<Option<(usize, [f64; 2])>> = self
-            .free
-            .iter()
-            .map(|&v| model.q_index(&model.v_names[v]).and_then(|qi| self.bounds.iter().find(|(k, _)| *k == qi).copied()))
-            .collect();
         while iterations < self.max_iterations {
             iterations += 1;
             let mut jtj = jac.transpose() * &jac;
             let mut g = jac.transpose() * &r;
             // Active set: a coordinate on a bound that descent would push through is held there,
             // so the other coordinates still reach the constrained minimum.
-            for (c, b) in bound_of.iter().enumerate() {
-                let Some((qi, [lo, hi])) = *b else { continue };
+            for (c, qi) in self.free_q.iter().enumerate() {
+                let Some(&(qi, [lo, hi])) = qi.and_then(|qi| self.bounds.iter().find(|(k, _)| *k == qi)) else { continue };
                 if (q[qi] <= lo && g[c] > 0.0) || (q[qi] >= hi && g[c] < 0.0) {
                     jtj.row_mut(c).fill(0.0);
                     jtj.column_mut(c).fill(0.0);

@@ -53,22 +53,14 @@ fn run(case: &str, scaled_only: &str, final_model: &str) -> Run {
     let overrides = ScaleOverrides { model: Some(root().join("tests/models/opensim").join(golden["model"].as_str().unwrap())), results: Some(dir.path().to_path_buf()) };
     let setup = root().join("tests/data/opensim/scale").join(golden["setup"].as_str().unwrap());
     let outcome = scale_tool(&setup, &overrides, &mut Silent, &Cancel::default()).unwrap_or_else(|e| panic!("{case}: {e:#}"));
-    let texts = outcome
-        .files
-        .iter()
-        .filter_map(|(p, f)| match f {
-            ResultFile::Text(t) => Some((p.file_name().unwrap().to_string_lossy().into_owned(), t.clone())),
-            ResultFile::Table(_) => None,
-        })
-        .collect();
-    let tables = outcome
-        .files
-        .iter()
-        .filter_map(|(p, f)| match f {
-            ResultFile::Table(t) => Some((p.file_name().unwrap().to_string_lossy().into_owned(), t.clone())),
-            ResultFile::Text(_) => None,
-        })
-        .collect();
+    let (mut texts, mut tables) = (vec![], vec![]);
+    for (p, f) in outcome.files {
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        match f {
+            ResultFile::Text(t) => texts.push((name, t)),
+            ResultFile::Table(t) => tables.push((name, t)),
+        }
+    }
     let r = Run { golden, texts, tables, lines: outcome.lines };
     r.text(scaled_only);
     r.text(final_model);

@@ -173,6 +173,28 @@ pub fn marker_set_to_string(model: &Model) -> String {
     x.out
 }
 
+/// An OpenSim scale set file (`ScaleSet`): one `Scale` per body of `model` with its factors
+/// (x, y, z), ground first with ones, at full precision (OpenSim prints six digits).
+pub fn scale_set_to_string(model: &Model, factors: &[Vector3<f64>]) -> String {
+    let mut x = Xml::default();
+    x.line("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>");
+    x.open("OpenSimDocument Version=\"40000\"");
+    x.open_named("ScaleSet", "scaleset");
+    x.open("objects");
+    let one = Vector3::repeat(1.0);
+    for (name, f) in std::iter::once(("ground", &one)).chain(model.bodies.iter().map(|b| b.name.as_str()).zip(factors)) {
+        x.open("Scale");
+        x.leaf("scales", &vec3(f));
+        x.leaf("segment", name);
+        x.leaf("apply", "true");
+        x.close("Scale");
+    }
+    x.close("objects");
+    x.close("ScaleSet");
+    x.close("OpenSimDocument");
+    x.out
+}
+
 fn marker_set(x: &mut Xml, model: &Model) {
     x.open_named("MarkerSet", "markerset");
     x.open("objects");

@@ -107,7 +107,9 @@ pub fn compare(path: &Path, times: &[f64], ground: &[(Vector3<f64>, Vector3<f64>
     let at: Vec<f64> = inside.iter().map(|&k| times[k]).collect();
     let sample = |series: &[Vector3<f64>], axis: usize| motus_signal::resample_linear(&grf.time, &series.iter().map(|v| v[axis]).collect::<Vec<_>>(), &at);
     let measured: Vec<[Vec<f64>; 3]> = vec![[sample(&force, 0), sample(&force, 1), sample(&force, 2)], [sample(&moment, 0), sample(&moment, 1), sample(&moment, 2)]];
-    let computed = |which: usize, axis: usize| -> Vec<f64> { inside.iter().map(|&k| if which == 0 { ground[k].0[axis] } else { ground[k].1[axis] }).collect() };
+    let computed_all: Vec<[Vec<f64>; 3]> = (0..2)
+        .map(|w| [0, 1, 2].map(|axis| inside.iter().map(|&k| if w == 0 { ground[k].0[axis] } else { ground[k].1[axis] }).collect()))
+        .collect();
     let contact: Vec<bool> = measured[0][vertical].iter().map(|f| sign * f >= args.contact_threshold_n).collect();
     let stance: Vec<usize> = (0..at.len()).filter(|&i| contact[i]).collect();
     if stance.len() < 3 {
@@ -121,7 +123,6 @@ pub fn compare(path: &Path, times: &[f64], ground: &[(Vector3<f64>, Vector3<f64>
         }
     }
     csv.push('\n');
-    let computed_all: Vec<[Vec<f64>; 3]> = (0..2).map(|w| [computed(w, 0), computed(w, 1), computed(w, 2)]).collect();
     for i in 0..at.len() {
         let _ = write!(csv, "{:.6},{:.3},{:.3},{}", at[i], sign * measured[0][vertical][i], sign * computed_all[0][vertical][i], u8::from(contact[i]));
         for w in 0..2 {

@@ -68,12 +68,15 @@ pub fn scale_factors(system: &Musculoskeletal, spec: &ModelScalerSpec, trial: Op
         }
         id
     };
+    let mut data = motus_core::Data::<f64>::new(model);
+    motus_core::forward_kinematics_position(model, &mut data, &model.default_q());
+    let at_default: Vec<Vector3<f64>> = model.markers.iter().map(|k| k.body.map_or(k.offset, |b| data.world_from_body[b].transform_point(&k.offset))).collect();
     for step in &spec.order {
         match step {
             ScalingStep::Measurements => {
                 for m in spec.measurements.iter().filter(|m| m.apply) {
                     let trial = trial.ok_or_else(|| anyhow!("measurement '{}' needs the ModelScaler's <marker_file>", m.name))?;
-                    let Some(factor) = measurement_factor(system, m, trial, spec.time_range)? else {
+                    let Some(factor) = measurement_factor(system, &at_default, m, trial, spec.time_range) else {
                         out.skipped.push(m.name.clone());
                         continue;
                     };
@@ -119,25 +122,21 @@ fn marker_at(trial: &Table, [x, y, z]: [usize; 3], r: usize) -> Vector3<f64> {
     Vector3::new(row[x], row[y], row[z])
 }
 
-/// One measurement's factor, or `None` when a marker is missing from the model or the trial.
-fn measurement_factor(system: &Musculoskeletal, m: &Measurement, trial: &Table, range: [f64; 2]) -> Result<Option<f64>> {
-    let model = &system.model;
+/// One measurement's factor, or `None` when a marker is missing from the model or the trial;
+/// `markers` holds the model's markers in ground at its default pose.
+fn measurement_factor(system: &Musculoskeletal, markers: &[Vector3<f64>], m: &Measurement, trial: &Table, range: [f64; 2]) -> Option<f64> {
     if m.pairs.is_empty() {
-        return Ok(None);
+        return None;
     }
-    let mut data = motus_core::Data::<f64>::new(model);
-    motus_core::forward_kinematics_position(model, &mut data, &model.default_q());
-    let place = |name: &str| {
-        model.markers.iter().find(|k| k.name == name).map(|k| k.body.map_or(k.offset, |b| data.world_from_body[b].transform_point(&k.offset)))
-    };
+    let place = |name: &str| system.model.markers.iter().position(|k| k.name == name).map(|k| markers[k]);
     let frames = frame_range(&trial.time, range);
     let mut sum = 0.0;
     for [a, b] in &m.pairs {
-        let (Some(pa), Some(pb), Some(ca), Some(cb)) = (place(a), place(b), marker_columns(trial, a), marker_columns(trial, b)) else { return Ok(None) };
+        let (pa, pb, ca, cb) = (place(a)?, place(b)?, marker_columns(trial, a)?, marker_columns(trial, b)?);
         let measured: f64 = frames.clone().map(|r| (marker_at(trial, cb, r) - marker_at(trial, ca, r)).norm()).sum::<f64>() / frames.clone().count() as f64;
         sum += measured / (pa - pb).norm();
     }
-    Ok(Some(sum / m.pairs.len() as f64))
+    Some(sum / m.pairs.len() as f64)
 }
 
 /// OpenSim's `Body::scaleInertialProperties`: the mass (when `scale_mass`) and the inertia
@@ -359,16 +358,6 @@ fn static_pose_table(system: &Musculoskeletal, q: &[f64], time: f64) -> Table {
     t
 }
 
-/// The scale set file OpenSim writes: one `Scale` per body (ground first), full precision.
-fn scale_set_text(system: &Musculoskeletal, factors: &[Vector3<f64>]) -> String {
-    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n  <ScaleSet name=\"scaleset\">\n    <objects>\n");
-    let one = Vector3::repeat(1.0);
-    for (name, f) in std::iter::once(("ground", &one)).chain(system.model.bodies.iter().map(|b| b.name.as_str()).zip(factors)) {
-        s += &format!("      <Scale>\n        <scales> {:?} {:?} {:?}</scales>\n        <segment>{name}</segment>\n        <apply>true</apply>\n      </Scale>\n", f.x, f.y, f.z);
-    }
-    s + "    </objects>\n  </ScaleSet>\n</OpenSimDocument>\n"
-}
-
 /// Runs a ScaleTool setup as OpenSim does and returns the files to write: the scaled model
 /// (`ModelScaler/output_model_file`), the scale set, the final model with placed markers
 /// (`MarkerPlacer/output_model_file`), its marker set and the static pose, each where the
@@ -414,7 +403,7 @@ pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut 
             files.push((out(p), ResultFile::Text(motus_io::osim_write::to_string(&loaded.system, &credits).text)));
         }
         if let Some(p) = &scaler.output_scale_file {
-            files.push((out(p), ResultFile::Text(scale_set_text(&loaded.system, &factors.bodies))));
+            files.push((out(p), ResultFile::Text(motus_io::osim_write::scale_set_to_string(&loaded.system.model, &factors.bodies))));
         }
     }
     progress.advance(1);
