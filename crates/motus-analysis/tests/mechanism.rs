@@ -250,3 +250,36 @@ fn bad_mechanisms_are_reported() {
     spec.elements[0].points[1] = "Nowhere".into();
     assert!(matches!(Mechanism::build(&spec), Err(MechanismError::Unknown(m)) if m.contains("Nowhere")));
 }
+
+/// A point missing for 10 frames: the frames are solved with the entities they have. Without
+/// the knee point the thigh and shank still show the knee angle through the ankle, so the
+/// exact motion is recovered; without the ankle the shank's rotation about the knee axis is
+/// seen by nothing, so the knee angle alone is left to the splines.
+#[test]
+fn frames_with_a_missing_point_are_solved_with_the_others() {
+    let times = frames(30, 0.05);
+    let gap = 10..20;
+    let run = |point: &str| {
+        let mut spec = Leg::spec(&times);
+        let mech = Mechanism::build(&spec).expect("mechanism");
+        if let Some(slot) = spec.points.iter().position(|(n, _)| n == point) {
+            gap.clone().for_each(|k| spec.points[slot].1[k] = Vector3::repeat(f64::NAN));
+        }
+        let options = AnalysisOptions { step: None, gravity: Vector3::new(0.0, -9.81, 0.0), loads: None };
+        (analyse(&mech, &spec, &times, &options, |_| true).expect("analysis"), mech)
+    };
+    let (complete, _) = run("none");
+    assert!(complete.gaps.is_empty());
+    let error = |a: &motus_analysis::natural::analysis::Analysis, channel: usize| gap.clone().map(|k| (a.channels[k][channel] - complete.channels[k][channel]).abs()).fold(0.0, f64::max);
+    let (knee_missing, mech) = run("Knee");
+    let knee = (0..mech.channels.len()).find(|&k| motus_analysis::natural::analysis::channel_name(&mech, k) == "Knee").expect("knee channel");
+    assert_eq!(knee_missing.gaps.iter().map(|g| g.frame).collect::<Vec<_>>(), gap.clone().collect::<Vec<_>>());
+    assert!(knee_missing.gaps.iter().all(|g| g.interpolated.is_empty() && !g.solved.is_empty()), "{:?}", knee_missing.gaps[0]);
+    let solved = (0..mech.channels.len()).map(|c| error(&knee_missing, c)).fold(0.0, f64::max);
+    // Exact data: only the prior's pull remains, weighed by the 1 mm least scatter assumed.
+    assert!(solved < 1e-5, "largest driving-value error {solved:e}");
+    let (ankle_missing, _) = run("Ankle");
+    assert!(ankle_missing.gaps.iter().all(|g| g.interpolated == [knee] && g.solved.is_empty()), "{:?}", ankle_missing.gaps[0]);
+    let interpolated = error(&ankle_missing, knee);
+    assert!(interpolated > 100.0 * solved && interpolated < 0.05, "the knee angle interpolated over 0.5 s: {interpolated:e} rad");
+}

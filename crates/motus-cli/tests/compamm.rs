@@ -174,30 +174,36 @@ fn force_plates_on_the_feet_give_opensim_like_joint_torques() {
     }
 }
 
-/// Occluded markers (blank in the .trc for 7 frames): the seen runs are filtered, the frames
-/// without the foot are bridged by the driving splines, and every output stays finite.
-#[test]
-fn occluded_markers_are_bridged() {
-    let root = root();
-    let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(root.join("tests/data/opensim/subject01_walk1.trc")).unwrap();
+/// subject01_walk1 with `marker` blank in the data rows `rows` (0-based), written in `dir`.
+fn blank_marker(dir: &Path, marker: &str, rows: std::ops::Range<usize>) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("tests/data/opensim/subject01_walk1.trc")).unwrap();
     let lines: Vec<&str> = text.split('\n').collect();
-    let heel = lines[3].split('\t').position(|h| h == "R.Heel").unwrap();
+    let column = lines[3].split('\t').position(|h| h == marker).unwrap();
+    let first_data = lines.iter().position(|l| l.starts_with("1\t")).unwrap();
     let gap: Vec<String> = lines
         .iter()
         .enumerate()
         .map(|(k, l)| {
-            if (56..=62).contains(&k) {
+            if k >= first_data && rows.contains(&(k - first_data)) {
                 let mut f: Vec<&str> = l.split('\t').collect();
-                f[heel..heel + 3].iter_mut().for_each(|x| *x = "");
+                f[column..column + 3].iter_mut().for_each(|x| *x = "");
                 f.join("\t")
             } else {
                 l.to_string()
             }
         })
         .collect();
-    std::fs::write(dir.path().join("gap.trc"), gap.join("\n")).unwrap();
-    let o = with_plates("gait2354_markers.rhai", &dir.path().join("gap.trc"), &[], &dir.path().join("out"));
+    let path = dir.join(format!("{marker}_{}.trc", rows.start));
+    std::fs::write(&path, gap.join("\n")).unwrap();
+    path
+}
+
+/// Occluded markers (blank in the .trc for 7 frames): the seen runs are filtered, the frames
+/// without the foot are solved with the points they have, and every output stays finite.
+#[test]
+fn occluded_markers_are_bridged() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = with_plates("gait2354_markers.rhai", &blank_marker(dir.path(), "R.Heel", 50..57), &[], &dir.path().join("out"));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let points = motus_io::table::read_table(&dir.path().join("out/points.trc")).unwrap();
     let c = points.column("R.Heel.x").unwrap();
@@ -209,6 +215,37 @@ fn occluded_markers_are_bridged() {
     let csv = std::fs::read_to_string(dir.path().join("out/grf_comparison.csv")).unwrap();
     let (measured, computed): (Vec<f64>, Vec<f64>) = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>()).map(|r| (r[1], r[2])).unzip();
     assert!(motus_signal::pearson(&measured, &computed).unwrap().r >= 0.9);
+}
+
+/// The heel marker lost for 16 frames, at heel strike, mid-stance and in swing: each frame
+/// is solved with the points it has (the knee angle from the toe marker through the foot),
+/// the foot's rotations that the toe alone does not fix are interpolated, the summary says
+/// which, and the vertical ground reaction's correlation with the plates moves by less than
+/// 0.003 (it moved by up to 832 N when every degree of freedom was interpolated).
+#[test]
+fn a_lost_heel_marker_barely_changes_the_ground_reaction() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = with_plates("gait2354_markers.rhai", &root().join("tests/data/opensim/subject01_walk1.trc"), &[], &dir.path().join("full"));
+    assert!(full.status.success());
+    let summary = |out: &Path| std::fs::read_to_string(out.join("summary.txt")).unwrap();
+    let r_full = summary_number(&summary(&dir.path().join("full")), "vertical r");
+    let angles_full = motus_io::table::read_table(&dir.path().join("full/nc_angles.sto")).unwrap();
+    for start in [10usize, 50, 90] {
+        let out = dir.path().join(format!("gap{start}"));
+        let o = with_plates("gait2354_markers.rhai", &blank_marker(dir.path(), "R.Heel", start..start + 16), &[], &out);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = summary(&out);
+        let r = summary_number(&text, "vertical r");
+        assert!((r - r_full).abs() < 0.003, "gap at frame {}: r {r} against {r_full}", start + 1);
+        let frames = format!("frames {}–{}", start + 1, start + 16);
+        assert!(text.contains(&format!("gaps in the measured points: R.Heel {frames} (16 frames)")), "{text}");
+        assert!(text.contains(&format!("{frames}: RKnee solved by least squares over the points present")), "{text}");
+        assert!(text.contains(&format!("{frames}: RAnkle.1, RAnkle.2 interpolated by the splines")), "{text}");
+        let angles = motus_io::table::read_table(&out.join("nc_angles.sto")).unwrap();
+        let knee = angles.column("RKnee").unwrap();
+        let rms = ((start..start + 16).map(|k| (angles.row(k)[knee] - angles_full.row(k)[knee]).powi(2)).sum::<f64>() / 16.0).sqrt();
+        assert!(rms < 2.0, "gap at frame {}: knee angle RMS {rms}° from the complete trial", start + 1);
+    }
 }
 
 /// `--step`: the kinematic simulation and inverse dynamics between the measured frames, from

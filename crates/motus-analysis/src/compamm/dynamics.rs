@@ -4,8 +4,10 @@
 //! external (ground) reaction are computed; the ground reaction is compared with force
 //! plates when given, or the plates are applied to the feet.
 
+use super::frame_runs;
 use super::options::CompammOptions;
 use crate::natural::analysis::{analyse, channel_name, Analysis as NcAnalysis, AnalysisOptions};
+use crate::natural::gaps::GapFrame;
 use crate::natural::{Channel, ExternalLoad, Mechanism, MechanismSpec};
 use anyhow::{anyhow, Result};
 use motus_core::{Cancel, Progress};
@@ -124,6 +126,7 @@ pub fn run(args: &CompammOptions, spec: &MechanismSpec, times: &[f64], summary: 
         a.times.len() as f64 / elapsed.max(1e-9),
         a.iterations as f64 / a.times.len().max(1) as f64
     ));
+    summary.extend(gap_summary(&mech, &a.gaps, times));
     if args.step.is_none() {
         summary.push(format!("  restitution: measured points against the kinematic simulation, RMS {:.1} mm", 1e3 * restitution_rms(&mech, spec, &a)));
     }
@@ -270,6 +273,40 @@ fn plates(path: &Path, specs: &[String], mech: &Mechanism, args: &CompammOptions
             Ok(Plate { id: id.to_string(), element, times: grf.time.clone(), columns, up, threshold: args.contact_threshold_n })
         })
         .collect()
+}
+
+/// How the frames with missing entities were solved, one line per set of channels.
+fn gap_summary(mech: &Mechanism, gaps: &[GapFrame], times: &[f64]) -> Vec<String> {
+    if gaps.is_empty() {
+        return vec![];
+    }
+    let names = |c: &[usize]| c.iter().map(|&k| channel_name(mech, k)).collect::<Vec<_>>().join(", ");
+    let frames: Vec<usize> = gaps.iter().map(|g| g.frame).collect();
+    let mut out = vec![format!(
+        "  frames with missing points: {} (frames {}, t {:.3}–{:.3} s), each solved with the points it has",
+        gaps.len(),
+        frame_runs(&frames),
+        times[frames[0]],
+        times[frames[frames.len() - 1]]
+    )];
+    let mut groups: Vec<(&[usize], &[usize], Vec<&GapFrame>)> = vec![];
+    for g in gaps {
+        match groups.iter_mut().find(|(s, i, _)| *s == g.solved.as_slice() && *i == g.interpolated.as_slice()) {
+            Some((_, _, members)) => members.push(g),
+            None => groups.push((&g.solved, &g.interpolated, vec![g])),
+        }
+    }
+    for (solved, interpolated, members) in groups {
+        let at = frame_runs(&members.iter().map(|g| g.frame).collect::<Vec<_>>());
+        if !solved.is_empty() {
+            let (rms, largest) = (members.iter().map(|g| g.rms * g.rms).sum::<f64>() / members.len() as f64, members.iter().map(|g| g.rms).fold(0.0, f64::max));
+            out.push(format!("    frames {at}: {} solved by least squares over the points present (fit RMS {:.1} mm, largest {:.1} mm)", names(solved), 1e3 * rms.sqrt(), 1e3 * largest));
+        }
+        if !interpolated.is_empty() {
+            out.push(format!("    frames {at}: {} interpolated by the splines through the other frames (the points present do not determine them)", names(interpolated)));
+        }
+    }
+    out
 }
 
 fn restitution_rms(mech: &Mechanism, spec: &MechanismSpec, a: &NcAnalysis) -> f64 {

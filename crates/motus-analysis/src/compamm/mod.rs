@@ -17,6 +17,18 @@ use motus_core::{Cancel, Progress};
 use motus_io::results::{write_results, ResultFile};
 use std::path::PathBuf;
 
+/// Frame numbers (0-based indices, shown 1-based) as runs: `56–71, 80`.
+pub fn frame_runs(frames: &[usize]) -> String {
+    let mut runs: Vec<(usize, usize)> = vec![];
+    for &f in frames {
+        match runs.last_mut() {
+            Some((_, end)) if *end + 1 == f => *end = f,
+            _ => runs.push((f, f)),
+        }
+    }
+    runs.iter().map(|&(a, b)| if a == b { format!("{}", a + 1) } else { format!("{}–{}", a + 1, b + 1) }).collect::<Vec<_>>().join(", ")
+}
+
 /// A COMPAMM analysis.
 #[derive(Debug, Clone)]
 pub struct Analysis {

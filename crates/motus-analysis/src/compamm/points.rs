@@ -84,6 +84,17 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
     if !zeroed.is_empty() {
         notes.push(format!("  markers at exactly (0, 0, 0), as many systems write a lost marker, taken as missing: {}", zeroed.iter().map(|(n, k)| format!("{n} ({k} frames)")).collect::<Vec<_>>().join(", ")));
     }
+    let gaps: Vec<String> = names
+        .iter()
+        .filter_map(|n| {
+            let c = table.column(&format!("{n}.x"))?;
+            let missing: Vec<usize> = (0..table.nrows()).filter(|&r| !table.data[r * table.ncols() + c].is_finite()).collect();
+            (!missing.is_empty()).then(|| format!("{n} frames {} ({} frames)", super::frame_runs(&missing), missing.len()))
+        })
+        .collect();
+    if !gaps.is_empty() {
+        notes.push(format!("  gaps in the measured points: {}", gaps.join("; ")));
+    }
     if let Some(uniform) = uniform_times(&table.time, table.meta("DataRate").and_then(|r| r.trim().parse::<f64>().ok())) {
         notes.push(format!("  times: the file's times are rounded; frames are taken {:.6} s apart from {} s", uniform[1] - uniform[0], uniform[0]));
         table.time = uniform;

@@ -5,6 +5,7 @@
 
 use super::dynamics::{add_external_loads, dynamic_residual, element_states, joint_loads, ElementState, ExternalLoad, JointLoad};
 use super::mechanism::{BodySpec, Channel, ElementSpec, JointSpec, Mechanism, MechanismSpec};
+use super::gaps::{self, GapFrame};
 use super::solve::{KinematicsError, Workspace};
 use motus_core::function::NaturalCubicSpline;
 use nalgebra::Vector3;
@@ -57,6 +58,8 @@ pub struct Analysis {
     pub joints: Vec<Vec<JointLoad>>,
     /// Newton-Raphson iterations over all frames.
     pub iterations: usize,
+    /// The measured frames with missing entities, and how each was solved.
+    pub gaps: Vec<GapFrame>,
 }
 
 fn unwrap(values: &mut [f64]) {
@@ -96,31 +99,31 @@ pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], options: &
     let nc = mech.channels.len();
     let mut values: Vec<Vec<f64>> = (0..nc).map(|_| Vec::with_capacity(frames)).collect();
     for q in &measured {
-        let c = if q.iter().all(|x| x.is_finite()) { mech.channel_values(q) } else { vec![f64::NAN; nc] };
-        for (v, x) in values.iter_mut().zip(c) {
+        for (v, x) in values.iter_mut().zip(mech.channel_values(q)) {
             v.push(x);
         }
     }
-    let mut splines = vec![];
     for (k, v) in values.iter_mut().enumerate() {
         if matches!(mech.channels[k], Channel::Angle { .. } | Channel::BaseRotation(_)) {
             unwrap(v);
         }
-        let (x, y): (Vec<f64>, Vec<f64>) = times.iter().zip(v.iter()).filter(|(_, y)| y.is_finite()).map(|(t, y)| (*t, *y)).unzip();
-        if x.len() < 4 {
-            return Err(AnalysisError::TooFewFrames(channel_name(mech, k), x.len()));
-        }
-        splines.push(NaturalCubicSpline::new(x, y).map_err(|_| AnalysisError::TooFewFrames(channel_name(mech, k), 0))?);
+    }
+    let mut ws = Workspace::new(mech);
+    let mut splines = channel_splines(mech, times, &values)?;
+    let Some(start) = measured.iter().find(|q| q.iter().all(|x| x.is_finite())).cloned() else {
+        return Err(AnalysisError::Frames("no frame has every point and vector of the model measured; the kinematic simulation starts from one".into()));
+    };
+    let gaps = gaps::Trial { mech, spec, times, measured: &measured }.fill(&mut ws, &mut values, &splines);
+    if gaps.iter().any(|g| !g.solved.is_empty()) {
+        splines = channel_splines(mech, times, &values)?;
     }
     let n = mech.ncoords();
-    let mut ws = Workspace::new(mech);
     let simulated: Vec<f64> = match step.filter(|s| *s > 0.0 && s.is_finite()) {
         Some(h) => (0..).map(|k| times[0] + k as f64 * h).take_while(|t| *t <= times[frames - 1] + 1e-9 * h).collect(),
         None => times.to_vec(),
     };
-    let mut out = Analysis { times: simulated.clone(), ..Default::default() };
-    let first_seen = measured.iter().position(|q| q.iter().all(|x| x.is_finite())).unwrap_or(0);
-    let mut q = measured[first_seen].clone();
+    let mut out = Analysis { times: simulated.clone(), gaps, ..Default::default() };
+    let mut q = start;
     let (mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n]);
     let mut residual = vec![0.0; n];
     let (mut c, mut cd, mut cdd) = (vec![0.0; nc], vec![0.0; nc], vec![0.0; nc]);
@@ -156,6 +159,21 @@ pub fn analyse(mech: &Mechanism, spec: &MechanismSpec, times: &[f64], options: &
         }
     }
     Ok(out)
+}
+
+/// Natural cubic splines through each channel's known values.
+fn channel_splines(mech: &Mechanism, times: &[f64], values: &[Vec<f64>]) -> Result<Vec<NaturalCubicSpline>, AnalysisError> {
+    values
+        .iter()
+        .enumerate()
+        .map(|(k, v)| {
+            let (x, y): (Vec<f64>, Vec<f64>) = times.iter().zip(v).filter(|(_, y)| y.is_finite()).map(|(t, y)| (*t, *y)).unzip();
+            if x.len() < 4 {
+                return Err(AnalysisError::TooFewFrames(channel_name(mech, k), x.len()));
+            }
+            NaturalCubicSpline::new(x, y).map_err(|_| AnalysisError::TooFewFrames(channel_name(mech, k), 0))
+        })
+        .collect()
 }
 
 /// The display name of channel `k`.

@@ -648,7 +648,8 @@ impl Mechanism {
     }
 
     /// The driving channels' values measured on positions `q` (rad and m): joint angles, base
-    /// origin and Bryant angles.
+    /// origin and Bryant angles; NaN for each channel that a missing (NaN) entity of `q`
+    /// leaves unknown.
     pub fn channel_values(&self, q: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; self.channels.len()];
         for c in &self.constraints {
@@ -662,6 +663,10 @@ impl Mechanism {
         let first = self.channels.iter().position(|c| matches!(c, Channel::BasePosition(_))).unwrap_or(0);
         out[first..first + 3].copy_from_slice(&q[o..o + 3]);
         let x = Matrix3::from_columns(&b.basis.map(|d| self.dir_value(q, d)));
+        if !x.iter().all(|v| v.is_finite()) {
+            out[first + 3..first + 6].fill(f64::NAN);
+            return out;
+        }
         let r = x * b.basis_local.try_inverse().unwrap_or_else(Matrix3::identity);
         let rot = nearest_rotation(&r).unwrap_or(r);
         out[first + 3..first + 6].copy_from_slice(&motus_core::spatial::xyz_body_from_rotation(&(b.reference_frame.transpose() * rot)));

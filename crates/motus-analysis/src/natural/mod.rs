@@ -2,10 +2,12 @@
 //! on rods ([`rods`]), and a full multibody mechanism of points and unit vectors with
 //! revolute, Cardan and floating joints ([`mechanism`]), its kinematic simulation and inverse
 //! dynamics with Lagrange multipliers ([`solve`], [`dynamics`]), and the whole the COMPAMM paper
-//! analysis from measured trajectories ([`analysis`]).
+//! analysis from measured trajectories ([`analysis`]), frames with missing points solved by
+//! least squares over the entities present ([`gaps`]).
 
 pub mod analysis;
 pub mod dynamics;
+pub mod gaps;
 pub mod mechanism;
 pub mod rods;
 pub mod solve;
