@@ -60,6 +60,7 @@ fn compamm_says_which_markers_were_at_the_origin() {
         gravity: nalgebra::Vector3::new(0.0, -9.81, 0.0),
         grf: None,
         apply_grf: vec![],
+        external_loads: None,
         contact_threshold_n: 20.0,
         time_range: None,
     };

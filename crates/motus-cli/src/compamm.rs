@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 /// Arguments of `motus compamm`.
 #[derive(Args, Debug)]
-#[command(after_long_help = "EXAMPLE:\n  motus compamm examples/compamm/gait2354_markers.rhai --points tests/data/opensim/subject01_walk1.trc \\\n      --mass 72.6 --grf tests/data/opensim/subject01_walk1_grf.mot\n\n\
+#[command(after_long_help = "EXAMPLE:\n  motus compamm examples/compamm/gait2354_markers.rhai --points tests/data/opensim/subject01_walk1.trc \\\n      --mass 72.6 --grf tests/data/opensim/subject01_walk1_grf.mot\n  motus compamm examples/compamm/gait2354_markers.rhai --points tests/data/opensim/subject01_walk1.trc \\\n      --mass 72.6 --external-loads tests/data/opensim/subject01_walk1_grf.xml --apply-grf calcn_r=RFoot,calcn_l=LFoot\n\n\
 SCRIPT (Rhai, sandboxed; see motus_analysis::script): primary points are variables named after the\n  markers (R.ASIS -> R_ASIS); point(name, v), vector(name, v), element(name, p, q) declare outputs.\n  A multibody model: element(name, [points], [vectors]), body(name, kg, com, from, to, k_long,\n  k_transverse), revolute(name, parent, child, point, axis), cardan(name, parent, child, point,\n  parent_axis, child_axis), floating(name); BODY_MASS is --mass. Local frames by hand (the COMPAMM paper\n  figure 6): MeanLength(p, q) (trial mean), local_point(element, p, x, y, z), local_vector(...).\n\n\
 OUTPUT (--output): points.trc (primary and derived points, m), points_consistent.trc (projected onto\n  rods of constant length, the COMPAMM paper eq. 2), vectors.csv, angles.sto (the script's dof() values),\n  member_lengths.csv (length m, RMS and max error %), member_lengths.svg, summary.txt.\n  With a multibody model (kinematic simulation and inverse dynamics in natural coordinates):\n  nc_angles.sto (driven angles, deg), nc_points.trc (simulated points, m), motor_efforts.sto (N·m)\n  and .svg, joint_reactions.sto (N, N·m), ground_reaction.sto (N, N·m), energy.sto (J) and .svg, momentum.sto;\n  with --grf: grf_comparison.csv and .svg (forces and moments about the lab origin, plates filtered like\n  the markers, frames with the plates loaded beyond --contact-threshold; r and RMS in summary.txt); with\n  --apply-grf the plates act on the feet and the base keeps only the residual")]
 pub struct CompammArgs {
@@ -44,12 +44,19 @@ pub struct CompammArgs {
     grf: Option<PathBuf>,
     /// Apply the --grf plates to elements in the inverse dynamics, FORCE_ID=ELEMENT (OpenSim
     /// ExternalLoads identifiers: the point is FORCE_ID with force_v → force_p, the free moment
-    /// with force_v → torque_), e.g. ground_force_v=RFoot,1_ground_force_v=LFoot. The base's
+    /// with force_v → torque_), e.g. ground_force_v=RFoot,1_ground_force_v=LFoot. With
+    /// --external-loads, BODY=ELEMENT instead, e.g. calcn_r=RFoot,calcn_l=LFoot. The base's
     /// reaction is then the residual; plates are filtered like the points, act only while
     /// loaded beyond --contact-threshold, and each plate's centre of pressure is checked to
     /// lie under its element (a warning names swapped feet).
-    #[arg(long, value_delimiter = ',', requires = "grf")]
+    #[arg(long, value_delimiter = ',')]
     apply_grf: Vec<String>,
+    /// An OpenSim ExternalLoads file (e.g. subject01_walk1_grf.xml): each ExternalForce is
+    /// applied, with its own force, point and torque columns, to the element its
+    /// applied_to_body maps to (--apply-grf BODY=ELEMENT, or an element of that name); its
+    /// datafile is the plates unless --grf names them.
+    #[arg(long)]
+    external_loads: Option<PathBuf>,
     /// Vertical plate load (N) below which a frame counts as unloaded (flight, a foot off the
     /// plates, the trial's ends): such frames are left out of the comparison with --grf and
     /// reported apart, and a plate's centre of pressure is ignored there.
@@ -107,6 +114,7 @@ pub fn run(args: CompammArgs) -> Result<()> {
         gravity: args.gravity,
         grf: args.grf,
         apply_grf: args.apply_grf,
+        external_loads: args.external_loads,
         contact_threshold_n: args.contact_threshold,
         time_range: args.time_range,
     };

@@ -427,3 +427,47 @@ fn joints_that_shared_entities_lock_are_refused() {
         assert!(range > 2.0, "{name} spans {range} degrees");
     }
 }
+
+/// An OpenSim ExternalLoads file maps the plates to the feet: the forces applied to calcn_r
+/// and calcn_l, mapped to the script's feet, give exactly the torques of the column-prefix
+/// form; a body left unmapped, a body the file does not name, and a force in a body's frame
+/// are refused with the names and nothing written; swapped feet are warned about.
+#[test]
+fn external_loads_map_the_plates_to_the_feet() {
+    let dir = tempfile::tempdir().unwrap();
+    let trc = root().join("tests/data/opensim/subject01_walk1.trc");
+    let xml = root().join("tests/data/opensim/subject01_walk1_grf.xml");
+    let script = root().join("examples/compamm/gait2354_markers.rhai");
+    let run = |extra: &[&str], out: &str| {
+        let mut args = vec!["--mass", "72.6"];
+        args.extend_from_slice(extra);
+        compamm(&script, &trc, &args, &dir.path().join(out))
+    };
+    let by_columns = with_plates("gait2354_markers.rhai", &trc, &["--apply-grf", "ground_force_v=RFoot,1_ground_force_v=LFoot"], &dir.path().join("columns"));
+    assert!(by_columns.status.success());
+    let o = run(&["--external-loads", xml.to_str().unwrap(), "--apply-grf", "calcn_r=RFoot,calcn_l=LFoot"], "xml");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let torques = |out: &str| std::fs::read_to_string(dir.path().join(out).join("motor_efforts.sto")).unwrap();
+    assert_eq!(torques("xml"), torques("columns"));
+    let summary = std::fs::read_to_string(dir.path().join("xml/summary.txt")).unwrap();
+    assert!(summary.contains("plate right under RFoot") && summary.contains("plate left under LFoot"), "{summary}");
+    assert!(dir.path().join("xml/grf_comparison.csv").exists(), "the data file is compared with");
+    let swapped = run(&["--external-loads", xml.to_str().unwrap(), "--apply-grf", "calcn_r=LFoot,calcn_l=RFoot"], "swapped");
+    assert!(String::from_utf8_lossy(&swapped.stdout).contains("are the feet swapped?"));
+    for (extra, expected) in [
+        (vec!["--apply-grf", "calcn_r=RFoot"], "ExternalForce 'left' is applied to body 'calcn_l', which is not an element of the script; map it with --apply-grf calcn_l=ELEMENT (elements: Pelvis"),
+        (vec!["--apply-grf", "calcn_r=RFoot,calcn_l=LFoot,toes_r=RFoot"], "no force of"),
+        (vec!["--apply-grf", "calcn_r=RFoot,calcn_l=Left"], "not an element of the script"),
+    ] {
+        let mut args = vec!["--external-loads", xml.to_str().unwrap()];
+        args.extend(extra);
+        let o = run(&args, "bad");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(expected), "{err}");
+        assert!(!dir.path().join("bad").exists(), "nothing written");
+    }
+    let in_body = dir.path().join("in_body.xml");
+    std::fs::write(&in_body, std::fs::read_to_string(&xml).unwrap().replacen("<force_expressed_in_body> ground", "<force_expressed_in_body> calcn_r", 1).replace("<datafile> subject01_walk1_grf.mot", &format!("<datafile> {}", root().join("tests/data/opensim/subject01_walk1_grf.mot").display()))).unwrap();
+    let o = run(&["--external-loads", in_body.to_str().unwrap(), "--apply-grf", "calcn_r=RFoot,calcn_l=LFoot"], "bad");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("ExternalForce 'right' gives its force in body 'calcn_r'; the plates must be expressed in ground"));
+}

@@ -99,6 +99,7 @@ fn every_example_script_gives_the_cli_files_through_the_library() {
             gravity: nalgebra::Vector3::new(0.0, -9.81, 0.0),
             grf: Some(grf),
             apply_grf: vec![],
+            external_loads: None,
             contact_threshold_n: 20.0,
             time_range: None,
         };

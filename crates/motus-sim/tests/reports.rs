@@ -105,6 +105,7 @@ fn pipeline_and_compamm_reports_show_their_validation() {
         gravity: nalgebra::Vector3::new(0.0, -9.81, 0.0),
         grf: Some(data.join("subject01_walk1_grf.mot")),
         apply_grf: vec![],
+        external_loads: None,
         contact_threshold_n: 20.0,
         time_range: None,
     };

@@ -9,7 +9,7 @@ use super::options::CompammOptions;
 use crate::natural::analysis::{analyse, channel_name, Analysis as NcAnalysis, AnalysisOptions};
 use crate::natural::gaps::GapFrame;
 use crate::natural::{Channel, ExternalLoad, Mechanism, MechanismSpec};
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Result};
 use motus_core::{Cancel, Progress};
 use motus_io::plot::{svg, Panel};
 use motus_io::results::ResultFile;
@@ -34,8 +34,14 @@ pub fn run(args: &CompammOptions, spec: &MechanismSpec, times: &[f64], summary: 
     let steps = args.step.map(|h| ((times[times.len() - 1] - times[0]) / h + 1e-9).floor() as usize + 1).unwrap_or(times.len());
     progress.stage("kinematics and inverse dynamics", steps as u64, "instants");
     let start = std::time::Instant::now();
-    let plates = match &args.grf {
-        Some(path) if !args.apply_grf.is_empty() => plates(path, &args.apply_grf, &mech, args)?,
+    let external = args.external_loads.as_ref().map(|p| motus_io::setup::read_external_loads(p)).transpose()?;
+    let grf = args.grf.clone().or_else(|| external.as_ref().map(|e| e.datafile.clone()));
+    let applied = match (&external, args.external_loads.as_deref()) {
+        (Some(loads), Some(path)) => external_plates(path, loads, &args.apply_grf, &mech)?,
+        _ => args.apply_grf.iter().map(|spec| applied_plate(spec, &mech)).collect::<Result<_>>()?,
+    };
+    let plates = match &grf {
+        Some(path) if !applied.is_empty() => plates(path, &applied, args)?,
         _ => vec![],
     };
     let loads = |t: f64| -> Vec<ExternalLoad> { plates.iter().map(|p| p.at(t)).collect() };
@@ -150,10 +156,10 @@ pub fn run(args: &CompammOptions, spec: &MechanismSpec, times: &[f64], summary: 
                 plates.iter().map(|p| p.at(t)).fold((f, m), |(f, m), l| (f + l.force, m + l.moment + l.point.cross(&l.force)))
             })
             .collect();
-        if let Some(grf) = &args.grf {
+        if let Some(grf) = &grf {
             outputs.extend(super::ground::compare(grf, &a.times, &total, args, summary)?);
         }
-    } else if let Some(grf) = &args.grf {
+    } else if let Some(grf) = &grf {
         outputs.extend(super::ground::compare(grf, &a.times, &a.ground, args, summary)?);
     }
     Ok(outputs)
@@ -238,30 +244,81 @@ fn foot_check(mech: &Mechanism, a: &NcAnalysis, plates: &[Plate]) -> Vec<String>
     lines
 }
 
-/// Reads the plates named by `--apply-grf` from `path`, filtered with the points' Butterworth;
-/// each acts only while it carries at least the contact threshold vertically, so an unloaded
-/// plate's drift and its (0, 0, 0) centre of pressure never reach a foot in the air.
-fn plates(path: &Path, specs: &[String], mech: &Mechanism, args: &CompammOptions) -> Result<Vec<Plate>> {
+/// A plate to apply: its name, the element, and the column prefixes of its force, centre of
+/// pressure and free moment (with whether the moment's columns must exist).
+struct Applied {
+    id: String,
+    element: usize,
+    prefixes: [String; 2],
+    torque: Option<(String, bool)>,
+}
+
+fn element_named(mech: &Mechanism, name: &str) -> Option<usize> {
+    mech.elements.iter().position(|e| e.name == name)
+}
+
+/// `FORCE_ID=ELEMENT` (`--apply-grf`): the point is FORCE_ID with `force_v` → `force_p`, the
+/// free moment with `force_v` → `torque_` (OpenSim's plate columns).
+fn applied_plate(spec: &str, mech: &Mechanism) -> Result<Applied> {
+    let (id, element) = spec.trim().split_once('=').map(|(a, b)| (a.trim(), b.trim())).ok_or_else(|| anyhow!("--apply-grf '{spec}': expected FORCE_ID=ELEMENT, e.g. ground_force_v=RFoot"))?;
+    let element = element_named(mech, element).ok_or_else(|| anyhow!("--apply-grf '{spec}': the model has no element '{element}'"))?;
+    Ok(Applied { id: id.to_string(), element, prefixes: [id.to_string(), id.replace("force_v", "force_p")], torque: Some((id.replace("force_v", "torque_"), false)) })
+}
+
+/// The forces of an OpenSim `ExternalLoads` file, each on the element its `applied_to_body`
+/// maps to: `BODY=ELEMENT` in `map`, or the element of the body's own name.
+fn external_plates(path: &Path, loads: &motus_io::setup::ExternalLoadsSpec, map: &[String], mech: &Mechanism) -> Result<Vec<Applied>> {
+    let pairs: Vec<(&str, &str)> = map
+        .iter()
+        .map(|m| m.trim().split_once('=').map(|(a, b)| (a.trim(), b.trim())).ok_or_else(|| anyhow!("--apply-grf '{m}': with --external-loads, expected BODY=ELEMENT, e.g. calcn_r=RFoot")))
+        .collect::<Result<_>>()?;
+    if let Some((body, _)) = pairs.iter().find(|(b, _)| !loads.forces.iter().any(|f| f.applied_to_body == *b)) {
+        let bodies: Vec<&str> = loads.forces.iter().map(|f| f.applied_to_body.as_str()).collect();
+        bail!("--apply-grf '{body}=…': no force of {} is applied to body '{body}' (its bodies: {})", path.display(), bodies.join(", "));
+    }
+    let elements = || mech.elements.iter().map(|e| e.name.as_str()).collect::<Vec<_>>().join(", ");
+    loads
+        .forces
+        .iter()
+        .map(|f| {
+            let body = f.applied_to_body.as_str();
+            let target = pairs.iter().find(|(b, _)| *b == body).map_or(body, |(_, e)| *e);
+            let element = element_named(mech, target).ok_or_else(|| {
+                anyhow!("{}: ExternalForce '{}' is applied to body '{body}', which is not an element of the script; map it with --apply-grf {body}=ELEMENT (elements: {})", path.display(), f.name, elements())
+            })?;
+            for (what, frame) in [("force", &f.force_expressed_in_body), ("point", &f.point_expressed_in_body)] {
+                if frame != "ground" {
+                    bail!("{}: ExternalForce '{}' gives its {what} in body '{frame}'; the plates must be expressed in ground", path.display(), f.name);
+                }
+            }
+            let point = f.point_identifier.clone().ok_or_else(|| anyhow!("{}: ExternalForce '{}' has no <point_identifier>; a plate needs its centre of pressure", path.display(), f.name))?;
+            Ok(Applied { id: f.name.clone(), element, prefixes: [f.force_identifier.clone(), point], torque: f.torque_identifier.clone().map(|t| (t, true)) })
+        })
+        .collect()
+}
+
+/// Reads the plates `applied` from `path`, filtered with the points' Butterworth; each acts
+/// only while it carries at least the contact threshold vertically, so an unloaded plate's
+/// drift and its (0, 0, 0) centre of pressure never reach a foot in the air.
+fn plates(path: &Path, applied: &[Applied], args: &CompammOptions) -> Result<Vec<Plate>> {
     let grf = read_table(path)?;
     if grf.nrows() < 4 {
         return Err(anyhow!("{}: too few rows for force plates", path.display()));
     }
     let fs = (grf.nrows() - 1) as f64 / (grf.time[grf.nrows() - 1] - grf.time[0]);
     let filter = if args.cutoff_hz > 0.0 { Some(motus_signal::Filter::butterworth(args.order, motus_signal::Band::LowPass(args.cutoff_hz), fs).map_err(|e| anyhow!("force-plate filter: {e}"))?) } else { None };
-    specs
+    applied
         .iter()
-        .map(|spec| {
-            let (id, element) = spec.trim().split_once('=').map(|(a, b)| (a.trim(), b.trim())).ok_or_else(|| anyhow!("--apply-grf '{spec}': expected FORCE_ID=ELEMENT, e.g. ground_force_v=RFoot"))?;
-            let element = mech.elements.iter().position(|e| e.name == element).ok_or_else(|| anyhow!("--apply-grf '{spec}': the model has no element '{element}'"))?;
-            let ids = [id.to_string(), id.replace("force_v", "force_p"), id.replace("force_v", "torque_")];
+        .map(|plate| {
             let mut columns: [[Vec<f64>; 3]; 3] = Default::default();
-            for (slot, prefix) in columns.iter_mut().zip(&ids) {
+            let wanted = plate.prefixes.iter().map(|p| Some((p.as_str(), true))).chain([plate.torque.as_ref().map(|(p, required)| (p.as_str(), *required))]);
+            for (slot, prefix) in columns.iter_mut().zip(wanted) {
                 for (axis, col) in ["x", "y", "z"].iter().zip(slot.iter_mut()) {
-                    let label = format!("{prefix}{axis}");
-                    let values = match grf.column(&label) {
-                        Some(c) => grf.column_values(c),
-                        None if prefix.contains("torque_") => vec![0.0; grf.nrows()],
-                        None => return Err(anyhow!("{}: no column '{label}' for --apply-grf '{spec}'", path.display())),
+                    let label = prefix.map(|(p, _)| format!("{p}{axis}")).unwrap_or_default();
+                    let values = match (prefix, grf.column(&label)) {
+                        (Some(_), Some(c)) => grf.column_values(c),
+                        (Some((_, true)), None) => return Err(anyhow!("{}: no column '{label}' for the plate '{}'", path.display(), plate.id)),
+                        _ => vec![0.0; grf.nrows()],
                     };
                     *col = match &filter {
                         Some(f) if values.iter().all(|x| x.is_finite()) => f.filtfilt(&values).map_err(|e| anyhow!("{}: filtering {label}: {e}", path.display()))?,
@@ -270,7 +327,7 @@ fn plates(path: &Path, specs: &[String], mech: &Mechanism, args: &CompammOptions
                 }
             }
             let up = -args.gravity.normalize();
-            Ok(Plate { id: id.to_string(), element, times: grf.time.clone(), columns, up, threshold: args.contact_threshold_n })
+            Ok(Plate { id: plate.id.clone(), element: plate.element, times: grf.time.clone(), columns, up, threshold: args.contact_threshold_n })
         })
         .collect()
 }

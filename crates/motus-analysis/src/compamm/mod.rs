@@ -68,6 +68,9 @@ impl Analysis {
         if !(options.cutoff_hz >= 0.0 && options.cutoff_hz.is_finite()) {
             bail!("the filter cut-off must be a non-negative frequency in Hz (0 for none), not {}", options.cutoff_hz);
         }
+        if !options.apply_grf.is_empty() && options.grf.is_none() && options.external_loads.is_none() {
+            bail!("plates to apply (--apply-grf) need the plates: --grf or --external-loads");
+        }
         Ok(Self { options })
     }
 

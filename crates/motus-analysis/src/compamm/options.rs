@@ -25,8 +25,12 @@ pub struct CompammOptions {
     pub gravity: Vector3<f64>,
     /// Measured ground reactions (OpenSim ExternalLoads columns) to compare with.
     pub grf: Option<PathBuf>,
-    /// Plates applied to elements, `FORCE_ID=ELEMENT`.
+    /// Plates applied to elements: `FORCE_ID=ELEMENT` with [`Self::grf`]; with
+    /// [`Self::external_loads`], `BODY=ELEMENT` for each force's OpenSim body.
     pub apply_grf: Vec<String>,
+    /// An OpenSim `ExternalLoads` file: its forces are applied to the elements their bodies
+    /// map to, and its data file is the plates when [`Self::grf`] is absent.
+    pub external_loads: Option<PathBuf>,
     /// Vertical load (N) below which the plates are taken as unloaded: those frames (flight,
     /// off the plates) are left out of the comparison and reported apart.
     pub contact_threshold_n: f64,
