@@ -23,7 +23,9 @@
 //! k_transverse)` its mass (kg), centre of mass and long axis (points, this frame) and radii of
 //! gyration as fractions of the axis length; `revolute(name, parent, child, point, axis)`,
 //! `cardan(name, parent, child, point, parent_axis, child_axis)` joints and `floating(name)`
-//! the base. `BODY_MASS` (kg) is a constant. Local frames can be conditioned by hand as in
+//! the base. `BODY_MASS` (kg) is a constant. Functions (`fn hip(asis, side) { … }`) see their
+//! arguments, the markers and `BODY_MASS`, but not the script's top-level `let` variables:
+//! pass those as arguments. Integers mix with vectors as scalars (`P / 2`). Local frames can be conditioned by hand as in
 //! the COMPAMM paper figure 6: `mean_length(p, q)` (alias `MeanLength`) is the mean distance of two
 //! points over the trial, and `local_point(element, point, x, y, z)`,
 //! `local_vector(element, vector, x, y, z)` give an element's local coordinates (all of its
@@ -35,11 +37,13 @@
 //!
 //! Sandbox: no file, network or module access; at most 100 000 operations per frame, call
 //! depth 32, strings of 1 000 characters and arrays of 10 000 entries; errors give the script
-//! line and column.
+//! line and column (inside a function, the line in the function and the call's line; a
+//! duplicate name or a missing point, the declaration's), and an unknown name the nearest
+//! markers and the list of them.
 
 use nalgebra::Vector3;
 use rhai::packages::Package;
-use rhai::{Dynamic, Engine, EvalAltResult, Position, Scope, AST};
+use rhai::{Dynamic, Engine, EvalAltResult, NativeCallContext, Position, Scope, AST};
 use std::sync::{Arc, Mutex};
 
 /// A 3-vector in scripts.
@@ -68,9 +72,21 @@ struct Outputs {
     vectors: Vec<(String, Vector3<f64>)>,
     angles: Vec<(String, f64)>,
     elements: Vec<(String, String, String)>,
+    /// Where each two-point element is declared.
+    element_calls: Vec<Position>,
     mechanism: MechanismDeclaration,
-    duplicate: Option<String>,
-    invalid: Option<String>,
+    /// The first name declared twice, where.
+    duplicate: Option<(String, Position)>,
+    /// The first invalid declaration, where.
+    invalid: Option<(String, Position)>,
+}
+
+impl Outputs {
+    fn twice(&mut self, name: &str, at: Position) {
+        if self.duplicate.is_none() {
+            self.duplicate = Some((name.to_string(), at));
+        }
+    }
 }
 
 /// Mass data of a rigid body at one frame, as `body(...)` declares it.
@@ -118,7 +134,12 @@ pub struct ModelScript {
     ast: AST,
     outputs: Arc<Mutex<Outputs>>,
     trajectories: Trajectories,
+    known: Known,
+    source: String,
 }
+
+/// The frame's markers and constants by script name, so that functions see them too.
+type Known = Arc<Mutex<std::collections::HashMap<String, Dynamic>>>;
 
 impl std::fmt::Debug for ModelScript {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -167,6 +188,9 @@ impl ModelScript {
         engine.register_fn("*", |a: V3, k: f64| V3(a.0 * k));
         engine.register_fn("*", |k: f64, a: V3| V3(a.0 * k));
         engine.register_fn("/", |a: V3, k: f64| V3(a.0 / k));
+        engine.register_fn("*", |a: V3, k: i64| V3(a.0 * k as f64));
+        engine.register_fn("*", |k: i64, a: V3| V3(a.0 * k as f64));
+        engine.register_fn("/", |a: V3, k: i64| V3(a.0 / k as f64));
         engine.register_fn("^", |a: V3, b: V3| V3(a.0.cross(&b.0)));
         engine.register_fn("==", |a: V3, b: V3| a.0 == b.0);
         engine.register_fn("dot", |a: V3, b: V3| a.0.dot(&b.0));
@@ -193,14 +217,23 @@ impl ModelScript {
         engine.register_get("x", |a: &mut V3| a.0.x);
         engine.register_get("y", |a: &mut V3| a.0.y);
         engine.register_get("z", |a: &mut V3| a.0.z);
+        let known: Known = Arc::default();
+        let k = Arc::clone(&known);
+        // Rhai marks the variable resolver volatile (its signature may change), not obsolete.
+        #[allow(deprecated)]
+        engine.on_var(move |name, index, context| {
+            if index > 0 || context.scope().contains(name) {
+                return Ok(None);
+            }
+            Ok(k.lock().ok().and_then(|k| k.get(name).cloned()))
+        });
         let outputs = Arc::new(Mutex::new(Outputs::default()));
         let declare = |kind: u8| {
             let o = Arc::clone(&outputs);
-            move |name: &str, v: V3| {
+            move |ctx: NativeCallContext, name: &str, v: V3| {
                 if let Ok(mut o) = o.lock() {
-                    let taken = o.points.iter().chain(o.vectors.iter()).any(|(n, _)| n == name);
-                    if taken && o.duplicate.is_none() {
-                        o.duplicate = Some(name.to_string());
+                    if o.points.iter().chain(o.vectors.iter()).any(|(n, _)| n == name) {
+                        o.twice(name, ctx.call_position());
                     }
                     let list = if kind == 0 { &mut o.points } else { &mut o.vectors };
                     list.push((name.to_string(), v.0));
@@ -210,32 +243,33 @@ impl ModelScript {
         engine.register_fn("point", declare(0));
         engine.register_fn("vector", declare(1));
         let o = Arc::clone(&outputs);
-        engine.register_fn("dof", move |name: &str, value: f64| {
+        engine.register_fn("dof", move |ctx: NativeCallContext, name: &str, value: f64| {
             if let Ok(mut o) = o.lock() {
-                if o.angles.iter().any(|(n, _)| n == name) && o.duplicate.is_none() {
-                    o.duplicate = Some(name.to_string());
+                if o.angles.iter().any(|(n, _)| n == name) {
+                    o.twice(name, ctx.call_position());
                 }
                 o.angles.push((name.to_string(), value));
             }
         });
         let o = Arc::clone(&outputs);
-        engine.register_fn("element", move |name: &str, p: &str, q: &str| {
+        engine.register_fn("element", move |ctx: NativeCallContext, name: &str, p: &str, q: &str| {
             if let Ok(mut o) = o.lock() {
                 o.elements.push((name.to_string(), p.to_string(), q.to_string()));
+                o.element_calls.push(ctx.call_position());
             }
         });
         let o = Arc::clone(&outputs);
-        engine.register_fn("element", move |name: &str, points: rhai::Array, vectors: rhai::Array| {
+        engine.register_fn("element", move |ctx: NativeCallContext, name: &str, points: rhai::Array, vectors: rhai::Array| {
             if let Ok(mut o) = o.lock() {
                 let names = |a: rhai::Array| -> Option<Vec<String>> { a.into_iter().map(|x| x.into_immutable_string().ok().map(|s| s.to_string())).collect() };
                 match (names(points), names(vectors)) {
                     (Some(p), Some(v)) => {
-                        if o.mechanism.bodies.iter().any(|(n, _, _)| n == name) && o.duplicate.is_none() {
-                            o.duplicate = Some(name.to_string());
+                        if o.mechanism.bodies.iter().any(|(n, _, _)| n == name) {
+                            o.twice(name, ctx.call_position());
                         }
                         o.mechanism.bodies.push((name.to_string(), p, v));
                     }
-                    _ => o.invalid = Some(format!("element '{name}': points and vectors are lists of names, e.g. [\"RHipP\", \"RKneeP\"]")),
+                    _ => o.invalid = Some((format!("element '{name}': points and vectors are lists of names, e.g. [\"RHipP\", \"RKneeP\"]"), ctx.call_position())),
                 }
             }
         });
@@ -258,10 +292,10 @@ impl ModelScript {
             }
         });
         let o = Arc::clone(&outputs);
-        engine.register_fn("floating", move |name: &str| {
+        engine.register_fn("floating", move |ctx: NativeCallContext, name: &str| {
             if let Ok(mut o) = o.lock() {
                 if o.mechanism.base.is_some() {
-                    o.invalid = Some(format!("floating('{name}'): only one element can be the floating base"));
+                    o.invalid = Some((format!("floating('{name}'): only one element can be the floating base"), ctx.call_position()));
                 }
                 o.mechanism.base = Some(name.to_string());
             }
@@ -289,7 +323,7 @@ impl ModelScript {
         engine.register_fn("mean_length", mean_length.clone());
         engine.register_fn("MeanLength", mean_length);
         let ast = engine.compile(source).map_err(|e| located(e.position(), e.to_string()))?;
-        Ok(Self { engine, ast, outputs, trajectories })
+        Ok(Self { engine, ast, outputs, trajectories, known, source: source.to_string() })
     }
 
     /// Gives `mean_length(a, b)` the trial's point trajectories (by point name or script
@@ -312,35 +346,81 @@ impl ModelScript {
             *o = Outputs::default();
         }
         let mut scope = Scope::new();
-        for (name, x) in constants {
-            scope.push_constant(*name, *x);
-        }
-        for (name, p) in primary {
-            scope.push_constant(identifier(name), V3(*p));
+        if let Ok(mut known) = self.known.lock() {
+            known.clear();
+            for (name, x) in constants {
+                scope.push_constant(*name, *x);
+                known.insert(name.to_string(), Dynamic::from(*x));
+            }
+            for (name, p) in primary {
+                let id = identifier(name);
+                scope.push_constant(id.clone(), V3(*p));
+                known.insert(id, Dynamic::from(V3(*p)));
+            }
         }
         let result: Result<Dynamic, Box<EvalAltResult>> = self.engine.eval_ast_with_scope(&mut scope, &self.ast);
         if let Err(e) = result {
-            let message = match *e {
-                EvalAltResult::ErrorTooManyOperations(_) => "the script exceeded 100 000 operations on one frame (an endless loop?)".to_string(),
-                ref other => other.to_string(),
-            };
-            return Err(located(e.position(), message));
+            return Err(self.explain(*e));
         }
         let o = self.outputs.lock().map_err(|_| ScriptError { line: 0, column: 0, message: "internal lock poisoned".into() })?;
-        if let Some(name) = &o.duplicate {
-            return Err(ScriptError { line: 0, column: 0, message: format!("'{name}' is defined twice") });
+        if let Some((name, at)) = &o.duplicate {
+            return Err(located(*at, format!("'{name}' is defined twice")));
         }
-        if let Some(message) = &o.invalid {
-            return Err(ScriptError { line: 0, column: 0, message: message.clone() });
+        if let Some((message, at)) = &o.invalid {
+            return Err(located(*at, message.clone()));
         }
-        for (name, p, q) in &o.elements {
+        for ((name, p, q), at) in o.elements.iter().zip(&o.element_calls) {
             for end in [p, q] {
                 if !o.points.iter().any(|(n, _)| n == end) && !primary.iter().any(|(n, _)| n == end || identifier(n) == *end) {
-                    return Err(ScriptError { line: 0, column: 0, message: format!("element '{name}': no point '{end}'") });
+                    let known = o.points.iter().map(|(n, _)| n.clone()).chain(primary.iter().map(|(n, _)| identifier(n)));
+                    return Err(located(*at, format!("element '{name}': no point '{end}'{}", suggest(end, known))));
                 }
             }
         }
         Ok(Evaluation { points: o.points.clone(), vectors: o.vectors.clone(), elements: o.elements.clone(), angles: o.angles.clone(), mechanism: o.mechanism.clone() })
+    }
+}
+
+impl ModelScript {
+    /// A run-time error in words at its real place: inside a function, the line in the
+    /// function (and which function, called from where); an unknown variable with the
+    /// nearest names and the list of markers.
+    fn explain(&self, error: EvalAltResult) -> ScriptError {
+        match error {
+            EvalAltResult::ErrorInFunctionCall(name, _, inner, call) => {
+                let inner = self.explain(*inner);
+                let at = if call.is_none() { String::new() } else { format!(" (called at line {})", call.line().unwrap_or(0)) };
+                ScriptError { message: format!("in function '{name}'{at}: {}", inner.message), ..inner }
+            }
+            EvalAltResult::ErrorTooManyOperations(at) => located(at, "the script exceeded 100 000 operations on one frame (an endless loop?)".into()),
+            EvalAltResult::ErrorVariableNotFound(name, at) => {
+                let markers: Vec<String> = self.known.lock().map(|k| k.keys().cloned().collect()).unwrap_or_default();
+                let mut sorted = markers.clone();
+                sorted.sort();
+                if self.source.contains(&format!("let {name} ")) || self.source.contains(&format!("let {name}=")) {
+                    return located(at, format!("'{name}' is a variable of the script's top level, which functions do not see (they see their arguments, the markers and BODY_MASS): pass it as an argument"));
+                }
+                located(at, format!("no variable or marker '{name}'{}; the markers are: {}", suggest(&name, markers.into_iter()), sorted.join(", ")))
+            }
+            EvalAltResult::ErrorStackOverflow(at) => located(at, "functions call each other more than 32 deep (an endless recursion?)".into()),
+            EvalAltResult::ErrorRuntime(value, at) => located(at, value.to_string()),
+            mut other => {
+                let at = other.take_position();
+                located(at, other.to_string())
+            }
+        }
+    }
+}
+
+/// `; did you mean 'A' or 'B'?` for the names nearest to `name`, or nothing.
+fn suggest(name: &str, known: impl Iterator<Item = String>) -> String {
+    let mut near: Vec<(f64, String)> = known.map(|k| (strsim::jaro_winkler(&name.to_lowercase(), &k.to_lowercase()), k)).filter(|(s, _)| *s >= 0.8).collect();
+    near.sort_by(|a, b| b.0.total_cmp(&a.0));
+    near.dedup_by(|a, b| a.1 == b.1);
+    match near.len() {
+        0 => String::new(),
+        1 => format!("; did you mean '{}'?", near[0].1),
+        _ => format!("; did you mean '{}' or '{}'?", near[0].1, near[1].1),
     }
 }
 

@@ -60,8 +60,13 @@ fn invalid_scripts_name_their_line_and_column() {
         ("point(\"A\", LHipP);\nlet x = ;\n", 2, "Unexpected"),
         ("point(\"A\", LHipP);\npoint(\"B\", NOPE);\n", 2, "NOPE"),
         ("\n\npoint(\"A\", LHipP + 1.0);\n", 3, "+"),
-        ("point(\"A\", LHipP);\npoint(\"A\", RHipP);\n", 0, "defined twice"),
-        ("element(\"thigh\", \"LHipP\", \"Nowhere\");\n", 0, "no point 'Nowhere'"),
+        ("point(\"A\", LHipP);\npoint(\"A\", RHipP);\n", 2, "defined twice"),
+        ("\nelement(\"thigh\", \"LHipP\", \"Nowhere\");\n", 2, "no point 'Nowhere'"),
+        ("element(\"thigh\", \"LHipP\", \"LKneP\");\n", 1, "no point 'LKneP'; did you mean 'LKneeP'"),
+        ("point(\"A\", LHipP);\npoint(\"B\", LKneP);\n", 2, "no variable or marker 'LKneP'; did you mean 'LKneeP'"),
+        ("fn mid(a, b) {\n  let m = (a + b) / 2.0;\n  unit(m - m)\n}\n\nvector(\"V\", mid(LHipP, RHipP));\n", 3, "in function 'mid' (called at line 6): unit(): the vector has zero length"),
+        ("let shift = vec3(0.0, 0.0, 0.1);\nfn up(p) {\n  p + shift\n}\npoint(\"U\", up(LHipP));\n", 3, "'shift' is a variable of the script's top level, which functions do not see"),
+        ("\nfloating(\"A\");\nfloating(\"B\");", 3, "only one element"),
         ("import \"fs\" as fs;\n", 1, ""),
         ("let f = open(\"/etc/passwd\");\n", 1, "open"),
         ("let a = LHipP;\n\nvector(\"V\", unit((LHipP - LKneeP) ^ (LHipP - LKneeP) * 2.0));\n", 3, "zero length"),
@@ -82,7 +87,19 @@ fn endless_loops_and_unbounded_allocation_are_stopped() {
     let err = ModelScript::compile("let s = \"x\";\nloop { s += s; }\n").unwrap().evaluate(&primary()).unwrap_err();
     assert!(err.line == 2, "{err}");
     let err = ModelScript::compile("fn f(n) { f(n + 1) }\nf(0);\n").unwrap().evaluate(&primary()).unwrap_err();
+    assert!(err.message.contains("more than 32 deep"), "{err}");
     assert!(err.line >= 1, "{err}");
+}
+
+/// Functions see the markers and `BODY_MASS`; integers act as scalars next to vectors.
+#[test]
+fn functions_see_the_markers_and_integers_scale_vectors() {
+    let script = ModelScript::compile("fn below_hips(depth) {\n  (LHipP + RHipP) / 2 - vec3(0.0, 0.0, depth * BODY_MASS / 80)\n}\npoint(\"Low\", below_hips(0.5));\npoint(\"Twice\", 2 * LHipP);\npoint(\"Half\", LHipP * 1 / 2);\n").unwrap();
+    let e = script.evaluate_with(&primary(), &[("BODY_MASS", 80.0)]).unwrap();
+    let p = primary();
+    assert_eq!(get(&e.points, "Low"), (get(&p, "LHipP") + get(&p, "RHipP")) / 2.0 - Vector3::new(0.0, 0.0, 0.5));
+    assert_eq!(get(&e.points, "Twice"), 2.0 * get(&p, "LHipP"));
+    assert_eq!(get(&e.points, "Half"), get(&p, "LHipP") / 2.0);
 }
 
 #[test]

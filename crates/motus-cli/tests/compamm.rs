@@ -112,6 +112,11 @@ fn gait2354_ground_reaction_follows_the_force_plates() {
     for name in ["energy.sto", "joint_reactions.sto", "nc_angles.sto", "nc_points.trc"] {
         assert!(motus_io::table::read_table(&dir.path().join(name)).unwrap().nrows() == 151, "{name}");
     }
+    // One naming of points: the simulated points keep the trial's marker names.
+    let measured = motus_io::table::read_table(&dir.path().join("points.trc")).unwrap();
+    let simulated = motus_io::table::read_table(&dir.path().join("nc_points.trc")).unwrap();
+    assert!(simulated.labels.iter().any(|l| l == "R.Heel.x"));
+    assert!(simulated.labels.iter().all(|l| measured.labels.contains(l)), "{:?}", simulated.labels);
 }
 
 #[test]

@@ -27,8 +27,8 @@ pub fn p_text(p: f64) -> String {
 }
 
 /// Builds the mechanism and runs the analysis; returns the result files and appends to
-/// `summary`.
-pub fn run(args: &CompammOptions, spec: &MechanismSpec, times: &[f64], summary: &mut Vec<String>, progress: &mut dyn Progress, cancel: &Cancel) -> Result<Vec<(String, ResultFile)>> {
+/// `summary`. `markers` are the trial's marker names, which the simulated points keep.
+pub fn run(args: &CompammOptions, spec: &MechanismSpec, times: &[f64], markers: &[String], summary: &mut Vec<String>, progress: &mut dyn Progress, cancel: &Cancel) -> Result<Vec<(String, ResultFile)>> {
     let script = args.script.display();
     let mech = Mechanism::build(spec).map_err(|e| anyhow!("{script}: {e}"))?;
     let steps = args.step.map(|h| ((times[times.len() - 1] - times[0]) / h + 1e-9).floor() as usize + 1).unwrap_or(times.len());
@@ -72,7 +72,8 @@ pub fn run(args: &CompammOptions, spec: &MechanismSpec, times: &[f64], summary: 
         "momentum: linear (kg·m/s), angular about the centre of mass (kg·m²/s), centre of mass (m)",
         ["linear_x", "linear_y", "linear_z", "angular_x", "angular_y", "angular_z", "com_x", "com_y", "com_z"].map(String::from).to_vec(),
     );
-    let point_labels: Vec<String> = mech.point_names.iter().flat_map(|n| ["x", "y", "z"].map(|c| format!("{n}.{c}"))).collect();
+    let trial_name = |n: &String| markers.iter().find(|m| crate::script::identifier(m) == *n).unwrap_or(n).clone();
+    let point_labels: Vec<String> = mech.point_names.iter().map(trial_name).flat_map(|n| ["x", "y", "z"].map(|c| format!("{n}.{c}"))).collect();
     let mut points = Table::new("kinematic simulation", point_labels);
     points.metadata = vec![("Units".into(), "m".into())];
     let total_mass: f64 = mech.elements.iter().filter_map(|e| e.inertia.as_ref().map(|i| i.mass)).sum();

@@ -81,7 +81,7 @@ impl Analysis {
         let stage = points::process(o, progress, cancel)?;
         let (mut files, mut summary) = (stage.files, stage.summary);
         if let Some(spec) = &stage.spec {
-            files.extend(dynamics::run(o, spec, &stage.times, &mut summary, progress, cancel)?);
+            files.extend(dynamics::run(o, spec, &stage.times, &stage.markers, &mut summary, progress, cancel)?);
         }
         Ok(CompammOutcome { files, summary, output: o.output.clone() })
     }

@@ -46,6 +46,9 @@ pub struct PointStage {
     pub spec: Option<MechanismSpec>,
     /// The frames' times (s).
     pub times: Vec<f64>,
+    /// The measured markers' names as the trial writes them (`R.Heel`; the script and the
+    /// mechanism name them `R_Heel`).
+    pub markers: Vec<String>,
 }
 
 /// Uniform frame times when the file's times are the rounding of a constant rate (`rate`, or
@@ -290,5 +293,5 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
             .collect();
         files.push(("member_lengths.svg".into(), ResultFile::Text(svg("Member lengths: conditioned trajectories against the consistent model", "time (s)", &panels, 3))));
     }
-    Ok(PointStage { files, summary, spec, times: table.time.clone() })
+    Ok(PointStage { files, summary, spec, times: table.time.clone(), markers: names })
 }
