@@ -476,3 +476,21 @@ fn external_loads_map_the_plates_to_the_feet() {
     let o = run(&["--external-loads", in_body.to_str().unwrap(), "--apply-grf", "calcn_r=RFoot,calcn_l=LFoot"], "bad");
     assert!(String::from_utf8_lossy(&o.stderr).contains("ExternalForce 'right' gives its force in body 'calcn_r'; the plates must be expressed in ground"));
 }
+
+/// The member-length report is on the raw trajectories (the COMPAMM paper figure 11): the
+/// same whatever the filter.
+#[test]
+fn member_lengths_are_reported_on_the_raw_trajectories() {
+    let dir = tempfile::tempdir().unwrap();
+    let script = root().join("examples/compamm/whole_body_32.rhai");
+    let trc = root().join("tests/data/opensim/subject01_walk1.trc");
+    let report = |cutoff: &str, out: &str| {
+        let o = compamm(&script, &trc, &["--cutoff-hz", cutoff, "--mass", "72.6"], &dir.path().join(out));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(dir.path().join(out).join("member_lengths.csv")).unwrap()
+    };
+    let (filtered, unfiltered) = (report("6", "six"), report("0", "none"));
+    assert_eq!(filtered, unfiltered);
+    let summary = std::fs::read_to_string(dir.path().join("six/summary.txt")).unwrap();
+    assert!(summary.contains("member lengths on the raw (unfiltered) trajectories"), "{summary}");
+}

@@ -103,6 +103,7 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
         table.time = uniform;
     }
     let mut unfiltered = vec![];
+    let raw = (args.cutoff_hz > 0.0).then(|| table.clone());
     if args.cutoff_hz > 0.0 {
         let fs = (table.nrows() - 1) as f64 / (table.time[table.nrows() - 1] - table.time[0]);
         if args.cutoff_hz >= 0.5 * fs {
@@ -167,6 +168,18 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
             *e = evaluate(primary, r)?;
         }
     }
+    // The member-length report is on the raw trajectories (the COMPAMM paper figure 11): the
+    // script once more on the unfiltered points.
+    let raw_frames = match &raw {
+        Some(raw) => (0..raw.nrows())
+            .map(|r| {
+                let row = raw.row(r);
+                let primary: Vec<(String, Vector3<f64>)> = names.iter().zip(&cols).map(|(n, c)| (n.clone(), Vector3::new(row[c[0]], row[c[1]], row[c[2]]))).collect();
+                evaluate(&primary, r).map(|e| (primary, e))
+            })
+            .collect::<Result<Vec<_>>>()?,
+        None => frames.clone(),
+    };
     let first = &frames[0].1;
     let point_names: Vec<String> = names.iter().cloned().chain(first.points.iter().map(|(n, _)| n.clone())).collect();
     let mut points = Table::new(args.points.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), point_names.iter().flat_map(|n| ["x", "y", "z"].map(|a| format!("{n}.{a}"))).collect());
@@ -175,10 +188,14 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
     angles.in_degrees = Some(true);
     let mut vectors = Table::new("derived vectors", first.vectors.iter().flat_map(|(n, _)| ["x", "y", "z"].map(|a| format!("{n}.{a}"))).collect());
     let mut lengths: Vec<(String, Vec<f64>)> = first.elements.iter().map(|(n, _, _)| (n.clone(), vec![])).collect();
+    let find = |(primary, e): &(Vec<(String, Vector3<f64>)>, crate::script::Evaluation), name: &str| -> Option<Vector3<f64>> {
+        e.points.iter().find(|(n, _)| n == name).map(|(_, p)| *p).or_else(|| primary.iter().find(|(n, _)| n == name || crate::script::identifier(n) == name).map(|(_, p)| *p))
+    };
+    let distance = |frame: &(Vec<(String, Vector3<f64>)>, crate::script::Evaluation), p: &str, q: &str| match (find(frame, p), find(frame, q)) {
+        (Some(a), Some(b)) => (a - b).norm(),
+        _ => f64::NAN,
+    };
     for (r, (primary, e)) in frames.iter().enumerate() {
-        let find = |name: &str| -> Option<Vector3<f64>> {
-            e.points.iter().find(|(n, _)| n == name).map(|(_, p)| *p).or_else(|| primary.iter().find(|(n, _)| n == name || crate::script::identifier(n) == name).map(|(_, p)| *p))
-        };
         if e.points.len() != first.points.len() || e.vectors.len() != first.vectors.len() || e.elements.len() != first.elements.len() || e.angles.len() != first.angles.len() {
             bail!("{}: frame {} defines different outputs than frame 1 (outputs must not depend on the data)", args.script.display(), r + 1);
         }
@@ -187,11 +204,7 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
         vectors.push_row(table.time[r], &e.vectors.iter().flat_map(|(_, v)| [v.x, v.y, v.z]).collect::<Vec<_>>());
         angles.push_row(table.time[r], &e.angles.iter().map(|(_, a)| a.to_degrees()).collect::<Vec<_>>());
         for (k, (_, p, q)) in e.elements.iter().enumerate() {
-            let d = match (find(p), find(q)) {
-                (Some(a), Some(b)) => (a - b).norm(),
-                _ => f64::NAN,
-            };
-            lengths[k].1.push(d);
+            lengths[k].1.push(distance(&raw_frames[r], p, q));
         }
     }
     let spec = {
@@ -205,12 +218,9 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
     let same = |a: &str, b: &str| crate::script::identifier(a) == crate::script::identifier(b);
     let measured_by_rod = |a: &str, b: &str| first.elements.iter().any(|(_, p, q)| (same(p, a) && same(q, b)) || (same(p, b) && same(q, a)));
     for element in spec.iter().flat_map(|s| &s.elements) {
-        let trajectory = |n: &str| spec.as_ref().and_then(|s| s.points.iter().find(|(m, _)| m == n)).map(|(_, t)| t);
-        let Some(origin) = element.points.first().and_then(|p| trajectory(p)) else { continue };
-        for other in element.points[1..].iter().filter(|o| !measured_by_rod(&element.points[0], o)) {
-            if let Some(t) = trajectory(other) {
-                lengths.push((format!("{} {}-{}", element.name, element.points[0], other), origin.iter().zip(t).map(|(a, b)| (a - b).norm()).collect()));
-            }
+        let Some(origin) = element.points.first() else { continue };
+        for other in element.points[1..].iter().filter(|o| !measured_by_rod(origin, o)) {
+            lengths.push((format!("{} {origin}-{other}", element.name), raw_frames.iter().map(|f| distance(f, origin, other)).collect()));
         }
     }
     let report: Vec<_> = lengths.iter().map(|(n, l)| member_length(n, l)).collect();
@@ -252,6 +262,9 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
         first.angles.len(),
         table.nrows()
     )];
+    if !report.is_empty() {
+        summary.push(format!("  member lengths on the {} trajectories: constant length, RMS and largest error against it", if raw.is_some() { "raw (unfiltered)" } else { "measured" }));
+    }
     for m in &report {
         summary.push(format!("  {:<16} {:.4} m  RMS {:.2} %  max {:.2} %", m.name, m.length, m.rms_percent, m.max_percent));
     }
@@ -286,12 +299,12 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
             .map(|((n, l), m)| Panel {
                 title: format!("{n}: {:.3} m, RMS {:.2} %", m.length, m.rms_percent),
                 curves: vec![
-                    ("measured length (m)".into(), "#1f77b4", table.time.iter().copied().zip(l.iter().copied()).collect()),
+                    ("raw length (m)".into(), "#1f77b4", table.time.iter().copied().zip(l.iter().copied()).collect()),
                     ("constant (m)".into(), "#d62728", table.time.iter().map(|t| (*t, m.length)).collect()),
                 ],
             })
             .collect();
-        files.push(("member_lengths.svg".into(), ResultFile::Text(svg("Member lengths: conditioned trajectories against the consistent model", "time (s)", &panels, 3))));
+        files.push(("member_lengths.svg".into(), ResultFile::Text(svg("Member lengths: raw trajectories against the constant length", "time (s)", &panels, 3))));
     }
     Ok(PointStage { files, summary, spec, times: table.time.clone(), markers: names })
 }
