@@ -7,6 +7,7 @@
 
 #![warn(clippy::unwrap_used)]
 
+pub mod anthropometry;
 pub mod compamm;
 pub mod dlt;
 pub mod id;

@@ -61,6 +61,8 @@ fn compamm_says_which_markers_were_at_the_origin() {
         grf: None,
         apply_grf: vec![],
         external_loads: None,
+        static_trial: None,
+        rename: vec![],
         contact_threshold_n: 20.0,
         time_range: None,
     };

@@ -170,3 +170,58 @@ fn mean_length_and_local_coordinates_condition_a_frame() {
     assert!((x.x - 0.15).abs() < 1e-15, "mean of 0.2 and 0.4 over the seen frames, halved: {}", x.x);
     assert!(e.mechanism.locals[1].2);
 }
+
+/// Static calibration: a point expressed in a marker triad on the static pose is rebuilt, in
+/// a pose moved rigidly, where the rigid motion takes it (its own markers absent there).
+#[test]
+fn calibrated_points_follow_their_triad() {
+    use motus_analysis::script::calibration::Mode;
+    let script = ModelScript::compile("point(\"KneeJC\", calibrate(\"KneeJC\", (Knee_Lat + Knee_Med) / 2, A, B, C));\n").unwrap();
+    let still = [("A", [0.1, 0.9, 0.05]), ("B", [0.12, 0.7, 0.1]), ("C", [0.05, 0.75, 0.02]), ("Knee.Lat", [0.15, 0.5, 0.05]), ("Knee.Med", [0.05, 0.5, 0.04])];
+    let frame = |pose: &dyn Fn(Vector3<f64>) -> Vector3<f64>, with_knee: bool| -> Vec<(String, Vector3<f64>)> {
+        still.iter().filter(|(n, _)| with_knee || !n.starts_with("Knee")).map(|(n, p)| (n.to_string(), pose(Vector3::from(*p)))).collect()
+    };
+    script.set_calibration_mode(Mode::Static);
+    script.evaluate(&frame(&|p| p, true)).unwrap();
+    script.set_calibration_mode(Mode::Dynamic);
+    script.set_absent(vec!["Knee.Lat".into(), "Knee.Med".into()]);
+    let rotation = nalgebra::Rotation3::from_euler_angles(0.4, -0.7, 1.1);
+    let moved = |p: Vector3<f64>| rotation * p + Vector3::new(0.3, -0.2, 1.0);
+    let e = script.evaluate(&frame(&moved, false)).unwrap();
+    let expected = moved(Vector3::new(0.10, 0.5, 0.045));
+    assert!((get(&e.points, "KneeJC") - expected).norm() < 1e-12, "{:?}", get(&e.points, "KneeJC") - expected);
+    let mut occluded = frame(&moved, false);
+    occluded[1].1 = Vector3::repeat(f64::NAN);
+    assert!(get(&script.evaluate(&occluded).unwrap().points, "KneeJC").x.is_nan(), "a triad marker missing: the point is missing");
+    let fresh = ModelScript::compile("point(\"K\", calibrate(\"K\", A, A, B, C));\n").unwrap();
+    let err = fresh.evaluate(&frame(&|p| p, false)).unwrap_err();
+    assert!(err.line == 1 && err.message.contains("calibrate('K'): the static trial did not calibrate this point"), "{err}");
+    fresh.set_calibration_mode(Mode::Static);
+    let err = fresh.evaluate(&[("A".into(), Vector3::zeros()), ("B".into(), Vector3::x()), ("C".into(), 2.0 * Vector3::x())]).unwrap_err();
+    assert!(err.message.contains("collinear"), "{err}");
+}
+
+/// `de_leva` declares a body from de Leva (1996): mass fraction, centre of mass and radii of
+/// the table row; the male segments' masses sum to the body (100 %), the three trunk parts to
+/// the trunk; unknown segments and sexes are refused with the list.
+#[test]
+fn de_leva_bodies_come_from_the_table() {
+    use motus_analysis::anthropometry::{de_leva, Sex};
+    for sex in [Sex::Male, Sex::Female] {
+        let m = |s: &str| de_leva(s, sex).unwrap().mass;
+        let total = m("head") + m("trunk") + 2.0 * (m("upper_arm") + m("forearm") + m("hand") + m("thigh") + m("shank") + m("foot"));
+        assert!((total - 1.0).abs() < 2e-4, "{sex:?}: {total}");
+        assert!((m("upper_trunk") + m("middle_trunk") + m("lower_trunk") - m("trunk")).abs() < 1e-12, "{sex:?}");
+    }
+    let script = ModelScript::compile("de_leva(\"RThigh\", \"thigh\", \"male\", LHipP, LKneeP);\n").unwrap();
+    let e = script.evaluate_with(&primary(), &[("BODY_MASS", 80.0)]).unwrap();
+    let body = &e.mechanism.masses[0];
+    let (hip, knee) = (get(&primary(), "LHipP"), get(&primary(), "LKneeP"));
+    assert!((body.mass - 0.1416 * 80.0).abs() < 1e-12);
+    assert!((body.com - (hip + (knee - hip) * 0.4095)).norm() < 1e-15);
+    assert!((body.k_long - 0.149).abs() < 1e-15 && (body.k_transverse - 0.329).abs() < 1e-15);
+    for (source, expected) in [("de_leva(\"X\", \"tigh\", \"male\", LHipP, LKneeP);", "no segment 'tigh'; its segments (origin-other endpoint): head (VERT-CERV)"), ("de_leva(\"X\", \"thigh\", \"man\", LHipP, LKneeP);", "\"male\" or \"female\"")] {
+        let err = ModelScript::compile(source).unwrap().evaluate_with(&primary(), &[("BODY_MASS", 80.0)]).unwrap_err();
+        assert!(err.line == 1 && err.message.contains(expected), "{err}");
+    }
+}

@@ -62,6 +62,15 @@ pub struct CompammArgs {
     /// reported apart, and a plate's centre of pressure is ignored there.
     #[arg(long, default_value_t = 20.0, value_parser = non_negative)]
     contact_threshold: f64,
+    /// Static trial (.trc or .c3d) for the script's calibrate(...) points (joint centres from
+    /// markers worn only in the static trial, rebuilt from marker triads in the movement), when
+    /// the script does not name one with static_trial("FILE"), or to override it.
+    #[arg(long = "static")]
+    static_trial: Option<PathBuf>,
+    /// Rename markers of the trials for the script, OLD=NEW,… (e.g. RHEE=R.Heel,RTOE=R.Toe.Tip),
+    /// so that a script written for one marker set reads another lab's.
+    #[arg(long, value_delimiter = ',', value_parser = parse_rename)]
+    rename: Vec<(String, String)>,
     /// Compare with the plates only between these times (s), "start,end", to trim the ends of
     /// the trial.
     #[arg(long, value_parser = parse_range)]
@@ -69,6 +78,13 @@ pub struct CompammArgs {
     /// Also write report.html into the results folder.
     #[arg(long)]
     report: bool,
+}
+
+fn parse_rename(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((a, b)) if !a.trim().is_empty() && !b.trim().is_empty() => Ok((a.trim().to_string(), b.trim().to_string())),
+        _ => Err(format!("expected OLD=NEW (a marker of the trial and the name the script uses), got '{s}'")),
+    }
 }
 
 fn non_negative(s: &str) -> Result<f64, String> {
@@ -115,6 +131,8 @@ pub fn run(args: CompammArgs) -> Result<()> {
         grf: args.grf,
         apply_grf: args.apply_grf,
         external_loads: args.external_loads,
+        static_trial: args.static_trial,
+        rename: args.rename,
         contact_threshold_n: args.contact_threshold,
         time_range: args.time_range,
     };

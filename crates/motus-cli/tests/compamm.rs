@@ -494,3 +494,72 @@ fn member_lengths_are_reported_on_the_raw_trajectories() {
     let summary = std::fs::read_to_string(dir.path().join("six/summary.txt")).unwrap();
     assert!(summary.contains("member lengths on the raw (unfiltered) trajectories"), "{summary}");
 }
+
+/// Static calibration on OpenSim's static trial of the same subject: the knee and ankle
+/// centres (epicondyle and malleolus midpoints) rebuilt from the segments' marker triads.
+/// On the static trial itself they stay within 3 mm RMS (8 mm at most) of the midpoints of
+/// the markers they replace; on the walk, where those markers are absent, the whole-body model
+/// follows the plates better than with the guessed centres.
+#[test]
+fn a_static_trial_calibrates_the_joint_centres() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = root();
+    let script = root.join("examples/compamm/gait2354_calibrated.rhai");
+    let static_trc = root.join("tests/data/opensim/scale/subject01_static.trc");
+    let o = compamm(&script, &static_trc, &["--mass", "72.6"], &dir.path().join("static"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let points = motus_io::table::read_table(&dir.path().join("static/points.trc")).unwrap();
+    let at = |r: usize, n: &str| {
+        let c = points.column(&format!("{n}.x")).unwrap();
+        nalgebra::Vector3::new(points.row(r)[c], points.row(r)[c + 1], points.row(r)[c + 2])
+    };
+    for (centre, lat, med) in [("RKneeP", "R.Knee.Lat", "R.Knee.Med"), ("LKneeP", "L.Knee.Lat", "L.Knee.Med"), ("RAnkleP", "R.Ankle.Lat", "R.Ankle.Med"), ("LAnkleP", "L.Ankle.Lat", "L.Ankle.Med")] {
+        let gaps: Vec<f64> = (0..points.nrows()).map(|r| (at(r, centre) - (at(r, lat) + at(r, med)) / 2.0).norm()).collect();
+        let rms = (gaps.iter().map(|g| g * g).sum::<f64>() / gaps.len() as f64).sqrt();
+        let worst = gaps.iter().copied().fold(0.0, f64::max);
+        assert!(rms < 0.003 && worst < 0.008, "{centre}: RMS {rms} m, largest {worst} m from the markers' midpoint");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("static/calibration.csv")).unwrap();
+    assert!(csv.starts_with("point,x_mm,y_mm,z_mm\nRKneeP,"), "{csv}");
+    let walk = |name: &str, out: &str| {
+        let o = with_plates(name, &root.join("tests/data/opensim/subject01_walk1.trc"), &[], &dir.path().join(out));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(dir.path().join(out).join("summary.txt")).unwrap()
+    };
+    let (calibrated, guessed) = (walk("gait2354_calibrated.rhai", "walk"), walk("gait2354_markers.rhai", "guessed"));
+    assert!(calibrated.contains("static calibration on") && calibrated.contains("(300 frames averaged): 4 points"), "{calibrated}");
+    let (r, r0) = (summary_number(&calibrated, "vertical r"), summary_number(&guessed, "vertical r"));
+    assert!(r > r0 && r >= 0.98, "vertical r {r} calibrated, {r0} guessed");
+    let without = std::fs::read_to_string(&script).unwrap().replace("static_trial(", "// static_trial(");
+    std::fs::write(dir.path().join("no_static.rhai"), without).unwrap();
+    let o = compamm(&dir.path().join("no_static.rhai"), &root.join("tests/data/opensim/subject01_walk1.trc"), &[], &dir.path().join("bad"));
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("calibrates points with calibrate(...) but no static trial is given: --static FILE"));
+    let o = compamm(&dir.path().join("no_static.rhai"), &root.join("tests/data/opensim/subject01_walk1.trc"), &["--static", root.join("tests/data/opensim/subject01_walk1.trc").to_str().unwrap()], &dir.path().join("bad"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("on the static trial") && err.contains("no variable or marker 'R_Knee_Lat'"), "{err}");
+    assert!(!dir.path().join("bad").exists());
+}
+
+/// `--rename` lets a script read another marker set: the trial with its heel markers renamed
+/// (as another lab names them) gives the same results once renamed back; a name the trial
+/// lacks is refused with the list of its markers.
+#[test]
+fn markers_are_renamed_for_the_script() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root().join("tests/data/opensim/subject01_walk1.trc")).unwrap();
+    let renamed = dir.path().join("other_lab.trc");
+    std::fs::write(&renamed, text.replacen("\tR.Heel\t", "\tRHEE\t", 1).replacen("\tL.Heel\t", "\tLHEE\t", 1)).unwrap();
+    let script = root().join("examples/compamm/gait2354_markers.rhai");
+    let o = compamm(&script, &renamed, &["--rename", "RHEE=R.Heel,LHEE=L.Heel"], &dir.path().join("renamed"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = compamm(&script, &root().join("tests/data/opensim/subject01_walk1.trc"), &[], &dir.path().join("original"));
+    assert!(o.status.success());
+    for name in ["motor_efforts.sto", "points.trc"] {
+        // The .trc header names its source file; everything after it must be equal.
+        let body = |out: &str| std::fs::read_to_string(dir.path().join(out).join(name)).unwrap().split_once('\n').unwrap().1.to_string();
+        assert!(body("renamed") == body("original"), "{name} differs");
+    }
+    let o = compamm(&script, &renamed, &["--rename", "RHEL=R.Heel"], &dir.path().join("bad"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--rename RHEL=R.Heel: the trial has no marker 'RHEL' (markers: R.ASIS"), "{err}");
+}

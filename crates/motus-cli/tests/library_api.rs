@@ -100,6 +100,8 @@ fn every_example_script_gives_the_cli_files_through_the_library() {
             grf: Some(grf),
             apply_grf: vec![],
             external_loads: None,
+            static_trial: None,
+            rename: vec![],
             contact_threshold_n: 20.0,
             time_range: None,
         };

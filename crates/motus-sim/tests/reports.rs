@@ -106,6 +106,8 @@ fn pipeline_and_compamm_reports_show_their_validation() {
         grf: Some(data.join("subject01_walk1_grf.mot")),
         apply_grf: vec![],
         external_loads: None,
+        static_trial: None,
+        rename: vec![],
         contact_threshold_n: 20.0,
         time_range: None,
     };

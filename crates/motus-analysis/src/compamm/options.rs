@@ -34,6 +34,12 @@ pub struct CompammOptions {
     /// Vertical load (N) below which the plates are taken as unloaded: those frames (flight,
     /// off the plates) are left out of the comparison and reported apart.
     pub contact_threshold_n: f64,
+    /// The static trial for the script's `calibrate` points, when the script does not name
+    /// it with `static_trial(...)` (or to override it).
+    pub static_trial: Option<PathBuf>,
+    /// Marker renamings `(trial name, script name)`, applied to the movement and static
+    /// trials, so that a script written for one marker set reads another.
+    pub rename: Vec<(String, String)>,
     /// The part of the trial compared with the plates (s), when not all of it.
     pub time_range: Option<[f64; 2]>,
 }

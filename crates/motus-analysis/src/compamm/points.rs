@@ -6,6 +6,7 @@
 use super::options::CompammOptions;
 use crate::natural::analysis::spec_from_script;
 use crate::natural::{consistent_positions, MechanismSpec, Rod};
+use crate::script::calibration::Mode;
 use crate::script::{member_length, ModelScript};
 use anyhow::{anyhow, bail, Context, Result};
 use motus_core::{Cancel, Progress};
@@ -14,6 +15,7 @@ use motus_io::results::ResultFile;
 use motus_io::table::{read_table, Table};
 use motus_signal::{Band, Filter};
 use nalgebra::Vector3;
+use std::path::Path;
 
 /// Marks every marker sample at exactly (0, 0, 0) as missing (NaN); returns the markers
 /// concerned and how many frames each.
@@ -34,6 +36,72 @@ fn lost_markers_to_nan(table: &mut Table, names: &[String]) -> Vec<(String, usiz
         }
     }
     out
+}
+
+/// A marker table from a `.trc`, a `.c3d` or a table with NAME.x/y/z columns, its markers
+/// renamed (`rename`: trial name, new name; `required`: each must be in the file).
+fn read_markers(path: &Path, rename: &[(String, String)], required: bool) -> Result<Table> {
+    let mut table = if path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("c3d")) { motus_io::c3d::read_c3d(path)?.markers } else { read_table(path)? };
+    for (old, new) in rename {
+        let columns: Vec<(usize, &str)> = ["x", "y", "z"].into_iter().filter_map(|a| Some((table.column(&format!("{old}.{a}"))?, a))).collect();
+        if columns.is_empty() && required {
+            bail!("{}: --rename {old}={new}: the trial has no marker '{old}' (markers: {})", path.display(), table.markers().join(", "));
+        }
+        if table.column(&format!("{new}.x")).is_some() {
+            bail!("{}: --rename {old}={new}: the trial already has a marker '{new}'", path.display());
+        }
+        for (c, axis) in columns {
+            table.labels[c] = format!("{new}.{axis}");
+        }
+    }
+    Ok(table)
+}
+
+/// The static calibration (see [`crate::script::calibration`]): when the script calls
+/// `calibrate`, the static trial (`--static`, or the script's `static_trial(...)` from its
+/// folder) is averaged marker by marker and the script run once on that pose, recording each
+/// calibrated point in its triad; the movement trial then rebuilds them. Returns the summary
+/// lines and `calibration.csv`.
+fn static_calibration(script: &ModelScript, args: &CompammOptions, first: &[(String, Vector3<f64>)], markers: &[String]) -> Result<Option<(Vec<String>, String)>> {
+    script.set_calibration_mode(Mode::Probe);
+    // The probe only looks for calibrate() and static_trial(); its errors show on the real run.
+    let _ = script.evaluate_with(first, &[("BODY_MASS", args.mass)]);
+    script.set_calibration_mode(Mode::Dynamic);
+    let probed = script.calibration();
+    let named = probed.static_trial.as_ref().map(|f| args.script.parent().unwrap_or(Path::new(".")).join(f));
+    let Some(path) = args.static_trial.clone().or(named) else {
+        if probed.used {
+            bail!("{}: the script calibrates points with calibrate(...) but no static trial is given: --static FILE, or static_trial(\"FILE\") in the script", args.script.display());
+        }
+        return Ok(None);
+    };
+    if !probed.used {
+        return Ok(Some((vec![format!("  static trial {}: not used, the script calls no calibrate(...)", path.display())], String::new())));
+    }
+    let mut trial = read_markers(&path, &args.rename, false)?;
+    let names: Vec<String> = trial.markers().iter().map(|s| s.to_string()).collect();
+    lost_markers_to_nan(&mut trial, &names);
+    let mean: Vec<(String, Vector3<f64>)> = names
+        .iter()
+        .map(|n| {
+            let c = ["x", "y", "z"].map(|a| trial.column(&format!("{n}.{a}")).unwrap_or(0));
+            let seen: Vec<Vector3<f64>> = (0..trial.nrows()).map(|r| trial.row(r)).map(|row| Vector3::new(row[c[0]], row[c[1]], row[c[2]])).filter(|p| p.iter().all(|x| x.is_finite())).collect();
+            (n.clone(), if seen.is_empty() { Vector3::repeat(f64::NAN) } else { seen.iter().sum::<Vector3<f64>>() / seen.len() as f64 })
+        })
+        .collect();
+    script.set_calibration_mode(Mode::Static);
+    let result = script.evaluate_with(&mean, &[("BODY_MASS", args.mass)]);
+    script.set_calibration_mode(Mode::Dynamic);
+    result.map_err(|e| anyhow!("{} on the static trial {}: {e}", args.script.display(), path.display()))?;
+    script.set_absent(names.iter().filter(|n| !markers.contains(n)).cloned().collect());
+    let locals = script.calibration().locals;
+    let mut lines = vec![format!("  static calibration on {} ({} frames averaged): {} points in their marker triads (mm)", path.display(), trial.nrows(), locals.len())];
+    let mut csv = String::from("point,x_mm,y_mm,z_mm\n");
+    for (n, l) in &locals {
+        lines.push(format!("    {n:<16} ({:.1}, {:.1}, {:.1})", 1e3 * l.x, 1e3 * l.y, 1e3 * l.z));
+        csv.push_str(&format!("{n},{:.3},{:.3},{:.3}\n", 1e3 * l.x, 1e3 * l.y, 1e3 * l.z));
+    }
+    Ok(Some((lines, csv)))
 }
 
 /// What the point stage produced.
@@ -73,11 +141,7 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
     }
     let source = std::fs::read_to_string(&args.script).with_context(|| format!("reading {}", args.script.display()))?;
     let script = ModelScript::compile(&source).map_err(|e| anyhow!("{}: {e}", args.script.display()))?;
-    let mut table = if args.points.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("c3d")) {
-        motus_io::c3d::read_c3d(&args.points)?.markers
-    } else {
-        read_table(&args.points)?
-    };
+    let mut table = read_markers(&args.points, &args.rename, true)?;
     let names: Vec<String> = table.markers().iter().map(|s| s.to_string()).collect();
     if names.is_empty() || table.nrows() < 2 {
         bail!("{}: no marker trajectories (NAME.x, NAME.y, NAME.z columns)", args.points.display());
@@ -102,6 +166,9 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
         notes.push(format!("  times: the file's times are rounded; frames are taken {:.6} s apart from {} s", uniform[1] - uniform[0], uniform[0]));
         table.time = uniform;
     }
+    let cols: Vec<[usize; 3]> = names.iter().map(|n| ["x", "y", "z"].map(|a| table.column(&format!("{n}.{a}")).unwrap_or(0))).collect();
+    let first_frame: Vec<(String, Vector3<f64>)> = names.iter().zip(&cols).map(|(n, c)| (n.clone(), Vector3::new(table.row(0)[c[0]], table.row(0)[c[1]], table.row(0)[c[2]]))).collect();
+    let calibration = static_calibration(&script, args, &first_frame, &names)?;
     let mut unfiltered = vec![];
     let raw = (args.cutoff_hz > 0.0).then(|| table.clone());
     if args.cutoff_hz > 0.0 {
@@ -137,7 +204,6 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
             }
         }
     }
-    let cols: Vec<[usize; 3]> = names.iter().map(|n| ["x", "y", "z"].map(|a| table.column(&format!("{n}.{a}")).unwrap_or(0))).collect();
     progress.stage("model script", table.nrows() as u64, "frames");
     let evaluate = |primary: &[(String, Vector3<f64>)], r: usize| {
         script.evaluate_with(primary, &[("BODY_MASS", args.mass)]).map_err(|e| anyhow!("{}: frame {} (t = {} s): {e}", args.script.display(), r + 1, table.time[r]))
@@ -277,10 +343,17 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
         if skipped > 0 { format!(", {skipped} frames with missing points left raw") } else { String::new() }
     ));
     summary.extend(notes);
+    let calibration_csv = calibration.map(|(lines, csv)| {
+        summary.extend(lines);
+        csv
+    });
     if !unfiltered.is_empty() {
         summary.push(format!("  runs too short to filter, left raw: {}", unfiltered.join(", ")));
     }
     let mut files = vec![("points.trc".to_string(), ResultFile::Table(points)), ("points_consistent.trc".to_string(), ResultFile::Table(consistent))];
+    if let Some(csv) = calibration_csv.filter(|c| !c.is_empty()) {
+        files.push(("calibration.csv".into(), ResultFile::Text(csv)));
+    }
     if angles.ncols() > 0 {
         files.push(("angles.sto".into(), ResultFile::Table(angles)));
     }

@@ -32,6 +32,12 @@
 //! points and vectors, in any frame of the element); otherwise they are averaged from the
 //! trajectories.
 //!
+//! Segment inertia from de Leva (1996): `de_leva(element, segment, sex, from, to)` declares
+//! the element's body with the table's mass fraction of `BODY_MASS`, centre of mass and
+//! radii for the segment (`thigh`, `shank`, …; see [`crate::anthropometry`]) between its
+//! endpoints `from` (the table's origin) and `to`. Static calibration ([`calibration`]):
+//! `calibrate(name, point, a, b, c)` and `static_trial("file.trc")`.
+//!
 //! `unit` of a zero vector (coincident points, collinear points in a cross product) is an
 //! error at its line; occluded (NaN) points propagate as NaN.
 //!
@@ -41,6 +47,10 @@
 //! duplicate name or a missing point, the declaration's), and an unknown name the nearest
 //! markers and the list of them.
 
+pub mod calibration;
+
+use crate::anthropometry::{de_leva, segments, Sex};
+use calibration::{Calibration, Mode};
 use nalgebra::Vector3;
 use rhai::packages::Package;
 use rhai::{Dynamic, Engine, EvalAltResult, NativeCallContext, Position, Scope, AST};
@@ -136,6 +146,9 @@ pub struct ModelScript {
     trajectories: Trajectories,
     known: Known,
     source: String,
+    calibration: Arc<Mutex<Calibration>>,
+    /// Markers of the static trial that the movement trial lacks (NaN vectors there).
+    absent: Mutex<Vec<String>>,
 }
 
 /// The frame's markers and constants by script name, so that functions see them too.
@@ -218,14 +231,28 @@ impl ModelScript {
         engine.register_get("y", |a: &mut V3| a.0.y);
         engine.register_get("z", |a: &mut V3| a.0.z);
         let known: Known = Arc::default();
-        let k = Arc::clone(&known);
+        let calibration: Arc<Mutex<Calibration>> = Arc::default();
+        let (k, cal) = (Arc::clone(&known), Arc::clone(&calibration));
         // Rhai marks the variable resolver volatile (its signature may change), not obsolete.
         #[allow(deprecated)]
         engine.on_var(move |name, index, context| {
             if index > 0 || context.scope().contains(name) {
                 return Ok(None);
             }
-            Ok(k.lock().ok().and_then(|k| k.get(name).cloned()))
+            let value = k.lock().ok().and_then(|k| k.get(name).cloned());
+            let probing = cal.lock().is_ok_and(|c| c.mode == Mode::Probe);
+            Ok(value.or_else(|| probing.then(|| Dynamic::from(V3(Vector3::repeat(f64::NAN))))))
+        });
+        let cal = Arc::clone(&calibration);
+        engine.register_fn("calibrate", move |name: &str, point: V3, a: V3, b: V3, c: V3| -> Result<V3, Box<EvalAltResult>> {
+            let mut cal = cal.lock().map_err(|_| "internal lock poisoned")?;
+            Ok(V3(cal.apply(name, point.0, a.0, b.0, c.0)?))
+        });
+        let cal = Arc::clone(&calibration);
+        engine.register_fn("static_trial", move |path: &str| {
+            if let Ok(mut cal) = cal.lock() {
+                cal.static_trial = Some(path.to_string());
+            }
         });
         let outputs = Arc::new(Mutex::new(Outputs::default()));
         let declare = |kind: u8| {
@@ -279,6 +306,33 @@ impl ModelScript {
                 o.mechanism.masses.push(BodyDeclaration { element: name.to_string(), mass, com: com.0, axis_from: from.0, axis_to: to.0, k_long, k_transverse });
             }
         });
+        let (o, k) = (Arc::clone(&outputs), Arc::clone(&known));
+        engine.register_fn("de_leva", move |name: &str, segment: &str, sex: &str, from: V3, to: V3| -> Result<(), Box<EvalAltResult>> {
+            let sex = match sex {
+                "male" => Sex::Male,
+                "female" => Sex::Female,
+                other => return Err(format!("de_leva('{name}'): the sex is \"male\" or \"female\", not \"{other}\"").into()),
+            };
+            let s = de_leva(segment, sex).ok_or_else(|| {
+                let known: Vec<String> = segments().map(|(n, a, b)| format!("{n} ({a}-{b})")).collect();
+                format!("de_leva('{name}'): de Leva (1996) has no segment '{segment}'; its segments (origin-other endpoint): {}", known.join(", "))
+            })?;
+            let body_mass = k.lock().ok().and_then(|k| k.get("BODY_MASS").and_then(|m| m.as_float().ok())).ok_or("de_leva(): BODY_MASS is not set")?;
+            if let Ok(mut o) = o.lock() {
+                o.mechanism.masses.push(BodyDeclaration {
+                    element: name.to_string(),
+                    mass: s.mass * body_mass,
+                    com: from.0 + (to.0 - from.0) * s.com,
+                    axis_from: from.0,
+                    axis_to: to.0,
+                    k_long: s.r_longitudinal,
+                    // One transverse radius: the RMS of the sagittal and transverse ones keeps
+                    // the sum of the two transverse moments.
+                    k_transverse: ((s.r_sagittal.powi(2) + s.r_transverse.powi(2)) / 2.0).sqrt(),
+                });
+            }
+            Ok(())
+        });
         let o = Arc::clone(&outputs);
         engine.register_fn("revolute", move |name: &str, parent: &str, child: &str, point: &str, axis: &str| {
             if let Ok(mut o) = o.lock() {
@@ -323,7 +377,7 @@ impl ModelScript {
         engine.register_fn("mean_length", mean_length.clone());
         engine.register_fn("MeanLength", mean_length);
         let ast = engine.compile(source).map_err(|e| located(e.position(), e.to_string()))?;
-        Ok(Self { engine, ast, outputs, trajectories, known, source: source.to_string() })
+        Ok(Self { engine, ast, outputs, trajectories, known, source: source.to_string(), calibration, absent: Mutex::default() })
     }
 
     /// Gives `mean_length(a, b)` the trial's point trajectories (by point name or script
@@ -332,6 +386,27 @@ impl ModelScript {
     pub fn set_trajectories(&self, trajectories: std::collections::HashMap<String, Vec<Vector3<f64>>>) {
         if let Ok(mut t) = self.trajectories.lock() {
             *t = trajectories;
+        }
+    }
+
+    /// Sets what `calibrate` does (see [`calibration`]); the static trial's local
+    /// coordinates are kept across modes.
+    pub fn set_calibration_mode(&self, mode: Mode) {
+        if let Ok(mut c) = self.calibration.lock() {
+            c.mode = mode;
+        }
+    }
+
+    /// The calibration state: local coordinates, whether `calibrate` was called, the static
+    /// trial the script names.
+    pub fn calibration(&self) -> Calibration {
+        self.calibration.lock().map(|c| c.clone()).unwrap_or_default()
+    }
+
+    /// Names (markers of the static trial) defined as NaN vectors when a frame lacks them.
+    pub fn set_absent(&self, names: Vec<String>) {
+        if let Ok(mut a) = self.absent.lock() {
+            *a = names;
         }
     }
 
@@ -356,6 +431,9 @@ impl ModelScript {
                 let id = identifier(name);
                 scope.push_constant(id.clone(), V3(*p));
                 known.insert(id, Dynamic::from(V3(*p)));
+            }
+            for name in self.absent.lock().iter().flat_map(|a| a.iter()) {
+                known.entry(identifier(name)).or_insert_with(|| Dynamic::from(V3(Vector3::repeat(f64::NAN))));
             }
         }
         let result: Result<Dynamic, Box<EvalAltResult>> = self.engine.eval_ast_with_scope(&mut scope, &self.ast);
@@ -394,7 +472,7 @@ impl ModelScript {
             }
             EvalAltResult::ErrorTooManyOperations(at) => located(at, "the script exceeded 100 000 operations on one frame (an endless loop?)".into()),
             EvalAltResult::ErrorVariableNotFound(name, at) => {
-                let markers: Vec<String> = self.known.lock().map(|k| k.keys().cloned().collect()).unwrap_or_default();
+                let markers: Vec<String> = self.known.lock().map(|k| k.iter().filter(|(_, v)| v.is::<V3>()).map(|(n, _)| n.clone()).collect()).unwrap_or_default();
                 let mut sorted = markers.clone();
                 sorted.sort();
                 if self.source.contains(&format!("let {name} ")) || self.source.contains(&format!("let {name}=")) {
