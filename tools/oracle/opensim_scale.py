@@ -85,6 +85,19 @@ def model_properties(path):
                           "total_mass": model.getTotalMass(state)}
 
 
+def meshes(path):
+    """The Mesh elements attached directly to bodies in an .osim file OpenSim wrote:
+    [body, mesh file, scale factors]."""
+    out = []
+    for body in ET.parse(path).getroot().iter("Body"):
+        for mesh in body.iter("Mesh"):
+            socket = (mesh.findtext("socket_frame") or "..").strip()
+            if socket == "..":
+                out.append([body.get("name"), mesh.findtext("mesh_file").strip(),
+                            [float(x) for x in mesh.findtext("scale_factors").split()]])
+    return out
+
+
 def fresh_length_ratios(generic, scaled):
     """Each muscle's path length after over before scaling at the default pose, measured with
     fresh tangent points (opensim_models.py's `path_length`). OpenSim's own ratio uses
@@ -253,7 +266,8 @@ def main():
                 poses.append({c.getName(): c.getValue(state) for c in coords})
             golden = {"source": f"OpenSim {osim.__version__}, tools/oracle/opensim_scale.py", "setup": setup,
                       "model": model_src, "measurements": measurements, "scale_set": scale_set(os.path.join(tmp, scales)),
-                      "scaled_only": before, "final": after, "static_pose": static_pose,
+                      "scaled_only": before, "final": after,
+                      "meshes": {"scaled_only": meshes(os.path.join(tmp, scaled_only)), "final": meshes(os.path.join(tmp, final))}, "static_pose": static_pose,
                       "converged": {"static_pose": converged_pose, "markers": converged_markers},
                       "coordinates": [c.getName() for c in coords], "poses": poses,
                       "mass_matrix": mass_matrices(os.path.join(tmp, final), poses, [c.getName() for c in coords]),

@@ -169,6 +169,25 @@ fn check(case: &str, [scaled_only, scale_set_file, final_model, static_file]: [&
         }
     }
     assert!(m_err < 1e-9, "{case}: the scaled mass matrix differs by {m_err:e}");
+    // Display meshes: the generic model's, their scale factors times their bodies' (OpenSim's
+    // Frame::scaleAttachedGeometry), in both written models.
+    for (file, key) in [(scaled_only, "scaled_only"), (final_model, "final")] {
+        let path = tempfile::NamedTempFile::new().unwrap();
+        std::fs::write(path.path(), r.text(file)).unwrap();
+        let mut ours = motus_io::geometry::attached_meshes(path.path()).unwrap();
+        ours.sort_by(|a, b| (&a.body, &a.file).cmp(&(&b.body, &b.file)));
+        let mut theirs = g["meshes"][key].as_array().unwrap().clone();
+        theirs.sort_by(|a, b| (a[0].as_str(), a[1].as_str()).cmp(&(b[0].as_str(), b[1].as_str())));
+        assert_eq!(ours.len(), theirs.len(), "{case}: {file} meshes");
+        let mut err = 0.0f64;
+        for (m, t) in ours.iter().zip(theirs) {
+            assert_eq!((m.body.as_deref(), m.file.as_str()), (t[0].as_str(), t[1].as_str().unwrap()), "{case}: {file}");
+            for k in 0..3 {
+                err = err.max((m.scale[k] - f(&t[2][k])).abs() / f(&t[2][k]));
+            }
+        }
+        assert!(err < 1e-12, "{case}: {file} mesh scale factors differ by {err:e}");
+    }
     let motus = &g["motus"];
     assert_eq!(motus_io::osim_write::fingerprint(r.text(final_model)), motus["fnv1a64"].as_str().unwrap(), "{case}: the written model changed since OpenSim read it; run tools/oracle/opensim_scale.py");
     let mut written_err = 0.0f64;

@@ -49,7 +49,8 @@ pub fn run(command: ModelCommand) -> Result<()> {
             }
             let s = &loaded.system;
             if format.as_deref() == Some("osim") {
-                for w in motus_io::osim_write::write_file(s, &model, &output)? {
+                let meshes = motus_io::geometry::meshes_of(&model)?;
+                for w in motus_io::osim_write::write_file(s, &model, &meshes, &output)? {
                     eprintln!("note: {w}");
                 }
             } else {

@@ -344,7 +344,9 @@ fn parameter_names(bytes: &[u8]) -> Result<Vec<(String, String)>, String> {
         if id > 0 {
             let (Some(&kind), Some(&dims)) = (section.get(j), section.get(j + 1)) else { return corrupt(k) };
             let Some(sizes) = section.get(j + 2..j + 2 + dims as usize) else { return corrupt(k) };
-            j += 2 + dims as usize + sizes.iter().map(|&d| d as usize).product::<usize>() * (kind as i8).unsigned_abs() as usize;
+            // Dimensions multiply beyond any file (up to 255^255): an overflow is a corrupt record.
+            let Some(data) = sizes.iter().try_fold((kind as i8).unsigned_abs() as usize, |a, &d| a.checked_mul(d as usize)) else { return corrupt(k) };
+            j = j.saturating_add(2 + dims as usize).saturating_add(data);
         }
         let Some(&description) = section.get(j) else { return corrupt(k) };
         if j + 1 + description as usize > section.len() {

@@ -8,6 +8,8 @@ use std::path::Path;
 /// A mesh attached to a body (or to ground) of an OpenSim model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshRef {
+    /// The `<Mesh>` element's name.
+    pub name: String,
     /// The body, `None` for ground.
     pub body: Option<String>,
     /// The mesh file as the model names it (searched for by the caller).
@@ -53,9 +55,16 @@ pub fn attached_meshes(path: &Path) -> Result<Vec<MeshRef>, IoError> {
             None => [1.0; 3],
         };
         let body = owner.has_tag_name("Body").then(|| owner.attribute("name").unwrap_or("").to_string());
-        out.push(MeshRef { body, file: file.to_string(), scale });
+        out.push(MeshRef { name: mesh.attribute("name").unwrap_or("").to_string(), body, file: file.to_string(), scale });
     }
     Ok(out)
+}
+
+/// The meshes of the model `spec` names: those [`attached_meshes`] reads from an `.osim`
+/// file, none for other models (built-ins, TOML, URDF carry no display geometry here).
+pub fn meshes_of(spec: &str) -> Result<Vec<MeshRef>, IoError> {
+    let path = Path::new(spec);
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("osim")) { attached_meshes(path) } else { Ok(vec![]) }
 }
 
 /// Most vertices read from one file.

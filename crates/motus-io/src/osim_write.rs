@@ -12,6 +12,7 @@
 //! [`OsimExport::warnings`].
 
 use crate::atomic::write_atomic;
+use crate::geometry::MeshRef;
 use crate::IoError;
 use motus_core::spatial::xyz_body_from_rotation;
 use motus_core::{BodyId, Coordinate, CoordinateKind, CustomJoint, FmmSpline, Function, JointModel, Model, NaturalCubicSpline, Pose, TransformAxis};
@@ -31,6 +32,23 @@ pub struct OsimExport {
     pub warnings: Vec<String>,
 }
 
+/// A frame's `<attached_geometry>` with `meshes` (nothing when there are none).
+fn attached_geometry<'a>(x: &mut Xml, meshes: impl Iterator<Item = &'a MeshRef>) {
+    let meshes: Vec<&MeshRef> = meshes.collect();
+    if meshes.is_empty() {
+        return;
+    }
+    x.open("attached_geometry");
+    for m in meshes {
+        x.open_named("Mesh", &m.name);
+        x.leaf("socket_frame", "..");
+        x.leaf("scale_factors", &list(&m.scale));
+        x.leaf("mesh_file", &m.file);
+        x.close("Mesh");
+    }
+    x.close("attached_geometry");
+}
+
 /// The FNV-1a (64-bit) fingerprint of a written file, in hex: the oracle scripts record it
 /// with OpenSim's reading of the file, so a test knows a golden was made from exactly the text
 /// Motus writes today.
@@ -42,16 +60,24 @@ pub fn fingerprint(text: &str) -> String {
     format!("{h:016x}")
 }
 
-/// Writes `system` to `path` atomically as an OpenSim 4 model; `source` names where it came
-/// from (recorded in the model's credits). Returns the warnings of [`to_string`].
-pub fn write_file(system: &Musculoskeletal, source: &str, path: &Path) -> Result<Vec<String>, IoError> {
-    let export = to_string(system, source);
+/// Writes `system` to `path` atomically as an OpenSim 4 model with the display `meshes` on
+/// its bodies; `source` names where it came from (recorded in the model's credits). Returns
+/// the warnings of [`to_string_with`].
+pub fn write_file(system: &Musculoskeletal, source: &str, meshes: &[MeshRef], path: &Path) -> Result<Vec<String>, IoError> {
+    let export = to_string_with(system, source, meshes);
     write_atomic(path, export.text.as_bytes())?;
     Ok(export.warnings)
 }
 
-/// The OpenSim 4 document of `system`.
+/// The OpenSim 4 document of `system`, without display geometry.
 pub fn to_string(system: &Musculoskeletal, source: &str) -> OsimExport {
+    to_string_with(system, source, &[])
+}
+
+/// The OpenSim 4 document of `system` with the display `meshes` attached to its bodies and
+/// ground (as [`crate::geometry::attached_meshes`] reads them; mesh files keep the names the
+/// source gives them, which OpenSim looks for beside the model and in its geometry folders).
+pub fn to_string_with(system: &Musculoskeletal, source: &str, meshes: &[MeshRef]) -> OsimExport {
     let model = &system.model;
     let joints = plan_joints(system);
     let mut warnings = vec![];
@@ -67,6 +93,10 @@ pub fn to_string(system: &Musculoskeletal, source: &str) -> OsimExport {
         coordinate_joint.get(name.as_str()).map(|j| format!("/jointset/{j}/{name}"))
     };
 
+    let written: HashSet<&str> = joints.iter().map(|j| model.bodies[j.child].name.as_str()).collect();
+    for m in meshes.iter().filter(|m| m.body.as_deref().is_some_and(|b| !written.contains(b))) {
+        warnings.push(format!("mesh '{}' ({}) is on body '{}', which the written model does not have; not written", m.name, m.file, m.body.as_deref().unwrap_or("")));
+    }
     let mut x = Xml::default();
     x.line("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>");
     x.open("OpenSimDocument Version=\"40000\"");
@@ -76,6 +106,7 @@ pub fn to_string(system: &Musculoskeletal, source: &str) -> OsimExport {
     x.leaf("force_units", "N");
     x.leaf("gravity", &vec3(&model.gravity));
     x.open_named("Ground", "ground");
+    attached_geometry(&mut x, meshes.iter().filter(|m| m.body.is_none()));
     wrap_set(&mut x, system, None);
     x.close("Ground");
 
@@ -88,6 +119,7 @@ pub fn to_string(system: &Musculoskeletal, source: &str) -> OsimExport {
         x.leaf("mass", &num(b.mass));
         x.leaf("mass_center", &vec3(&b.com));
         x.leaf("inertia", &list(&[i[(0, 0)], i[(1, 1)], i[(2, 2)], i[(0, 1)], i[(0, 2)], i[(1, 2)]]));
+        attached_geometry(&mut x, meshes.iter().filter(|m| m.body.as_deref() == Some(b.name.as_str())));
         wrap_set(&mut x, system, Some(j.child));
         x.close("Body");
     }

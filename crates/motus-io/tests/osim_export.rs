@@ -28,7 +28,7 @@ fn check(name: &str) {
     let source = golden["model"].as_str().unwrap();
     let spec = if source.starts_with("builtin:") { source.to_string() } else { root().join(source).to_string_lossy().into_owned() };
     let system = motus_io::load_system(&spec).unwrap_or_else(|e| panic!("{e}")).system;
-    let export = motus_io::osim_write::to_string(&system, source);
+    let export = motus_io::osim_write::to_string_with(&system, source, &motus_io::geometry::meshes_of(&spec).unwrap());
     assert_eq!(
         motus_io::osim_write::fingerprint(&export.text),
         golden["fnv1a64"].as_str().unwrap(),
@@ -176,5 +176,26 @@ fn urdf_and_toml_models_written_as_osim_match_opensim() {
 fn opensim_models_written_back_match_opensim() {
     for name in ["arm26", "gait2354", "rajagopal2016", "leg_v3"] {
         check(name);
+    }
+}
+
+/// Display meshes go with the model: every mesh the source attaches to a body or to ground is
+/// written on the same frame with the same file and scale factors.
+#[test]
+fn written_models_keep_their_meshes() {
+    for source in ["tests/models/opensim/arm26.osim", "tests/models/opensim/Rajagopal2016.osim"] {
+        let spec = root().join(source).to_string_lossy().into_owned();
+        let system = motus_io::load_system(&spec).unwrap().system;
+        let meshes = motus_io::geometry::meshes_of(&spec).unwrap();
+        assert!(meshes.len() > 20, "{source}");
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("written.osim");
+        let warnings = motus_io::osim_write::write_file(&system, source, &meshes, &out).unwrap();
+        assert!(warnings.iter().all(|w| !w.contains("mesh")), "{warnings:?}");
+        let key = |m: &motus_io::geometry::MeshRef| (m.body.clone(), m.name.clone(), m.file.clone());
+        let (mut theirs, mut ours) = (meshes.clone(), motus_io::geometry::attached_meshes(&out).unwrap());
+        theirs.sort_by_key(key);
+        ours.sort_by_key(key);
+        assert_eq!(ours, theirs, "{source}");
     }
 }

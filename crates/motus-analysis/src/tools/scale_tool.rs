@@ -358,8 +358,20 @@ fn static_pose_table(system: &Musculoskeletal, q: &[f64], time: f64) -> Table {
     t
 }
 
+/// Multiplies each mesh's scale factors by its body's scale factors (element by element).
+fn scale_meshes(meshes: &mut [motus_io::geometry::MeshRef], model: &motus_core::Model, factors: &[Vector3<f64>]) {
+    for m in meshes {
+        if let Some(b) = m.body.as_deref().and_then(|n| model.bodies.iter().position(|b| b.name == n)) {
+            for (s, f) in m.scale.iter_mut().zip(factors[b].iter()) {
+                *s *= f;
+            }
+        }
+    }
+}
+
 /// Runs a ScaleTool setup as OpenSim does and returns the files to write: the scaled model
-/// (`ModelScaler/output_model_file`), the scale set, the final model with placed markers
+/// (`ModelScaler/output_model_file`, with the generic model's meshes scaled by their bodies'
+/// factors, as OpenSim's `Frame::scaleAttachedGeometry`), the scale set, the final model with placed markers
 /// (`MarkerPlacer/output_model_file`), its marker set and the static pose, each where the
 /// setup names it (from its folder, or in `overrides.results`).
 pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut dyn Progress, cancel: &Cancel) -> Result<ToolOutcome> {
@@ -374,6 +386,7 @@ pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut 
         }
         None => motus_io::load_system(&spec).with_context(|| format!("loading the model {}", model_path.display()))?,
     };
+    let mut meshes = motus_io::geometry::meshes_of(&spec)?;
     let name_of = |p: &Path| p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned());
     let credits = format!("{}, scaled by the ScaleTool setup {}", name_of(&model_path), name_of(setup_path));
     let out = |p: &Path| match &overrides.results {
@@ -398,9 +411,10 @@ pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut 
             lines.push(format!("bodies named by the setup but not in the model, ignored as OpenSim ignores them: {}", factors.unknown_bodies.join(", ")));
         }
         loaded.system = scale_system(&loaded.system, &factors.bodies, scaler.preserve_mass_distribution, setup.mass)?;
+        scale_meshes(&mut meshes, &loaded.system.model, &factors.bodies);
         lines.push(format!("scaled {} to {:.3} kg", loaded.system.model.name, loaded.system.model.total_mass()));
         if let Some(p) = &scaler.output_model_file {
-            files.push((out(p), ResultFile::Text(motus_io::osim_write::to_string(&loaded.system, &credits).text)));
+            files.push((out(p), ResultFile::Text(motus_io::osim_write::to_string_with(&loaded.system, &credits, &meshes).text)));
         }
         if let Some(p) = &scaler.output_scale_file {
             files.push((out(p), ResultFile::Text(motus_io::osim_write::scale_set_to_string(&loaded.system.model, &factors.bodies))));
@@ -418,7 +432,7 @@ pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut 
         let (placed, q, rms, max) = place_markers(&loaded.system, placer, &trial, &placer.marker_file)?;
         lines.push(format!("static pose: marker RMS {:.2} mm, largest {:.2} mm; {} markers placed", 1e3 * rms, 1e3 * max, placed.model.markers.len()));
         if let Some(p) = &placer.output_model_file {
-            files.push((out(p), ResultFile::Text(motus_io::osim_write::to_string(&placed, &credits).text)));
+            files.push((out(p), ResultFile::Text(motus_io::osim_write::to_string_with(&placed, &credits, &meshes).text)));
         }
         if let Some(p) = &placer.output_marker_file {
             files.push((out(p), ResultFile::Text(motus_io::osim_write::marker_set_to_string(&placed.model))));
