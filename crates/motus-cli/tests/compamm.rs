@@ -181,25 +181,25 @@ fn force_plates_on_the_feet_give_opensim_like_joint_torques() {
 
 /// subject01_walk1 with `marker` blank in the data rows `rows` (0-based), written in `dir`.
 fn blank_marker(dir: &Path, marker: &str, rows: std::ops::Range<usize>) -> PathBuf {
+    blank_markers(dir, &[(marker, rows)])
+}
+
+/// subject01_walk1 with each marker blank in its data rows (0-based), written in `dir`.
+fn blank_markers(dir: &Path, gaps: &[(&str, std::ops::Range<usize>)]) -> PathBuf {
     let text = std::fs::read_to_string(root().join("tests/data/opensim/subject01_walk1.trc")).unwrap();
-    let lines: Vec<&str> = text.split('\n').collect();
-    let column = lines[3].split('\t').position(|h| h == marker).unwrap();
+    let mut lines: Vec<String> = text.split('\n').map(String::from).collect();
+    let header: Vec<String> = lines[3].split('\t').map(String::from).collect();
     let first_data = lines.iter().position(|l| l.starts_with("1\t")).unwrap();
-    let gap: Vec<String> = lines
-        .iter()
-        .enumerate()
-        .map(|(k, l)| {
-            if k >= first_data && rows.contains(&(k - first_data)) {
-                let mut f: Vec<&str> = l.split('\t').collect();
-                f[column..column + 3].iter_mut().for_each(|x| *x = "");
-                f.join("\t")
-            } else {
-                l.to_string()
-            }
-        })
-        .collect();
-    let path = dir.join(format!("{marker}_{}.trc", rows.start));
-    std::fs::write(&path, gap.join("\n")).unwrap();
+    for (marker, rows) in gaps {
+        let column = header.iter().position(|h| h == marker).unwrap();
+        for r in rows.clone() {
+            let mut f: Vec<&str> = lines[first_data + r].split('\t').collect();
+            f[column..column + 3].iter_mut().for_each(|x| *x = "");
+            lines[first_data + r] = f.join("\t");
+        }
+    }
+    let path = dir.join(format!("{}_{}.trc", gaps[0].0, gaps[0].1.start));
+    std::fs::write(&path, lines.join("\n")).unwrap();
     path
 }
 
@@ -251,6 +251,15 @@ fn a_lost_heel_marker_barely_changes_the_ground_reaction() {
         let rms = ((start..start + 16).map(|k| (angles.row(k)[knee] - angles_full.row(k)[knee]).powi(2)).sum::<f64>() / 16.0).sqrt();
         assert!(rms < 2.0, "gap at frame {}: knee angle RMS {rms}° from the complete trial", start + 1);
     }
+    // Overlapping gaps of two foot markers: each run of frames with the same markers seen is
+    // solved on its own (the knee from the toe while only the heel is lost).
+    let out = dir.path().join("overlap");
+    let o = with_plates("gait2354_markers.rhai", &blank_markers(dir.path(), &[("R.Heel", 40..56), ("R.Toe.Tip", 50..66)]), &[], &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = summary(&out);
+    assert!(text.contains("frames 41–50: RKnee solved by least squares") && text.contains("frames 51–56: RKnee, RAnkle.1, RAnkle.2 interpolated") && text.contains("frames 57–66: RAnkle.1, RAnkle.2 interpolated"), "{text}");
+    let r = summary_number(&text, "vertical r");
+    assert!((r - r_full).abs() < 0.003, "overlapping gaps: r {r} against {r_full}");
 }
 
 /// `--step`: the kinematic simulation and inverse dynamics between the measured frames, from

@@ -183,7 +183,7 @@ impl Trial<'_> {
         for &(b, _) in sides {
             let (points, _) = observations(self.mech, self.spec, b, b);
             let c: Vec<f64> = values.iter().map(|v| v[b]).collect();
-            let mut q = self.measured[b].clone();
+            let mut q = self.completed(b);
             if ws.positions(self.mech, &mut q, &c).is_ok() {
                 sum.0 += residual(&points, &q).norm_squared();
                 sum.1 += points.len();
@@ -192,31 +192,41 @@ impl Trial<'_> {
         (sum.1 > 0).then(|| (sum.0 / sum.1 as f64).sqrt().max(MIN_POINT_SD_M))
     }
 
+    /// The measured coordinates of frame `k`, the missing ones taken from the nearest frame
+    /// that has them all (a start for the position problem).
+    fn completed(&self, k: usize) -> Vec<f64> {
+        let complete = |f: &usize| self.measured[*f].iter().all(|x| x.is_finite());
+        let near = (0..self.measured.len()).filter(complete).min_by_key(|f| f.abs_diff(k));
+        self.measured[k].iter().enumerate().map(|(i, x)| if x.is_finite() { *x } else { near.map_or(0.0, |f| self.measured[f][i]) }).collect()
+    }
+
     /// Fills the missing driving values of `values` (per channel, per frame; NaN where
     /// missing) where the entities present determine them; `splines` are the splines through
     /// the known values. Returns how each incomplete frame was solved.
     pub fn fill(&self, ws: &mut Workspace, values: &mut [Vec<f64>], splines: &[NaturalCubicSpline]) -> Vec<GapFrame> {
         let frames = self.times.len();
         let unknown = |k: usize| -> Vec<usize> { (0..values.len()).filter(|&j| !values[j][k].is_finite()).collect() };
-        let mut runs: Vec<(Vec<usize>, Vec<usize>)> = vec![];
+        // A run: consecutive frames with the same unknown channels and the same entities seen.
+        let seen = |k: usize| -> Vec<bool> { self.spec.points.iter().chain(&self.spec.vectors).map(|(_, t)| t[k].iter().all(|x| x.is_finite())).collect() };
+        let mut runs: Vec<(Vec<usize>, Vec<usize>, Vec<bool>)> = vec![];
         for k in (0..frames).filter(|&k| values.iter().any(|v| !v[k].is_finite())) {
-            let u = unknown(k);
+            let (u, s) = (unknown(k), seen(k));
             match runs.last_mut() {
-                Some((members, set)) if *set == u && members.last() == Some(&(k - 1)) => members.push(k),
-                _ => runs.push((vec![k], u)),
+                Some((members, set, mask)) if *set == u && *mask == s && members.last() == Some(&(k - 1)) => members.push(k),
+                _ => runs.push((vec![k], u, s)),
             }
         }
         let mut out = vec![];
-        for (run, unknown) in runs {
+        for (run, unknown, _) in runs {
             let guess = |k: usize| -> Vec<f64> { values.iter().zip(splines).map(|(v, s)| if v[k].is_finite() { v[k] } else { s.eval(self.times[k]).0 }).collect() };
             let (first, last) = (run[0], run[run.len() - 1]);
-            // The run starts from the complete frame before it (or after it, or the nearest).
-            let before = first.checked_sub(1).into_iter().chain(last + 1..frames).chain(0..frames).find(|&f| self.measured[f].iter().all(|x| x.is_finite()));
-            let start: Vec<f64> = self.measured[first].iter().enumerate().map(|(i, x)| if x.is_finite() { *x } else { before.map_or(0.0, |f| self.measured[f][i]) }).collect();
+            let start = self.completed(first);
             let sides: Vec<(usize, usize)> = [first.checked_sub(1).map(|b| (b, first)), (last + 1 < frames).then_some((last + 1, last))]
                 .into_iter()
                 .flatten()
-                .filter(|&(b, _)| self.measured[b].iter().all(|x| x.is_finite()))
+                // A bordering frame counts once its driving values are all known (measured, or
+                // filled by an earlier run: gaps of different markers overlap).
+                .filter(|&(b, _)| values.iter().all(|v| v[b].is_finite()))
                 .collect();
             let point_sd = self.scatter(ws, &sides, values).unwrap_or(POINT_SD_M);
             let mut active = unknown.clone();
@@ -242,7 +252,7 @@ impl Trial<'_> {
             let sides: Vec<(f64, Vec<f64>)> = sides
                 .into_iter()
                 .filter_map(|(b, like)| {
-                    let f = self.fit_frame(ws, b, like, &active, &guess(b), &mut self.measured[b].clone(), point_sd)?;
+                    let f = self.fit_frame(ws, b, like, &active, &guess(b), &mut self.completed(b), point_sd)?;
                     Some((self.times[b], active.iter().map(|&j| values[j][b] - f.c[j]).collect()))
                 })
                 .collect();
