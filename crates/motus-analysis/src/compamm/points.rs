@@ -167,7 +167,8 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
         table.time = uniform;
     }
     let cols: Vec<[usize; 3]> = names.iter().map(|n| ["x", "y", "z"].map(|a| table.column(&format!("{n}.{a}")).unwrap_or(0))).collect();
-    let first_frame: Vec<(String, Vector3<f64>)> = names.iter().zip(&cols).map(|(n, c)| (n.clone(), Vector3::new(table.row(0)[c[0]], table.row(0)[c[1]], table.row(0)[c[2]]))).collect();
+    let primary_points = |row: &[f64]| -> Vec<(String, Vector3<f64>)> { names.iter().zip(&cols).map(|(n, c)| (n.clone(), Vector3::new(row[c[0]], row[c[1]], row[c[2]]))).collect() };
+    let first_frame = primary_points(table.row(0));
     let calibration = static_calibration(&script, args, &first_frame, &names)?;
     let mut unfiltered = vec![];
     let raw = (args.cutoff_hz > 0.0).then(|| table.clone());
@@ -211,7 +212,7 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
     let mut frames = vec![];
     for r in 0..table.nrows() {
         let row = table.row(r);
-        let primary: Vec<(String, Vector3<f64>)> = names.iter().zip(&cols).map(|(n, c)| (n.clone(), Vector3::new(row[c[0]], row[c[1]], row[c[2]]))).collect();
+        let primary = primary_points(row);
         let e = evaluate(&primary, r)?;
         frames.push((primary, e));
         progress.advance(r as u64 + 1);
@@ -236,16 +237,18 @@ pub fn process(args: &CompammOptions, progress: &mut dyn Progress, cancel: &Canc
     }
     // The member-length report is on the raw trajectories (the COMPAMM paper figure 11): the
     // script once more on the unfiltered points.
-    let raw_frames = match &raw {
-        Some(raw) => (0..raw.nrows())
-            .map(|r| {
-                let row = raw.row(r);
-                let primary: Vec<(String, Vector3<f64>)> = names.iter().zip(&cols).map(|(n, c)| (n.clone(), Vector3::new(row[c[0]], row[c[1]], row[c[2]]))).collect();
-                evaluate(&primary, r).map(|e| (primary, e))
-            })
-            .collect::<Result<Vec<_>>>()?,
-        None => frames.clone(),
+    let raw_evaluated = match &raw {
+        Some(raw) => Some(
+            (0..raw.nrows())
+                .map(|r| {
+                    let primary = primary_points(raw.row(r));
+                    evaluate(&primary, r).map(|e| (primary, e))
+                })
+                .collect::<Result<Vec<_>>>()?,
+        ),
+        None => None,
     };
+    let raw_frames = raw_evaluated.as_deref().unwrap_or(&frames);
     let first = &frames[0].1;
     let point_names: Vec<String> = names.iter().cloned().chain(first.points.iter().map(|(n, _)| n.clone())).collect();
     let mut points = Table::new(args.points.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), point_names.iter().flat_map(|n| ["x", "y", "z"].map(|a| format!("{n}.{a}"))).collect());
