@@ -8,6 +8,7 @@
 #![warn(clippy::unwrap_used)]
 
 pub mod anthropometry;
+pub mod cmc;
 pub mod compamm;
 pub mod dlt;
 pub mod id;

@@ -2,6 +2,7 @@
 
 mod analyze;
 mod c3d;
+mod cmc;
 mod compamm;
 mod eval;
 mod id;
@@ -28,7 +29,7 @@ use std::process::ExitCode;
 /// (`builtin:arm2`, `builtin:human40`). Units are SI throughout: metres, kilograms,
 /// seconds, radians, newtons.
 #[derive(Parser, Debug)]
-#[command(name = "motus", version, about = "Motus: virtual experiments on human motion. OpenSim's tools (Scale, IK, ID, SO, JR) on OpenSim's files, controller patterns and orders in natural language (Multon et al. 1997), NMPC and muscle stages (Rusta et al. 2023), whole-body analysis in natural coordinates (the COMPAMM method), HTML reports.", long_about = None, propagate_version = true, after_help = "Start with: motus say \"abduct the arm rapidly, and flex the elbow\"   or   motus run examples/experiments/reach_computed_torque.toml --report\nEvery command has examples and the method it follows in `motus COMMAND --help`.")]
+#[command(name = "motus", version, about = "Motus: virtual experiments on human motion. OpenSim's tools (Scale, IK, ID, SO, CMC, JR) on OpenSim's files, controller patterns and orders in natural language (Multon et al. 1997), NMPC and muscle stages (Rusta et al. 2023), whole-body analysis in natural coordinates (the COMPAMM method), HTML reports.", long_about = None, propagate_version = true, after_help = "Start with: motus say \"abduct the arm rapidly, and flex the elbow\"   or   motus run examples/experiments/reach_computed_torque.toml --report\nEvery command has examples and the method it follows in `motus COMMAND --help`.")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -46,6 +47,8 @@ enum Command {
     Id(id::IdArgs),
     /// Static optimization from an OpenSim AnalyzeTool setup file (activations and forces .sto out).
     So(so::SoArgs),
+    /// Computed muscle control from an OpenSim CMCTool setup file (excitations, states, tracking errors .sto out).
+    Cmc(cmc::CmcArgs),
     /// Joint reaction loads from an OpenSim AnalyzeTool setup file with a JointReaction analysis.
     Jr(jr::JrArgs),
     /// Orders in natural language ("abduct the arm rapidly, and flex the elbow"), planned and run.
@@ -95,6 +98,7 @@ fn main() -> ExitCode {
         Command::Ik(args) => ik::run(args),
         Command::Id(args) => id::run(args),
         Command::So(args) => so::run(args),
+        Command::Cmc(args) => cmc::run(args),
         Command::Jr(args) => jr::run(args),
         Command::Analyze(args) => analyze::run(args),
         Command::C3d(args) => c3d::run(args),

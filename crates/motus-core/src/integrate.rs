@@ -305,3 +305,79 @@ impl Simulator {
         }
     }
 }
+
+/// Dormand-Prince 5(4) for any first-order system `ẏ = f(t, y)` (the same tableau and step
+/// control as [`Simulator`]), with its stage buffers allocated once: for states that are not
+/// a multibody `(q, v)` alone, e.g. muscle activations and fiber lengths.
+#[derive(Debug, Clone)]
+pub struct OdeSolver {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Largest step (s).
+    pub max_step: f64,
+    k: [Vec<f64>; 7],
+    y_stage: Vec<f64>,
+    y_new: Vec<f64>,
+    h: f64,
+}
+
+impl OdeSolver {
+    /// A solver for states of size `n`.
+    pub fn new(n: usize, rtol: f64, atol: f64, max_step: f64) -> Self {
+        Self { rtol, atol, max_step, k: std::array::from_fn(|_| vec![0.0; n]), y_stage: vec![0.0; n], y_new: vec![0.0; n], h: max_step.min(1e-3) }
+    }
+
+    /// Integrates `y` from `t0` to `t1` in place; `f(t, y, ẏ)` writes the derivative and may
+    /// fail. Returns the accepted and rejected steps, or the error of `f`, or `Err(None)`
+    /// when the step size underflows.
+    pub fn integrate<E>(&mut self, t0: f64, t1: f64, y: &mut [f64], mut f: impl FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>) -> Result<SimulationStats, Option<E>> {
+        let n = y.len();
+        assert_eq!(n, self.y_new.len(), "state size differs from the solver's");
+        let mut stats = SimulationStats::default();
+        let mut t = t0;
+        if t1 <= t0 {
+            return Ok(stats);
+        }
+        f(t, y, &mut self.k[0]).map_err(Some)?;
+        stats.evaluations += 1;
+        while t < t1 - 1e-14 * t1.abs().max(1.0) {
+            let h = self.h.min(self.max_step).min(t1 - t);
+            if h < 1e-14 * t.abs().max(1.0) {
+                return Err(None);
+            }
+            for s in 1..7 {
+                for i in 0..n {
+                    let mut acc = 0.0;
+                    for (j, aij) in A[s - 1].iter().enumerate().take(s) {
+                        acc += aij * self.k[j][i];
+                    }
+                    self.y_stage[i] = y[i] + h * acc;
+                }
+                f(t + C[s] * h, &self.y_stage, &mut self.k[s]).map_err(Some)?;
+                stats.evaluations += 1;
+            }
+            self.y_new.copy_from_slice(&self.y_stage);
+            let mut err = 0.0;
+            for i in 0..n {
+                let e: f64 = E.iter().zip(&self.k).map(|(ej, kj)| ej * kj[i]).sum();
+                let sc = self.atol + self.rtol * y[i].abs().max(self.y_new[i].abs());
+                err += (h * e / sc).powi(2);
+            }
+            let err = (err / n.max(1) as f64).sqrt();
+            let factor = if err == 0.0 { 5.0 } else if err.is_finite() { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) } else { 0.1 };
+            if err <= 1.0 {
+                y.copy_from_slice(&self.y_new);
+                self.k.swap(0, 6);
+                self.h = h * factor;
+                t += h;
+                stats.steps += 1;
+            } else {
+                stats.rejected += 1;
+                self.h = h * factor.min(1.0);
+            }
+        }
+        Ok(stats)
+    }
+}

@@ -60,7 +60,7 @@ pub use crba::crba;
 pub use data::Data;
 pub use derivatives::DynamicsDerivatives;
 pub use function::{FmmSpline, Function, FunctionError, NaturalCubicSpline};
-pub use integrate::{Integrator, SimulationStats, Simulator};
+pub use integrate::{Integrator, OdeSolver, SimulationStats, Simulator};
 pub use simulation_error::SimulationError;
 pub use progress::{Cancel, Progress, Silent};
 pub use jacobian::{body_jacobian, jacobian_time_variation_times_v, ReferenceFrame};

@@ -19,6 +19,7 @@
 
 pub mod atomic;
 pub mod c3d;
+pub mod cmc_setup;
 pub mod error;
 pub mod geometry;
 pub mod model_toml;

@@ -185,26 +185,34 @@ pub fn ideal_actuators(system: &Musculoskeletal, specs: &[ActuatorSpec], path: &
         .collect()
 }
 
-/// Loads everything an AnalyzeTool setup names.
-pub fn prepare(setup_path: &Path, model: Option<&Path>, coordinates: Option<&Path>) -> Result<Prepared> {
-    let setup = read_analyze_setup(setup_path)?;
-    let model_path = model.map(Path::to_path_buf).or(setup.model_file.clone()).ok_or_else(|| anyhow!("{}: no model_file; give --model", setup_path.display()))?;
-    let mut system = motus_io::load_system(&model_path.to_string_lossy()).with_context(|| format!("loading the model {}", model_path.display()))?.system;
+/// The model's coordinate actuators and those of the force set `files` (its muscles and
+/// actuators dropped first when the files `replace` the model's forces), with the force set
+/// entries that are not supported actuators.
+pub fn force_set_actuators(system: &mut Musculoskeletal, replace: bool, files: &[PathBuf]) -> Result<(Vec<IdealActuator>, Vec<String>)> {
     let mut actuators: Vec<IdealActuator> = system
         .actuators
         .iter()
         .map(|a| IdealActuator { name: a.name.clone(), kind: ActuatorKind::Coordinate(a.coordinate), optimal_force: a.optimal_force, control_range: a.control_range })
         .collect();
-    if setup.replace_force_set {
+    if replace {
         system.muscles.clear();
         actuators.clear();
     }
     let mut unsupported = vec![];
-    for f in &setup.force_set_files {
+    for f in files {
         let (specs, skipped) = read_force_set(f)?;
-        actuators.extend(ideal_actuators(&system, &specs, f)?);
+        actuators.extend(ideal_actuators(system, &specs, f)?);
         unsupported.extend(skipped.into_iter().map(|s| format!("{}: {s}", f.display())));
     }
+    Ok((actuators, unsupported))
+}
+
+/// Loads everything an AnalyzeTool setup names.
+pub fn prepare(setup_path: &Path, model: Option<&Path>, coordinates: Option<&Path>) -> Result<Prepared> {
+    let setup = read_analyze_setup(setup_path)?;
+    let model_path = model.map(Path::to_path_buf).or(setup.model_file.clone()).ok_or_else(|| anyhow!("{}: no model_file; give --model", setup_path.display()))?;
+    let mut system = motus_io::load_system(&model_path.to_string_lossy()).with_context(|| format!("loading the model {}", model_path.display()))?.system;
+    let (actuators, unsupported) = force_set_actuators(&mut system, setup.replace_force_set, &setup.force_set_files)?;
     let coordinates_path = coordinates.map(Path::to_path_buf).unwrap_or(setup.coordinates_file.clone());
     let motion = read_table(&coordinates_path)?;
     let columns = coordinate_columns(&system.model, &motion, &coordinates_path)?;
