@@ -28,4 +28,4 @@ pub use ik::{CoordinateTask, FrameResult, InverseKinematics, MarkerTask};
 pub use jr::{ExpressedIn, JointReactions, Reaction, ReactionError, ReactionRequest};
 pub use six_muscle_arm::{SixMuscleArm, SixMuscleFrame, SixMuscleWorkspace};
 pub use so::{allocate, allocate_power, Actuator, ActuatorKind, AllocationError, Allocator, IdealActuator, StaticOptimization, StaticOptimizationFrame, StaticOptimizationOptions};
-pub use trajectory::{CoordinateTrajectories, TrajectoryError};
+pub use trajectory::{CoordinateTrajectories, Lowpass, TrajectoryError};

@@ -44,6 +44,16 @@ pub fn allocate(actuators: &[Actuator], rhs: &[f64]) -> Result<Vec<f64>, Allocat
     Allocator::default().solve(actuators, rhs).map(<[f64]>::to_vec)
 }
 
+/// Whether `x` meets `Σ xᵢ cᵢ = rhs` to 1e-7 relative and the bounds to 1e-9.
+fn feasible(actuators: &[Actuator], rhs: &[f64], x: &[f64]) -> bool {
+    let bounds = actuators.iter().zip(x).all(|(a, &xi)| xi.is_finite() && xi >= a.bounds[0] - 1e-9 * (1.0 + a.bounds[0].abs()) && xi <= a.bounds[1] + 1e-9 * (1.0 + a.bounds[1].abs()));
+    bounds
+        && rhs.iter().enumerate().all(|(r, &b)| {
+            let (sum, scale) = actuators.iter().zip(x).fold((0.0, b.abs()), |(s, m), (a, xi)| (s + a.column[r] * xi, m + (a.column[r] * xi).abs()));
+            (sum - b).abs() <= 1e-7 * (1.0 + scale)
+        })
+}
+
 /// Solves `min Σ wᵢ |xᵢ|ᵖ s.t. Σ xᵢ cᵢ = rhs, lᵢ ≤ xᵢ ≤ uᵢ` for an exponent `p ≥ 1`
 /// (Crowninshield & Brand 1981 used `p = 3`). With epigraph variables `tᵢ ≥ |xᵢ|ᵖ`, i.e.
 /// `(tᵢ, 1, xᵢ)` in the power cone `{(a, b, c): a^{1/p} b^{1−1/p} ≥ |c|}` (`|xᵢ| ≤ tᵢ` for
@@ -221,6 +231,9 @@ impl Allocator {
         solver.solve();
         match solver.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(&solver.solution.x),
+            // Stalled at the requested gap; its point is kept when it meets the equalities and
+            // bounds (the objective is then within the stalled gap of the optimum).
+            SolverStatus::InsufficientProgress if feasible(actuators, rhs, &solver.solution.x) => Ok(&solver.solution.x),
             other => Err(AllocationError::Infeasible(format!("{other:?}"))),
         }
     }

@@ -23,11 +23,16 @@ pub struct CmcArgs {
     /// Write into this folder instead of the setup's results_directory.
     #[arg(long)]
     pub results: Option<PathBuf>,
+    /// Weigh Millard muscles in the objective as OpenSim 4.6 does, with the pennation angle
+    /// evaluated at the normalized fiber length (pennate muscles look 5-10 % stronger); by
+    /// default Motus uses the pennation of the actual fiber length (as `motus so`).
+    #[arg(long)]
+    pub opensim_pennation: bool,
 }
 
 /// Runs `motus cmc`.
 pub fn run(args: CmcArgs) -> Result<()> {
-    let overrides = CmcOverrides { model: args.model, kinematics: args.kinematics, results: args.results };
+    let overrides = CmcOverrides { model: args.model, kinematics: args.kinematics, results: args.results, opensim_pennation: args.opensim_pennation };
     let outcome = cmc_tool(&args.setup, &overrides, &mut Bar::default(), &cancel_on_interrupt())?;
     let written = outcome.write()?;
     outcome.lines.iter().for_each(|l| println!("{l}"));

@@ -381,3 +381,29 @@ impl OdeSolver {
         Ok(stats)
     }
 }
+
+#[cfg(test)]
+mod ode_tests {
+    use super::OdeSolver;
+
+    #[test]
+    fn ode_solver_follows_closed_forms() {
+        let mut decay = OdeSolver::new(1, 1e-10, 1e-12, 0.1);
+        let mut y = [1.0];
+        decay.integrate(0.0, 2.0, &mut y, |_, y, dy| -> Result<(), ()> {
+            dy[0] = -3.0 * y[0];
+            Ok(())
+        }).unwrap();
+        assert!((y[0] - (-6.0f64).exp()).abs() < 1e-10, "exp(−3t): {}", y[0] - (-6.0f64).exp());
+        let mut spring = OdeSolver::new(2, 1e-10, 1e-12, 0.05);
+        let mut y = [1.0, 0.0];
+        let stats = spring.integrate(0.0, 10.0, &mut y, |_, y, dy| -> Result<(), ()> {
+            dy.copy_from_slice(&[y[1], -4.0 * y[0]]);
+            Ok(())
+        }).unwrap();
+        assert!((y[0] - 20.0f64.cos()).abs() < 1e-8 && (y[1] + 2.0 * 20.0f64.sin()).abs() < 2e-8, "cos 2t: {y:?}");
+        assert!(stats.steps > 0);
+        let fails = spring.integrate(0.0, 1.0, &mut y, |t, _, _| if t > 0.5 { Err("stop") } else { Ok(()) });
+        assert_eq!(fails.unwrap_err(), Some("stop"));
+    }
+}

@@ -244,6 +244,19 @@ impl MuscleCurves {
         }
     }
 
+    /// The force-velocity multiplier and its slope `∂f_V/∂ṽ`, for the curves that have fiber
+    /// damping (Millard 2012, De Groote 2016; neither depends on activation).
+    fn force_velocity_and_slope(&self, v: f64) -> Option<(f64, f64)> {
+        match *self {
+            MuscleCurves::Millard2012(m) => Some(m.velocity.eval(v)),
+            MuscleCurves::DeGroote2016 { .. } => {
+                let x = DG_D[1] * v + DG_D[2];
+                Some((de_groote::force_velocity(v), DG_D[0] * DG_D[1] / (x * x + 1.0).sqrt()))
+            }
+            MuscleCurves::Thelen2003 { .. } | MuscleCurves::PathHill { .. } => None,
+        }
+    }
+
     fn damping(&self) -> f64 {
         match *self {
             MuscleCurves::DeGroote2016 { fiber_damping, .. } => fiber_damping,
@@ -409,23 +422,55 @@ impl Muscle {
         let v_norm = if damping == 0.0 {
             self.curves.force_velocity_inverse(active, a, fal)
         } else {
-            let residual = |v: f64| a * fal * self.curves.force_velocity(v, a) + damping * v - active;
-            let (mut lo, mut hi) = (-1.0, 1.0);
-            while residual(lo) > 0.0 && lo > -1e6 {
-                lo *= 2.0;
-            }
-            while residual(hi) < 0.0 && hi < 1e6 {
-                hi *= 2.0;
-            }
-            bisect(residual, lo, hi)
+            // The residual rises at least as fast as the damping and f_V(0) = 1, so the root
+            // lies within |a f_L − active| / damping of zero.
+            let reach = (a * fal - active).abs() / damping * (1.0 + 1e-9) + 1e-12;
+            let curves = self.curves;
+            newton_bisect(
+                |v| {
+                    let (fv, slope) = curves.force_velocity_and_slope(v).unwrap_or((f64::NAN, f64::NAN));
+                    (a * fal * fv + damping * v - active, a * fal * slope + damping)
+                },
+                -reach,
+                reach,
+            )
         };
-        let fiber_velocity = v_norm * self.max_contraction_velocity * l0;
-        let mut state = self.state_at(activation, fiber_length, tendon_length, fiber_velocity);
-        state.force_velocity = (active - damping * v_norm) / (a * fal);
-        state.fiber_force = self.max_isometric_force * ft / cos;
-        state.tendon_force = self.max_isometric_force * ft;
-        Ok(state)
+        Ok(FiberState {
+            fiber_length,
+            pennation_angle: (w / fiber_length).min(1.0).asin(),
+            tendon_length,
+            fiber_velocity: v_norm * self.max_contraction_velocity * l0,
+            active_force_length: fal,
+            passive_force_length: fpe,
+            force_velocity: (active - damping * v_norm) / (a * fal),
+            fiber_force: self.max_isometric_force * ft / cos,
+            tendon_force: self.max_isometric_force * ft,
+        })
     }
+}
+
+/// The root of an increasing `f` (value and slope) in `[lo, hi]`: Newton steps while they stay
+/// inside the shrinking bracket, bisection otherwise, to round-off.
+fn newton_bisect(f: impl Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64) -> f64 {
+    let mut x = 0.5 * (lo + hi);
+    for _ in 0..200 {
+        let (r, slope) = f(x);
+        if r == 0.0 {
+            return x;
+        }
+        if r > 0.0 {
+            hi = x;
+        } else {
+            lo = x;
+        }
+        let newton = x - r / slope;
+        let next = if slope > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+        if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(1e-12) || hi - lo <= 1e-15 * hi.abs().max(1e-300) {
+            return next;
+        }
+        x = next;
+    }
+    x
 }
 
 /// The root of an increasing `f` in `[lo, hi]`, by bisection to round-off.

@@ -491,6 +491,17 @@ fn so<'py>(py: Python<'py>, setup: &str) -> PyResult<Bound<'py, PyDict>> {
     tool_result(py, outcome)
 }
 
+/// OpenSim's computed muscle control from a CMCTool setup file (nothing written); with
+/// `opensim_pennation`, Millard muscles are weighed as OpenSim 4.6 weighs them.
+#[pyfunction]
+#[pyo3(signature = (setup, opensim_pennation=false))]
+fn cmc<'py>(py: Python<'py>, setup: &str, opensim_pennation: bool) -> PyResult<Bound<'py, PyDict>> {
+    let path = std::path::PathBuf::from(setup);
+    let overrides = motus_analysis::tools::CmcOverrides { opensim_pennation, ..Default::default() };
+    let outcome = py.allow_threads(move || motus_analysis::tools::cmc_tool(&path, &overrides, &mut Silent, &Cancel::new()));
+    tool_result(py, outcome)
+}
+
 /// OpenSim's joint reactions from an AnalyzeTool setup file (nothing written).
 #[pyfunction]
 #[pyo3(signature = (setup, forces=None))]
@@ -640,6 +651,7 @@ fn motus(m: &Bound<'_, PyModule>) -> PyResult<()> {
         wrap_pyfunction!(ik, m)?,
         wrap_pyfunction!(id, m)?,
         wrap_pyfunction!(so, m)?,
+        wrap_pyfunction!(cmc, m)?,
         wrap_pyfunction!(jr, m)?,
         wrap_pyfunction!(sweep_local, m)?,
         wrap_pyfunction!(sweep_size, m)?,

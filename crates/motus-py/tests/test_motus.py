@@ -151,6 +151,16 @@ def test_orders_and_a_pipeline():
     assert np.all((activations["soleus_r"] >= 0) & (activations["soleus_r"] <= 1))
 
 
+def test_computed_muscle_control_on_the_tutorial_arm():
+    result = motus.cmc(str(ROOT / "tests/data/opensim/arm26_Setup_CMC.xml"))
+    controls = result["tables"]["arm26_controls.sto"]
+    assert controls.data.shape == (97, 8) and abs(controls.time[0] - 0.03) < 1e-12
+    assert np.all((controls["BIClong"] >= 0.02) & (controls["BIClong"] <= 1))
+    assert "6 muscles, 2 actuators, 96 windows" in result["report"]
+    with pytest.raises(ValueError, match="CMCTool"):
+        motus.cmc(str(ROOT / "tests/data/opensim/gait10dof_Setup_SO.xml"))
+
+
 def sweep_file(tmp_path, name, runs=20):
     base = ROOT / "examples/experiments/reach_computed_torque.toml"
     text = f"""base = "{base}"

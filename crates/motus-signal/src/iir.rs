@@ -61,11 +61,23 @@ pub fn lowpass_iir3(dt: f64, cutoff_hz: f64, x: &[f64]) -> Vec<f64> {
 /// (the grid is `t₀, t₀ + Δt, …` by repeated addition up to the last time), and filters each
 /// column with [`lowpass_iir3`]. Returns the new times and columns.
 pub fn opensim_lowpass(times: &[f64], columns: &[Vec<f64>], cutoff_hz: f64) -> Result<(Vec<f64>, Vec<Vec<f64>>), SplineError> {
-    let pad = times.len() / 2;
+    let (t, cols, dt) = pad_and_resample(times, columns, times.len() / 2)?;
+    if t.len() < 4 {
+        return Ok((t, cols));
+    }
+    let cols = cols.iter().map(|c| lowpass_iir3(dt, cutoff_hz, c)).collect();
+    Ok((t, cols))
+}
+
+/// OpenSim's `Storage::pad` then the resampling of its filters: pads times and every column
+/// by `pad` samples of odd reflection, and resamples at the smallest time step with natural
+/// quintic splines when the steps are not all equal (the grid is `t₀, t₀ + Δt, …` by
+/// repeated addition up to the last time). Returns the times, the columns and the step.
+pub fn pad_and_resample(times: &[f64], columns: &[Vec<f64>], pad: usize) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64), SplineError> {
     let t = pad_odd(times, pad);
     let mut cols: Vec<Vec<f64>> = columns.iter().map(|c| pad_odd(c, pad)).collect();
     if t.len() < 4 {
-        return Ok((t, cols));
+        return Ok((t, cols, f64::NAN));
     }
     let dtmin = t.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
     let average = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
@@ -87,8 +99,7 @@ pub fn opensim_lowpass(times: &[f64], columns: &[Vec<f64>], cutoff_hz: f64) -> R
     } else {
         t
     };
-    let cols = cols.iter().map(|c| lowpass_iir3(dtmin, cutoff_hz, c)).collect();
-    Ok((t, cols))
+    Ok((t, cols, dtmin))
 }
 
 #[cfg(test)]

@@ -10,13 +10,15 @@
 #![warn(clippy::unwrap_used)]
 
 pub mod butterworth;
+pub mod fir;
 pub mod iir;
 pub mod processing;
 pub mod quintic;
 pub mod stats;
 
 pub use butterworth::{Band, Filter, FilterError};
-pub use iir::{lowpass_iir3, opensim_lowpass, pad_odd};
+pub use fir::{lowpass_fir, opensim_cmc_lowpass};
+pub use iir::{lowpass_iir3, opensim_lowpass, pad_and_resample, pad_odd};
 pub use processing::{cycles_above, linear_envelope, normalize, rectify, resample_linear, time_normalize, Cycle, CycleMean};
 pub use quintic::{QuinticSpline, SplineError};
 pub use stats::{max_abs_error, pearson, rms_error, Correlation};

@@ -31,9 +31,9 @@
 		<cmc_time_window>0.005</cmc_time_window>
 		<use_fast_optimization_target>true</use_fast_optimization_target>
 		<optimizer_algorithm>ipopt</optimizer_algorithm>
-		<numerical_derivative_step_size>0.0001</numerical_derivative_step_size>
-		<optimization_convergence_tolerance>1e-06</optimization_convergence_tolerance>
-		<optimizer_max_iterations>100</optimizer_max_iterations>
+		<numerical_derivative_step_size>1e-05</numerical_derivative_step_size>
+		<optimization_convergence_tolerance>1e-05</optimization_convergence_tolerance>
+		<optimizer_max_iterations>1000</optimizer_max_iterations>
 		<optimizer_print_level>0</optimizer_print_level>
 		<use_verbose_printing>false</use_verbose_printing>
 	</CMCTool>

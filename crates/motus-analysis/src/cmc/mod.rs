@@ -114,6 +114,9 @@ pub struct CmcProblem<'a> {
     pub window: f64,
     /// Relative and absolute tolerance of the forward integration.
     pub accuracy: f64,
+    /// Weigh Millard muscles in the objective with OpenSim 4.6's pennation at the normalized
+    /// fiber length (see [`muscle_states::rigid_tendon_active_force`]).
+    pub opensim_pennation: bool,
 }
 
 /// The record of a CMC run at the window boundaries.
@@ -351,7 +354,7 @@ struct Controller {
 }
 
 /// Tolerance of the muscle-state integrations.
-const MUSCLE_TOLERANCE: f64 = 1e-8;
+const MUSCLE_TOLERANCE: f64 = 1e-7;
 
 impl Controller {
     fn new(p: &CmcProblem) -> Self {
@@ -447,7 +450,7 @@ impl Controller {
         }
         for i in 0..nm + p.actuators.len() {
             if i < nm {
-                let full = rigid_tendon_active_force(&p.system.muscles[i], plant.lengths[i], plant.speeds[i]);
+                let full = rigid_tendon_active_force(&p.system.muscles[i], plant.lengths[i], plant.speeds[i], p.opensim_pennation);
                 self.scale[i] = full.max(1e-3 * p.system.muscles[i].max_isometric_force);
                 for c in 0..model.nv {
                     self.column[c] = plant.arms[(i, c)];
@@ -464,7 +467,9 @@ impl Controller {
             for (r, task) in p.tasks.iter().enumerate() {
                 self.qp[i].column[r] = self.column[task.coordinate] * s;
             }
-            self.qp[i].bounds = self.force_bounds[i].map(|f| f / s);
+            // OpenSim's stand-in bound for an unbounded control is left out of the program
+            // (the control is clamped to it afterwards).
+            self.qp[i].bounds = self.force_bounds[i].map(|f| if f.abs() >= UNBOUNDED_CONTROL * s { f.signum() * f64::INFINITY } else { f / s });
         }
         plant.release_mass(chol);
         let solution = self.allocator.solve(&self.qp, &self.qp_rhs).map_err(|e| CmcError::Infeasible { time: t, detail: e.to_string() })?;
@@ -504,7 +509,7 @@ impl Controller {
         if fb <= 0.0 {
             return Ok(xb);
         }
-        let tolerance = 1e-9 * p.system.muscles[k].max_isometric_force;
+        let tolerance = 1e-6 * p.system.muscles[k].max_isometric_force;
         let mut side = 0i8;
         for _ in 0..100 {
             let x = (xa * fb - xb * fa) / (fb - fa);

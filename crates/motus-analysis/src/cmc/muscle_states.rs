@@ -6,7 +6,7 @@
 //! alone. The fiber length stops at the model's minimum fiber length while shortening.
 
 use motus_muscle::force::activation_rate;
-use motus_muscle::{Muscle, MuscleCurves, MuscleError};
+use motus_muscle::{Muscle, MuscleCurves, MuscleError, MuscleKind};
 
 /// The largest pennation angle of OpenSim's fixed-width pennation model, `acos(0.1)`.
 const MAXIMUM_PENNATION_COS: f64 = 0.1;
@@ -107,10 +107,73 @@ pub fn initial_states(m: &Muscle, activation: f64, length: f64, out: &mut [f64])
 /// The active fiber force (N) at full activation with a rigid tendon, `F₀ f_L f_V cos α`,
 /// at path length `length` (m) and speed `speed` (m/s): OpenSim's
 /// `calcInextensibleTendonActiveFiberForce`, which scales a muscle's force in CMC's
-/// objective. A path shorter than the tendon gives zero.
-pub fn rigid_tendon_active_force(m: &Muscle, length: f64, speed: f64) -> f64 {
-    match m.rigid_tendon(1.0, length, speed) {
-        Ok(s) => m.max_isometric_force * s.active_force_length * s.force_velocity * s.pennation_angle.cos(),
-        Err(_) => 0.0,
+/// objective. A path shorter than the tendon gives zero. With `opensim_pennation`, a
+/// Millard muscle's `cos α` is taken at the normalized fiber length `lᴹ/l₀ᴹ` (in metres), as
+/// OpenSim 4.6's `calcActiveFiberForceAlongTendon` does.
+pub fn rigid_tendon_active_force(m: &Muscle, length: f64, speed: f64, opensim_pennation: bool) -> f64 {
+    let Ok(s) = m.rigid_tendon(1.0, length, speed) else { return 0.0 };
+    let cos = if opensim_pennation && m.kind == MuscleKind::Millard2012 {
+        let width = m.optimal_fiber_length * m.pennation_angle_at_optimal.sin();
+        (1.0 - (width / (s.fiber_length / m.optimal_fiber_length)).min(1.0).powi(2)).sqrt()
+    } else {
+        s.pennation_angle.cos()
+    };
+    m.max_isometric_force * s.active_force_length * s.force_velocity * cos
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use motus_muscle::millard::MillardCurves;
+    use motus_muscle::{GeometryPath, MuscleKind};
+
+    fn muscle(kind: MuscleKind, curves: MuscleCurves) -> Muscle {
+        Muscle {
+            name: "test".into(),
+            kind,
+            curves,
+            source_type: kind.type_name().into(),
+            path: GeometryPath::default(),
+            max_isometric_force: 1000.0,
+            optimal_fiber_length: 0.1,
+            tendon_slack_length: 0.2,
+            pennation_angle_at_optimal: 0.3,
+            max_contraction_velocity: 10.0,
+            activation_time_constant: 0.01,
+            deactivation_time_constant: 0.04,
+            minimum_activation: 0.01,
+            rigid_tendon: false,
+        }
+    }
+
+    /// Held at a constant length and excitation, the states settle where the activation
+    /// equals the excitation and the fiber is at the static equilibrium of fiber and tendon.
+    #[test]
+    fn states_settle_at_static_equilibrium() {
+        for m in [muscle(MuscleKind::Thelen2003, MuscleCurves::THELEN_DEFAULT), muscle(MuscleKind::Millard2012, MuscleCurves::Millard2012(MillardCurves::default()))] {
+            let (length, excitation) = (0.31, 0.4);
+            let lmin = minimum_fiber_length(&m);
+            let mut s = [0.0; 2];
+            initial_states(&m, 0.05, length, &mut s).unwrap();
+            let mut solver = motus_core::OdeSolver::new(2, 1e-10, 1e-12, 0.01);
+            solver.integrate(0.0, 1.5, &mut s, |_, y, dy| force_and_rates(&m, lmin, y, length, 0.0, excitation, dy).map(|_| ())).unwrap();
+            let expected = m.static_equilibrium(excitation, length).unwrap();
+            assert!((s[0] - excitation).abs() < 1e-8, "{:?}: activation {}", m.kind, s[0]);
+            assert!((s[1] - expected.fiber_length).abs() < 1e-7, "{:?}: fiber {} against {}", m.kind, s[1], expected.fiber_length);
+            let force = tendon_force(&m, lmin, &s, length, 0.0).unwrap();
+            assert!((force - expected.tendon_force).abs() < 1e-3, "{:?}: force {force} against {}", m.kind, expected.tendon_force);
+        }
+    }
+
+    /// A rigid-tendon muscle's only state is its activation, whose rate is Thelen's eq. 1.
+    #[test]
+    fn rigid_tendons_carry_the_activation_alone() {
+        let mut m = muscle(MuscleKind::Thelen2003, MuscleCurves::THELEN_DEFAULT);
+        m.rigid_tendon = true;
+        assert_eq!(MuscleLayout::new(std::slice::from_ref(&m)).len(), 1);
+        let mut rate = [0.0];
+        let force = force_and_rates(&m, minimum_fiber_length(&m), &[0.2], 0.3, 0.0, 1.0, &mut rate).unwrap();
+        assert!((rate[0] - (1.0 - 0.2) / (0.01 * (0.5 + 1.5 * 0.2))).abs() < 1e-12);
+        assert!((force - m.rigid_tendon(0.2, 0.3, 0.0).unwrap().tendon_force).abs() < 1e-12);
     }
 }

@@ -5,7 +5,7 @@
 use super::inputs::{coordinate_columns, external_loads, force_set_actuators};
 use super::outcome::ToolOutcome;
 use crate::cmc::{run, CmcProblem, CmcRecord, ControlRange, TrackingTask, MUSCLE_CONTROL_RANGE, UNBOUNDED_CONTROL};
-use crate::{CoordinateTrajectories, IdealActuator};
+use crate::{CoordinateTrajectories, IdealActuator, Lowpass};
 use anyhow::{anyhow, bail, Context, Result};
 use motus_core::{Cancel, CoordinateKind, Progress};
 use motus_io::cmc_setup::{read_cmc_setup, CmcSetup, ControlBounds};
@@ -23,6 +23,8 @@ pub struct CmcOverrides {
     pub kinematics: Option<PathBuf>,
     /// Write into this folder instead of the setup's `results_directory`.
     pub results: Option<PathBuf>,
+    /// Weigh Millard muscles as OpenSim 4.6 does (pennation at the normalized fiber length).
+    pub opensim_pennation: bool,
 }
 
 /// The bounds of a control: the constraints file's, else the actuator's own range (muscle
@@ -65,8 +67,10 @@ pub fn cmc_tool(setup_path: &Path, overrides: &CmcOverrides, progress: &mut dyn 
     let kinematics_path = overrides.kinematics.clone().unwrap_or(setup.desired_kinematics_file.clone());
     let motion = read_table(&kinematics_path)?;
     let columns = coordinate_columns(&system.model, &motion, &kinematics_path)?;
-    let mut desired = CoordinateTrajectories::new(&system.model, &motion.time, &columns, setup.lowpass_cutoff_hz).map_err(|e| anyhow!("{}: {e}", kinematics_path.display()))?;
+    let lowpass = setup.lowpass_cutoff_hz.map_or(Lowpass::None, Lowpass::WindowedSinc);
+    let mut desired = CoordinateTrajectories::filtered(&system.model, &motion.time, &columns, lowpass).map_err(|e| anyhow!("{}: {e}", kinematics_path.display()))?;
     desired.respline_speeds().map_err(|e| anyhow!("{}: {e}", kinematics_path.display()))?;
+    desired.respline_accelerations().map_err(|e| anyhow!("{}: {e}", kinematics_path.display()))?;
     let [t0, t1] = setup.time_range;
     let (first, last) = (motion.time[0], motion.time[motion.time.len() - 1]);
     if t0 < first - 1e-9 || t1 > last + 1e-9 {
@@ -101,7 +105,7 @@ pub fn cmc_tool(setup_path: &Path, overrides: &CmcOverrides, progress: &mut dyn 
     };
     let dir = overrides.results.clone().unwrap_or(setup.results_directory.clone());
     motus_io::results::check_folder(&dir)?;
-    let problem = CmcProblem { system: &system, actuators: &actuators, loads: &loads, desired: &desired, tasks, bounds, time_range: setup.time_range, window: setup.time_window, accuracy: 1e-5 };
+    let problem = CmcProblem { system: &system, actuators: &actuators, loads: &loads, desired: &desired, tasks, bounds, time_range: setup.time_range, window: setup.time_window, accuracy: 1e-5, opensim_pennation: overrides.opensim_pennation };
     let record = run(&problem, progress, cancel).map_err(|e| anyhow!("CMC of {}: {e}", setup_path.display()))?;
     let mut lines = vec![format!(
         "CMC of {} on {}: {} muscles, {} actuators, {} windows of {} s from {:.4} to {:.4} s in {:.3} s; largest position error {}",
