@@ -46,12 +46,13 @@ pub(crate) fn add_load(data: &Data<f64>, load: &ExternalLoad, wrenches: &mut [Fo
 pub struct InverseDynamics {
     data: Data<f64>,
     wrenches: Vec<Force<f64>>,
+    zero: Vec<f64>,
 }
 
 impl InverseDynamics {
     /// A workspace for `model`.
     pub fn new(model: &Model) -> Self {
-        Self { data: Data::new(model), wrenches: vec![Force::zero(); model.nbodies()] }
+        Self { data: Data::new(model), wrenches: vec![Force::zero(); model.nbodies()], zero: vec![0.0; model.nv] }
     }
 
     /// Generalized forces (N·m or N, model velocity order) at `(q, v, a)` under `loads`.
@@ -62,6 +63,17 @@ impl InverseDynamics {
             add_load(&self.data, load, &mut self.wrenches);
         }
         rnea(model, &mut self.data, q, v, a, Some(&self.wrenches))
+    }
+
+    /// The generalized forces `Jᵀ f` that `loads` apply at `q`, into `out`: inverse dynamics
+    /// at rest without and with the loads, whose difference leaves the loads alone.
+    pub fn generalized_force_of(&mut self, model: &Model, q: &[f64], loads: &[ExternalLoad], out: &mut [f64]) {
+        let zero = std::mem::take(&mut self.zero);
+        out.copy_from_slice(self.solve(model, q, &zero, &zero, &[]).as_slice());
+        for (o, loaded) in out.iter_mut().zip(self.solve(model, q, &zero, &zero, loads).iter()) {
+            *o -= loaded;
+        }
+        self.zero = zero;
     }
 }
 

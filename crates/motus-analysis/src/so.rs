@@ -330,35 +330,39 @@ impl IdealActuator {
     /// Generalized forces (all velocity indices) per unit control at `q`: `Jᵀ f` of its force
     /// or torque, from the difference of two inverse dynamics at rest.
     pub fn unit_generalized_force(&self, model: &Model, id: &mut InverseDynamics, q: &[f64], out: &mut [f64]) {
-        out.iter_mut().for_each(|x| *x = 0.0);
-        let zero = vec![0.0; model.nv];
-        let loads: Vec<ExternalLoad> = match &self.kind {
+        let none = ExternalLoad { body: 0, force_frame: None, point_frame: None, force: Vector3::zeros(), point: Vector3::zeros(), torque: Vector3::zeros() };
+        let mut loads = [none; 2];
+        let count = match &self.kind {
             ActuatorKind::Coordinate(v) => {
+                out.iter_mut().for_each(|x| *x = 0.0);
                 out[*v] = self.optimal_force;
                 return;
             }
-            ActuatorKind::Point { body, point, point_in_ground, direction, force_in_ground } => vec![ExternalLoad {
-                body: *body,
-                force_frame: (!force_in_ground).then_some(*body),
-                point_frame: (!point_in_ground).then_some(*body),
-                force: direction * self.optimal_force,
-                point: *point,
-                torque: Vector3::zeros(),
-            }],
+            ActuatorKind::Point { body, point, point_in_ground, direction, force_in_ground } => {
+                loads[0] = ExternalLoad {
+                    body: *body,
+                    force_frame: (!force_in_ground).then_some(*body),
+                    point_frame: (!point_in_ground).then_some(*body),
+                    force: direction * self.optimal_force,
+                    point: *point,
+                    torque: Vector3::zeros(),
+                };
+                1
+            }
             ActuatorKind::Torque { body_a, body_b, axis, in_ground } => {
                 let torque = axis * self.optimal_force;
                 let frame = (!in_ground).then_some(*body_a);
-                let on = |body: BodyId, t: Vector3<f64>| ExternalLoad { body, force_frame: frame, point_frame: None, force: Vector3::zeros(), point: Vector3::zeros(), torque: t };
-                let mut l = vec![on(*body_a, torque)];
-                l.extend(body_b.map(|b| on(b, -torque)));
-                l
+                loads[0] = ExternalLoad { body: *body_a, force_frame: frame, torque, ..none };
+                match body_b {
+                    Some(b) => {
+                        loads[1] = ExternalLoad { body: *b, force_frame: frame, torque: -torque, ..none };
+                        2
+                    }
+                    None => 1,
+                }
             }
         };
-        let at_rest = id.solve(model, q, &zero, &zero, &[]).clone();
-        let loaded = id.solve(model, q, &zero, &zero, &loads);
-        for (o, (a, b)) in out.iter_mut().zip(at_rest.iter().zip(loaded.iter())) {
-            *o = a - b;
-        }
+        id.generalized_force_of(model, q, &loads[..count], out);
     }
 }
 

@@ -49,8 +49,7 @@ pub fn run(command: ModelCommand) -> Result<()> {
             }
             let s = &loaded.system;
             if format.as_deref() == Some("osim") {
-                let meshes = motus_io::geometry::meshes_of(&model)?;
-                for w in motus_io::osim_write::write_file(s, &model, &meshes, &output)? {
+                for w in motus_io::osim_write::write_file(s, &model, &loaded.meshes, &output)? {
                     eprintln!("note: {w}");
                 }
             } else {

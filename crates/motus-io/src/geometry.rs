@@ -36,6 +36,12 @@ fn parse_error(path: &Path, line: Option<usize>, message: impl Into<String>) -> 
 pub fn attached_meshes(path: &Path) -> Result<Vec<MeshRef>, IoError> {
     let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
     let doc = roxmltree::Document::parse(&text).map_err(|e| parse_error(path, Some(e.pos().row as usize), e.to_string()))?;
+    meshes_in(&doc, path)
+}
+
+/// The meshes attached directly to the bodies and ground of a parsed `.osim` document
+/// (`path` names it in errors).
+pub fn meshes_in(doc: &roxmltree::Document, path: &Path) -> Result<Vec<MeshRef>, IoError> {
     let mut out = vec![];
     for mesh in doc.descendants().filter(|n| n.has_tag_name("Mesh")) {
         let child = |tag: &str| mesh.children().find(|c| c.has_tag_name(tag)).and_then(|c| c.text()).map(str::trim);
@@ -58,13 +64,6 @@ pub fn attached_meshes(path: &Path) -> Result<Vec<MeshRef>, IoError> {
         out.push(MeshRef { name: mesh.attribute("name").unwrap_or("").to_string(), body, file: file.to_string(), scale });
     }
     Ok(out)
-}
-
-/// The meshes of the model `spec` names: those [`attached_meshes`] reads from an `.osim`
-/// file, none for other models (built-ins, TOML, URDF carry no display geometry here).
-pub fn meshes_of(spec: &str) -> Result<Vec<MeshRef>, IoError> {
-    let path = Path::new(spec);
-    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("osim")) { attached_meshes(path) } else { Ok(vec![]) }
 }
 
 /// Most vertices read from one file.

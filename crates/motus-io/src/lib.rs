@@ -50,6 +50,8 @@ pub struct Loaded {
     pub unsupported: Vec<String>,
     /// Elements read approximately.
     pub warnings: Vec<String>,
+    /// The display meshes an `.osim` file attaches to its bodies (none for other models).
+    pub meshes: Vec<geometry::MeshRef>,
 }
 
 /// Loads a model with its muscles: an OpenSim `.osim` file, a Motus TOML file, the built-in
@@ -59,18 +61,18 @@ pub fn load_system(spec: &str) -> Result<Loaded, IoError> {
     let path = Path::new(spec);
     if path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("osim")) {
         let m = osim::read_file(path)?;
-        return Ok(Loaded { system: m.system, unsupported: m.unsupported, warnings: m.warnings });
+        return Ok(Loaded { system: m.system, unsupported: m.unsupported, warnings: m.warnings, meshes: m.meshes });
     }
     if path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
         let system = model_toml::read_system_file(path)?;
-        return Ok(Loaded { warnings: system.model.warnings.clone(), system, unsupported: vec![] });
+        return Ok(Loaded { warnings: system.model.warnings.clone(), system, unsupported: vec![], meshes: vec![] });
     }
     if matches!(spec, "builtin:human40_hill" | "builtin:driver") {
         let system = motus_muscle::arm_muscles::with_arm_muscles(load_model(spec)?).map_err(|e| IoError::Unsupported { path: spec.into(), element: "arm muscles".into(), message: e.to_string() })?;
-        return Ok(Loaded { system, unsupported: vec![], warnings: vec![] });
+        return Ok(Loaded { system, unsupported: vec![], warnings: vec![], meshes: vec![] });
     }
     let model = load_model(spec)?;
-    Ok(Loaded { warnings: model.warnings.clone(), system: Musculoskeletal::from_model(model), unsupported: vec![] })
+    Ok(Loaded { warnings: model.warnings.clone(), system: Musculoskeletal::from_model(model), unsupported: vec![], meshes: vec![] })
 }
 
 /// Loads a model from a `.osim`, `.toml` or `.urdf` file, or a built-in model named

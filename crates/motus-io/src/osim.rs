@@ -51,6 +51,8 @@ pub struct OsimModel {
     pub unsupported: Vec<String>,
     /// Elements read approximately (e.g. a muscle type mapped to the closest supported one).
     pub warnings: Vec<String>,
+    /// The display meshes attached to the bodies and ground.
+    pub meshes: Vec<crate::geometry::MeshRef>,
 }
 
 /// Reads an `.osim` file.
@@ -82,7 +84,9 @@ fn parse_with_markers(text: &str, path: &Path, markers: Option<Vec<(String, Stri
     }
     let mut reader = Reader::new(cx, model_node);
     reader.v3 = version < 40000;
-    reader.read(markers)
+    let mut model = reader.read(markers)?;
+    model.meshes = crate::geometry::meshes_in(&doc, path)?;
+    Ok(model)
 }
 
 /// Reads a marker-set file (OpenSim 4 `socket_parent_frame` or 3.x `body`) and returns
@@ -418,7 +422,7 @@ impl<'a, 'input> Reader<'a, 'input> {
                 }
             }
         }
-        Ok(OsimModel { system, unsupported: self.unsupported, warnings: self.warnings })
+        Ok(OsimModel { system, unsupported: self.unsupported, warnings: self.warnings, meshes: vec![] })
     }
 
     /// Resolves a socket path to a body and a pose in it; `joint` gives the owning joint for

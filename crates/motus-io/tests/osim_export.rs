@@ -27,8 +27,9 @@ fn check(name: &str) {
     let golden: Value = serde_json::from_str(&std::fs::read_to_string(root().join(format!("tests/golden/opensim_export_{name}.json"))).unwrap()).unwrap();
     let source = golden["model"].as_str().unwrap();
     let spec = if source.starts_with("builtin:") { source.to_string() } else { root().join(source).to_string_lossy().into_owned() };
-    let system = motus_io::load_system(&spec).unwrap_or_else(|e| panic!("{e}")).system;
-    let export = motus_io::osim_write::to_string_with(&system, source, &motus_io::geometry::meshes_of(&spec).unwrap());
+    let loaded = motus_io::load_system(&spec).unwrap_or_else(|e| panic!("{e}"));
+    let system = loaded.system;
+    let export = motus_io::osim_write::to_string_with(&system, source, &loaded.meshes);
     assert_eq!(
         motus_io::osim_write::fingerprint(&export.text),
         golden["fnv1a64"].as_str().unwrap(),
@@ -185,9 +186,10 @@ fn opensim_models_written_back_match_opensim() {
 fn written_models_keep_their_meshes() {
     for source in ["tests/models/opensim/arm26.osim", "tests/models/opensim/Rajagopal2016.osim"] {
         let spec = root().join(source).to_string_lossy().into_owned();
-        let system = motus_io::load_system(&spec).unwrap().system;
-        let meshes = motus_io::geometry::meshes_of(&spec).unwrap();
+        let loaded = motus_io::load_system(&spec).unwrap();
+        let (system, meshes) = (loaded.system, loaded.meshes);
         assert!(meshes.len() > 20, "{source}");
+        assert_eq!(meshes, motus_io::geometry::attached_meshes(std::path::Path::new(&spec)).unwrap(), "{source}: read with the model as on their own");
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("written.osim");
         let warnings = motus_io::osim_write::write_file(&system, source, &meshes, &out).unwrap();

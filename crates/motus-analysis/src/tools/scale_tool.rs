@@ -382,11 +382,11 @@ pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut 
     let mut loaded = match &setup.marker_set_file {
         Some(set) => {
             let m = motus_io::osim::read_file_with_markers(&model_path, set).with_context(|| format!("loading the model {} with {}", model_path.display(), set.display()))?;
-            motus_io::Loaded { system: m.system, unsupported: m.unsupported, warnings: m.warnings }
+            motus_io::Loaded { system: m.system, unsupported: m.unsupported, warnings: m.warnings, meshes: m.meshes }
         }
         None => motus_io::load_system(&spec).with_context(|| format!("loading the model {}", model_path.display()))?,
     };
-    let mut meshes = motus_io::geometry::meshes_of(&spec)?;
+    let mut meshes = std::mem::take(&mut loaded.meshes);
     let name_of = |p: &Path| p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned());
     let credits = format!("{}, scaled by the ScaleTool setup {}", name_of(&model_path), name_of(setup_path));
     let out = |p: &Path| match &overrides.results {
