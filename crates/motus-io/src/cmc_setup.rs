@@ -173,7 +173,12 @@ pub fn parse_cmc_setup(source: &str, path: &Path) -> Result<CmcSetup, IoError> {
 
 /// Reads the `CMC_Joint` tasks that are on from a `CMC_TaskSet` file.
 pub fn read_task_set(path: &Path) -> Result<Vec<JointTask>, IoError> {
-    parse_tool(path, &read_source(path)?, "CMC_TaskSet", |set, err| {
+    parse_task_set(&read_source(path)?, path)
+}
+
+/// Parses the text of a `CMC_TaskSet` file; `path` names it in errors.
+pub fn parse_task_set(source: &str, path: &Path) -> Result<Vec<JointTask>, IoError> {
+    parse_tool(path, source, "CMC_TaskSet", |set, err| {
         let mut tasks = vec![];
         for t in objects(set) {
             let name = t.attribute("name").unwrap_or("").to_string();
@@ -209,7 +214,12 @@ pub fn read_task_set(path: &Path) -> Result<Vec<JointTask>, IoError> {
 /// `ACTUATOR.excitation`, with `default_min`, `default_max` and optional `min_nodes` and
 /// `max_nodes`).
 pub fn read_control_bounds(path: &Path) -> Result<Vec<ControlBounds>, IoError> {
-    parse_tool(path, &read_source(path)?, "ControlSet", |set, err| {
+    parse_control_bounds(&read_source(path)?, path)
+}
+
+/// Parses the text of a constraints `ControlSet` file; `path` names it in errors.
+pub fn parse_control_bounds(source: &str, path: &Path) -> Result<Vec<ControlBounds>, IoError> {
+    parse_tool(path, source, "ControlSet", |set, err| {
         let nodes = |c: Node, tag: &str| -> Result<Vec<(f64, f64)>, IoError> {
             let Some(list) = child(c, tag) else { return Ok(vec![]) };
             let mut out: Vec<(f64, f64)> = vec![];
@@ -245,4 +255,35 @@ pub fn read_control_bounds(path: &Path) -> Result<Vec<ControlBounds>, IoError> {
         }
         Ok(bounds)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const LIMITS: &str = r#"<OpenSimDocument Version="40000"><ControlSet name="limits"><objects>
+<ControlLinear name="FX.excitation"><default_min>-2</default_min><default_max>2</default_max>
+<min_nodes><ControlLinearNode><t>0</t><value>-1</value></ControlLinearNode><ControlLinearNode><t>1</t><value>-0.5</value></ControlLinearNode></min_nodes></ControlLinear>
+</objects></ControlSet></OpenSimDocument>"#;
+
+    #[test]
+    fn control_bounds_interpolate_their_nodes() {
+        let bounds = parse_control_bounds(LIMITS, Path::new("limits.xml")).unwrap();
+        assert_eq!(bounds[0].actuator, "FX");
+        assert_eq!(bounds[0].at(0.5), [-0.75, 2.0], "min from its nodes, max from default_max");
+        assert_eq!(bounds[0].at(-1.0), [-1.0, 2.0], "held before the first node");
+        assert_eq!(bounds[0].at(3.0), [-0.5, 2.0], "held after the last node");
+    }
+
+    #[test]
+    fn malformed_sets_are_refused_with_their_line() {
+        let backwards = LIMITS.replace("<t>1</t>", "<t>-1</t>");
+        let e = parse_control_bounds(&backwards, Path::new("limits.xml")).unwrap_err().to_string();
+        assert!(e.contains("limits.xml:3") && e.contains("must not decrease"), "{e}");
+        let tasks = r#"<OpenSimDocument><CMC_TaskSet><objects><CMC_Joint name="knee"><kp>fast</kp><coordinate>knee</coordinate></CMC_Joint></objects></CMC_TaskSet></OpenSimDocument>"#;
+        let e = parse_task_set(tasks, Path::new("tasks.xml")).unwrap_err().to_string();
+        assert!(e.contains("<kp> 'fast' must start with a finite number"), "{e}");
+        let none = r#"<OpenSimDocument><CMC_TaskSet><objects><CMC_Joint name="knee"><on>false</on><coordinate>knee</coordinate></CMC_Joint></objects></CMC_TaskSet></OpenSimDocument>"#;
+        assert!(parse_task_set(none, Path::new("tasks.xml")).unwrap_err().to_string().contains("no tracking task is on"));
+    }
 }

@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 pub enum Reader {
     /// OpenSim model files (`.osim`, 4.x and 3.x).
     Osim,
-    /// OpenSim tool setups: Scale, IK, ID, AnalyzeTool and force-set files.
+    /// OpenSim tool setups: Scale, IK, ID, AnalyzeTool, CMC, force-set, CMC task-set and
+    /// control-constraint files.
     Setup,
     /// OpenSim `ExternalLoads` files.
     ExternalLoads,
@@ -83,6 +84,9 @@ impl Reader {
                     s(motus_io::setup::parse_id_setup(&text, path).map(drop)),
                     s(motus_io::setup::parse_analyze_setup(&text, path).map(drop)),
                     s(motus_io::setup::parse_force_set(&text, path).map(drop)),
+                    s(motus_io::cmc_setup::parse_cmc_setup(&text, path).map(drop)),
+                    s(motus_io::cmc_setup::parse_task_set(&text, path).map(drop)),
+                    s(motus_io::cmc_setup::parse_control_bounds(&text, path).map(drop)),
                 ];
                 results.into_iter().find(Result::is_ok).unwrap_or_else(|| Err("no tool setup".into()))
             }
