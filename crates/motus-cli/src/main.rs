@@ -67,7 +67,7 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// The interactive platform in a browser: 3D view, order box, live plots, runs and results.
     Studio(studio::StudioArgs),
-    /// Write one self-contained HTML report of a results folder (run, say, analyze, compamm).
+    /// Write one self-contained HTML report of a results folder (run, say, analyze, compamm, cmc).
     Report(report::ReportArgs),
     /// Simulate a model falling under gravity with optional joint damping; writes a .sto file.
     Simulate(simulate::SimulateArgs),

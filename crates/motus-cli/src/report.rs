@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 /// Arguments of `motus report`.
 #[derive(Args, Debug)]
 #[command(after_long_help = "EXAMPLE:\n  motus run examples/experiments/reach_computed_torque.toml\n  motus report examples/experiments/results/reach_computed_torque\n\n\
-The report reads the folder written by `motus run`, `say`, `analyze` or `compamm` and shows the\n\
-summary, stage times, coordinates, torques, muscle activations and forces, tracking, EMG against\n\
+The report reads the folder written by `motus run`, `say`, `analyze`, `compamm` or `cmc` and shows the\n\
+summary, stage times, coordinates, torques, muscle excitations, activations and forces, tracking, EMG against\n\
 activations (r, p), ground reactions, energy, constraint forces and the method's figures. It needs\n\
 no network: plots are inline SVG, with their data embedded as JSON.")]
 pub struct ReportArgs {

@@ -1,5 +1,5 @@
 //! A self-contained HTML report of a results folder (`motus report DIR`): the summary, the
-//! stage times, plots of coordinates, torques, muscle activations and forces, tracking,
+//! stage times, plots of coordinates, torques, muscle excitations, activations and forces, tracking,
 //! EMG against activations, ground reactions, energy and constraint forces, tables, and the
 //! validation figure each method is known for. No network: plots are inline SVG, and every
 //! plotted series is also embedded as JSON (`<script type="application/json"
@@ -28,6 +28,8 @@ pub enum Kind {
     Sweep,
     /// `motus ocp`: an optimal control problem.
     OptimalControl,
+    /// `motus cmc`: computed muscle control.
+    MuscleControl,
 }
 
 impl Kind {
@@ -39,6 +41,8 @@ impl Kind {
             Some(Kind::Sweep)
         } else if optimal_control {
             Some(Kind::OptimalControl)
+        } else if find_suffix(dir, "_pErr.sto").is_some() && find_suffix(dir, "_controls.sto").is_some() {
+            Some(Kind::MuscleControl)
         } else if has("points.trc") {
             Some(Kind::Compamm)
         } else if has("inverse_dynamics.sto") || has("stage_times.csv") {
@@ -60,8 +64,16 @@ impl Kind {
             Kind::Compamm => "Whole-body analysis in natural coordinates (the COMPAMM paper)",
             Kind::Sweep => "Sweep: one experiment over a design of parameters",
             Kind::OptimalControl => "Optimal control by discrete mechanics (DMOCC, as in Roller et al.)",
+            Kind::MuscleControl => "Computed muscle control (Thelen et al. 2003)",
         }
     }
+}
+
+/// The first file of `dir` (by name) whose name ends with `suffix`.
+fn find_suffix(dir: &Path, suffix: &str) -> Option<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.ends_with(suffix)).collect();
+    names.sort();
+    names.into_iter().next()
 }
 
 fn escape(s: &str) -> String {
@@ -168,7 +180,7 @@ pub fn build_report(dir: &Path) -> Result<String> {
         bail!("{}: no such folder", dir.display());
     }
     let Some(kind) = Kind::of(dir) else {
-        bail!("{}: no results to report: expected the files of motus run (states.sto, internals.sto), say (states.sto, torques.sto), analyze (inverse_dynamics.sto) or compamm (points.trc), and summary.txt", dir.display());
+        bail!("{}: no results to report: expected the files of motus run (states.sto, internals.sto), say (states.sto, torques.sto), analyze (inverse_dynamics.sto), compamm (points.trc) or cmc (NAME_controls.sto, NAME_pErr.sto), and summary.txt", dir.display());
     };
     let summary = std::fs::read_to_string(&summary_path).map_err(|_| anyhow::anyhow!("{}: missing summary.txt (the results are incomplete)", dir.display()))?;
     let mut r = Report { body: String::new(), sections: vec![] };
@@ -190,6 +202,7 @@ pub fn build_report(dir: &Path) -> Result<String> {
         Kind::Compamm => compamm_sections(dir, &mut r),
         Kind::Sweep => sweep_sections(dir, &mut r),
         Kind::OptimalControl => optimal_control_sections(dir, &mut r),
+        Kind::MuscleControl => muscle_control_sections(dir, &mut r),
     }
     let files: Vec<PathBuf> = std::fs::read_dir(dir).map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect()).unwrap_or_default();
     let mut names: Vec<String> = files.iter().filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).filter(|n| n != "report.html").collect();
@@ -294,11 +307,7 @@ fn optimal_control_sections(dir: &Path, r: &mut Report) {
 }
 
 fn pipeline_sections(dir: &Path, r: &mut Report) {
-    let find = |suffix: &str| -> Option<String> {
-        let mut names: Vec<String> = std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.ends_with(suffix)).collect();
-        names.sort();
-        names.into_iter().next()
-    };
+    let find = |suffix: &str| find_suffix(dir, suffix);
     if let Some(ik) = load(dir, "ik.mot") {
         r.section("coordinates", "Coordinates (inverse kinematics)", &figure(&ik, "ik.mot", "Coordinates (inverse kinematics)", &all_columns(&ik), 5, &|_| if ik.in_degrees.unwrap_or(false) { "deg or m".into() } else { "rad or m".into() }));
     }
@@ -330,6 +339,29 @@ fn pipeline_sections(dir: &Path, r: &mut Report) {
     }
     if !emg.is_empty() {
         r.section("emg", "EMG envelopes against activations (r, p)", &emg);
+    }
+}
+
+/// `motus cmc`: excitations and controls, tracking errors, activations, kinematics and forces.
+fn muscle_control_sections(dir: &Path, r: &mut Report) {
+    let table = |suffix: &str| find_suffix(dir, suffix).and_then(|n| load(dir, &n).map(|t| (n, t)));
+    if let Some((name, t)) = table("_controls.sto") {
+        r.section("excitations", "Muscle excitations and actuator controls", &figure(&t, &name, "Muscle excitations and actuator controls", &all_columns(&t), 5, &|_| "fraction".into()));
+    }
+    if let Some((name, t)) = table("_pErr.sto") {
+        r.section("tracking", "Tracking errors (desired − simulated)", &figure(&t, &name, "Tracking errors", &all_columns(&t), 5, &|_| "rad or m".into()));
+    }
+    if let Some((name, t)) = table("_states.sto") {
+        let activations: Vec<usize> = (0..t.ncols()).filter(|&c| t.labels[c].ends_with("/activation")).collect();
+        if !activations.is_empty() {
+            r.section("activations", "Muscle activations", &figure(&t, &name, "Muscle activations", &activations, 5, &|_| "fraction".into()));
+        }
+    }
+    if let Some((name, t)) = table("_Kinematics_q.sto") {
+        r.section("coordinates", "Simulated coordinates", &figure(&t, &name, "Simulated coordinates", &all_columns(&t), 5, &|_| "deg or m".into()));
+    }
+    if let Some((name, t)) = table("_Actuation_force.sto") {
+        r.section("forces", "Muscle and actuator forces", &figure(&t, &name, "Tendon forces (N) and actuator forces", &all_columns(&t), 5, &|_| "N or N·m".into()));
     }
 }
 

@@ -1,4 +1,4 @@
-//! HTML reports of the results of `run`, `say`, `analyze` and `compamm`, parsed with an
+//! HTML reports of the results of `run`, `say`, `analyze`, `compamm` and `cmc`, parsed with an
 //! HTML5 parser: every expected section and plot is there, and every plotted series equals
 //! the values of the file it names.
 
@@ -125,4 +125,13 @@ fn a_folder_without_results_says_what_is_missing() {
     let e = motus_sim::report::write_report(tmp.path(), None).expect_err("no summary");
     assert!(e.to_string().contains("summary.txt"), "{e}");
     assert!(!tmp.path().join("report.html").exists());
+}
+
+#[test]
+fn muscle_control_reports_show_excitations_and_tracking() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let overrides = motus_analysis::tools::CmcOverrides { results: Some(tmp.path().join("cmc")), ..Default::default() };
+    motus_analysis::tools::cmc_tool(&root().join("tests/data/opensim/arm26_Setup_CMC.xml"), &overrides, &mut Silent, &Cancel::new()).expect("cmc").write().expect("write");
+    let series = check_report(&tmp.path().join("cmc"), &["summary", "excitations", "tracking", "activations", "coordinates", "forces"]);
+    assert!(series >= 8 + 2 + 6 + 2 + 8, "every control, error, activation, coordinate and force is plotted: {series}");
 }

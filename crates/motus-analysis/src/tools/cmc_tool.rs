@@ -1,6 +1,6 @@
 //! OpenSim's CMCTool: computed muscle control from a `CMCTool` setup, unchanged, with the
 //! result files OpenSim writes (`NAME_controls.sto`, `NAME_states.sto`, `NAME_pErr.sto`,
-//! `NAME_Actuation_force.sto`, `NAME_Kinematics_q.sto`).
+//! `NAME_Actuation_force.sto`, `NAME_Kinematics_q.sto`), and `summary.txt`.
 
 use super::inputs::{coordinate_columns, external_loads, force_set_actuators};
 use super::outcome::ToolOutcome;
@@ -124,10 +124,11 @@ pub fn cmc_tool(setup_path: &Path, overrides: &CmcOverrides, progress: &mut dyn 
     if !unsupported.is_empty() {
         lines.push(format!("force set entries not used: {}", unsupported.join(", ")));
     }
-    let files = result_tables(&setup, &system, &actuators, &problem.tasks, &record)
+    let mut files: Vec<(PathBuf, ResultFile)> = result_tables(&setup, &system, &actuators, &problem.tasks, &record)
         .into_iter()
         .map(|(suffix, table)| (dir.join(format!("{}_{suffix}.sto", setup.name)), ResultFile::Table(table)))
         .collect();
+    files.push((dir.join("summary.txt"), ResultFile::Text(lines.join("\n") + "\n")));
     Ok(ToolOutcome { files, lines })
 }
 
