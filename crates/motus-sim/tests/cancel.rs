@@ -70,3 +70,16 @@ fn a_cancelled_order_keeps_the_motion_before() {
     let elbow = session.database().channel("elbow_flexion").expect("channel").values.last().copied().expect("value");
     assert!((elbow - 90.0).abs() < 0.05, "the next order starts from where the cancelled one stopped and reaches 90°: {elbow}");
 }
+
+#[test]
+fn a_cancelled_muscle_control_stops_at_its_window_and_writes_nothing() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let setup = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/opensim/arm26_Setup_CMC.xml");
+    let overrides = motus_analysis::tools::CmcOverrides { results: Some(tmp.path().join("out")), ..Default::default() };
+    let cancel = Cancel::new();
+    let started = std::time::Instant::now();
+    let e = motus_analysis::tools::cmc_tool(&setup, &overrides, &mut CancelAt { at: 10, cancel: cancel.clone() }, &cancel).expect_err("cancelled");
+    assert!(format!("{e:#}").contains("cancelled at t = 0.13"), "stops at the end of window 10: {e:#}");
+    assert!(started.elapsed().as_secs_f64() < 5.0);
+    assert!(!tmp.path().join("out").exists(), "nothing written");
+}
