@@ -89,6 +89,10 @@ pub struct CmcSetup {
     pub time_window: f64,
     /// Significant digits written in result files.
     pub output_precision: usize,
+    /// Error tolerance of the forward integration (`integrator_error_tolerance`).
+    pub integrator_tolerance: f64,
+    /// Largest step of the forward integration (s; `maximum_integrator_step_size`).
+    pub max_step: f64,
 }
 
 fn child<'a, 'i>(n: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
@@ -146,6 +150,11 @@ pub fn parse_cmc_setup(source: &str, path: &Path) -> Result<CmcSetup, IoError> {
         }
         let cutoff = number_or(tool, "lowpass_cutoff_frequency", -1.0, err)?;
         let precision = number_or(tool, "output_precision", 8.0, err)?;
+        let tolerance = number_or(tool, "integrator_error_tolerance", 1e-5, err)?;
+        let max_step = number_or(tool, "maximum_integrator_step_size", 1.0, err)?;
+        if !(tolerance > 0.0 && tolerance < 1.0 && max_step > 0.0) {
+            return Err(err(tool, format!("<integrator_error_tolerance> must be in (0, 1) and <maximum_integrator_step_size> positive, got {tolerance} and {max_step}")));
+        }
         let setup = CmcSetup {
             name: tool.attribute("name").unwrap_or("cmc").to_string(),
             model_file: file("model_file"),
@@ -160,6 +169,8 @@ pub fn parse_cmc_setup(source: &str, path: &Path) -> Result<CmcSetup, IoError> {
             lowpass_cutoff_hz: (cutoff > 0.0).then_some(cutoff),
             time_window: window,
             output_precision: precision.clamp(1.0, 20.0) as usize,
+            integrator_tolerance: tolerance,
+            max_step,
         };
         let tasks = file("task_set_file").ok_or_else(|| err(tool, "missing <task_set_file> (the CMC_TaskSet of tracked coordinates)".into()))?;
         Ok((setup, tasks, file("constraints_file")))

@@ -114,6 +114,8 @@ pub struct CmcProblem<'a> {
     pub window: f64,
     /// Relative and absolute tolerance of the forward integration.
     pub accuracy: f64,
+    /// Largest step of the forward integration (s).
+    pub max_step: f64,
     /// Weigh Millard muscles in the objective with OpenSim 4.6's pennation at the normalized
     /// fiber length (see [`muscle_states::rigid_tendon_active_force`]).
     pub opensim_pennation: bool,
@@ -582,7 +584,7 @@ pub fn run(p: &CmcProblem, progress: &mut dyn Progress, cancel: &Cancel) -> Resu
     let mut record = CmcRecord::default();
     let mut previous = controls.clone();
     record_state(&mut plant, &mut record, start, &y, &controls)?;
-    let mut solver = OdeSolver::new(y.len(), p.accuracy, p.accuracy, p.window);
+    let mut solver = OdeSolver::new(y.len(), p.accuracy, p.accuracy, p.window.min(p.max_step));
     progress.stage("CMC", windows as u64, "windows");
     for w in 0..windows {
         let t = start + w as f64 * p.window;

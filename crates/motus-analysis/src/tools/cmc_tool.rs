@@ -105,7 +105,7 @@ pub fn cmc_tool(setup_path: &Path, overrides: &CmcOverrides, progress: &mut dyn 
     };
     let dir = overrides.results.clone().unwrap_or(setup.results_directory.clone());
     motus_io::results::check_folder(&dir)?;
-    let problem = CmcProblem { system: &system, actuators: &actuators, loads: &loads, desired: &desired, tasks, bounds, time_range: setup.time_range, window: setup.time_window, accuracy: 1e-5, opensim_pennation: overrides.opensim_pennation };
+    let problem = CmcProblem { system: &system, actuators: &actuators, loads: &loads, desired: &desired, tasks, bounds, time_range: setup.time_range, window: setup.time_window, accuracy: setup.integrator_tolerance, max_step: setup.max_step, opensim_pennation: overrides.opensim_pennation };
     let record = run(&problem, progress, cancel).map_err(|e| anyhow!("CMC of {}: {e}", setup_path.display()))?;
     let mut lines = vec![format!(
         "CMC of {} on {}: {} muscles, {} actuators, {} windows of {} s from {:.4} to {:.4} s in {:.3} s; largest position error {}",
