@@ -410,14 +410,13 @@ impl Controller {
             self.vc[i] = v[i] - plant.v_des[i];
         }
         let model = &p.system.model;
-        let mut desired_accel = vec![0.0; p.tasks.len()];
         for (r, task) in p.tasks.iter().enumerate() {
             errors[r] = -self.qc[task.position];
-            desired_accel[r] = task.kv * -self.vc[task.coordinate] + task.kp * errors[r];
+            self.qp_rhs[r] = task.kv * -self.vc[task.coordinate] + task.kp * errors[r];
         }
         plant.desired(tf);
         for (r, task) in p.tasks.iter().enumerate() {
-            desired_accel[r] += task.ka * plant.a_des[task.coordinate];
+            self.qp_rhs[r] += task.ka * plant.a_des[task.coordinate];
         }
         for (i, b) in p.bounds.iter().enumerate() {
             self.bounds[i] = b(t);
@@ -441,18 +440,22 @@ impl Controller {
             self.force_bounds[nm + j] = [a.min(b), a.max(b)];
         }
         // Static optimization at tf.
-        let (q_end, v_end) = (self.q_end.clone(), self.v_end.clone());
-        plant.geometry_at(tf, &q_end, &v_end)?;
+        let (q_end, v_end) = (std::mem::take(&mut self.q_end), std::mem::take(&mut self.v_end));
+        let geometry = plant.geometry_at(tf, &q_end, &v_end);
         plant.dynamics_at(tf, &q_end, &v_end);
+        (self.q_end, self.v_end) = (q_end, v_end);
+        geometry?;
         let chol = plant.factor_mass(tf)?;
         self.accel.copy_from(&plant.rhs);
         chol.solve_mut(&mut self.accel);
         for (r, task) in p.tasks.iter().enumerate() {
-            self.qp_rhs[r] = desired_accel[r] - self.accel[task.coordinate];
+            self.qp_rhs[r] -= self.accel[task.coordinate];
         }
         for i in 0..nm + p.actuators.len() {
             if i < nm {
                 let full = rigid_tendon_active_force(&p.system.muscles[i], plant.lengths[i], plant.speeds[i], p.opensim_pennation);
+                // OpenSim floors a vanishing F̂ at 1e-308, which leaves the program singular;
+                // 0.1 % of F₀ keeps such a muscle at its lowest force just as firmly.
                 self.scale[i] = full.max(1e-3 * p.system.muscles[i].max_isometric_force);
                 for c in 0..model.nv {
                     self.column[c] = plant.arms[(i, c)];
