@@ -4,7 +4,7 @@
 //! (`ControlSet`), the external loads and the look-ahead window. Paths are taken from the
 //! setup's folder, as OpenSim does.
 
-use crate::setup::{number_or, parse_tool, read_source, text};
+use crate::setup::{child, objects, number_or, parse_tool, read_source, text};
 use crate::IoError;
 use roxmltree::Node;
 use std::path::{Path, PathBuf};
@@ -93,14 +93,6 @@ pub struct CmcSetup {
     pub integrator_tolerance: f64,
     /// Largest step of the forward integration (s; `maximum_integrator_step_size`).
     pub max_step: f64,
-}
-
-fn child<'a, 'i>(n: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
-    n.children().find(|c| c.has_tag_name(tag))
-}
-
-fn objects<'a, 'i>(set: Node<'a, 'i>) -> Vec<Node<'a, 'i>> {
-    set.children().filter(|c| c.has_tag_name("objects")).flat_map(|o| o.children().filter(|c| c.is_element())).collect()
 }
 
 fn flag(n: Node, tag: &str, default: bool, err: &dyn Fn(Node, String) -> IoError) -> Result<bool, IoError> {

@@ -2,7 +2,7 @@
 //! the measurement and manual scales (`ModelScaler`) and the static-pose marker placement
 //! (`MarkerPlacer`). Paths are taken from the setup's folder, as OpenSim does.
 
-use crate::setup::{ik_task_set, number_or, parse_tool, read_source, text, time_range, IkCoordinateTask, IkMarkerTask};
+use crate::setup::{child, objects, ik_task_set, number_or, parse_tool, read_source, text, time_range, IkCoordinateTask, IkMarkerTask};
 use crate::IoError;
 use roxmltree::Node;
 use std::path::{Path, PathBuf};
@@ -101,14 +101,6 @@ pub struct ScaleSetup {
     pub scaler: Option<ModelScalerSpec>,
     /// Marker placement, when present and applied.
     pub placer: Option<MarkerPlacerSpec>,
-}
-
-fn child<'a, 'i>(n: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
-    n.children().find(|c| c.has_tag_name(tag))
-}
-
-fn objects<'a, 'i>(set: Node<'a, 'i>) -> Vec<Node<'a, 'i>> {
-    set.children().filter(|c| c.has_tag_name("objects")).flat_map(|o| o.children().filter(|c| c.is_element())).collect()
 }
 
 /// Reads a `ScaleTool` setup file.

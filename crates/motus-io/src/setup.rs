@@ -71,6 +71,14 @@ pub struct IkSetup {
     pub coordinate_tasks: Vec<IkCoordinateTask>,
 }
 
+pub(crate) fn child<'a, 'i>(n: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
+    n.children().find(|c| c.has_tag_name(tag))
+}
+
+pub(crate) fn objects<'a, 'i>(set: Node<'a, 'i>) -> Vec<Node<'a, 'i>> {
+    set.children().filter(|c| c.has_tag_name("objects")).flat_map(|o| o.children().filter(|c| c.is_element())).collect()
+}
+
 pub(crate) fn text<'a>(n: Node<'a, '_>, tag: &str) -> Option<&'a str> {
     n.children().find(|c| c.has_tag_name(tag)).and_then(|c| c.text()).map(str::trim).filter(|t| !t.is_empty() && *t != "Unassigned")
 }
