@@ -27,7 +27,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DATA = os.path.join(ROOT, "tests", "data", "opensim", "scale")
 MODELS = os.path.join(ROOT, "tests", "models", "opensim")
 MOTUS = os.path.join(ROOT, "target", "release", "motus")
-ROUNDS = 5
+ROUNDS = 9
 CASES = [
     ("Gait2354", "subject01_Setup_Scale.xml", "gait2354_simbody.osim"),
     ("Gait10dof18musc", "gait10dof_Setup_Scale.xml", "gait10dof18musc_subject01.osim"),

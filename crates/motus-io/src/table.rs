@@ -303,30 +303,35 @@ pub fn parse_trc(text: &str, path: &Path, leniency: Leniency) -> Result<Table, I
     table.metadata = metadata.into_iter().map(|(k, v)| if k == "Units" { ("OrigUnits".into(), v) } else { (k, v) }).collect();
     table.metadata.push(("Units".into(), "m".into()));
     let n = table.ncols();
+    table.time.reserve(lines.len().saturating_sub(5));
+    table.data.reserve(lines.len().saturating_sub(5) * n);
     for (k, line) in lines.iter().enumerate().skip(5) {
         if line.trim().is_empty() {
             continue;
         }
-        let fields: Vec<&str> = line.trim_end_matches('\r').split('\t').collect();
-        if fields.len() < 2 {
+        let mut fields = line.trim_end_matches('\r').split('\t');
+        let (Some(_frame), Some(time)) = (fields.next(), fields.next()) else {
             return Err(parse_err(path, k + 1, "expected a frame number and a time".into()));
-        }
-        let given = fields.len() - 2;
-        if given < n && leniency == Leniency::Strict {
-            let marker = &names[given / 3];
-            return Err(parse_err(
-                path,
-                k + 1,
-                format!("{given} of the {n} marker coordinates (the row stops at {marker}); write missing samples as empty fields between tabs, or read leniently"),
-            ));
-        }
-        table.time.push(number(path, k + 1, fields[1], "Time")?);
+        };
+        table.time.push(number(path, k + 1, time, "Time")?);
         check_time(path, k + 1, &table.time)?;
-        for c in 0..n {
-            let v = fields.get(c + 2).map_or(Ok(f64::NAN), |f| number(path, k + 1, f, &table.labels[c]))?;
-            table.data.push(v * scale);
+        let mut given = 0;
+        for (label, field) in table.labels.iter().zip(fields.by_ref()) {
+            table.data.push(number(path, k + 1, field, label)? * scale);
+            given += 1;
         }
-        if fields.len() > n + 2 && fields[n + 2..].iter().any(|f| !f.trim().is_empty()) {
+        if given < n {
+            if leniency == Leniency::Strict {
+                let marker = &names[given / 3];
+                return Err(parse_err(
+                    path,
+                    k + 1,
+                    format!("{given} of the {n} marker coordinates (the row stops at {marker}); write missing samples as empty fields between tabs, or read leniently"),
+                ));
+            }
+            table.data.resize(table.data.len() + n - given, f64::NAN);
+        }
+        if fields.any(|f| !f.trim().is_empty()) {
             return Err(parse_err(path, k + 1, format!("more values than the {} markers' coordinates", n / 3)));
         }
     }

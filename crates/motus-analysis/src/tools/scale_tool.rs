@@ -23,12 +23,12 @@
 //!   length after and before scaling, at the default pose.
 
 use super::ik_tool::resolve_tasks;
-use super::outcome::{check_parent, ToolOutcome};
+use super::outcome::{check_parents, ToolOutcome};
 use crate::InverseKinematics;
 use anyhow::{anyhow, bail, Context, Result};
 use motus_core::{Cancel, CoordinateKind, Function, JointKind, Progress};
 use motus_io::results::ResultFile;
-use motus_io::scale_setup::{read_scale_setup, Measurement, ModelScalerSpec, ScalingStep};
+use motus_io::scale_setup::{read_scale_setup, MarkerPlacerSpec, Measurement, ModelScalerSpec, ScalingStep};
 use motus_io::table::{read_table, Table};
 use motus_muscle::{MomentArms, Musculoskeletal, PointKind, WrapShape};
 use nalgebra::{Matrix3, Vector3};
@@ -288,7 +288,7 @@ pub fn scale_system(system: &Musculoskeletal, factors: &[Vector3<f64>], preserve
 /// model's markers that the trial lacks removed (as OpenSim's MarkerPlacer does), inverse
 /// kinematics from the default pose, then every marker moved onto its measured position.
 /// Returns the model with its markers placed, the pose and the marker RMS and largest error.
-pub fn place_markers(system: &Musculoskeletal, spec: &motus_io::scale_setup::MarkerPlacerSpec, trial: &Table, path: &Path) -> Result<(Musculoskeletal, Vec<f64>, f64, f64)> {
+pub fn place_markers(system: &Musculoskeletal, spec: &MarkerPlacerSpec, trial: &Table, path: &Path) -> Result<(Musculoskeletal, Vec<f64>, f64, f64)> {
     let model = &system.model;
     let (t_first, t_last) = (trial.time.first().copied().unwrap_or(0.0), trial.time.last().copied().unwrap_or(0.0));
     let range = [spec.time_range[0].max(t_first), spec.time_range[1].min(t_last)];
@@ -369,6 +369,48 @@ fn scale_meshes(meshes: &mut [motus_io::geometry::MeshRef], model: &motus_core::
     }
 }
 
+/// Runs the MarkerPlacer on the scaled system with its static trial (`trial_read` when it is
+/// the file already read): the files it writes (placed model, marker set, static pose) and
+/// its report line.
+fn place(
+    placer: &MarkerPlacerSpec,
+    system: &Musculoskeletal,
+    trial_read: Option<(PathBuf, Table)>,
+    credits: &str,
+    meshes: &[motus_io::geometry::MeshRef],
+    out: &dyn Fn(&Path) -> PathBuf,
+) -> Result<(Vec<(PathBuf, ResultFile)>, String)> {
+    let trial = match trial_read {
+        Some((path, trial)) if path == placer.marker_file => trial,
+        _ => read_table(&placer.marker_file)?,
+    };
+    let (placed, q, rms, max) = place_markers(system, placer, &trial, &placer.marker_file)?;
+    let line = format!("static pose: marker RMS {:.2} mm, largest {:.2} mm; {} markers placed", 1e3 * rms, 1e3 * max, placed.model.markers.len());
+    let mut files = vec![];
+    if let Some(p) = &placer.output_model_file {
+        files.push((out(p), ResultFile::Text(motus_io::osim_write::to_string_with(&placed, credits, meshes).text)));
+    }
+    if let Some(p) = &placer.output_marker_file {
+        files.push((out(p), ResultFile::Text(motus_io::osim_write::marker_set_to_string(&placed.model))));
+    }
+    if let Some(p) = &placer.output_motion_file {
+        let time = placer.time_range[0].max(trial.time.first().copied().unwrap_or(0.0));
+        files.push((out(p), ResultFile::Table(static_pose_table(&placed, &q, time))));
+    }
+    Ok((files, line))
+}
+
+/// The generic model, with the setup's marker set in place of its own when one is given.
+fn load_generic_model(model_path: &Path, marker_set: Option<&Path>) -> Result<motus_io::Loaded> {
+    Ok(match marker_set {
+        Some(set) => {
+            let m = motus_io::osim::read_file_with_markers(model_path, set).with_context(|| format!("loading the model {} with {}", model_path.display(), set.display()))?;
+            motus_io::Loaded { system: m.system, unsupported: m.unsupported, warnings: m.warnings, meshes: m.meshes }
+        }
+        None => motus_io::load_system(&model_path.to_string_lossy()).with_context(|| format!("loading the model {}", model_path.display()))?,
+    })
+}
+
 /// Runs a ScaleTool setup as OpenSim does and returns the files to write: the scaled model
 /// (`ModelScaler/output_model_file`, with the generic model's meshes scaled by their bodies'
 /// factors, as OpenSim's `Frame::scaleAttachedGeometry`), the scale set, the final model with placed markers
@@ -378,14 +420,15 @@ pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut 
     let start = std::time::Instant::now();
     let setup = read_scale_setup(setup_path)?;
     let model_path = overrides.model.clone().or(setup.model_file.clone()).ok_or_else(|| anyhow!("{}: no GenericModelMaker model_file; give a model", setup_path.display()))?;
-    let spec = model_path.to_string_lossy().into_owned();
-    let mut loaded = match &setup.marker_set_file {
-        Some(set) => {
-            let m = motus_io::osim::read_file_with_markers(&model_path, set).with_context(|| format!("loading the model {} with {}", model_path.display(), set.display()))?;
-            motus_io::Loaded { system: m.system, unsupported: m.unsupported, warnings: m.warnings, meshes: m.meshes }
-        }
-        None => motus_io::load_system(&spec).with_context(|| format!("loading the model {}", model_path.display()))?,
-    };
+    // The scaler's static trial, or the placer's when the scaler has none, read while the model loads.
+    let first_trial = setup.scaler.as_ref().and_then(|s| s.marker_file.clone()).or_else(|| setup.placer.as_ref().map(|p| p.marker_file.clone()));
+    let (loaded, first_trial) = std::thread::scope(|scope| {
+        let trial = scope.spawn(|| first_trial.map(|p| read_table(&p).map(|t| (p, t))).transpose());
+        let loaded = load_generic_model(&model_path, setup.marker_set_file.as_deref());
+        (loaded, trial.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+    });
+    let mut loaded = loaded?;
+    let mut first_trial = first_trial?;
     let mut meshes = std::mem::take(&mut loaded.meshes);
     let name_of = |p: &Path| p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned());
     let credits = format!("{}, scaled by the ScaleTool setup {}", name_of(&model_path), name_of(setup_path));
@@ -396,10 +439,9 @@ pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut 
     let mut files = vec![];
     let mut lines = vec![];
     progress.stage("scale", 2, "steps");
-    let mut scaler_trial: Option<(PathBuf, Table)> = None;
+    let mut scaled_model_at = None;
     if let Some(scaler) = &setup.scaler {
-        scaler_trial = scaler.marker_file.as_deref().map(|p| read_table(p).map(|t| (p.to_path_buf(), t))).transpose()?;
-        let trial = scaler_trial.as_ref().map(|(_, t)| t);
+        let trial = first_trial.as_ref().filter(|_| scaler.marker_file.is_some()).map(|(_, t)| t);
         let factors = scale_factors(&loaded.system, scaler, trial)?;
         for (name, f) in &factors.measured {
             lines.push(format!("measurement {name}: scale factor {f:.6}"));
@@ -414,7 +456,8 @@ pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut 
         scale_meshes(&mut meshes, &loaded.system.model, &factors.bodies);
         lines.push(format!("scaled {} to {:.3} kg", loaded.system.model.name, loaded.system.model.total_mass()));
         if let Some(p) = &scaler.output_model_file {
-            files.push((out(p), ResultFile::Text(motus_io::osim_write::to_string_with(&loaded.system, &credits, &meshes).text)));
+            scaled_model_at = Some(files.len());
+            files.push((out(p), ResultFile::Text(String::new())));
         }
         if let Some(p) = &scaler.output_scale_file {
             files.push((out(p), ResultFile::Text(motus_io::osim_write::scale_set_to_string(&loaded.system.model, &factors.bodies))));
@@ -424,29 +467,22 @@ pub fn scale_tool(setup_path: &Path, overrides: &ScaleOverrides, progress: &mut 
     if cancel.is_cancelled() {
         bail!("cancelled; nothing was written");
     }
-    if let Some(placer) = &setup.placer {
-        let trial = match scaler_trial.take() {
-            Some((path, trial)) if path == placer.marker_file => trial,
-            _ => read_table(&placer.marker_file)?,
-        };
-        let (placed, q, rms, max) = place_markers(&loaded.system, placer, &trial, &placer.marker_file)?;
-        lines.push(format!("static pose: marker RMS {:.2} mm, largest {:.2} mm; {} markers placed", 1e3 * rms, 1e3 * max, placed.model.markers.len()));
-        if let Some(p) = &placer.output_model_file {
-            files.push((out(p), ResultFile::Text(motus_io::osim_write::to_string_with(&placed, &credits, &meshes).text)));
+    let system = &loaded.system;
+    let scaled_model = std::thread::scope(|scope| -> Result<Option<String>> {
+        let scaled_model = scaled_model_at.map(|_| scope.spawn(|| motus_io::osim_write::to_string_with(system, &credits, &meshes).text));
+        if let Some(placer) = &setup.placer {
+            let (placed, line) = place(placer, system, first_trial.take(), &credits, &meshes, &out)?;
+            files.extend(placed);
+            lines.push(line);
         }
-        if let Some(p) = &placer.output_marker_file {
-            files.push((out(p), ResultFile::Text(motus_io::osim_write::marker_set_to_string(&placed.model))));
-        }
-        if let Some(p) = &placer.output_motion_file {
-            let time = placer.time_range[0].max(trial.time.first().copied().unwrap_or(0.0));
-            files.push((out(p), ResultFile::Table(static_pose_table(&placed, &q, time))));
-        }
+        Ok(scaled_model.map(|h| h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))))
+    })?;
+    if let (Some(at), Some(text)) = (scaled_model_at, scaled_model) {
+        files[at].1 = ResultFile::Text(text);
     }
     progress.advance(2);
     progress.finish();
-    for (p, _) in &files {
-        check_parent(p)?;
-    }
+    check_parents(files.iter().map(|(p, _)| p.as_path()))?;
     lines.insert(0, format!("ScaleTool {} on {} in {:.2} s", setup.name, model_path.display(), start.elapsed().as_secs_f64()));
     lines.extend(loaded.warnings.iter().map(|w| format!("warning: {w}")));
     Ok(ToolOutcome { files, lines })
