@@ -1,0 +1,201 @@
+//! Straight-line source for [`Program`]s: a `#![no_std]` Rust crate without dependencies, or
+//! one C99 source and header. Every tape node is one `let` (or `const double`) assignment;
+//! constants are written inline with all their digits.
+
+use crate::program::Program;
+use crate::tape::Op;
+use std::fmt::Write;
+
+/// What the emitted code cannot express.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{function}: needs {what}, which the no_std Rust output does not provide (generate C, which uses <math.h>)")]
+pub struct EmitError {
+    /// Function name.
+    pub function: String,
+    /// The operation.
+    pub what: &'static str,
+}
+
+fn literal(x: f64, lang: Lang) -> String {
+    if x.is_nan() {
+        return match lang {
+            Lang::Rust => "f64::NAN".into(),
+            Lang::C => "NAN".into(),
+        };
+    }
+    if x.is_infinite() {
+        let inf = match lang {
+            Lang::Rust => "f64::INFINITY",
+            Lang::C => "INFINITY",
+        };
+        return if x > 0.0 { inf.into() } else { format!("(-{inf})") };
+    }
+    let s = format!("{x:?}");
+    if x < 0.0 {
+        format!("({s})")
+    } else {
+        s
+    }
+}
+
+/// The target language.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Lang {
+    /// A `#![no_std]` Rust crate.
+    Rust,
+    /// C99.
+    C,
+}
+
+/// The right-hand side of node `k`.
+fn expression(p: &Program, k: usize, lang: Lang, input: &[(String, usize)]) -> Result<String, EmitError> {
+    let t = |id: u32| match p.ops[id as usize] {
+        Op::Const(bits) => literal(f64::from_bits(bits), lang),
+        _ => format!("t{id}"),
+    };
+    let call = |f: &str, a: u32| format!("{f}({})", t(a));
+    let rust_only = |what: &'static str| -> Result<String, EmitError> { Err(EmitError { function: p.name.clone(), what }) };
+    Ok(match (p.ops[k], lang) {
+        (Op::Input(i), _) => {
+            let (name, at) = &input[i as usize];
+            format!("{name}[{at}]")
+        }
+        (Op::Const(bits), _) => literal(f64::from_bits(bits), lang),
+        (Op::Add(a, b), _) => format!("{} + {}", t(a), t(b)),
+        (Op::Sub(a, b), _) => format!("{} - {}", t(a), t(b)),
+        (Op::Mul(a, b), _) => format!("{} * {}", t(a), t(b)),
+        (Op::Div(a, b), _) => format!("{} / {}", t(a), t(b)),
+        (Op::Neg(a), _) => format!("-{}", t(a)),
+        (Op::Sqrt(a), _) => call("sqrt", a),
+        (Op::Sin(a), _) => call("sin", a),
+        (Op::Cos(a), _) => call("cos", a),
+        (Op::Abs(a), Lang::Rust) => call("abs", a),
+        (Op::Abs(a), Lang::C) => call("fabs", a),
+        (Op::Tan(a), Lang::C) => call("tan", a),
+        (Op::Exp(a), Lang::C) => call("exp", a),
+        (Op::Ln(a), Lang::C) => call("log", a),
+        (Op::Asin(a), Lang::C) => call("asin", a),
+        (Op::Acos(a), Lang::C) => call("acos", a),
+        (Op::Atan(a), Lang::C) => call("atan", a),
+        (Op::Atan2(a, b), Lang::C) => format!("atan2({}, {})", t(a), t(b)),
+        (Op::Powf(a, c), Lang::C) => format!("pow({}, {})", t(a), literal(f64::from_bits(c), lang)),
+        (Op::Tan(_), Lang::Rust) => rust_only("tan")?,
+        (Op::Exp(_), Lang::Rust) => rust_only("exp")?,
+        (Op::Ln(_), Lang::Rust) => rust_only("ln")?,
+        (Op::Asin(_), Lang::Rust) => rust_only("asin")?,
+        (Op::Acos(_), Lang::Rust) => rust_only("acos")?,
+        (Op::Atan(_), Lang::Rust) => rust_only("atan")?,
+        (Op::Atan2(..), Lang::Rust) => rust_only("atan2")?,
+        (Op::Powf(..), Lang::Rust) => rust_only("powf")?,
+    })
+}
+
+/// Input index → (argument name, position).
+fn input_slots(p: &Program) -> Vec<(String, usize)> {
+    p.inputs.iter().flat_map(|a| (0..a.len).map(move |k| (a.name.clone(), k))).collect()
+}
+
+/// Output entries: (argument name, position, result node).
+fn output_slots(p: &Program) -> Vec<(String, usize, u32)> {
+    let names = p.outputs.iter().flat_map(|a| (0..a.len).map(move |k| (a.name.clone(), k)));
+    names.zip(&p.results).map(|((n, k), &r)| (n, k, r)).collect()
+}
+
+fn body(p: &Program, lang: Lang, indent: &str) -> Result<String, EmitError> {
+    let input = input_slots(p);
+    let mut out = String::new();
+    for k in 0..p.ops.len() {
+        if matches!(p.ops[k], Op::Const(_)) {
+            continue;
+        }
+        let rhs = expression(p, k, lang, &input)?;
+        match lang {
+            Lang::Rust => writeln!(out, "{indent}let t{k} = {rhs};"),
+            Lang::C => writeln!(out, "{indent}const double t{k} = {rhs};"),
+        }
+        .expect("writing to a String");
+    }
+    let value = |id: u32| match p.ops[id as usize] {
+        Op::Const(bits) => literal(f64::from_bits(bits), lang),
+        _ => format!("t{id}"),
+    };
+    if !p.checks.is_empty() {
+        let and = "&&";
+        let max = match lang {
+            Lang::Rust => "f64::MAX",
+            Lang::C => "DBL_MAX",
+        };
+        let conditions: Vec<String> = p.checks.iter().map(|&c| format!("({0} > 0.0 {and} {0} <= {max})", value(c))).collect();
+        let ret = match lang {
+            Lang::Rust => "false",
+            Lang::C => "0",
+        };
+        let all = conditions.join(&format!(" {and}\n{indent}    "));
+        match lang {
+            Lang::Rust => writeln!(out, "{indent}if !({all}) {{\n{indent}    return {ret};\n{indent}}}"),
+            Lang::C => writeln!(out, "{indent}if (!({all})) {{\n{indent}    return {ret};\n{indent}}}"),
+        }
+        .expect("writing to a String");
+    }
+    for (name, k, r) in output_slots(p) {
+        writeln!(out, "{indent}{name}[{k}] = {};", value(r)).expect("writing to a String");
+    }
+    if !p.checks.is_empty() {
+        let ok = match lang {
+            Lang::Rust => "true",
+            Lang::C => "1",
+        };
+        writeln!(out, "{indent}return {ok};").expect("writing to a String");
+    }
+    Ok(out)
+}
+
+fn doc_lines(p: &Program, prefix: &str) -> String {
+    let mut s = format!("{prefix} {}\n{prefix}\n", p.doc);
+    for a in &p.inputs {
+        s += &format!("{prefix} - `{}` ({}): {}\n", a.name, a.len, a.doc);
+    }
+    for a in &p.outputs {
+        s += &format!("{prefix} - `{}` ({}, written): {}\n", a.name, a.len, a.doc);
+    }
+    s += &format!("{prefix}\n{prefix} {} floating-point operations ({} elementary functions).\n", p.flops(), p.transcendentals());
+    s
+}
+
+/// The Rust function for `p`.
+pub fn rust_function(p: &Program) -> Result<String, EmitError> {
+    let mut args: Vec<String> = p.inputs.iter().map(|a| format!("{}: &[f64; {}]", a.name, a.len)).collect();
+    args.extend(p.outputs.iter().map(|a| format!("{}: &mut [f64; {}]", a.name, a.len)));
+    let ret = if p.checks.is_empty() { "" } else { " -> bool" };
+    Ok(format!(
+        "{}#[allow(clippy::all, unused_parens)]\n#[inline(never)]\npub fn {}({}){ret} {{\n{}}}\n",
+        doc_lines(p, "///"),
+        p.name,
+        args.join(", "),
+        body(p, Lang::Rust, "    ")?
+    ))
+}
+
+/// The C declaration (without `;`) for `p`, with `prefix` before the name.
+pub fn c_declaration(p: &Program, prefix: &str) -> String {
+    let mut args: Vec<String> = p.inputs.iter().map(|a| format!("const double {}[{}]", a.name, a.len)).collect();
+    args.extend(p.outputs.iter().map(|a| format!("double {}[{}]", a.name, a.len)));
+    let ret = if p.checks.is_empty() { "void" } else { "int" };
+    format!("{ret} {prefix}{}({})", p.name, args.join(", "))
+}
+
+/// The C header comment for `p`.
+pub fn c_doc(p: &Program) -> String {
+    let mut s = String::from("/*\n");
+    s += &doc_lines(p, " *");
+    if !p.checks.is_empty() {
+        s += " * Returns 1, or 0 (outputs untouched) when a pivot is not positive and finite.\n";
+    }
+    s + " */\n"
+}
+
+/// The C definition for `p`.
+pub fn c_function(p: &Program, prefix: &str) -> Result<String, EmitError> {
+    let unused: String = p.inputs.iter().chain(&p.outputs).map(|a| format!("    (void){};\n", a.name)).collect();
+    Ok(format!("{} {{\n{unused}{}}}\n", c_declaration(p, prefix), body(p, Lang::C, "    ")?))
+}
