@@ -3,6 +3,7 @@
 mod analyze;
 mod c3d;
 mod cmc;
+mod codegen;
 mod compamm;
 mod eval;
 mod id;
@@ -71,6 +72,8 @@ enum Command {
     Report(report::ReportArgs),
     /// Simulate a model falling under gravity with optional joint damping; writes a .sto file.
     Simulate(simulate::SimulateArgs),
+    /// Generate model-specific straight-line code (no_std Rust or C99) for kinematics, dynamics and muscle paths.
+    Codegen(codegen::CodegenArgs),
     /// Inspect and convert models.
     Model {
         #[command(subcommand)]
@@ -109,6 +112,7 @@ fn main() -> ExitCode {
         Command::Studio(args) => studio::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Ocp(args) => ocp::run(args),
+        Command::Codegen(args) => codegen::run(args),
         Command::Model { command } => info::run(command),
     };
     match result {

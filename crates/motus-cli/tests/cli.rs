@@ -596,3 +596,46 @@ fn c3d_export_rotates_to_opensims_frame_and_refuses_clashing_outputs() {
         assert!(e.contains(says) && !e.contains("panicked"), "{found}, found by fuzzing: {e}");
     }
 }
+
+/// `motus codegen` writes its folder whole, replaces a folder it wrote, refuses any other and
+/// names what it cannot generate: an unknown function, muscle functions without muscles, wrap
+/// surfaces when asked for explicitly (and lists them in the header when not).
+#[test]
+fn codegen_writes_whole_folders_and_names_what_it_cannot_generate() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let o = motus(&["codegen", "builtin:human40", "--lang", "c", "--out", "gen"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("rnea: 3592 floating-point operations") && text.contains("aba:"), "{text}");
+    let header = std::fs::read_to_string(dir.path().join("gen/human40.h")).unwrap();
+    assert!(header.contains("void human40_rnea(const double q[41], const double v[40], const double a[40], double tau[40]);"), "{header}");
+    assert!(header.contains("int human40_aba("), "{header}");
+    let again = motus(&["codegen", "builtin:human40", "--lang", "rust", "--out", "gen", "--functions", "fk"], dir.path());
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(dir.path().join("gen/src/lib.rs").exists() && !dir.path().join("gen/human40.h").exists());
+
+    std::fs::create_dir(dir.path().join("mine")).unwrap();
+    std::fs::write(dir.path().join("mine/notes.txt"), "keep").unwrap();
+    let foreign = motus(&["codegen", "builtin:arm2", "--lang", "c", "--out", "mine"], dir.path());
+    assert_eq!(foreign.status.code(), Some(2));
+    assert!(stderr(&foreign).contains("was not written by motus codegen"), "{}", stderr(&foreign));
+    assert_eq!(std::fs::read_to_string(dir.path().join("mine/notes.txt")).unwrap(), "keep");
+
+    let arm26 = root.join("tests/models/opensim/arm26.osim");
+    for (model, functions, expected) in [
+        ("builtin:arm2", "fk,inverse", "unknown function 'inverse'"),
+        ("builtin:human40", "muscle_lengths", "muscle_lengths: the model has no muscles"),
+        (arm26.to_str().unwrap(), "fk,muscle_lengths", "wrap surfaces (muscle 'TRIlong'"),
+    ] {
+        let o = motus(&["codegen", model, "--lang", "c", "--out", "refused", "--functions", functions], dir.path());
+        assert_eq!(o.status.code(), Some(2), "{functions}");
+        assert!(stderr(&o).contains(expected), "{}", stderr(&o));
+        assert!(!o.status.success() && !stderr(&o).contains("panicked"));
+        assert!(!dir.path().join("refused").exists());
+    }
+    let o = motus(&["codegen", arm26.to_str().unwrap(), "--lang", "c", "--out", "arm26"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let header = std::fs::read_to_string(dir.path().join("arm26/arm26.h")).unwrap();
+    assert!(header.contains("Left out: muscle_lengths") && header.contains("Left out: moment_arms"), "{header}");
+}

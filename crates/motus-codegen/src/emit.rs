@@ -101,24 +101,72 @@ fn output_slots(p: &Program) -> Vec<(String, usize, u32)> {
     names.zip(&p.results).map(|((n, k), &r)| (n, k, r)).collect()
 }
 
+/// Each sine node with a cosine node of the same angle, and back.
+fn sine_cosine_pairs(p: &Program) -> std::collections::HashMap<usize, usize> {
+    let mut cosine_of = std::collections::HashMap::new();
+    for (k, op) in p.ops.iter().enumerate() {
+        if let Op::Cos(a) = op {
+            cosine_of.insert(*a, k);
+        }
+    }
+    let mut pairs = std::collections::HashMap::new();
+    for (k, op) in p.ops.iter().enumerate() {
+        if let Some(&c) = if let Op::Sin(a) = op { cosine_of.get(a) } else { None } {
+            pairs.insert(k, c);
+            pairs.insert(c, k);
+        }
+    }
+    pairs
+}
+
+/// The function body: one assignment per node. Without checks, each output is stored as
+/// soon as its node is computed (short live ranges); with checks, all are stored after them,
+/// so that a failed check leaves the outputs untouched. In Rust, a sine and a cosine of the
+/// same angle are computed by one `sin_cos`.
 fn body(p: &Program, lang: Lang, indent: &str) -> Result<String, EmitError> {
     let input = input_slots(p);
-    let mut out = String::new();
-    for k in 0..p.ops.len() {
-        if matches!(p.ops[k], Op::Const(_)) {
-            continue;
-        }
-        let rhs = expression(p, k, lang, &input)?;
-        match lang {
-            Lang::Rust => writeln!(out, "{indent}let t{k} = {rhs};"),
-            Lang::C => writeln!(out, "{indent}const double t{k} = {rhs};"),
-        }
-        .expect("writing to a String");
-    }
     let value = |id: u32| match p.ops[id as usize] {
         Op::Const(bits) => literal(f64::from_bits(bits), lang),
         _ => format!("t{id}"),
     };
+    let slots = output_slots(p);
+    let early = p.checks.is_empty();
+    let mut stores: Vec<Vec<(String, usize)>> = vec![vec![]; p.ops.len()];
+    let mut out = String::new();
+    for (name, k, r) in &slots {
+        match p.ops[*r as usize] {
+            Op::Const(_) if early => writeln!(out, "{indent}{name}[{k}] = {};", value(*r)).expect("writing to a String"),
+            _ if early => stores[*r as usize].push((name.clone(), *k)),
+            _ => {}
+        }
+    }
+    let partner = if lang == Lang::Rust { sine_cosine_pairs(p) } else { std::collections::HashMap::new() };
+    for k in 0..p.ops.len() {
+        if matches!(p.ops[k], Op::Const(_)) || partner.get(&k).is_some_and(|&other| other < k) {
+            continue;
+        }
+        let defined = match partner.get(&k) {
+            Some(&other) => {
+                let (sin, cos) = if matches!(p.ops[k], Op::Sin(_)) { (k, other) } else { (other, k) };
+                writeln!(out, "{indent}let (t{sin}, t{cos}) = sin_cos(t{});", p.ops[k].operands().0[0]).expect("writing to a String");
+                vec![k, other]
+            }
+            None => {
+                let rhs = expression(p, k, lang, &input)?;
+                match lang {
+                    Lang::Rust => writeln!(out, "{indent}let t{k} = {rhs};"),
+                    Lang::C => writeln!(out, "{indent}const double t{k} = {rhs};"),
+                }
+                .expect("writing to a String");
+                vec![k]
+            }
+        };
+        for d in defined {
+            for (name, at) in &stores[d] {
+                writeln!(out, "{indent}{name}[{at}] = t{d};").expect("writing to a String");
+            }
+        }
+    }
     if !p.checks.is_empty() {
         let and = "&&";
         let max = match lang {
@@ -137,10 +185,10 @@ fn body(p: &Program, lang: Lang, indent: &str) -> Result<String, EmitError> {
         }
         .expect("writing to a String");
     }
-    for (name, k, r) in output_slots(p) {
-        writeln!(out, "{indent}{name}[{k}] = {};", value(r)).expect("writing to a String");
-    }
-    if !p.checks.is_empty() {
+    if !early {
+        for (name, k, r) in &slots {
+            writeln!(out, "{indent}{name}[{k}] = {};", value(*r)).expect("writing to a String");
+        }
         let ok = match lang {
             Lang::Rust => "true",
             Lang::C => "1",

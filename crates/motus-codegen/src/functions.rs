@@ -255,3 +255,26 @@ pub fn generic(system: &Musculoskeletal, function: Function, input: &[f64]) -> O
         }
     })
 }
+
+/// `count` reproducible random inputs for `program` on `model` (SplitMix64 from `seed`):
+/// coordinates uniform in [−1, 1] rad or m with unit quaternions, every other entry (speeds,
+/// accelerations, torques) in [−2, 2].
+pub fn random_inputs(model: &Model, program: &Program, count: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut state = seed;
+    let mut uniform = |lo: f64, hi: f64| {
+        state = state.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        lo + (hi - lo) * ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let n: usize = program.inputs.iter().map(|a| a.len).sum();
+    (0..count)
+        .map(|_| {
+            let mut x: Vec<f64> = (0..model.nq).map(|_| uniform(-1.0, 1.0)).collect();
+            model.normalize(&mut x);
+            x.extend((model.nq..n).map(|_| uniform(-2.0, 2.0)));
+            x
+        })
+        .collect()
+}

@@ -111,7 +111,7 @@ fn preamble(h: &Header, comment: &str) -> String {
 pub fn rust_crate(h: &Header, programs: &[Program]) -> Result<Vec<(PathBuf, String)>, EmitError> {
     let id = identifier(&h.model);
     let mut lib = preamble(h, "//!");
-    lib += "\n#![no_std]\n#![allow(clippy::excessive_precision, clippy::unreadable_literal)]\n\npub mod math;\n#[allow(unused_imports)]\nuse math::{abs, cos, sin, sqrt};\n\n";
+    lib += "\n#![no_std]\n#![allow(clippy::excessive_precision, clippy::unreadable_literal)]\n\npub mod math;\n#[allow(unused_imports)]\nuse math::{abs, cos, sin, sin_cos, sqrt};\n\n";
     lib += &format!(
         "/// Number of generalized coordinates.\npub const NQ: usize = {};\n/// Number of generalized velocities.\npub const NV: usize = {};\n/// Number of bodies.\npub const NB: usize = {};\n/// Number of muscles.\npub const NM: usize = {};\n",
         h.sizes[0], h.sizes[1], h.sizes[2], h.sizes[3]
@@ -193,4 +193,68 @@ pub fn write_folder(out: &Path, files: &[(PathBuf, String)]) -> Result<(), Write
         std::fs::rename(&staged, out).map_err(io(out))?;
     }
     Ok(())
+}
+
+/// Why `motus codegen` could not generate.
+#[derive(Debug, thiserror::Error)]
+pub enum CodegenError {
+    /// Requested functions the model does not allow, each with its reason.
+    #[error("cannot generate {}", .0.join("; "))]
+    Unsupported(Vec<String>),
+    /// An operation the target language lacks.
+    #[error(transparent)]
+    Emit(#[from] EmitError),
+}
+
+/// What [`sources`] produced.
+#[derive(Debug, Clone)]
+pub struct Generated {
+    /// Each file's path in the output folder and its text.
+    pub files: Vec<(PathBuf, String)>,
+    /// The generated functions.
+    pub programs: Vec<Program>,
+    /// The functions left out, each with its reason.
+    pub left_out: Vec<String>,
+}
+
+/// The sources for `functions` of `system` (all that apply when `None`: then the muscle
+/// functions need muscles, and functions the model does not allow are left out and listed in
+/// the generated header instead of refused).
+pub fn sources(
+    system: &motus_muscle::Musculoskeletal,
+    source: &str,
+    lang: crate::Lang,
+    functions: Option<&[crate::Function]>,
+) -> Result<Generated, CodegenError> {
+    let explicit = functions.is_some();
+    let wanted: Vec<crate::Function> = match functions {
+        Some(f) => f.to_vec(),
+        None => crate::Function::ALL.into_iter().filter(|f| !f.needs_muscles() || !system.muscles.is_empty()).collect(),
+    };
+    let mut programs = vec![];
+    let mut refused = vec![];
+    for f in wanted {
+        if f.needs_muscles() && system.muscles.is_empty() {
+            refused.push(format!("{}: the model has no muscles", f.name()));
+            continue;
+        }
+        match crate::program(system, f) {
+            Ok(p) => programs.push(p),
+            Err(e) => refused.push(e.to_string()),
+        }
+    }
+    if explicit && !refused.is_empty() {
+        return Err(CodegenError::Unsupported(refused));
+    }
+    let m = &system.model;
+    let mut notes: Vec<String> = refused.iter().map(|r| format!("Left out: {r}.")).collect();
+    if lang == crate::Lang::Rust {
+        notes.push("Elementary functions: `math` (no_std sqrt, sin, cos; a few ulps).".into());
+    }
+    let header = Header { model: m.name.clone(), source: source.into(), sizes: [m.nq, m.nv, m.nbodies(), system.muscles.len()], notes };
+    let files = match lang {
+        crate::Lang::Rust => rust_crate(&header, &programs)?,
+        crate::Lang::C => c_sources(&header, &programs)?,
+    };
+    Ok(Generated { files, programs, left_out: refused })
 }

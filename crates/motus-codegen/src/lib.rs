@@ -17,5 +17,5 @@ pub mod tape;
 
 pub use emit::{EmitError, Lang};
 pub use functions::{program, Function};
-pub use generate::{c_sources, rust_crate, write_folder, Header, WriteError};
+pub use generate::{c_sources, rust_crate, sources, write_folder, CodegenError, Generated, Header, WriteError};
 pub use program::{Program, TraceError};

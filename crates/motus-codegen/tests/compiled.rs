@@ -2,38 +2,14 @@
 //! rustc on the `#![no_std]` crate) and run at random states: they equal the generic
 //! algorithms to 1e-12 relative.
 
-use motus_codegen::functions::generic;
+use motus_codegen::functions::{generic, random_inputs};
 use motus_codegen::generate::identifier;
 use motus_codegen::{c_sources, program, rust_crate, write_folder, Function, Header, Program};
 use motus_muscle::Musculoskeletal;
 use std::path::Path;
 use std::process::Command;
 
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        lo + (hi - lo) * ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 const STATES: usize = 5;
-
-fn inputs(system: &Musculoskeletal, p: &Program, rng: &mut Rng) -> Vec<Vec<f64>> {
-    let model = &system.model;
-    (0..STATES)
-        .map(|_| {
-            let mut q: Vec<f64> = (0..model.nq).map(|_| rng.uniform(-1.0, 1.0)).collect();
-            model.normalize(&mut q);
-            let n: usize = p.inputs.iter().map(|a| a.len).sum();
-            q.extend((model.nq..n).map(|_| rng.uniform(-2.0, 2.0)));
-            q
-        })
-        .collect()
-}
 
 fn setup() -> (Musculoskeletal, Header, Vec<(Function, Program)>) {
     let system = motus_io::load_system("builtin:human40_hill").unwrap().system;
@@ -55,11 +31,10 @@ fn run(command: &mut Command, stdin: &str) -> (String, String) {
 
 /// Feeds every function its states, compares each printed line with the generic algorithm.
 fn check(system: &Musculoskeletal, programs: &[(Function, Program)], execute: impl Fn(&str) -> String) {
-    let mut rng = Rng(11);
     let mut stdin = String::new();
     let mut expected = vec![];
     for (f, p) in programs {
-        for x in inputs(system, p, &mut rng) {
+        for x in random_inputs(&system.model, p, STATES, 11) {
             stdin += &x.iter().map(|v| format!("{v:e}")).collect::<Vec<_>>().join(" ");
             stdin += "\n";
             expected.push((*f, generic(system, *f, &x).unwrap()));
@@ -88,7 +63,7 @@ fn generated_c_compiles_cleanly_and_equals_the_generic_algorithms() {
     let mut main = format!("#include <stdio.h>\n#include \"{id}.h\"\nstatic void get(double *x, int n) {{ for (int k = 0; k < n; ++k) if (scanf(\"%lf\", &x[k]) != 1) x[k] = 0.0; }}\nstatic void put(const double *x, int n) {{ for (int k = 0; k < n; ++k) printf(\"%.17g \", x[k]); printf(\"\\n\"); }}\nint main(void) {{\n");
     for (_, p) in &programs {
         let args: Vec<String> = p.inputs.iter().chain(&p.outputs).map(|a| a.name.clone()).collect();
-        main += "    for (int s = 0; s < 5; ++s) {\n";
+        main += &format!("    for (int s = 0; s < {STATES}; ++s) {{\n");
         for a in p.inputs.iter().chain(&p.outputs) {
             main += &format!("        static double {}[{}];\n", a.name, a.len);
         }
@@ -140,7 +115,7 @@ fn generated_rust_is_a_no_std_crate_that_equals_the_generic_algorithms() {
     assert!(built.status.success(), "rustc:\n{}", String::from_utf8_lossy(&built.stderr));
     let mut main = String::from("use std::io::Read;\nfn main() {\n    let mut text = String::new();\n    std::io::stdin().read_to_string(&mut text).unwrap();\n    let mut x = text.split_whitespace().map(|v| v.parse::<f64>().unwrap());\n    let mut put = |v: &[f64]| println!(\"{}\", v.iter().map(|x| format!(\"{x:e}\")).collect::<Vec<_>>().join(\" \"));\n");
     for (_, p) in &programs {
-        main += "    for _ in 0..5 {\n";
+        main += &format!("    for _ in 0..{STATES} {{\n");
         for a in &p.inputs {
             main += &format!("        let mut {0} = [0.0; {1}];\n        for e in {0}.iter_mut() {{ *e = x.next().unwrap(); }}\n", a.name, a.len);
         }
