@@ -598,8 +598,8 @@ fn c3d_export_rotates_to_opensims_frame_and_refuses_clashing_outputs() {
 }
 
 /// `motus codegen` writes its folder whole, replaces a folder it wrote, refuses any other and
-/// names what it cannot generate: an unknown function, muscle functions without muscles, wrap
-/// surfaces when asked for explicitly (and lists them in the header when not).
+/// names what it cannot generate: an unknown function, muscle functions without muscles, a
+/// ball joint inside the tree; muscles over wrap surfaces are left out and listed in the header.
 #[test]
 fn codegen_writes_whole_folders_and_names_what_it_cannot_generate() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -623,10 +623,12 @@ fn codegen_writes_whole_folders_and_names_what_it_cannot_generate() {
     assert_eq!(std::fs::read_to_string(dir.path().join("mine/notes.txt")).unwrap(), "keep");
 
     let arm26 = root.join("tests/models/opensim/arm26.osim");
+    let gait = root.join("tests/models/opensim/gait10dof18musc_subject01.osim");
     for (model, functions, expected) in [
         ("builtin:arm2", "fk,inverse", "unknown function 'inverse'"),
         ("builtin:human40", "muscle_lengths", "muscle_lengths: the model has no muscles"),
-        (arm26.to_str().unwrap(), "fk,muscle_lengths", "wrap surfaces (muscle 'TRIlong'"),
+        ("builtin:driver", "fk,moment_arms", "the ball joint 'pelvis_free'"),
+        (gait.to_str().unwrap(), "fk", "the joints knee_r, knee_l move by spline functions of a coordinate"),
     ] {
         let o = motus(&["codegen", model, "--lang", "c", "--out", "refused", "--functions", functions], dir.path());
         assert_eq!(o.status.code(), Some(2), "{functions}");
@@ -637,5 +639,6 @@ fn codegen_writes_whole_folders_and_names_what_it_cannot_generate() {
     let o = motus(&["codegen", arm26.to_str().unwrap(), "--lang", "c", "--out", "arm26"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let header = std::fs::read_to_string(dir.path().join("arm26/arm26.h")).unwrap();
-    assert!(header.contains("Left out: muscle_lengths") && header.contains("Left out: moment_arms"), "{header}");
+    assert!(header.contains("Muscles left out of muscle_lengths and moment_arms: TRIlong (wrap surfaces), TRIlat (wrap surfaces)"), "{header}");
+    assert!(header.contains("muscles in the order BICshort.") && header.contains("double lengths[1]"), "{header}");
 }

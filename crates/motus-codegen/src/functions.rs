@@ -61,9 +61,34 @@ fn sample(model: &Model, extra: usize) -> Vec<f64> {
     x
 }
 
+/// Joints whose motion is a spline of a coordinate (OpenSim's knees), which straight-line
+/// code cannot evaluate without locating the knot interval.
+pub fn spline_joints(model: &Model) -> Vec<String> {
+    fn is_spline(f: &motus_core::Function) -> bool {
+        match f {
+            motus_core::Function::NaturalCubicSpline(_) | motus_core::Function::FmmSpline(_) => true,
+            motus_core::Function::Multiplier { function, .. } => is_spline(function),
+            _ => false,
+        }
+    }
+    model
+        .joints
+        .iter()
+        .filter(|j| match &j.model {
+            motus_core::joint::JointModel::Custom(c) => c.rotations.iter().chain(&c.translations).any(|a| a.coordinate.is_some() && is_spline(&a.function)),
+            _ => false,
+        })
+        .map(|j| j.name.clone())
+        .collect()
+}
+
 /// Traces `function` on `system`.
 pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, TraceError> {
     let model = &system.model;
+    let splines = spline_joints(model);
+    if !splines.is_empty() {
+        return Err(TraceError::Unsupported { function: function.name().into(), what: format!("spline functions of a coordinate in the joints {}", splines.join(", ")) });
+    }
     let (nq, nv, nb) = (model.nq, model.nv, model.nbodies());
     let q_doc = "generalized coordinates (rad, m; quaternions w, x, y, z)";
     let v_doc = "generalized velocities (rad/s, m/s; free and ball joints: angular velocity in the child frame)";
@@ -121,30 +146,34 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
             },
         ),
         Function::MuscleLengths => {
-            check_paths(system, "muscle_lengths")?;
+            let muscles = covered(system, "muscle_lengths")?;
             trace(
                 "muscle_lengths",
-                "Muscle-tendon lengths along the via-point paths (m), in muscle order.",
+                &format!("Muscle-tendon lengths along the via-point paths (m), in the order {}.", names(system, &muscles)),
                 vec![Array::new("q", nq, q_doc)],
-                vec![Array::new("lengths", system.muscles.len(), "muscle-tendon lengths (m)")],
+                vec![Array::new("lengths", muscles.len(), "muscle-tendon lengths (m)")],
                 &sample(model, 0),
                 Reads::Refuse,
-                |x| lengths(system, x),
+                |x| lengths(system, &muscles, x),
             )
         }
         Function::MomentArms => {
-            check_paths(system, "moment_arms")?;
+            let muscles = covered(system, "moment_arms")?;
             let movable = scalar_coordinates(system)?;
-            let nm = system.muscles.len();
+            let nm = muscles.len();
             trace(
                 "moment_arms",
-                "Muscle moment arms r = −∂l/∂q (m or m/rad), row-major muscles × nv; zero for the free base, which moves every path rigidly.",
+                &format!(
+                    "Muscle moment arms r = −∂l/∂q (m or m/rad), row-major muscles × nv, muscles in the order {}{}.",
+                    names(system, &muscles),
+                    if rigid_root(model).is_some() { "; zero for the free base, which moves every path rigidly" } else { "" }
+                ),
                 vec![Array::new("q", nq, q_doc)],
                 vec![Array::new("moment_arms", nm * nv, "moment arms, row-major muscles × nv (m)")],
                 &sample(model, 0),
                 Reads::Refuse,
                 |x| {
-                    let l = lengths(system, x);
+                    let l = lengths(system, &muscles, x);
                     let mut out = vec![Sym::constant(0.0); nm * nv];
                     for (m, lm) in l.iter().enumerate() {
                         let wrt: Vec<Sym> = movable.iter().map(|&(iq, _)| x[iq]).collect();
@@ -159,9 +188,14 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
     }
 }
 
-/// The lengths of every muscle at `q`, with a free root joint (if any) held at the identity:
+/// The muscles' names, comma-separated.
+fn names(system: &Musculoskeletal, muscles: &[usize]) -> String {
+    muscles.iter().map(|&m| system.muscles[m].name.as_str()).collect::<Vec<_>>().join(", ")
+}
+
+/// The lengths of `muscles` at `q`, with a free root joint (if any) held at the identity:
 /// lengths do not change when the whole body moves rigidly.
-fn lengths(system: &Musculoskeletal, x: &[Sym]) -> Vec<Sym> {
+fn lengths(system: &Musculoskeletal, muscles: &[usize], x: &[Sym]) -> Vec<Sym> {
     let model = &system.model;
     let mut q = x.to_vec();
     if let Some(root) = rigid_root(model) {
@@ -173,10 +207,12 @@ fn lengths(system: &Musculoskeletal, x: &[Sym]) -> Vec<Sym> {
     let mut data = Data::<Sym>::new(model);
     forward_kinematics_position(model, &mut data, &q);
     let mut entries: Vec<Entry<Sym>> = vec![];
-    system
-        .muscles
+    muscles
         .iter()
-        .map(|m| path_length(system, &m.name, &m.path, &data.world_from_body, &q, &mut entries).unwrap_or_else(|_| Sym::constant(f64::NAN)))
+        .map(|&k| {
+            let m = &system.muscles[k];
+            path_length(system, &m.name, &m.path, &data.world_from_body, &q, &mut entries).unwrap_or_else(|_| Sym::constant(f64::NAN))
+        })
         .collect()
 }
 
@@ -207,25 +243,48 @@ fn scalar_coordinates(system: &Musculoskeletal) -> Result<Vec<(usize, usize)>, T
     Ok(out)
 }
 
-/// Refuses what straight-line path code cannot follow: wrap surfaces, conditional and
-/// moving path points, points on the ground under a free root.
-fn check_paths(system: &Musculoskeletal, function: &str) -> Result<(), TraceError> {
+/// Whether straight-line path code can follow each muscle: not over wrap surfaces, nor
+/// through conditional or moving path points, nor from the ground under a free root.
+fn muscle_support(system: &Musculoskeletal) -> Vec<Result<(), String>> {
     let root = rigid_root(&system.model);
-    for m in &system.muscles {
-        let refuse = |what: String| Err(TraceError::Unsupported { function: function.into(), what });
-        if !m.path.wraps.is_empty() {
-            return refuse(format!("wrap surfaces (muscle '{}'; via-point paths only)", m.name));
-        }
-        for p in &m.path.points {
-            if !matches!(p.kind, PointKind::Fixed) {
-                return refuse(format!("the conditional or moving path point '{}' of muscle '{}'", p.name, m.name));
+    system
+        .muscles
+        .iter()
+        .map(|m| {
+            if !m.path.wraps.is_empty() {
+                return Err(format!("{} (wrap surfaces)", m.name));
             }
-            if p.body.is_none() && root.is_some() {
-                return refuse(format!("the ground point '{}' of muscle '{}' in a model with a free base", p.name, m.name));
+            for p in &m.path.points {
+                if !matches!(p.kind, PointKind::Fixed) {
+                    return Err(format!("{} (the conditional or moving path point '{}')", m.name, p.name));
+                }
+                if p.body.is_none() && root.is_some() {
+                    return Err(format!("{} (the ground point '{}' under a free base)", m.name, p.name));
+                }
             }
-        }
+            Ok(())
+        })
+        .collect()
+}
+
+/// The muscles the muscle functions cover, in model order.
+pub fn generated_muscles(system: &Musculoskeletal) -> Vec<usize> {
+    muscle_support(system).iter().enumerate().filter(|(_, s)| s.is_ok()).map(|(k, _)| k).collect()
+}
+
+/// The muscles left out of the muscle functions, each with its reason.
+pub fn muscles_left_out(system: &Musculoskeletal) -> Vec<String> {
+    muscle_support(system).into_iter().filter_map(Result::err).collect()
+}
+
+/// The covered muscles, or why none is.
+fn covered(system: &Musculoskeletal, function: &str) -> Result<Vec<usize>, TraceError> {
+    let muscles = generated_muscles(system);
+    if muscles.is_empty() {
+        let why = muscles_left_out(system);
+        return Err(TraceError::Unsupported { function: function.into(), what: format!("no muscle on a via-point path: {}", why.join(", ")) });
     }
-    Ok(())
+    Ok(muscles)
 }
 
 /// What the generic algorithm gives for `function` at the flattened `input` (the reference
@@ -246,12 +305,12 @@ pub fn generic(system: &Musculoskeletal, function: Function, input: &[f64]) -> O
         Function::MuscleLengths => {
             let mut out = vec![0.0; system.muscles.len()];
             motus_muscle::MomentArms::new(system).lengths(system, q, &mut out).ok()?;
-            out
+            generated_muscles(system).iter().map(|&m| out[m]).collect()
         }
         Function::MomentArms => {
             let mut out = nalgebra::DMatrix::zeros(system.muscles.len(), nv);
             motus_muscle::MomentArms::new(system).moment_arms(system, q, &mut out).ok()?;
-            out.transpose().iter().copied().collect()
+            generated_muscles(system).iter().flat_map(|&m| out.row(m).iter().copied().collect::<Vec<_>>()).collect()
         }
     })
 }

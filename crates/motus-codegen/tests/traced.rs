@@ -17,13 +17,22 @@ fn system(spec: &str) -> Musculoskeletal {
 
 /// Every function of every built-in model (the driver's moment arms excepted: its human
 /// hangs from the car by a free joint that is not the root, whose moment arms the generator
-/// refuses by name).
+/// refuses by name), and of OpenSim's Arm26 (its one via-point muscle); Gait10dof18musc's spline knees are
+/// refused by name.
 #[test]
 fn traced_programs_equal_the_generic_algorithms() {
-    for spec in ["builtin:arm2", "builtin:arm5", "builtin:human40", "builtin:shoulder11", "builtin:human40_hill", "builtin:driver"] {
+    let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/models/opensim");
+    let arm26 = models.join("arm26.osim").display().to_string();
+    let gait = models.join("gait10dof18musc_subject01.osim").display().to_string();
+    for spec in ["builtin:arm2", "builtin:arm5", "builtin:human40", "builtin:shoulder11", "builtin:human40_hill", "builtin:driver", &arm26, &gait] {
         let system = system(spec);
         for function in Function::ALL {
-            if function.needs_muscles() && system.muscles.is_empty() {
+            if function.needs_muscles() && motus_codegen::functions::generated_muscles(&system).is_empty() {
+                continue;
+            }
+            if spec == gait {
+                let refused = program(&system, function).unwrap_err().to_string();
+                assert!(refused.contains("spline functions of a coordinate in the joints knee_r, knee_l"), "{refused}");
                 continue;
             }
             if spec == "builtin:driver" && function == Function::MomentArms {
