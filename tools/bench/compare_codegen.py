@@ -28,7 +28,7 @@ def main():
     subprocess.run(["cargo", "build", "--release", "-q", "-p", "motus-cli"], cwd=ROOT, check=True)
     motus = os.path.join(ROOT, "target", "release", "motus")
     out = subprocess.run([motus, "codegen", "builtin:human40", "--lang", "rust", "--out", os.path.join(RACE, "generated"),
-                          "--functions", "fk,rnea,crba,aba"], check=True, capture_output=True, text=True).stdout
+                          "--functions", "fk,rnea,crba,aba,rnea_derivatives"], check=True, capture_output=True, text=True).stdout
     flops = {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+): (\d+) floating-point operations", out, re.M)}
     print("building the race (cargo build --release)...", file=sys.stderr)
     subprocess.run(["cargo", "build", "--release", "-q"], cwd=RACE, check=True)
@@ -39,7 +39,7 @@ def main():
     print(f"measured scalar peak: {peak / 1e9:.2f} Gflop/s (independent double multiply-add chains)")
     print("| function | generic Motus | generated Rust | speed-up | generated flops | generated rate |")
     print("|---|---|---|---|---|---|")
-    for name in ["fk", "rnea", "crba", "aba"]:
+    for name in ["fk", "rnea", "crba", "aba", "rnea_derivatives"]:
         r = result[name]
         g, c = r["generic_ns"], r["generated_ns"]
         rate = flops[name] / (c * 1e-9)

@@ -20,6 +20,8 @@ pub enum Function {
     Crba,
     /// Forward dynamics (articulated bodies).
     Aba,
+    /// `∂τ/∂q` and `∂τ/∂v` of inverse dynamics.
+    RneaDerivatives,
     /// Muscle-tendon lengths along the via-point paths.
     MuscleLengths,
     /// Muscle moment arms `−∂l/∂q`.
@@ -28,7 +30,7 @@ pub enum Function {
 
 impl Function {
     /// Every function, in the order they are generated.
-    pub const ALL: [Function; 6] = [Function::Fk, Function::Rnea, Function::Crba, Function::Aba, Function::MuscleLengths, Function::MomentArms];
+    pub const ALL: [Function; 7] = [Function::Fk, Function::Rnea, Function::Crba, Function::Aba, Function::RneaDerivatives, Function::MuscleLengths, Function::MomentArms];
 
     /// The name on the command line and in the generated code.
     pub fn name(self) -> &'static str {
@@ -37,6 +39,7 @@ impl Function {
             Function::Rnea => "rnea",
             Function::Crba => "crba",
             Function::Aba => "aba",
+            Function::RneaDerivatives => "rnea_derivatives",
             Function::MuscleLengths => "muscle_lengths",
             Function::MomentArms => "moment_arms",
         }
@@ -145,6 +148,29 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
                 }
             },
         ),
+        Function::RneaDerivatives => trace(
+            "rnea_derivatives",
+            "Derivatives of inverse dynamics at (q, v, a): ∂τ/∂q and ∂τ/∂v, row-major nv × nv, columns along the velocity directions (for free and ball joints, the child-frame rotation and translation), as motus-core's `DynamicsDerivatives` gives them.",
+            vec![Array::new("q", nq, q_doc), Array::new("v", nv, v_doc), Array::new("a", nv, "generalized accelerations (rad/s², m/s²)")],
+            vec![Array::new("dtau_dq", nv * nv, "∂τ/∂q row-major"), Array::new("dtau_dv", nv * nv, "∂τ/∂v row-major")],
+            &sample(model, 2 * nv),
+            Reads::Refuse,
+            |x| {
+                let mut data = Data::<Sym>::new(model);
+                let tau: Vec<Sym> = rnea(model, &mut data, &x[..nq], &x[nq..nq + nv], &x[nq + nv..], None).iter().copied().collect();
+                let tangents = tangent_map(model, &x[..nq]);
+                let mut dq = vec![Sym::constant(0.0); nv * nv];
+                let mut dv = vec![Sym::constant(0.0); nv * nv];
+                for (i, t) in tau.iter().enumerate() {
+                    let g = gradient(*t, &x[..nq + nv]);
+                    for (k, column) in tangents.iter().enumerate() {
+                        dq[i * nv + k] = column.iter().fold(Sym::constant(0.0), |acc, &(j, c)| acc + g[j] * c);
+                        dv[i * nv + k] = g[nq + k];
+                    }
+                }
+                dq.into_iter().chain(dv).collect()
+            },
+        ),
         Function::MuscleLengths => {
             let muscles = covered(system, "muscle_lengths")?;
             trace(
@@ -186,6 +212,40 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
             )
         }
     }
+}
+
+/// For each velocity direction k, `∂q/∂δ_k` of `q ⊕ δ` at δ = 0 as (q index, coefficient)
+/// pairs: the coordinate itself for scalar joints; for a quaternion `p` turned by
+/// `p ⊗ exp(δω/2)`, `½ p ⊗ (0, e_k)`; for a free joint's origin moved by `R δv`, column k of
+/// `R` (as `Model::integrate`).
+fn tangent_map(model: &Model, q: &[Sym]) -> Vec<Vec<(usize, Sym)>> {
+    use motus_core::joint::JointModel;
+    let mut map = vec![vec![]; model.nv];
+    for j in &model.joints {
+        let (iq, iv) = (j.idx_q, j.idx_v);
+        match j.model {
+            JointModel::Spherical | JointModel::Free => {
+                let [w, x, y, z] = [q[iq], q[iq + 1], q[iq + 2], q[iq + 3]];
+                let h = Sym::constant(0.5);
+                let turns = [[-x, w, z, -y], [-y, -z, w, x], [-z, y, -x, w]];
+                for (k, t) in turns.iter().enumerate() {
+                    map[iv + k] = t.iter().enumerate().map(|(c, &e)| (iq + c, e * h)).collect();
+                }
+                if matches!(j.model, JointModel::Free) {
+                    let r = motus_core::spatial::quat_to_matrix(w, x, y, z);
+                    for k in 0..3 {
+                        map[iv + 3 + k] = (0..3).map(|row| (iq + 4 + row, r[(row, k)])).collect();
+                    }
+                }
+            }
+            _ => {
+                for k in 0..j.nv {
+                    map[iv + k] = vec![(iq + k, Sym::constant(1.0))];
+                }
+            }
+        }
+    }
+    map
 }
 
 /// The muscles' names, comma-separated.
@@ -302,6 +362,11 @@ pub fn generic(system: &Musculoskeletal, function: Function, input: &[f64]) -> O
         Function::Rnea => rnea(model, &mut data, q, &input[nq..nq + nv], &input[nq + nv..], None).iter().copied().collect(),
         Function::Crba => crba(model, &mut data, q).transpose().iter().copied().collect(),
         Function::Aba => aba(model, &mut data, q, &input[nq..nq + nv], &input[nq + nv..], None).ok()?.iter().copied().collect(),
+        Function::RneaDerivatives => {
+            let mut d = motus_core::DynamicsDerivatives::new(model);
+            d.rnea_derivatives(model, q, &input[nq..nq + nv], &input[nq + nv..]);
+            d.dtau_dq.transpose().iter().chain(d.dtau_dv.transpose().iter()).copied().collect()
+        }
         Function::MuscleLengths => {
             let mut out = vec![0.0; system.muscles.len()];
             motus_muscle::MomentArms::new(system).lengths(system, q, &mut out).ok()?;

@@ -60,7 +60,7 @@ fn generated_c_compiles_cleanly_and_equals_the_generic_algorithms() {
     let out = dir.path().join("c");
     write_folder(&out, &c_sources(&header, &list).unwrap()).unwrap();
     let id = identifier(&header.model);
-    let mut main = format!("#include <stdio.h>\n#include \"{id}.h\"\nstatic void get(double *x, int n) {{ for (int k = 0; k < n; ++k) if (scanf(\"%lf\", &x[k]) != 1) x[k] = 0.0; }}\nstatic void put(const double *x, int n) {{ for (int k = 0; k < n; ++k) printf(\"%.17g \", x[k]); printf(\"\\n\"); }}\nint main(void) {{\n");
+    let mut main = format!("#include <stdio.h>\n#include \"{id}.h\"\nstatic void get(double *x, int n) {{ for (int k = 0; k < n; ++k) if (scanf(\"%lf\", &x[k]) != 1) x[k] = 0.0; }}\nstatic void put(const double *x, int n) {{ for (int k = 0; k < n; ++k) printf(\"%.17g \", x[k]); }}\nint main(void) {{\n");
     for (_, p) in &programs {
         let args: Vec<String> = p.inputs.iter().chain(&p.outputs).map(|a| a.name.clone()).collect();
         main += &format!("    for (int s = 0; s < {STATES}; ++s) {{\n");
@@ -74,7 +74,7 @@ fn generated_c_compiles_cleanly_and_equals_the_generic_algorithms() {
         for a in &p.outputs {
             main += &format!("        put({}, {});\n", a.name, a.len);
         }
-        main += "    }\n";
+        main += "        printf(\"\\n\");\n    }\n";
     }
     main += "    return 0;\n}\n";
     std::fs::write(dir.path().join("main.c"), main).unwrap();
@@ -113,7 +113,7 @@ fn generated_rust_is_a_no_std_crate_that_equals_the_generic_algorithms() {
         .output()
         .unwrap();
     assert!(built.status.success(), "rustc:\n{}", String::from_utf8_lossy(&built.stderr));
-    let mut main = String::from("use std::io::Read;\nfn main() {\n    let mut text = String::new();\n    std::io::stdin().read_to_string(&mut text).unwrap();\n    let mut x = text.split_whitespace().map(|v| v.parse::<f64>().unwrap());\n    let mut put = |v: &[f64]| println!(\"{}\", v.iter().map(|x| format!(\"{x:e}\")).collect::<Vec<_>>().join(\" \"));\n");
+    let mut main = String::from("use std::io::Read;\nfn main() {\n    let mut text = String::new();\n    std::io::stdin().read_to_string(&mut text).unwrap();\n    let mut x = text.split_whitespace().map(|v| v.parse::<f64>().unwrap());\n    let put = |v: &[f64]| print!(\"{} \", v.iter().map(|x| format!(\"{x:e}\")).collect::<Vec<_>>().join(\" \"));\n");
     for (_, p) in &programs {
         main += &format!("    for _ in 0..{STATES} {{\n");
         for a in &p.inputs {
@@ -128,7 +128,7 @@ fn generated_rust_is_a_no_std_crate_that_equals_the_generic_algorithms() {
         for a in &p.outputs {
             main += &format!("        put(&{});\n", a.name);
         }
-        main += "    }\n";
+        main += "        println!();\n    }\n";
     }
     main += "    let (mut trig, mut root) = (0.0f64, 0.0f64);\n";
     main += "    for k in 0..200001 { let x = -100.0 + 1e-3 * k as f64; let (s, c) = generated::math::sin_cos(x); trig = trig.max((s - x.sin()).abs()).max((c - x.cos()).abs()); }\n";

@@ -1,4 +1,4 @@
-//! Times FK (positions), RNEA, CRBA and ABA of the built-in 40-DOF human, generic and
+//! Times FK (positions), RNEA, CRBA, ABA and the RNEA derivatives of the built-in 40-DOF human, generic and
 //! generated, on the same states in alternating rounds; checks first that both agree.
 //!
 //! Usage: `codegen-race [REPETITIONS] [ROUNDS]`. Prints one JSON object: per algorithm the
@@ -6,7 +6,7 @@
 //! scalar peak rate of double-precision multiply-adds (flop/s).
 
 use motus_core::kinematics::forward_kinematics_position;
-use motus_core::{aba, crba, rnea, Data};
+use motus_core::{aba, crba, rnea, Data, DynamicsDerivatives};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -82,6 +82,9 @@ fn main() {
     let mut poses = [0.0; 12 * generated::NB];
     let mut out = [0.0; generated::NV];
     let mut mass = [0.0; generated::NV * generated::NV];
+    let mut dq = [0.0; generated::NV * generated::NV];
+    let mut dv = [0.0; generated::NV * generated::NV];
+    let mut derivatives = DynamicsDerivatives::new(&model);
     let close = |x: &[f64], y: &[f64]| {
         let scale = y.iter().fold(1.0f64, |m, e| m.max(e.abs()));
         x.iter().zip(y).all(|(p, r)| (p - r).abs() <= 1e-12 * scale)
@@ -93,10 +96,13 @@ fn main() {
         assert!(close(&mass, crba(&model, &mut data, &q[s]).transpose().as_slice()), "generated CRBA differs");
         assert!(generated::aba(&q[s], &v[s], &tau[s], &mut out));
         assert!(close(&out, aba(&model, &mut data, &q[s], &v[s], &tau[s], None).unwrap().as_slice()), "generated ABA differs");
+        generated::rnea_derivatives(&q[s], &v[s], &a[s], &mut dq, &mut dv);
+        derivatives.rnea_derivatives(&model, &q[s], &v[s], &a[s]);
+        assert!(close(&dq, derivatives.dtau_dq.transpose().as_slice()) && close(&dv, derivatives.dtau_dv.transpose().as_slice()), "generated RNEA derivatives differ");
     }
-    let names = ["fk", "rnea", "crba", "aba"];
-    let mut generic: Vec<Vec<f64>> = vec![vec![]; 4];
-    let mut gen: Vec<Vec<f64>> = vec![vec![]; 4];
+    let names = ["fk", "rnea", "crba", "aba", "rnea_derivatives"];
+    let mut generic: Vec<Vec<f64>> = vec![vec![]; names.len()];
+    let mut gen: Vec<Vec<f64>> = vec![vec![]; names.len()];
     for _ in 0..rounds {
         generic[0].push(time(reps, STATES, |s| {
             forward_kinematics_position(&model, &mut data, black_box(&q[s]));
@@ -127,10 +133,18 @@ fn main() {
             black_box(generated::aba(black_box(&q[s]), &v[s], &tau[s], &mut out));
             black_box(&out);
         }));
+        generic[4].push(time(reps / 10, STATES, |s| {
+            derivatives.rnea_derivatives(&model, black_box(&q[s]), &v[s], &a[s]);
+            black_box(&derivatives.dtau_dq);
+        }));
+        gen[4].push(time(reps / 10, STATES, |s| {
+            generated::rnea_derivatives(black_box(&q[s]), &v[s], &a[s], &mut dq, &mut dv);
+            black_box(&dq);
+        }));
     }
     let range = |v: &[f64]| format!("[{:.1}, {:.1}]", v.iter().cloned().fold(f64::INFINITY, f64::min), v.iter().cloned().fold(0.0, f64::max));
     let mut fields = vec![];
-    for k in 0..4 {
+    for k in 0..names.len() {
         fields.push(format!(
             "\"{}\": {{\"generic_ns\": {:.1}, \"generic_range\": {}, \"generated_ns\": {:.1}, \"generated_range\": {}}}",
             names[k],
