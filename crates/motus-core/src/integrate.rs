@@ -65,6 +65,70 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
+/// The buffers and step size of the Dormand-Prince 5(4) pair, shared by [`Simulator`] and
+/// [`OdeSolver`].
+#[derive(Debug, Clone)]
+struct Stages {
+    k: [Vec<f64>; 7],
+    y_stage: Vec<f64>,
+    y_new: Vec<f64>,
+    h: f64,
+}
+
+impl Stages {
+    fn new(n: usize, h: f64) -> Self {
+        Self { k: std::array::from_fn(|_| vec![0.0; n]), y_stage: vec![0.0; n], y_new: vec![0.0; n], h }
+    }
+
+    /// Stages 1–6 of a step of size `h` from `(t, y)`, with `k[0] = f(t, y)` already: the
+    /// fifth-order solution goes to `y_new`; returns the RMS of the embedded error scaled by
+    /// `atol + rtol·max(|y|, |y_new|)`.
+    fn attempt<E>(&mut self, t: f64, h: f64, y: &[f64], (rtol, atol): (f64, f64), f: &mut impl FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>) -> Result<f64, E> {
+        let n = y.len();
+        for s in 1..7 {
+            for i in 0..n {
+                let mut acc = 0.0;
+                for (j, aij) in A[s - 1].iter().enumerate().take(s) {
+                    acc += aij * self.k[j][i];
+                }
+                self.y_stage[i] = y[i] + h * acc;
+            }
+            f(t + C[s] * h, &self.y_stage, &mut self.k[s])?;
+        }
+        self.y_new.copy_from_slice(&self.y_stage);
+        let mut err = 0.0;
+        for i in 0..n {
+            let mut e = 0.0;
+            for (j, ej) in E.iter().enumerate() {
+                e += ej * self.k[j][i];
+            }
+            let sc = atol + rtol * y[i].abs().max(self.y_new[i].abs());
+            err += (h * e / sc).powi(2);
+        }
+        Ok((err / n.max(1) as f64).sqrt())
+    }
+
+    /// After [`Stages::attempt`] with step `h`: accepts (`y ← y_new`, the last stage becomes
+    /// the next first, first same as last) when `err ≤ 1`, and adapts the step either way
+    /// (factor `0.9 err^(−1/5)` within [0.2, 5], a tenth after a non-finite error).
+    fn control(&mut self, h: f64, err: f64, y: &mut [f64]) -> bool {
+        if !err.is_finite() {
+            self.h = h * 0.1;
+            return false;
+        }
+        let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
+        if err <= 1.0 {
+            y.copy_from_slice(&self.y_new);
+            self.k.swap(0, 6);
+            self.h = h * factor;
+            true
+        } else {
+            self.h = h * factor.min(1.0);
+            false
+        }
+    }
+}
+
 /// A reusable simulator: state `y = (q, v)` of size nq + nv and all stage buffers.
 #[derive(Debug, Clone)]
 pub struct Simulator {
@@ -72,10 +136,7 @@ pub struct Simulator {
     pub integrator: Integrator,
     data: Data<f64>,
     tau: Vec<f64>,
-    k: [Vec<f64>; 7],
-    y_stage: Vec<f64>,
-    y_new: Vec<f64>,
-    h: f64,
+    stages: Stages,
     fsal_valid: bool,
 }
 
@@ -91,30 +152,36 @@ impl Simulator {
             integrator,
             data: Data::new(model),
             tau: vec![0.0; model.nv],
-            k: std::array::from_fn(|_| vec![0.0; n]),
-            y_stage: vec![0.0; n],
-            y_new: vec![0.0; n],
-            h: h0,
+            stages: Stages::new(n, h0),
             fsal_valid: false,
         }
     }
 
-    /// `dy/dt = (q̇(q, v), a(q, v, τ))` into `out`.
-    fn derivative<F>(&mut self, model: &Model, t: f64, y: &[f64], out_index: usize, torque: &mut F, constraints: &mut Option<&mut ConstraintSet>) -> Result<(), SimulationError>
+    /// `dy/dt = (q̇(q, v), a(q, v, τ))` into `out`, with `data` and `tau` as workspace.
+    #[allow(clippy::too_many_arguments)]
+    fn derivative<F>(
+        data: &mut Data<f64>,
+        tau: &mut [f64],
+        model: &Model,
+        t: f64,
+        y: &[f64],
+        out: &mut [f64],
+        torque: &mut F,
+        constraints: &mut Option<&mut ConstraintSet>,
+    ) -> Result<(), SimulationError>
     where
         F: FnMut(f64, &[f64], &[f64], &mut [f64]),
     {
         Self::check_finite(model, t, y)?;
         let (q, v) = y.split_at(model.nq);
-        self.tau.fill(0.0);
-        torque(t, q, v, &mut self.tau);
-        if let Some(i) = self.tau.iter().position(|x| !x.is_finite()) {
+        tau.fill(0.0);
+        torque(t, q, v, tau);
+        if let Some(i) = tau.iter().position(|x| !x.is_finite()) {
             return Err(SimulationError::NotFinite { time: t, coordinate: format!("{} (applied force)", model.v_names[i]) });
         }
-        let out = &mut self.k[out_index];
         match constraints {
-            Some(c) => c.acceleration(model, q, v, &self.tau, &mut out[model.nq..]),
-            None => aba(model, &mut self.data, q, v, &self.tau, None).map(|ddq| out[model.nq..].copy_from_slice(ddq.as_slice())),
+            Some(c) => c.acceleration(model, q, v, tau, &mut out[model.nq..]),
+            None => aba(model, data, q, v, tau, None).map(|ddq| out[model.nq..].copy_from_slice(ddq.as_slice())),
         }
         .map_err(|source| SimulationError::Dynamics { time: t, source })?;
         model.qdot(q, v, &mut out[..model.nq]);
@@ -184,14 +251,15 @@ impl Simulator {
             match self.integrator {
                 Integrator::SemiImplicitEuler { step } => {
                     let h = step.min(t1 - t);
-                    self.derivative(model, t, y, 0, &mut torque, &mut constraints)?;
+                    let Stages { k, y_new, .. } = &mut self.stages;
+                    Self::derivative(&mut self.data, &mut self.tau, model, t, y, &mut k[0], &mut torque, &mut constraints)?;
                     stats.evaluations += 1;
                     let (q, v) = y.split_at_mut(model.nq);
-                    for (vi, ai) in v.iter_mut().zip(&self.k[0][model.nq..]) {
+                    for (vi, ai) in v.iter_mut().zip(&k[0][model.nq..]) {
                         *vi += h * ai;
                     }
-                    self.y_new[..model.nq].copy_from_slice(q);
-                    model.integrate(&self.y_new[..model.nq], v, h, q);
+                    y_new[..model.nq].copy_from_slice(q);
+                    model.integrate(&y_new[..model.nq], v, h, q);
                     t += h;
                 }
                 Integrator::Rk4 { step } => {
@@ -218,18 +286,16 @@ impl Simulator {
         F: FnMut(f64, &[f64], &[f64], &mut [f64]),
     {
         let n = y.len();
-        self.derivative(model, t, y, 0, torque, constraints)?;
+        let Stages { k, y_stage, .. } = &mut self.stages;
+        Self::derivative(&mut self.data, &mut self.tau, model, t, y, &mut k[0], torque, constraints)?;
         for (stage, (frac, src)) in [(0.5, 0), (0.5, 1), (1.0, 2)].into_iter().enumerate() {
             for i in 0..n {
-                self.y_stage[i] = y[i] + frac * h * self.k[src][i];
+                y_stage[i] = y[i] + frac * h * k[src][i];
             }
-            let ys = std::mem::take(&mut self.y_stage);
-            let r = self.derivative(model, t + frac * h, &ys, stage + 1, torque, constraints);
-            self.y_stage = ys;
-            r?;
+            Self::derivative(&mut self.data, &mut self.tau, model, t + frac * h, y_stage, &mut k[stage + 1], torque, constraints)?;
         }
         for i in 0..n {
-            y[i] += h / 6.0 * (self.k[0][i] + 2.0 * self.k[1][i] + 2.0 * self.k[2][i] + self.k[3][i]);
+            y[i] += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
         }
         Ok(())
     }
@@ -250,58 +316,24 @@ impl Simulator {
     where
         F: FnMut(f64, &[f64], &[f64], &mut [f64]),
     {
-        let n = y.len();
+        let (data, tau) = (&mut self.data, &mut self.tau);
+        let mut f = |t: f64, y: &[f64], out: &mut [f64]| Self::derivative(data, tau, model, t, y, out, torque, constraints);
         if !self.fsal_valid {
-            self.derivative(model, t, y, 0, torque, constraints)?;
+            f(t, y, &mut self.stages.k[0])?;
             stats.evaluations += 1;
             self.fsal_valid = true;
         }
         loop {
-            let h = self.h.min(max_step).min(t1 - t);
+            let h = self.stages.h.min(max_step).min(t1 - t);
             if h < 1e-14 * t.abs().max(1.0) {
                 return Err(SimulationError::StepSizeUnderflow { time: t, step: h });
             }
-            for s in 1..7 {
-                for i in 0..n {
-                    let mut acc = 0.0;
-                    for (j, aij) in A[s - 1].iter().enumerate().take(s) {
-                        acc += aij * self.k[j][i];
-                    }
-                    self.y_stage[i] = y[i] + h * acc;
-                }
-                let ys = std::mem::take(&mut self.y_stage);
-                let r = self.derivative(model, t + C[s] * h, &ys, s, torque, constraints);
-                if s == 6 {
-                    self.y_new.copy_from_slice(&ys);
-                }
-                self.y_stage = ys;
-                r?;
-                stats.evaluations += 1;
-            }
-            let mut err = 0.0;
-            for i in 0..n {
-                let mut e = 0.0;
-                for (j, ej) in E.iter().enumerate() {
-                    e += ej * self.k[j][i];
-                }
-                let sc = atol + rtol * y[i].abs().max(self.y_new[i].abs());
-                err += (h * e / sc).powi(2);
-            }
-            let err = (err / n as f64).sqrt();
-            if !err.is_finite() {
-                self.h = h * 0.1;
-                stats.rejected += 1;
-                continue;
-            }
-            let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
-            if err <= 1.0 {
-                y.copy_from_slice(&self.y_new);
-                self.k.swap(0, 6);
-                self.h = h * factor;
+            let err = self.stages.attempt(t, h, y, (rtol, atol), &mut f)?;
+            stats.evaluations += 6;
+            if self.stages.control(h, err, y) {
                 return Ok(t + h);
             }
             stats.rejected += 1;
-            self.h = h * factor.min(1.0);
         }
     }
 }
@@ -317,65 +349,39 @@ pub struct OdeSolver {
     pub atol: f64,
     /// Largest step (s).
     pub max_step: f64,
-    k: [Vec<f64>; 7],
-    y_stage: Vec<f64>,
-    y_new: Vec<f64>,
-    h: f64,
+    stages: Stages,
 }
 
 impl OdeSolver {
     /// A solver for states of size `n`.
     pub fn new(n: usize, rtol: f64, atol: f64, max_step: f64) -> Self {
-        Self { rtol, atol, max_step, k: std::array::from_fn(|_| vec![0.0; n]), y_stage: vec![0.0; n], y_new: vec![0.0; n], h: max_step.min(1e-3) }
+        Self { rtol, atol, max_step, stages: Stages::new(n, max_step.min(1e-3)) }
     }
 
     /// Integrates `y` from `t0` to `t1` in place; `f(t, y, ẏ)` writes the derivative and may
     /// fail. Returns the accepted and rejected steps, or the error of `f`, or `Err(None)`
     /// when the step size underflows.
     pub fn integrate<E>(&mut self, t0: f64, t1: f64, y: &mut [f64], mut f: impl FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>) -> Result<SimulationStats, Option<E>> {
-        let n = y.len();
-        assert_eq!(n, self.y_new.len(), "state size differs from the solver's");
+        assert_eq!(y.len(), self.stages.y_new.len(), "state size differs from the solver's");
         let mut stats = SimulationStats::default();
         let mut t = t0;
         if t1 <= t0 {
             return Ok(stats);
         }
-        f(t, y, &mut self.k[0]).map_err(Some)?;
+        f(t, y, &mut self.stages.k[0]).map_err(Some)?;
         stats.evaluations += 1;
         while t < t1 - 1e-14 * t1.abs().max(1.0) {
-            let h = self.h.min(self.max_step).min(t1 - t);
+            let h = self.stages.h.min(self.max_step).min(t1 - t);
             if h < 1e-14 * t.abs().max(1.0) {
                 return Err(None);
             }
-            for s in 1..7 {
-                for i in 0..n {
-                    let mut acc = 0.0;
-                    for (j, aij) in A[s - 1].iter().enumerate().take(s) {
-                        acc += aij * self.k[j][i];
-                    }
-                    self.y_stage[i] = y[i] + h * acc;
-                }
-                f(t + C[s] * h, &self.y_stage, &mut self.k[s]).map_err(Some)?;
-                stats.evaluations += 1;
-            }
-            self.y_new.copy_from_slice(&self.y_stage);
-            let mut err = 0.0;
-            for i in 0..n {
-                let e: f64 = E.iter().zip(&self.k).map(|(ej, kj)| ej * kj[i]).sum();
-                let sc = self.atol + self.rtol * y[i].abs().max(self.y_new[i].abs());
-                err += (h * e / sc).powi(2);
-            }
-            let err = (err / n.max(1) as f64).sqrt();
-            let factor = if err == 0.0 { 5.0 } else if err.is_finite() { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) } else { 0.1 };
-            if err <= 1.0 {
-                y.copy_from_slice(&self.y_new);
-                self.k.swap(0, 6);
-                self.h = h * factor;
+            let err = self.stages.attempt(t, h, y, (self.rtol, self.atol), &mut f).map_err(Some)?;
+            stats.evaluations += 6;
+            if self.stages.control(h, err, y) {
                 t += h;
                 stats.steps += 1;
             } else {
                 stats.rejected += 1;
-                self.h = h * factor.min(1.0);
             }
         }
         Ok(stats)
