@@ -140,8 +140,10 @@ fn compact(name: &str, doc: &str, inputs: Vec<Array>, outputs: Vec<Array>, tape:
             leaf => leaf,
         });
     }
-    let mut seen = vec![];
-    let checks = checks.iter().map(|&c| renumber[c as usize]).filter(|c| !seen.contains(c) && { seen.push(*c); true }).collect();
+    let mut live_checks: Vec<u32> = checks.iter().map(|&c| renumber[c as usize]).collect();
+    live_checks.sort_unstable();
+    live_checks.dedup();
+    let checks = live_checks;
     Program { name: name.into(), doc: doc.into(), inputs, outputs, ops, results: results.iter().map(|s| renumber[s.id() as usize]).collect(), checks }
 }
 

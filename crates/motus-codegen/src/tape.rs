@@ -63,8 +63,9 @@ impl Op {
         }
     }
 
-    /// The floating-point operations it costs (additions, multiplications, divisions and
-    /// square roots count one; elementary functions are counted separately).
+    /// The floating-point operations it counts for: one for every arithmetic operation,
+    /// square root or elementary function (these are also counted by
+    /// [`crate::Program::transcendentals`]), none for inputs and constants.
     pub fn flops(&self) -> usize {
         match self {
             Op::Input(_) | Op::Const(_) => 0,
