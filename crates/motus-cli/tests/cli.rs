@@ -607,7 +607,7 @@ fn codegen_writes_whole_folders_and_names_what_it_cannot_generate() {
     let o = motus(&["codegen", "builtin:human40", "--lang", "c", "--out", "gen"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("rnea: 3300 floating-point operations") && text.contains("aba:"), "{text}");
+    assert!(text.contains("rnea: 3320 floating-point operations") && text.contains("aba:"), "{text}");
     let header = std::fs::read_to_string(dir.path().join("gen/human40.h")).unwrap();
     assert!(header.contains("void human40_rnea(const double q[41], const double v[40], const double a[40], double tau[40]);"), "{header}");
     assert!(header.contains("int human40_aba("), "{header}");

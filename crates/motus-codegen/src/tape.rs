@@ -1,7 +1,9 @@
 //! The expression tape a traced algorithm writes: every arithmetic operation on a [`Sym`]
-//! becomes a node, with constants folded (`0·x = 0`, `1·x = x`, `x + 0 = x`, constant
-//! subexpressions evaluated) and equal subexpressions shared (hash-consing), so that the
-//! model's constant axes, placements and zero inertia blocks vanish from the program.
+//! becomes a node, with constants folded (`0·x = 0`, `1·x = x`, `x + 0 = x`, `(x − y) + y =
+//! x`, constant subexpressions evaluated) and equal subexpressions shared (hash-consing), so
+//! that the model's constant axes, placements and zero inertia blocks vanish from the
+//! program. The rewrites are exact in real arithmetic and change a value by at most a
+//! rounding (Rodrigues' `(1 − cos θ) + cos θ` on a coordinate axis becomes 1).
 //!
 //! Each node also carries its value at a sample point, so that the traced code can read a
 //! value (a pivot's sign, a comparison) as the algorithm does; every such read of a
@@ -184,10 +186,12 @@ impl Tape {
         let c = |id: u32| self.const_of(id);
         let v = |id: u32| self.values[id as usize];
         let folded = match op {
-            Op::Add(a, b) => match (c(a), c(b)) {
-                (Some(x), Some(y)) => Fold::Const(x + y),
-                (Some(0.0), _) => Fold::Node(b),
-                (_, Some(0.0)) => Fold::Node(a),
+            Op::Add(a, b) => match (c(a), c(b), self.ops[a as usize], self.ops[b as usize]) {
+                (Some(x), Some(y), ..) => Fold::Const(x + y),
+                (Some(0.0), ..) => Fold::Node(b),
+                (_, Some(0.0), ..) => Fold::Node(a),
+                (_, _, Op::Sub(x, y), _) if y == b => Fold::Node(x),
+                (_, _, _, Op::Sub(x, y)) if y == a => Fold::Node(x),
                 _ => Fold::Op(Op::Add(a.min(b), a.max(b))),
             },
             Op::Sub(a, b) => match (c(a), c(b)) {

@@ -373,27 +373,10 @@ impl<T: Real> std::ops::AddAssign for ArticulatedInertia<T> {
     }
 }
 
-/// Rotation by `angle` about the unit vector `axis` (Rodrigues' formula), built directly
-/// for a coordinate axis (its diagonal entry exactly 1, the other zeros exact).
+/// Rotation by `angle` about the unit vector `axis` (Rodrigues' formula).
 #[inline(always)]
 pub fn axis_angle<T: Real>(axis: &Vector3<f64>, angle: T) -> Matrix3<T> {
     let (s, c) = angle.sin_cos();
-    let (zero, one) = (T::zero(), T::one());
-    match (axis.x, axis.y, axis.z) {
-        (x, 0.0, 0.0) if x.abs() == 1.0 => {
-            let s = s * x;
-            return Matrix3::new(one, zero, zero, zero, c, -s, zero, s, c);
-        }
-        (0.0, y, 0.0) if y.abs() == 1.0 => {
-            let s = s * y;
-            return Matrix3::new(c, zero, s, zero, one, zero, -s, zero, c);
-        }
-        (0.0, 0.0, z) if z.abs() == 1.0 => {
-            let s = s * z;
-            return Matrix3::new(c, -s, zero, s, c, zero, zero, zero, one);
-        }
-        _ => {}
-    }
     let t = T::one() - c;
     let (x, y, z) = (axis.x, axis.y, axis.z);
     Matrix3::new(
