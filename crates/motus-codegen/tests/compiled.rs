@@ -11,11 +11,18 @@ use std::process::Command;
 
 const STATES: usize = 5;
 
-fn setup() -> (Musculoskeletal, Header, Vec<(Function, Program)>) {
-    let system = motus_io::load_system("builtin:human40_hill").unwrap().system;
+/// The built-in models, compiled and run.
+const MODELS: [&str; 5] = ["builtin:arm2", "builtin:arm5", "builtin:shoulder11", "builtin:human40_hill", "builtin:driver"];
+
+/// Every function that applies to `spec`: the muscle functions need muscles, and the
+/// driver's moment arms are refused (a free joint inside the tree; `traced.rs` checks the
+/// refusal).
+fn setup(spec: &str) -> (Musculoskeletal, Header, Vec<(Function, Program)>) {
+    let system = motus_io::load_system(spec).unwrap().system;
     let m = &system.model;
-    let header = Header { model: m.name.clone(), source: "builtin:human40_hill".into(), sizes: [m.nq, m.nv, m.nbodies(), system.muscles.len()], notes: vec![] };
-    let programs = Function::ALL.into_iter().map(|f| (f, program(&system, f).unwrap())).collect();
+    let header = Header { model: m.name.clone(), source: spec.into(), sizes: [m.nq, m.nv, m.nbodies(), system.muscles.len()], notes: vec![] };
+    let applies = |f: &Function| !(f.needs_muscles() && system.muscles.is_empty()) && !(spec == "builtin:driver" && *f == Function::MomentArms);
+    let programs = Function::ALL.into_iter().filter(applies).map(|f| (f, program(&system, f).unwrap())).collect();
     (system, header, programs)
 }
 
@@ -48,13 +55,19 @@ fn check(system: &Musculoskeletal, programs: &[(Function, Program)], execute: im
         let scale = want.iter().fold(1.0f64, |m, x| m.max(x.abs()));
         let err = got.iter().zip(want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / scale;
         assert_eq!(got.len(), want.len(), "{}", f.name());
-        assert!(err < 1e-12, "{}: relative error {err:e}", f.name());
+        assert!(err < 1e-12, "{} {}: relative error {err:e}", system.model.name, f.name());
     }
 }
 
 #[test]
 fn generated_c_compiles_cleanly_and_equals_the_generic_algorithms() {
-    let (system, header, programs) = setup();
+    for spec in MODELS {
+        c_case(spec);
+    }
+}
+
+fn c_case(spec: &str) {
+    let (system, header, programs) = setup(spec);
     let list: Vec<Program> = programs.iter().map(|(_, p)| p.clone()).collect();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("c");
@@ -98,7 +111,13 @@ fn rustc() -> Command {
 
 #[test]
 fn generated_rust_is_a_no_std_crate_that_equals_the_generic_algorithms() {
-    let (system, header, programs) = setup();
+    for spec in MODELS {
+        rust_case(spec);
+    }
+}
+
+fn rust_case(spec: &str) {
+    let (system, header, programs) = setup(spec);
     let list: Vec<Program> = programs.iter().map(|(_, p)| p.clone()).collect();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("crate");
