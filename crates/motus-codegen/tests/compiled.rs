@@ -21,7 +21,8 @@ fn setup(spec: &str) -> (Musculoskeletal, Header, Vec<(Function, Program)>) {
     let system = motus_io::load_system(spec).unwrap().system;
     let m = &system.model;
     let header = Header { model: m.name.clone(), source: spec.into(), sizes: [m.nq, m.nv, m.nbodies(), system.muscles.len()], notes: vec![] };
-    let applies = |f: &Function| !(f.needs_muscles() && system.muscles.is_empty()) && !(spec == "builtin:driver" && *f == Function::MomentArms);
+    let refused = |f: &Function| (f.needs_muscles() && system.muscles.is_empty()) || (spec == "builtin:driver" && *f == Function::MomentArms);
+    let applies = |f: &Function| !refused(f);
     let programs = Function::ALL.into_iter().filter(applies).map(|f| (f, program(&system, f).unwrap())).collect();
     (system, header, programs)
 }
