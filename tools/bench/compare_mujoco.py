@@ -123,7 +123,7 @@ def main():
         motus = os.path.join(ROOT, "target", "release", "motus")
         subprocess.run(["cargo", "build", "--release", "-q", "-p", "motus-cli"], cwd=ROOT, check=True)
         ours = json.loads(subprocess.run([motus, "eval", "builtin:human40", "--input", probe], check=True, capture_output=True, text=True).stdout)
-        names = ours["coordinates"] if "coordinates" in ours else None
+        names = ours["coordinates"]
         worst = 0.0
         mj_lines = []
         for (q, v, a, tau), res in zip(states, ours["results"]):
@@ -136,7 +136,7 @@ def main():
             mujoco.mj_forward(m, d)
             full = np.zeros((nv, nv))
             mujoco.mj_fullM(m, d, full)
-            mm = np.array([[res["mass_matrix"][i][j] for j in range(nv)] for i in range(nv)]) if isinstance(res["mass_matrix"], list) else None
+            mm = np.array(res["mass_matrix"])
             nle = np.array([res["nonlinear_effects"][n] for n in names])
             worst = max(worst, np.abs(t.T @ full @ t - mm).max() / np.abs(mm).max(),
                         np.abs(t.T @ (d.qfrc_bias + full @ tdot_v) - nle).max() / np.abs(nle).max())

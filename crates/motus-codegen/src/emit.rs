@@ -18,16 +18,10 @@ pub struct EmitError {
 
 fn literal(x: f64, lang: Lang) -> String {
     if x.is_nan() {
-        return match lang {
-            Lang::Rust => "f64::NAN".into(),
-            Lang::C => "NAN".into(),
-        };
+        return lang.word("f64::NAN", "NAN").into();
     }
     if x.is_infinite() {
-        let inf = match lang {
-            Lang::Rust => "f64::INFINITY",
-            Lang::C => "INFINITY",
-        };
+        let inf = lang.word("f64::INFINITY", "INFINITY");
         return if x > 0.0 { inf.into() } else { format!("(-{inf})") };
     }
     let s = format!("{x:?}");
@@ -35,6 +29,14 @@ fn literal(x: f64, lang: Lang) -> String {
         format!("({s})")
     } else {
         s
+    }
+}
+
+/// Node `id` as an operand: its literal when constant, else its variable.
+fn operand(p: &Program, id: u32, lang: Lang) -> String {
+    match p.ops[id as usize] {
+        Op::Const(bits) => literal(f64::from_bits(bits), lang),
+        _ => format!("t{id}"),
     }
 }
 
@@ -47,14 +49,20 @@ pub enum Lang {
     C,
 }
 
+impl Lang {
+    /// `rust` or `c`, as the language says it.
+    fn word(self, rust: &'static str, c: &'static str) -> &'static str {
+        match self {
+            Lang::Rust => rust,
+            Lang::C => c,
+        }
+    }
+}
+
 /// The right-hand side of node `k`.
 fn expression(p: &Program, k: usize, lang: Lang, input: &[(String, usize)]) -> Result<String, EmitError> {
-    let t = |id: u32| match p.ops[id as usize] {
-        Op::Const(bits) => literal(f64::from_bits(bits), lang),
-        _ => format!("t{id}"),
-    };
+    let t = |id: u32| operand(p, id, lang);
     let call = |f: &str, a: u32| format!("{f}({})", t(a));
-    let rust_only = |what: &'static str| -> Result<String, EmitError> { Err(EmitError { function: p.name.clone(), what }) };
     Ok(match (p.ops[k], lang) {
         (Op::Input(i), _) => {
             let (name, at) = &input[i as usize];
@@ -69,8 +77,7 @@ fn expression(p: &Program, k: usize, lang: Lang, input: &[(String, usize)]) -> R
         (Op::Sqrt(a), _) => call("sqrt", a),
         (Op::Sin(a), _) => call("sin", a),
         (Op::Cos(a), _) => call("cos", a),
-        (Op::Abs(a), Lang::Rust) => call("abs", a),
-        (Op::Abs(a), Lang::C) => call("fabs", a),
+        (Op::Abs(a), _) => call(lang.word("abs", "fabs"), a),
         (Op::Tan(a), Lang::C) => call("tan", a),
         (Op::Exp(a), Lang::C) => call("exp", a),
         (Op::Ln(a), Lang::C) => call("log", a),
@@ -79,14 +86,19 @@ fn expression(p: &Program, k: usize, lang: Lang, input: &[(String, usize)]) -> R
         (Op::Atan(a), Lang::C) => call("atan", a),
         (Op::Atan2(a, b), Lang::C) => format!("atan2({}, {})", t(a), t(b)),
         (Op::Powf(a, c), Lang::C) => format!("pow({}, {})", t(a), literal(f64::from_bits(c), lang)),
-        (Op::Tan(_), Lang::Rust) => rust_only("tan")?,
-        (Op::Exp(_), Lang::Rust) => rust_only("exp")?,
-        (Op::Ln(_), Lang::Rust) => rust_only("ln")?,
-        (Op::Asin(_), Lang::Rust) => rust_only("asin")?,
-        (Op::Acos(_), Lang::Rust) => rust_only("acos")?,
-        (Op::Atan(_), Lang::Rust) => rust_only("atan")?,
-        (Op::Atan2(..), Lang::Rust) => rust_only("atan2")?,
-        (Op::Powf(..), Lang::Rust) => rust_only("powf")?,
+        (op, Lang::Rust) => {
+            let what = match op {
+                Op::Tan(_) => "tan",
+                Op::Exp(_) => "exp",
+                Op::Ln(_) => "ln",
+                Op::Asin(_) => "asin",
+                Op::Acos(_) => "acos",
+                Op::Atan(_) => "atan",
+                Op::Atan2(..) => "atan2",
+                _ => "powf",
+            };
+            return Err(EmitError { function: p.name.clone(), what });
+        }
     })
 }
 
@@ -125,10 +137,7 @@ fn sine_cosine_pairs(p: &Program) -> std::collections::HashMap<usize, usize> {
 /// same angle are computed by one `sin_cos`.
 fn body(p: &Program, lang: Lang, indent: &str) -> Result<String, EmitError> {
     let input = input_slots(p);
-    let value = |id: u32| match p.ops[id as usize] {
-        Op::Const(bits) => literal(f64::from_bits(bits), lang),
-        _ => format!("t{id}"),
-    };
+    let value = |id: u32| operand(p, id, lang);
     let slots = output_slots(p);
     let early = p.checks.is_empty();
     let mut stores: Vec<Vec<(String, usize)>> = vec![vec![]; p.ops.len()];
@@ -152,12 +161,8 @@ fn body(p: &Program, lang: Lang, indent: &str) -> Result<String, EmitError> {
                 vec![k, other]
             }
             None => {
-                let rhs = expression(p, k, lang, &input)?;
-                match lang {
-                    Lang::Rust => writeln!(out, "{indent}let t{k} = {rhs};"),
-                    Lang::C => writeln!(out, "{indent}const double t{k} = {rhs};"),
-                }
-                .expect("writing to a String");
+                let declare = lang.word("let", "const double");
+                writeln!(out, "{indent}{declare} t{k} = {};", expression(p, k, lang, &input)?).expect("writing to a String");
                 vec![k]
             }
         };
@@ -168,32 +173,18 @@ fn body(p: &Program, lang: Lang, indent: &str) -> Result<String, EmitError> {
         }
     }
     if !p.checks.is_empty() {
-        let and = "&&";
-        let max = match lang {
-            Lang::Rust => "f64::MAX",
-            Lang::C => "DBL_MAX",
+        let max = lang.word("f64::MAX", "DBL_MAX");
+        let conditions: Vec<String> = p.checks.iter().map(|&c| format!("({0} > 0.0 && {0} <= {max})", value(c))).collect();
+        let all = conditions.join(&format!(" &&\n{indent}    "));
+        let test = match lang {
+            Lang::Rust => format!("!({all})"),
+            Lang::C => format!("(!({all}))"),
         };
-        let conditions: Vec<String> = p.checks.iter().map(|&c| format!("({0} > 0.0 {and} {0} <= {max})", value(c))).collect();
-        let ret = match lang {
-            Lang::Rust => "false",
-            Lang::C => "0",
-        };
-        let all = conditions.join(&format!(" {and}\n{indent}    "));
-        match lang {
-            Lang::Rust => writeln!(out, "{indent}if !({all}) {{\n{indent}    return {ret};\n{indent}}}"),
-            Lang::C => writeln!(out, "{indent}if (!({all})) {{\n{indent}    return {ret};\n{indent}}}"),
-        }
-        .expect("writing to a String");
-    }
-    if !early {
+        writeln!(out, "{indent}if {test} {{\n{indent}    return {};\n{indent}}}", lang.word("false", "0")).expect("writing to a String");
         for (name, k, r) in &slots {
             writeln!(out, "{indent}{name}[{k}] = {};", value(*r)).expect("writing to a String");
         }
-        let ok = match lang {
-            Lang::Rust => "true",
-            Lang::C => "1",
-        };
-        writeln!(out, "{indent}return {ok};").expect("writing to a String");
+        writeln!(out, "{indent}return {};", lang.word("true", "1")).expect("writing to a String");
     }
     Ok(out)
 }

@@ -85,6 +85,11 @@ pub fn spline_joints(model: &Model) -> Vec<String> {
         .collect()
 }
 
+/// Body poses flattened as the `fk` output: per body the rotation row-major, then the origin.
+fn flat_poses<T: motus_core::Real>(poses: &[motus_core::spatial::Pose<T>]) -> Vec<T> {
+    poses.iter().flat_map(|p| p.rotation.transpose().iter().copied().chain(p.translation.iter().copied()).collect::<Vec<_>>()).collect()
+}
+
 /// Traces `function` on `system`.
 pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, TraceError> {
     let model = &system.model;
@@ -95,6 +100,7 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
     let (nq, nv, nb) = (model.nq, model.nv, model.nbodies());
     let q_doc = "generalized coordinates (rad, m; quaternions w, x, y, z)";
     let v_doc = "generalized velocities (rad/s, m/s; free and ball joints: angular velocity in the child frame)";
+    let state = |third: &str, doc: &str| vec![Array::new("q", nq, q_doc), Array::new("v", nv, v_doc), Array::new(third, nv, doc)];
     match function {
         Function::Fk => trace(
             "fk",
@@ -106,13 +112,13 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
             |x| {
                 let mut data = Data::<Sym>::new(model);
                 forward_kinematics_position(model, &mut data, x);
-                data.world_from_body.iter().flat_map(|p| p.rotation.transpose().iter().copied().chain(p.translation.iter().copied()).collect::<Vec<_>>()).collect()
+                flat_poses(&data.world_from_body)
             },
         ),
         Function::Rnea => trace(
             "rnea",
             "Inverse dynamics: the generalized forces τ = M(q) a + C(q, v) v + g(q) (N·m, N).",
-            vec![Array::new("q", nq, q_doc), Array::new("v", nv, v_doc), Array::new("a", nv, "generalized accelerations (rad/s², m/s²)")],
+            state("a", "generalized accelerations (rad/s², m/s²)"),
             vec![Array::new("tau", nv, "generalized forces (N·m, N)")],
             &sample(model, 2 * nv),
             Reads::Refuse,
@@ -133,7 +139,7 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
         Function::Aba => trace(
             "aba",
             "Forward dynamics: the generalized accelerations a = M(q)⁻¹ (τ − C(q, v) v − g(q)) (rad/s², m/s²); false when a joint's articulated inertia is not positive definite.",
-            vec![Array::new("q", nq, q_doc), Array::new("v", nv, v_doc), Array::new("tau", nv, "generalized forces (N·m, N)")],
+            state("tau", "generalized forces (N·m, N)"),
             vec![Array::new("a", nv, "generalized accelerations (rad/s², m/s²)")],
             &sample(model, 2 * nv),
             Reads::Pivots,
@@ -148,7 +154,7 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
         Function::RneaDerivatives => trace(
             "rnea_derivatives",
             "Derivatives of inverse dynamics at (q, v, a): ∂τ/∂q and ∂τ/∂v, row-major nv × nv, columns along the velocity directions (for free and ball joints, the child-frame rotation and translation), as motus-core's `DynamicsDerivatives` gives them.",
-            vec![Array::new("q", nq, q_doc), Array::new("v", nv, v_doc), Array::new("a", nv, "generalized accelerations (rad/s², m/s²)")],
+            state("a", "generalized accelerations (rad/s², m/s²)"),
             vec![Array::new("dtau_dq", nv * nv, "∂τ/∂q row-major"), Array::new("dtau_dv", nv * nv, "∂τ/∂v row-major")],
             &sample(model, 2 * nv),
             Reads::Refuse,
@@ -198,8 +204,8 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
                 |x| {
                     let l = lengths(system, &muscles, x);
                     let mut out = vec![Sym::constant(0.0); nm * nv];
+                    let wrt: Vec<Sym> = movable.iter().map(|&(iq, _)| x[iq]).collect();
                     for (m, lm) in l.iter().enumerate() {
-                        let wrt: Vec<Sym> = movable.iter().map(|&(iq, _)| x[iq]).collect();
                         for (g, &(_, iv)) in gradient(*lm, &wrt).into_iter().zip(&movable) {
                             out[m * nv + iv] = -g;
                         }
@@ -419,7 +425,7 @@ pub fn generic(system: &Musculoskeletal, function: Function, input: &[f64]) -> O
     Some(match function {
         Function::Fk => {
             forward_kinematics_position(model, &mut data, q);
-            data.world_from_body.iter().flat_map(|p| p.rotation.transpose().iter().copied().chain(p.translation.iter().copied()).collect::<Vec<_>>()).collect()
+            flat_poses(&data.world_from_body)
         }
         Function::Rnea => rnea(model, &mut data, q, &input[nq..nq + nv], &input[nq + nv..], None).iter().copied().collect(),
         Function::Crba => crba(model, &mut data, q).transpose().iter().copied().collect(),

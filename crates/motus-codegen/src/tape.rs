@@ -278,8 +278,8 @@ pub fn evaluate(op: &Op, a: f64, b: f64) -> f64 {
 /// Reverse-mode differentiation on the tape: the nodes `∂output/∂x` for each `x` in `wrt`
 /// (input nodes), added to the active tape (Griewank & Walther 2008, §3.2).
 pub fn gradient(output: Sym, wrt: &[Sym]) -> Vec<Sym> {
-    let ops: Vec<Op> = with(|t| t.ops[..=output.0 as usize].to_vec());
-    let mut adjoint: Vec<Option<Sym>> = vec![None; ops.len()];
+    let n = output.0 as usize + 1;
+    let mut adjoint: Vec<Option<Sym>> = vec![None; n];
     adjoint[output.0 as usize] = Some(Sym::constant(1.0));
     let add = |adjoint: &mut Vec<Option<Sym>>, id: u32, g: Sym| {
         let slot = &mut adjoint[id as usize];
@@ -288,10 +288,10 @@ pub fn gradient(output: Sym, wrt: &[Sym]) -> Vec<Sym> {
             None => g,
         });
     };
-    for id in (0..ops.len()).rev() {
+    for id in (0..n).rev() {
         let Some(g) = adjoint[id] else { continue };
         let out = Sym(id as u32);
-        match ops[id] {
+        match with(|t| t.ops[id]) {
             Op::Input(_) | Op::Const(_) => {}
             Op::Add(a, b) => {
                 add(&mut adjoint, a, g);
