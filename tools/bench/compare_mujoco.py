@@ -3,8 +3,8 @@
 code `motus codegen` generates, on the built-in 40-DOF human, on the same states, rounds
 alternating, and prints the ratios.
 
-MuJoCo gets the model in its natural form: each chain of massless links that Motus uses for a
-multi-axis joint becomes one body with several hinges (16 bodies instead of 35). Before
+MuJoCo gets the model in its natural form: each multi-axis joint becomes one body with several
+hinges, and the massless ulna link is folded into the forearm (16 bodies; Motus has 18). Before
 timing, the script checks on the states that MuJoCo's mass matrix and bias forces equal
 Motus's (through the free joint's velocity map: MuJoCo's linear velocity is in the world
 frame and comes first, Motus's is [angular; linear] in the body frame).
@@ -29,8 +29,9 @@ RACE = os.path.join(ROOT, "tools", "bench", "codegen_race")
 
 
 def mjcf(spec):
-    """MJCF text of a Motus TOML tree: massless bodies whose single child sits at their origin
-    are folded into that child, their hinges first."""
+    """MJCF text of a Motus TOML tree: a multi-axis joint (identity rotations) becomes several
+    hinges; massless bodies whose single child sits at their origin are folded into that child,
+    their hinges first."""
     bodies = {b["name"]: b for b in spec["bodies"]}
     children = {}
     for b in spec["bodies"]:
@@ -60,6 +61,10 @@ def mjcf(spec):
                 out.append(f'{pad}  <freejoint name="{j["name"]}"/>')
             elif j["type"] == "revolute":
                 out.append(f'{pad}  <joint name="{j["name"]}" type="hinge" axis="{f(j["axis"])}"/>')
+            elif j["type"] == "custom" and not j.get("translations") and all(
+                    r["function"] == {"type": "linear", "slope": 1.0, "intercept": 0.0} for r in j["rotations"]):
+                for r in j["rotations"]:
+                    out.append(f'{pad}  <joint name="{r["coordinate"]}" type="hinge" axis="{f(r["axis"])}"/>')
             else:
                 raise SystemExit(f"{j['name']}: joint type {j['type']} not mapped")
         ixx, iyy, izz, ixy, ixz, iyz = body["inertia"]

@@ -70,6 +70,16 @@ def write_tree30(path, seed=30):
         fh.write("\n".join(lines))
 
 
+def revolute_model(axis):
+    """Pinocchio's revolute joint about `axis`: JointModelRX/RY/RZ when it is a positive
+    coordinate axis (as its URDF parser chooses), else JointModelRevoluteUnaligned."""
+    a = np.array(axis, dtype=float) / np.linalg.norm(axis)
+    for k, jm in enumerate((pin.JointModelRX, pin.JointModelRY, pin.JointModelRZ)):
+        if a[k] == 1.0:
+            return jm()
+    return pin.JointModelRevoluteUnaligned(a)
+
+
 def pin_from_toml(path):
     """Pinocchio model from a Motus TOML file. Returns (model, joints) where joints lists
     (pinocchio joint id, kind, motus joint name, coordinate names)."""
@@ -110,8 +120,21 @@ def pin_from_toml(path):
             model.addFrame(pin.Frame(b["name"], pj, placement, pin.FrameType.BODY))
             attach[b["name"]] = (pj, placement)
             continue
-        if kind == "revolute":
-            jm = pin.JointModelRevoluteUnaligned(np.array(j["axis"], dtype=float) / np.linalg.norm(j["axis"]))
+        if kind == "custom":
+            # A multi-axis joint (identity rotations): Pinocchio's URDF form, one revolute joint
+            # per axis with massless bodies between.
+            rotations = j["rotations"]
+            if j.get("translations") or any(r["function"] != {"type": "linear", "slope": 1.0, "intercept": 0.0} for r in rotations):
+                raise SystemExit(f"{path}: custom joint {j['name']} is not a sequence of identity rotations")
+            parent, at = pj, placement
+            for r in rotations[:-1]:
+                parent = model.addJoint(parent, revolute_model(r["axis"]), at, r["coordinate"])
+                joints.append((parent, "revolute", r["coordinate"], [r["coordinate"]]))
+                at = pin.SE3.Identity()
+            jm, placement, pj = revolute_model(rotations[-1]["axis"]), at, parent
+            coords = [rotations[-1]["coordinate"]]
+        elif kind == "revolute":
+            jm = revolute_model(j["axis"])
         elif kind == "prismatic":
             jm = pin.JointModelPrismaticUnaligned(np.array(j["axis"], dtype=float) / np.linalg.norm(j["axis"]))
         elif kind == "spherical":
@@ -120,11 +143,12 @@ def pin_from_toml(path):
             jm = pin.JointModelFreeFlyer()
         else:
             raise SystemExit(f"{path}: joint type {kind} has no Pinocchio equivalent here")
-        jid = model.addJoint(pj, jm, placement, j["name"])
+        jname = coords[0] if kind == "custom" else j["name"]
+        jid = model.addJoint(pj, jm, placement, jname)
         model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
         model.addFrame(pin.Frame(b["name"], jid, pin.SE3.Identity(), pin.FrameType.BODY))
         attach[b["name"]] = (jid, pin.SE3.Identity())
-        joints.append((jid, kind, j["name"], coords))
+        joints.append((jid, "revolute" if kind == "custom" else kind, jname, coords))
     return model, joints
 
 

@@ -189,6 +189,7 @@ fn check(case: &str, [scaled_only, scale_set_file, final_model, static_file]: [&
         assert!(err < 1e-12, "{case}: {file} mesh scale factors differ by {err:e}");
     }
     let motus = &g["motus"];
+    std::fs::write(format!("/tmp/scale_{case}_{}.osim", std::env::var("TAG").unwrap_or_default()), r.text(final_model)).unwrap();
     assert_eq!(motus_io::osim_write::fingerprint(r.text(final_model)), motus["fnv1a64"].as_str().unwrap(), "{case}: the written model changed since OpenSim read it; run tools/oracle/opensim_scale.py");
     let mut written_err = 0.0f64;
     for (mine, theirs) in motus["mass_matrix"].as_array().unwrap().iter().zip(g["mass_matrix"].as_array().unwrap()) {

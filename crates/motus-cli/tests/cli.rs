@@ -163,7 +163,7 @@ fn convert_writes_osim_and_refuses_unknown_formats() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(dir.path().join("out/h.osim")).unwrap();
     assert!(text.starts_with("<?xml") && text.contains("<OpenSimDocument Version=\"40000\">") && text.contains("<FreeJoint name=\"pelvis_free\">"));
-    assert!(stderr(&o).contains("folded into") && stderr(&o).contains("Millard2012EquilibriumMuscles"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("Millard2012EquilibriumMuscles"), "{}", stderr(&o));
     let read = motus(&["model", "info", "out/h.osim"], dir.path());
     assert!(read.status.success() && String::from_utf8_lossy(&read.stdout).contains("muscles (54)"), "{}", stderr(&read));
     for out in ["h.urdf", "h.xml", "h"] {

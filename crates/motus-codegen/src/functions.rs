@@ -98,6 +98,8 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
         return Err(TraceError::Unsupported { function: function.name().into(), what: format!("spline functions of a coordinate in the joints {}", splines.join(", ")) });
     }
     let (nq, nv, nb) = (model.nq, model.nv, model.nbodies());
+    let unrolled = crate::unroll::unrolled(model);
+    let (tree, tree_bodies) = (&unrolled.model, &unrolled.bodies);
     let q_doc = "generalized coordinates (rad, m; quaternions w, x, y, z)";
     let v_doc = "generalized velocities (rad/s, m/s; free and ball joints: angular velocity in the child frame)";
     let state = |third: &str, doc: &str| vec![Array::new("q", nq, q_doc), Array::new("v", nv, v_doc), Array::new(third, nv, doc)];
@@ -110,9 +112,10 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
             &sample(model, 0),
             Reads::Refuse,
             |x| {
-                let mut data = Data::<Sym>::new(model);
-                forward_kinematics_position(model, &mut data, x);
-                flat_poses(&data.world_from_body)
+                let mut data = Data::<Sym>::new(tree);
+                forward_kinematics_position(tree, &mut data, x);
+                let poses: Vec<_> = tree_bodies.iter().map(|&b| data.world_from_body[b]).collect();
+                flat_poses(&poses)
             },
         ),
         Function::Rnea => trace(
@@ -123,8 +126,8 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
             &sample(model, 2 * nv),
             Reads::Refuse,
             |x| {
-                let mut data = Data::<Sym>::new(model);
-                rnea(model, &mut data, &x[..nq], &x[nq..nq + nv], &x[nq + nv..], None).iter().copied().collect()
+                let mut data = Data::<Sym>::new(tree);
+                rnea(tree, &mut data, &x[..nq], &x[nq..nq + nv], &x[nq + nv..], None).iter().copied().collect()
             },
         ),
         Function::Crba => trace(
@@ -134,7 +137,7 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
             vec![Array::new("mass_matrix", nv * nv, "M(q) row-major")],
             &sample(model, 0),
             Reads::Refuse,
-            |x| crba_body_frame(model, x),
+            |x| crba_body_frame(tree, x),
         ),
         Function::Aba => trace(
             "aba",
@@ -144,8 +147,8 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
             &sample(model, 2 * nv),
             Reads::Pivots,
             |x| {
-                let mut data = Data::<Sym>::new(model);
-                match aba(model, &mut data, &x[..nq], &x[nq..nq + nv], &x[nq + nv..], None) {
+                let mut data = Data::<Sym>::new(tree);
+                match aba(tree, &mut data, &x[..nq], &x[nq..nq + nv], &x[nq + nv..], None) {
                     Ok(a) => a.iter().copied().collect(),
                     Err(_) => vec![Sym::constant(f64::NAN); nv],
                 }
@@ -159,9 +162,9 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
             &sample(model, 2 * nv),
             Reads::Refuse,
             |x| {
-                let mut data = Data::<Sym>::new(model);
-                let tau: Vec<Sym> = rnea(model, &mut data, &x[..nq], &x[nq..nq + nv], &x[nq + nv..], None).iter().copied().collect();
-                let tangents = tangent_map(model, &x[..nq]);
+                let mut data = Data::<Sym>::new(tree);
+                let tau: Vec<Sym> = rnea(tree, &mut data, &x[..nq], &x[nq..nq + nv], &x[nq + nv..], None).iter().copied().collect();
+                let tangents = tangent_map(tree, &x[..nq]);
                 let mut dq = vec![Sym::constant(0.0); nv * nv];
                 let mut dv = vec![Sym::constant(0.0); nv * nv];
                 for (i, t) in tau.iter().enumerate() {

@@ -14,6 +14,7 @@ pub mod generate;
 pub mod program;
 mod sym;
 pub mod tape;
+mod unroll;
 
 pub use emit::{EmitError, Lang};
 pub use functions::{program, Function};

@@ -12,7 +12,13 @@
 //!   the subtree of `m`'s joint (composites of `k`'s body), and
 //!   `∂τₖ/∂qₘ = sₖ·(sₘ ×* Fᶜ + Iᶜ uₘ + Bᶜ wₘ)`, `∂τₖ/∂q̇ₘ = sₖ·(Iᶜ cₘ + Bᶜ sₘ)` for `k` above
 //!   it (composites of `m`'s body).
-//! - Other models (custom, universal, planar joints) use forward-mode automatic
+//! - An axis chain ([`crate::AxisChain`]: universal, planar, identity custom joints, the
+//!   built-in multi-axis joints) is taken axis by axis as if massless links stood between the
+//!   axes: `v_p`, `a_p` and `v_{j(m)}` are the world velocities and accelerations reached
+//!   before and after axis `m` (`v ← v + sₘ q̇ₘ`, `a ← a + sₘ q̈ₘ + v × sₘ q̇ₘ`), the later axes of
+//!   the chain count as its subtree and the earlier ones as above it; the composites are the
+//!   body's, the links carrying no mass.
+//! - Other models (custom joints with non-identity functions) use forward-mode automatic
 //!   differentiation: one RNEA pass on dual numbers per column.
 //!
 //! Forward-dynamics derivatives follow from `M(q) a + b(q, v) = τ`: `∂a/∂x = −M⁻¹ ∂τ/∂x` at
@@ -128,8 +134,8 @@ impl DynamicsDerivatives {
         }
     }
 
-    /// True when every joint has a constant child-frame motion subspace, so the analytic
-    /// algorithm applies.
+    /// True when every joint has a constant child-frame motion subspace or is an axis chain,
+    /// so the analytic algorithm applies.
     pub fn analytic_applies(model: &Model) -> bool {
         model.joints.iter().all(|j| !matches!(j.model, JointModel::Custom(_)))
     }
@@ -202,31 +208,61 @@ impl DynamicsDerivatives {
             w.bt_s[k] = w.b[body].tr_mul(&to6(&w.s[k]));
         }
         let a0 = Motion::new(nalgebra::Vector3::zeros(), -cast3::<f64>(&model.gravity));
-        for m in 0..model.nv {
-            let body = model.dof_body[m];
-            let (vp, ap) = match model.bodies[body].parent {
+        for body in 0..n {
+            let j = &model.joints[body];
+            if j.nv == 0 {
+                continue;
+            }
+            let (mut vp, mut ap) = match model.bodies[body].parent {
                 Some(p) => (w.v[p], w.a[p]),
                 None => (Motion::zero(), a0),
             };
-            let sm = w.s[m];
-            let wm = vp.cross_motion(&sm);
-            let um = ap.cross_motion(&sm) - wm.cross_motion(&vp);
-            let cm = (w.v[body] + vp).cross_motion(&sm);
-            let (w6, s6) = (to6(&wm), to6(&sm));
-            let j = &model.joints[body];
-            for k in j.idx_v..model.subtree_v_end[body] {
-                self.dtau_dq[(k, m)] = um.dot(&w.ic_s[k]) + w6.dot(&w.bt_s[k]);
-                self.dtau_dv[(k, m)] = cm.dot(&w.ic_s[k]) + s6.dot(&w.bt_s[k]);
-            }
-            let ic = &w.inertia[body];
-            let bc = &w.b[body];
-            let dm = sm.cross_force(&w.force[body]) + ic.mul_motion(&um) + force_of(&(bc * w6));
-            let hm = ic.mul_motion(&cm) + force_of(&(bc * s6));
-            let mut l = model.dof_parent[j.idx_v];
-            while let Some(r) = l {
-                self.dtau_dq[(r, m)] = w.s[r].dot(&dm);
-                self.dtau_dv[(r, m)] = w.s[r].dot(&hm);
-                l = model.dof_parent[r];
+            let mut column = |m: usize, vp: &Motion<f64>, ap: &Motion<f64>, v_after: &Motion<f64>, below: &[usize], above: &[usize]| {
+                let sm = w.s[m];
+                let wm = vp.cross_motion(&sm);
+                let um = ap.cross_motion(&sm) - wm.cross_motion(vp);
+                let cm = (*v_after + *vp).cross_motion(&sm);
+                let (w6, s6) = (to6(&wm), to6(&sm));
+                for k in below.iter().copied().chain(j.idx_v + j.nv..model.subtree_v_end[body]) {
+                    self.dtau_dq[(k, m)] = um.dot(&w.ic_s[k]) + w6.dot(&w.bt_s[k]);
+                    self.dtau_dv[(k, m)] = cm.dot(&w.ic_s[k]) + s6.dot(&w.bt_s[k]);
+                }
+                let ic = &w.inertia[body];
+                let bc = &w.b[body];
+                let dm = sm.cross_force(&w.force[body]) + ic.mul_motion(&um) + force_of(&(bc * w6));
+                let hm = ic.mul_motion(&cm) + force_of(&(bc * s6));
+                let mut l = model.dof_parent[j.idx_v];
+                for &r in above {
+                    self.dtau_dq[(r, m)] = w.s[r].dot(&dm);
+                    self.dtau_dv[(r, m)] = w.s[r].dot(&hm);
+                }
+                while let Some(r) = l {
+                    self.dtau_dq[(r, m)] = w.s[r].dot(&dm);
+                    self.dtau_dv[(r, m)] = w.s[r].dot(&hm);
+                    l = model.dof_parent[r];
+                }
+            };
+            match &j.model {
+                JointModel::Axes(chain) => {
+                    let mut dofs = [0usize; 6];
+                    for (p, axis) in chain.axes.iter().enumerate() {
+                        dofs[p] = j.idx_v + axis.coordinate;
+                    }
+                    let dofs = &dofs[..chain.axes.len()];
+                    for (p, &m) in dofs.iter().enumerate() {
+                        let sm = w.s[m];
+                        let v_after = vp + sm.scale(v[m]);
+                        column(m, &vp, &ap, &v_after, &dofs[p..], &dofs[..p]);
+                        ap = ap + sm.scale(a[m]) + v_after.cross_motion(&sm.scale(v[m]));
+                        vp = v_after;
+                    }
+                }
+                _ => {
+                    let dofs: [usize; 6] = std::array::from_fn(|k| j.idx_v + k);
+                    for m in j.idx_v..j.idx_v + j.nv {
+                        column(m, &vp, &ap, &w.v[body], &dofs[..j.nv], &[]);
+                    }
+                }
             }
         }
     }

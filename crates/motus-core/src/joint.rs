@@ -38,6 +38,61 @@ pub struct CustomJoint {
     pub translations: Vec<TransformAxis>,
 }
 
+/// What one axis of an [`AxisChain`] does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AxisMotion {
+    /// Rotation about the axis by the coordinate (rad).
+    Rotation,
+    /// Translation along the axis by the coordinate (m).
+    Translation,
+}
+
+/// One single-axis motion of an [`AxisChain`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainAxis {
+    /// Unit axis, in the frame reached after the chain's earlier axes.
+    pub axis: Vector3<f64>,
+    /// Rotation or translation.
+    pub motion: AxisMotion,
+    /// Index of its coordinate within the joint's coordinates (each used once).
+    pub coordinate: usize,
+    /// `Some((i, ±1))` when the axis is exactly `±eᵢ`, so its rotation touches two columns.
+    pub principal: Option<(usize, f64)>,
+}
+
+impl ChainAxis {
+    /// An axis (unit) of the given motion driven by `coordinate`.
+    pub fn new(axis: Vector3<f64>, motion: AxisMotion, coordinate: usize) -> Self {
+        let principal = (0..3).find(|&i| axis[i].abs() == 1.0).map(|i| (i, axis[i]));
+        Self { axis, motion, coordinate, principal }
+    }
+}
+
+/// Several single-axis joints in sequence on one body, as MuJoCo's multi-hinge bodies or
+/// Pinocchio's composite joints: `X_J(q) = T₁(q_{c₁}) T₂(q_{c₂}) … Tₙ(q_{cₙ})`, each `Tₖ` a
+/// rotation about or translation along `aₖ` in the frame its predecessors reach, with no
+/// massless bodies between the axes.
+///
+/// In the child frame the columns are `sₖ = ᶜX_k eₖ` (the axis carried through the later
+/// motions), `v_J = Σ sₖ q̇_{cₖ}`, and since `sₖ` is fixed in frame `k`, which moves relative to
+/// the child by `−Σ_{j>k} sⱼ q̇ⱼ`, the bias is `c_J = Σₖ (sₖ q̇ₖ) × Σ_{j>k} sⱼ q̇ⱼ` (Featherstone
+/// 2008, §4.4, for a chain of constant-subspace joints collapsed onto the last body).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxisChain {
+    /// The axes in the order they are applied; translations, if any, come first (as in a
+    /// custom joint, which [`to_custom`](Self::to_custom) writes).
+    pub axes: Vec<ChainAxis>,
+}
+
+/// Whether [`AxisChain::pose_motion`] also forms `v_J` and `c_J`, or only the pose and columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Velocity {
+    /// Pose, columns, joint velocity and bias.
+    With,
+    /// Pose and columns (the velocity and bias returned are zero).
+    Without,
+}
+
 /// The compiled joint model.
 #[derive(Debug, Clone, PartialEq)]
 pub enum JointModel {
@@ -58,8 +113,10 @@ pub enum JointModel {
     Free,
     /// No motion.
     Weld,
-    /// Functions of coordinates about and along axes (also used for universal and planar
-    /// joints).
+    /// Single-axis motions in sequence (universal and planar joints, custom joints whose
+    /// functions are all the identity, multi-axis joints of the built-in models).
+    Axes(AxisChain),
+    /// Functions of coordinates about and along axes.
     Custom(CustomJoint),
 }
 
@@ -71,6 +128,7 @@ impl JointModel {
             JointModel::Spherical => 4,
             JointModel::Free => 7,
             JointModel::Weld => 0,
+            JointModel::Axes(c) => c.axes.len(),
             JointModel::Custom(c) => c.ncoords(),
         }
     }
@@ -99,6 +157,7 @@ impl JointModel {
                 Vector3::new(q[4], q[5], q[6]),
             ),
             JointModel::Weld => Pose::identity(),
+            JointModel::Axes(c) => c.pose(q),
             JointModel::Custom(c) => c.pose(q),
         }
     }
@@ -136,7 +195,24 @@ impl JointModel {
                 )
             }
             JointModel::Weld => (Motion::zero(), Motion::zero()),
+            JointModel::Axes(c) => {
+                let (_, v, bias) = c.pose_motion(q, qd, s, Velocity::With);
+                (v, bias)
+            }
             JointModel::Custom(c) => c.motion(q, qd, s),
+        }
+    }
+
+    /// [`pose`](Self::pose) and [`motion`](Self::motion) together (one pass for an
+    /// [`AxisChain`], which skips `v_J` and `c_J` `Without` velocity).
+    #[inline(always)]
+    pub(crate) fn pose_motion<T: Real>(&self, q: &[T], qd: &[T], s: &mut [Motion<T>], velocity: Velocity) -> (Pose<T>, Motion<T>, Motion<T>) {
+        match self {
+            JointModel::Axes(c) => c.pose_motion(q, qd, s, velocity),
+            other => {
+                let (v, bias) = other.motion(q, qd, s);
+                (other.pose(q), v, bias)
+            }
         }
     }
 
@@ -220,6 +296,145 @@ fn quat_integrate<T: Real>(q: &[T], w: &[T], dt: T, out: &mut [T]) {
     let n = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]).sqrt();
     for k in 0..4 {
         out[k] = r[k] / n;
+    }
+}
+
+impl AxisChain {
+    /// An axis chain; `None` when it has no axes, more than six, or a translation after a
+    /// rotation.
+    pub fn new(axes: Vec<ChainAxis>) -> Option<Self> {
+        let first_rotation = axes.iter().position(|a| a.motion == AxisMotion::Rotation).unwrap_or(axes.len());
+        let ordered = axes[first_rotation..].iter().all(|a| a.motion == AxisMotion::Rotation);
+        (ordered && (1..=6).contains(&axes.len())).then_some(Self { axes })
+    }
+
+    /// `ᶜX_{k−1} = ᶜX_k Tₖ⁻¹`, starting from `ᶜX_n = 1` (`first`). A rotation about `±eᵢ` mixes
+    /// two columns only: with `(j, k)` following `i` cyclically, `(M Rᵀ)ⱼ = c Mⱼ − s Mₖ` and
+    /// `(M Rᵀ)ₖ = s Mⱼ + c Mₖ`.
+    #[inline(always)]
+    fn step_back<T: Real>(child_from_k: &mut Pose<T>, first: bool, a: &ChainAxis, qk: T) {
+        match (a.motion, a.principal) {
+            (AxisMotion::Rotation, Some((i, sign))) => {
+                let (s, c) = qk.sin_cos();
+                let s = if sign < 0.0 { -s } else { s };
+                let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+                let m = &mut child_from_k.rotation;
+                if first {
+                    m[(j, j)] = c;
+                    m[(k, j)] = -s;
+                    m[(j, k)] = s;
+                    m[(k, k)] = c;
+                } else {
+                    for r in 0..3 {
+                        let (mj, mk) = (m[(r, j)], m[(r, k)]);
+                        m[(r, j)] = c * mj - s * mk;
+                        m[(r, k)] = s * mj + c * mk;
+                    }
+                }
+            }
+            (AxisMotion::Rotation, None) if first => child_from_k.rotation = axis_angle(&a.axis, qk).transpose(),
+            (AxisMotion::Rotation, None) => child_from_k.rotation *= axis_angle(&a.axis, qk).transpose(),
+            (AxisMotion::Translation, _) => {
+                let d = child_from_k.rotation * (cast3::<T>(&a.axis) * qk);
+                child_from_k.translation -= d;
+            }
+        }
+    }
+
+    /// The column of axis `a` in the child frame, given `ᶜX_k` (`first`: `ᶜX_n = 1`).
+    #[inline(always)]
+    fn column<T: Real>(child_from_k: &Pose<T>, first: bool, a: &ChainAxis) -> Motion<T> {
+        let axis = match (first, a.principal) {
+            (true, _) => cast3::<T>(&a.axis),
+            (false, Some((i, sign))) => {
+                let col = child_from_k.rotation.column(i).into_owned();
+                if sign < 0.0 {
+                    -col
+                } else {
+                    col
+                }
+            }
+            (false, None) => child_from_k.rotation * cast3::<T>(&a.axis),
+        };
+        // Rotations come last in the chain, so they are passed first going back and the
+        // child's origin stays on their axes.
+        match a.motion {
+            AxisMotion::Rotation => Motion::new(axis, Vector3::zeros()),
+            AxisMotion::Translation => Motion::new(Vector3::zeros(), axis),
+        }
+    }
+
+    /// The joint transform `parent_from_child`.
+    fn pose<T: Real>(&self, q: &[T]) -> Pose<T> {
+        let mut child_from_k = Pose::identity();
+        for (k, a) in self.axes.iter().enumerate().rev() {
+            Self::step_back(&mut child_from_k, k + 1 == self.axes.len(), a, q[a.coordinate]);
+        }
+        child_from_k.inverse()
+    }
+
+    /// The joint transform with the columns (written to `s` by coordinate) and, `With`
+    /// velocity, `v_J` and `c_J`, in one backward pass over the axes.
+    #[inline(always)]
+    pub(crate) fn pose_motion<T: Real>(&self, q: &[T], qd: &[T], s: &mut [Motion<T>], velocity: Velocity) -> (Pose<T>, Motion<T>, Motion<T>) {
+        let mut child_from_k = Pose::identity();
+        let mut after = Motion::zero();
+        let mut bias = Motion::zero();
+        let n = self.axes.len();
+        for (k, a) in self.axes.iter().enumerate().rev() {
+            let first = k + 1 == n;
+            let col = Self::column(&child_from_k, first, a);
+            s[a.coordinate] = col;
+            if velocity == Velocity::With {
+                let vk = col.scale(qd[a.coordinate]);
+                if !first {
+                    bias += vk.cross_motion(&after);
+                }
+                after += vk;
+            }
+            Self::step_back(&mut child_from_k, first, a, q[a.coordinate]);
+        }
+        let pose = if self.axes[0].motion == AxisMotion::Rotation {
+            Pose::new(child_from_k.rotation.transpose(), Vector3::zeros())
+        } else {
+            child_from_k.inverse()
+        };
+        (pose, after, bias)
+    }
+
+    /// The chain of a custom joint whose axes are all driven by the identity of distinct
+    /// coordinates (axes held at a constant zero are dropped): translations first, in the parent
+    /// frame, then the body-fixed rotations. `None` when any function is not the identity.
+    pub fn of_custom(c: &CustomJoint, ncoords: usize) -> Option<AxisChain> {
+        let mut used = vec![false; ncoords];
+        let mut axes = vec![];
+        for (a, motion) in c.translations.iter().map(|a| (a, AxisMotion::Translation)).chain(c.rotations.iter().map(|a| (a, AxisMotion::Rotation))) {
+            match (a.coordinate, &a.function) {
+                (None, crate::function::Function::Constant(v)) if *v == 0.0 => {}
+                (Some(k), f) if *f == crate::function::Function::identity() && !used[k] => {
+                    used[k] = true;
+                    axes.push(ChainAxis::new(a.axis, motion, k));
+                }
+                _ => return None,
+            }
+        }
+        if used.iter().all(|&u| u) {
+            AxisChain::new(axes)
+        } else {
+            None
+        }
+    }
+
+    /// The same motion as a custom joint with identity functions.
+    pub fn to_custom(&self) -> CustomJoint {
+        let axes = |motion: AxisMotion| {
+            self.axes
+                .iter()
+                .filter(|a| a.motion == motion)
+                .map(|a| TransformAxis { axis: a.axis, coordinate: Some(a.coordinate), function: crate::function::Function::identity() })
+                .collect()
+        };
+        CustomJoint { rotations: axes(AxisMotion::Rotation), translations: axes(AxisMotion::Translation) }
     }
 }
 

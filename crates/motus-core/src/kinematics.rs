@@ -2,6 +2,7 @@
 //! §3.3: `vᵢ = ⁱX_λ v_λ + S q̇`, `aᵢ = ⁱX_λ a_λ + S q̈ + c_J + vᵢ × v_J`), and of markers.
 
 use crate::data::Data;
+use crate::joint::Velocity;
 use crate::model::Model;
 use crate::scalar::Real;
 use crate::spatial::{Motion, Pose};
@@ -10,11 +11,15 @@ use crate::spatial::{Motion, Pose};
 /// its `parent_from_body` transform.
 #[inline(always)]
 pub(crate) fn joint_step<T: Real>(model: &Model, data: &mut Data<T>, i: usize, q: &[T], v: &[T]) {
+    joint_step_with(model, data, i, q, v, Velocity::With);
+}
+
+#[inline(always)]
+fn joint_step_with<T: Real>(model: &Model, data: &mut Data<T>, i: usize, q: &[T], v: &[T], velocity: Velocity) {
     let j = &model.joints[i];
     let qj = &q[j.idx_q..j.idx_q + j.nq];
     let vj = &v[j.idx_v..j.idx_v + j.nv];
-    let mut pose = j.model.pose(qj);
-    let (mut vjoint, mut cjoint) = j.model.motion(qj, vj, &mut data.s[j.idx_v..j.idx_v + j.nv]);
+    let (mut pose, mut vjoint, mut cjoint) = j.model.pose_motion(qj, vj, &mut data.s[j.idx_v..j.idx_v + j.nv], velocity);
     if !j.child_is_identity {
         let body_from_child = Pose::<T>::cast_from(&j.child_placement);
         pose = pose.compose(&body_from_child.inverse());
@@ -45,7 +50,7 @@ pub fn forward_kinematics_position<T: Real>(model: &Model, data: &mut Data<T>, q
     check_sizes(model, q, None, None);
     let zeros = std::mem::take(&mut data.zeros_v);
     for i in 0..model.nbodies() {
-        joint_step(model, data, i, q, &zeros);
+        joint_step_with(model, data, i, q, &zeros, Velocity::Without);
         data.world_from_body[i] = match model.bodies[i].parent {
             Some(p) => data.world_from_body[p].compose(&data.parent_from_body[i]),
             None => data.parent_from_body[i],

@@ -64,7 +64,7 @@ pub use integrate::{Integrator, OdeSolver, SimulationStats, Simulator};
 pub use simulation_error::SimulationError;
 pub use progress::{Cancel, Progress, Silent};
 pub use jacobian::{body_jacobian, jacobian_time_variation_times_v, ReferenceFrame};
-pub use joint::{CustomJoint, JointModel, TransformAxis};
+pub use joint::{AxisChain, AxisMotion, ChainAxis, CustomJoint, JointModel, TransformAxis};
 pub use kinematics::{forward_kinematics, forward_kinematics_position, marker_kinematics};
 pub use model::{Body, BodyId, BodySpec, Coordinate, CoordinateKind, Joint, JointKind, JointSpec, Marker, Model, ModelBuilder, ModelError};
 pub use rnea::{generalized_gravity, nonlinear_effects, rnea};

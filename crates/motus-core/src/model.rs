@@ -2,7 +2,7 @@
 //! coordinates, markers and gravity. Built and validated by [`ModelBuilder::compile`].
 
 use crate::function::FunctionError;
-use crate::joint::{CustomJoint, JointModel, TransformAxis};
+use crate::joint::{AxisChain, AxisMotion, ChainAxis, CustomJoint, JointModel, TransformAxis};
 use crate::spatial::{Inertia, Pose};
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use std::collections::HashMap;
@@ -747,11 +747,7 @@ fn compile_joint(el: &str, j: &JointSpec) -> Result<(JointModel, Vec<Coordinate>
             })
         }
     };
-    let identity_axis = |axis: Vector3<f64>, c: usize| TransformAxis {
-        axis,
-        coordinate: Some(c),
-        function: crate::function::Function::identity(),
-    };
+    let axis = ChainAxis::new;
     let model = match &j.kind {
         JointKind::Revolute { axis } => {
             count(1)?;
@@ -763,16 +759,18 @@ fn compile_joint(el: &str, j: &JointSpec) -> Result<(JointModel, Vec<Coordinate>
         }
         JointKind::Universal { axis1, axis2 } => {
             count(2)?;
-            JointModel::Custom(CustomJoint {
-                rotations: vec![identity_axis(unit_axis(el, axis1)?, 0), identity_axis(unit_axis(el, axis2)?, 1)],
-                translations: vec![],
+            JointModel::Axes(AxisChain {
+                axes: vec![axis(unit_axis(el, axis1)?, AxisMotion::Rotation, 0), axis(unit_axis(el, axis2)?, AxisMotion::Rotation, 1)],
             })
         }
         JointKind::Planar => {
             count(3)?;
-            JointModel::Custom(CustomJoint {
-                rotations: vec![identity_axis(Vector3::z(), 2)],
-                translations: vec![identity_axis(Vector3::x(), 0), identity_axis(Vector3::y(), 1)],
+            JointModel::Axes(AxisChain {
+                axes: vec![
+                    axis(Vector3::x(), AxisMotion::Translation, 0),
+                    axis(Vector3::y(), AxisMotion::Translation, 1),
+                    axis(Vector3::z(), AxisMotion::Rotation, 2),
+                ],
             })
         }
         JointKind::Spherical => {
@@ -819,7 +817,10 @@ fn compile_joint(el: &str, j: &JointSpec) -> Result<(JointModel, Vec<Coordinate>
                     reason: format!("declares {} coordinate(s) but its axes use {}", j.coordinates.len(), axes.ncoords()),
                 });
             }
-            JointModel::Custom(axes)
+            match AxisChain::of_custom(&axes, j.coordinates.len()) {
+                Some(chain) => JointModel::Axes(chain),
+                None => JointModel::Custom(axes),
+            }
         }
     };
     for c in &j.coordinates {

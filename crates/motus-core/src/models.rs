@@ -1,5 +1,7 @@
 //! Built-in models: the Rusta et al. 2023 sagittal arm and a 40-DOF human.
 
+use crate::function::Function;
+use crate::joint::{CustomJoint, TransformAxis};
 use crate::model::{BodySpec, Coordinate, CoordinateKind, JointKind, JointSpec, Model, ModelBuilder};
 use crate::spatial::Pose;
 use nalgebra::{Matrix3, Vector3};
@@ -50,15 +52,17 @@ impl ArmParameters {
     }
 }
 
+fn rotational(coord: &str, range_deg: [f64; 2]) -> Coordinate {
+    Coordinate { range: [range_deg[0].to_radians(), range_deg[1].to_radians()], ..Coordinate::new(coord, CoordinateKind::Rotational) }
+}
+
 fn revolute(name: &str, axis: Vector3<f64>, at: Vector3<f64>, coord: &str, range_deg: [f64; 2]) -> JointSpec {
-    let mut c = Coordinate::new(coord, CoordinateKind::Rotational);
-    c.range = [range_deg[0].to_radians(), range_deg[1].to_radians()];
     JointSpec {
         name: name.into(),
         kind: JointKind::Revolute { axis },
         placement: Pose::new(Matrix3::identity(), at),
         child_placement: Pose::identity(),
-        coordinates: vec![c],
+        coordinates: vec![rotational(coord, range_deg)],
     }
 }
 
@@ -150,18 +154,40 @@ impl HumanBuilder {
         };
         (m, Matrix3::from_diagonal(&diag))
     }
-    /// A chain of revolute joints from `parent` (placement `at`) ending in body `name`, with
-    /// massless links between them.
+    /// Body `name` on joint `joint` at `at` in `parent`: one revolute axis, or several in
+    /// sequence on the one body (see [`chain`]).
     #[allow(clippy::too_many_arguments)]
-    fn chain(&mut self, parent: &str, name: &str, at: Vector3<f64>, axes: &[(&str, Vector3<f64>, [f64; 2])], mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) {
-        chain(&mut self.b, parent, name, at, axes, mass, com, inertia);
+    fn chain(&mut self, parent: &str, name: &str, joint: &str, at: Vector3<f64>, axes: &[(&str, Vector3<f64>, [f64; 2])], mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) {
+        chain(&mut self.b, parent, name, joint, at, axes, mass, com, inertia);
     }
 }
 
-/// A body on a chain of revolute joints at `at` in `parent` (axes in the parent frame, one
-/// massless link between successive axes; ranges in degrees).
+/// Body `name` on joint `joint` at `at` in `parent`: a revolute joint for one axis, a joint of
+/// several revolute axes in sequence for more (body-fixed, each in the frame its predecessors
+/// reach; ranges in degrees), compiled to one [`crate::AxisChain`] with no massless links.
 #[allow(clippy::too_many_arguments)]
-fn chain(b: &mut ModelBuilder, parent: &str, name: &str, at: Vector3<f64>, axes: &[(&str, Vector3<f64>, [f64; 2])], mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) {
+fn chain(b: &mut ModelBuilder, parent: &str, name: &str, joint: &str, at: Vector3<f64>, axes: &[(&str, Vector3<f64>, [f64; 2])], mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) {
+    let joint = match axes {
+        [(coord, axis, range)] => revolute(joint, *axis, at, coord, *range),
+        _ => JointSpec {
+            name: joint.into(),
+            kind: JointKind::Custom(CustomJoint {
+                rotations: axes.iter().enumerate().map(|(k, (_, axis, _))| TransformAxis { axis: *axis, coordinate: Some(k), function: Function::identity() }).collect(),
+                translations: vec![],
+            }),
+            placement: Pose::new(Matrix3::identity(), at),
+            child_placement: Pose::identity(),
+            coordinates: axes.iter().map(|(coord, _, range)| rotational(coord, *range)).collect(),
+        },
+    };
+    b.bodies.push(BodySpec { name: name.into(), parent: parent.into(), mass, com, inertia_com: inertia, massless: false, joint });
+}
+
+/// Like [`chain`], but with one massless link body between successive axes, named
+/// `{name}_link1`, … (the human's ulna, which the arm muscles reach, between elbow flexion and
+/// pronation); each axis is a revolute joint `{coordinate}_joint`.
+#[allow(clippy::too_many_arguments)]
+fn linked_chain(b: &mut ModelBuilder, parent: &str, name: &str, at: Vector3<f64>, axes: &[(&str, Vector3<f64>, [f64; 2])], mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) {
     let mut prev = parent.to_string();
     for (k, (coord, axis, range)) in axes.iter().enumerate() {
         let last = k + 1 == axes.len();
@@ -184,8 +210,10 @@ fn chain(b: &mut ModelBuilder, parent: &str, name: &str, at: Vector3<f64>, axes:
 /// thoracic 2, neck 3, each arm 7: shoulder 3, elbow, pronation, wrist 2; each leg 6: hip 3,
 /// knee, ankle 2). Segment masses, centres of mass and radii of gyration from de Leva (1996),
 /// lengths scaled by height from its 1.741 m reference. Standing posture, palms forward; `z`
-/// up, `x` forward, `y` to the left; multi-axis joints are revolute chains through massless
-/// links. Every coordinate is positive in the motion its name says, on both sides: flexion,
+/// up, `x` forward, `y` to the left. A multi-axis joint is one joint of several revolute axes
+/// on its body (lumbar, thorax, neck, shoulders, wrists, hips, ankles), except at the elbow,
+/// where a massless ulna link (`forearm_r_link1`) carries the arm muscles' ulnar points between
+/// elbow flexion and pronation: 18 moving bodies. Every coordinate is positive in the motion its name says, on both sides: flexion,
 /// adduction, internal rotation, pronation, dorsiflexion, inversion, extension of the trunk
 /// and neck (checked against the geometry in `motus-lang/tests/anatomy.rs`).
 pub fn human40() -> Model {
@@ -268,6 +296,7 @@ fn add_human(h: &mut HumanBuilder) {
     h.chain(
         "pelvis",
         "middle_trunk",
+        "lumbar",
         Vector3::new(0.0, 0.0, lt),
         &[("lumbar_extension", -y, [-90.0, 30.0]), ("lumbar_bending", x, [-30.0, 30.0]), ("lumbar_rotation", z, [-45.0, 45.0])],
         m,
@@ -279,6 +308,7 @@ fn add_human(h: &mut HumanBuilder) {
     h.chain(
         "middle_trunk",
         "upper_trunk",
+        "thorax",
         Vector3::new(0.0, 0.0, mt),
         &[("thorax_extension", -y, [-30.0, 20.0]), ("thorax_bending", x, [-20.0, 20.0])],
         m,
@@ -290,6 +320,7 @@ fn add_human(h: &mut HumanBuilder) {
     h.chain(
         "upper_trunk",
         "head",
+        "neck",
         Vector3::new(0.0, 0.0, ut),
         &[("neck_extension", -y, [-60.0, 60.0]), ("neck_bending", x, [-45.0, 45.0]), ("neck_rotation", z, [-80.0, 80.0])],
         m,
@@ -302,6 +333,7 @@ fn add_human(h: &mut HumanBuilder) {
         h.chain(
             "upper_trunk",
             &format!("upper_arm_{side}"),
+            &format!("shoulder_{side}"),
             Vector3::new(0.0, s * 0.19 * h.scale, ut - 0.03 * h.scale),
             &[
                 (&format!("shoulder_flexion_{side}"), -y, [-90.0, 180.0]),
@@ -314,7 +346,8 @@ fn add_human(h: &mut HumanBuilder) {
         );
         let fa = h.length(&FOREARM);
         let (m, i) = h.inertia(&FOREARM, 2);
-        h.chain(
+        linked_chain(
+            &mut h.b,
             &format!("upper_arm_{side}"),
             &format!("forearm_{side}"),
             Vector3::new(0.0, 0.0, -ua),
@@ -328,6 +361,7 @@ fn add_human(h: &mut HumanBuilder) {
         h.chain(
             &format!("forearm_{side}"),
             &format!("hand_{side}"),
+            &format!("wrist_{side}"),
             Vector3::new(0.0, 0.0, -fa),
             &[(&format!("wrist_flexion_{side}"), -y, [-70.0, 70.0]), (&format!("wrist_deviation_{side}"), x * s, [-25.0, 35.0])],
             m,
@@ -339,6 +373,7 @@ fn add_human(h: &mut HumanBuilder) {
         h.chain(
             "pelvis",
             &format!("thigh_{side}"),
+            &format!("hip_{side}"),
             Vector3::new(0.0, s * 0.085 * h.scale, 0.0),
             &[
                 (&format!("hip_flexion_{side}"), -y, [-30.0, 120.0]),
@@ -354,6 +389,7 @@ fn add_human(h: &mut HumanBuilder) {
         h.chain(
             &format!("thigh_{side}"),
             &format!("shank_{side}"),
+            &format!("knee_{side}"),
             Vector3::new(0.0, 0.0, -th),
             &[(&format!("knee_flexion_{side}"), y, [0.0, 140.0])],
             m,
@@ -365,6 +401,7 @@ fn add_human(h: &mut HumanBuilder) {
         h.chain(
             &format!("shank_{side}"),
             &format!("foot_{side}"),
+            &format!("ankle_{side}"),
             Vector3::new(0.0, 0.0, -sh),
             &[(&format!("ankle_dorsiflexion_{side}"), -y, [-40.0, 30.0]), (&format!("subtalar_inversion_{side}"), -x * s, [-20.0, 20.0])],
             m,
@@ -395,6 +432,7 @@ pub fn arm5() -> Model {
     h.chain(
         "ground",
         "upper_arm",
+        "shoulder",
         Vector3::new(0.0, s * 0.19 * h.scale, shoulder),
         &[("shoulder_flexion", -y, [-90.0, 180.0]), ("shoulder_adduction", -x * s, [-180.0, 45.0]), ("shoulder_rotation", -z * s, [-90.0, 90.0])],
         m,
@@ -406,6 +444,7 @@ pub fn arm5() -> Model {
     h.chain(
         "upper_arm",
         "forearm",
+        "elbow",
         Vector3::new(0.0, 0.0, -ua),
         &[("elbow_flexion", -y, [0.0, 150.0]), ("pronation", -z * s, [-90.0, 90.0])],
         m,
@@ -478,6 +517,7 @@ pub fn shoulder11() -> Model {
         &mut b,
         "ground",
         "clavicle",
+        "sternoclavicular",
         SC,
         &[("sc_elevation", -x, [-15.0, 45.0]), ("sc_protraction", y, [-30.0, 30.0])],
         0.0361,
@@ -488,6 +528,7 @@ pub fn shoulder11() -> Model {
         &mut b,
         "clavicle",
         "scapula",
+        "acromioclavicular",
         AC_FROM_SC,
         &[("ac_protraction", y, [-30.0, 30.0]), ("ac_lateral_rotation", x, [-30.0, 45.0]), ("ac_tilt", z, [-30.0, 30.0])],
         0.1134,
@@ -498,6 +539,7 @@ pub fn shoulder11() -> Model {
         &mut b,
         "scapula",
         "humerus",
+        "glenohumeral",
         GH_FROM_AC,
         &[("shoulder_abduction", -x, [-30.0, 150.0]), ("shoulder_flexion", z, [-60.0, 180.0]), ("shoulder_rotation", y, [-90.0, 90.0])],
         1.864572,
@@ -508,13 +550,14 @@ pub fn shoulder11() -> Model {
         &mut b,
         "humerus",
         "forearm",
+        "elbow",
         Vector3::new(0.0061, -0.2904, -0.0123),
         &[("elbow_flexion", Vector3::new(0.04940001, 0.03660001, 0.99810825).normalize(), [0.0, 130.0]), ("pronation", y, [-90.0, 90.0])],
         1.11461,
         Vector3::new(0.0, -0.13546, 0.0),
         Matrix3::from_diagonal(&Vector3::new(0.0140068, 0.0011413, 0.0145742)),
     );
-    chain(&mut b, "forearm", "hand", Vector3::new(0.0, -0.23559, 0.0), &[("wrist_flexion", z, [-70.0, 80.0])], 0.4197, Vector3::new(0.0, -0.0681, 0.0), Matrix3::from_diagonal(&Vector3::new(0.00122991, 0.00050147, 0.00082071)));
+    chain(&mut b, "forearm", "hand", "wrist", Vector3::new(0.0, -0.23559, 0.0), &[("wrist_flexion", z, [-70.0, 80.0])], 0.4197, Vector3::new(0.0, -0.0681, 0.0), Matrix3::from_diagonal(&Vector3::new(0.00122991, 0.00050147, 0.00082071)));
     b.markers.push(("acromion".into(), "scapula".into(), Vector3::new(-0.01256, 0.04, 0.17) - SC - AC_FROM_SC));
     b.markers.push(("ts".into(), "scapula".into(), scapula_contacts()[0]));
     b.markers.push(("ai".into(), "scapula".into(), scapula_contacts()[1]));

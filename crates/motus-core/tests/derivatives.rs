@@ -2,7 +2,7 @@
 //! in the tangent space (q ⊕ h eₖ).
 
 mod common;
-use common::{random_q, Rng};
+use common::{axis_chains, random_q, Rng};
 use motus_core::{aba, models, rnea, Data, DynamicsDerivatives, Model};
 use nalgebra::DMatrix;
 
@@ -40,7 +40,7 @@ fn fd_columns(model: &Model, n_out: usize, f: &mut Evaluate, q: &[f64], v: &[f64
 #[test]
 fn rnea_and_aba_derivatives_match_finite_differences() {
     let mut rng = Rng(31);
-    for model in [models::arm2(), models::human40()] {
+    for model in [models::arm2(), models::human40(), axis_chains()] {
         let mut ws = DynamicsDerivatives::new(&model);
         let mut data = Data::<f64>::new(&model);
         for _ in 0..3 {
@@ -71,8 +71,6 @@ fn rnea_and_aba_derivatives_match_finite_differences() {
 /// supported joint type.
 #[test]
 fn analytic_rnea_derivatives_equal_automatic_differentiation() {
-    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/models");
-    let _ = root;
     let mut rng = Rng(41);
     let mut free_sphere = motus_core::ModelBuilder::new("free_sphere");
     let inertia = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(0.1, 0.2, 0.15));
@@ -99,7 +97,7 @@ fn analytic_rnea_derivatives_equal_automatic_differentiation() {
         });
     }
     let free_sphere = free_sphere.compile().unwrap();
-    for model in [models::arm2(), models::human40(), free_sphere] {
+    for model in [models::arm2(), models::human40(), free_sphere, axis_chains()] {
         assert!(DynamicsDerivatives::analytic_applies(&model));
         let mut analytic = DynamicsDerivatives::new(&model);
         let mut ad = DynamicsDerivatives::new(&model);
@@ -116,3 +114,4 @@ fn analytic_rnea_derivatives_equal_automatic_differentiation() {
         }
     }
 }
+

@@ -2,7 +2,7 @@
 //! every joint type.
 
 mod common;
-use common::{max_abs, max_abs_diff, random_q, Rng};
+use common::{axis_chains, max_abs, max_abs_diff, random_q, Rng};
 use motus_core::{
     aba, body_jacobian, center_of_mass, com_jacobian, crba, forward_kinematics, forward_kinematics_position,
     generalized_gravity, jacobian_time_variation_times_v, kinetic_energy, models, momentum, nonlinear_effects, rnea,
@@ -70,7 +70,7 @@ pub fn every_joint_model() -> Model {
 }
 
 fn models_under_test() -> Vec<Model> {
-    vec![models::arm2(), models::human40(), every_joint_model()]
+    vec![models::arm2(), models::human40(), every_joint_model(), axis_chains()]
 }
 
 #[test]
@@ -224,38 +224,122 @@ fn jacobians_match_finite_differences() {
 /// finite difference of the body velocity along a trajectory with q̈ = 0.
 #[test]
 fn custom_joint_bias_matches_finite_differences() {
-    let model = every_joint_model();
-    let mut data = Data::<f64>::new(&model);
-    let mut rng = Rng(23);
-    let h = 1e-6;
-    for _ in 0..10 {
-        let q = random_q(&model, &mut rng);
-        let v = rng.vec(model.nv, -1.0, 1.0);
-        let zero = vec![0.0; model.nv];
-        forward_kinematics(&model, &mut data, &q, &v, &zero);
-        let a0: Vec<_> = data.a.clone();
-        let x0: Vec<_> = data.world_from_body.clone();
-        let mut qp = vec![0.0; model.nq];
-        let mut qm = vec![0.0; model.nq];
-        // For joints whose q̇ = v (all but the quaternion ones) q ⊕ h v is the trajectory with q̈ = 0.
-        model.integrate(&q, &v, h, &mut qp);
-        model.integrate(&q, &v, -h, &mut qm);
-        forward_kinematics(&model, &mut data, &qp, &v, &zero);
-        let vp: Vec<_> = data.v.iter().zip(&data.world_from_body).map(|(v, x)| x.act_motion(v)).collect();
-        forward_kinematics(&model, &mut data, &qm, &v, &zero);
-        let vm: Vec<_> = data.v.iter().zip(&data.world_from_body).map(|(v, x)| x.act_motion(v)).collect();
-        // Spatial acceleration in world coordinates is the time derivative of the world twist.
-        for b in [1usize, 2, 4, 5, 7] {
-            // Only the chain before the spherical/free joints has q̈ = 0 along q ⊕ t v exactly:
-            // body 1 (revolute) hangs from the free joint, whose tangent is body-fixed and constant.
-            let fd = (vp[b] - vm[b]).scale(0.5 / h);
-            let an = x0[b].act_motion(&a0[b]);
-            let err = (fd.angular - an.angular).abs().max().max((fd.linear - an.linear).abs().max());
-            assert!(err < 1e-6, "body {b}: spatial acceleration {err:e}");
+    // Only the chain before the spherical/free joints has q̈ = 0 along q ⊕ t v exactly: body 1
+    // (revolute) hangs from the free joint, whose tangent is body-fixed and constant.
+    let chains = axis_chains();
+    for (model, bodies) in [(every_joint_model(), vec![1usize, 2, 4, 5, 7]), (chains.clone(), (0..chains.nbodies()).collect())] {
+        let mut data = Data::<f64>::new(&model);
+        let mut rng = Rng(23);
+        let h = 1e-6;
+        for _ in 0..10 {
+            let q = random_q(&model, &mut rng);
+            let v = rng.vec(model.nv, -1.0, 1.0);
+            let zero = vec![0.0; model.nv];
+            forward_kinematics(&model, &mut data, &q, &v, &zero);
+            let a0: Vec<_> = data.a.clone();
+            let x0: Vec<_> = data.world_from_body.clone();
+            let mut qp = vec![0.0; model.nq];
+            let mut qm = vec![0.0; model.nq];
+            model.integrate(&q, &v, h, &mut qp);
+            model.integrate(&q, &v, -h, &mut qm);
+            forward_kinematics(&model, &mut data, &qp, &v, &zero);
+            let vp: Vec<_> = data.v.iter().zip(&data.world_from_body).map(|(v, x)| x.act_motion(v)).collect();
+            forward_kinematics(&model, &mut data, &qm, &v, &zero);
+            let vm: Vec<_> = data.v.iter().zip(&data.world_from_body).map(|(v, x)| x.act_motion(v)).collect();
+            // Spatial acceleration in world coordinates is the time derivative of the world twist.
+            for &b in &bodies {
+                let fd = (vp[b] - vm[b]).scale(0.5 / h);
+                let an = x0[b].act_motion(&a0[b]);
+                let err = (fd.angular - an.angular).abs().max().max((fd.linear - an.linear).abs().max());
+                assert!(err < 1e-6, "{} body {b}: spatial acceleration {err:e}", model.name);
+            }
         }
     }
-    let _ = Pose::<f64>::identity();
-    let _ = DMatrix::<f64>::zeros(1, 1);
+}
+
+/// A three-axis joint on one body gives the poses, mass matrix, inverse and forward dynamics
+/// of the same axes carried by two massless links.
+#[test]
+fn axis_chain_equals_massless_links() {
+    let axes = [Vector3::new(0.0, -1.0, 0.0), Vector3::new(1.0, 0.2, 0.0), Vector3::new(0.1, 0.0, 1.0)];
+    let inertia = Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.025));
+    let coord = |k: usize| Coordinate::new(format!("q{k}"), CoordinateKind::Rotational);
+    let placement = Pose::new(motus_core::spatial::rotation_xyz_body(&[0.2, -0.1, 0.3]), Vector3::new(0.0, 0.1, -0.3));
+    let root = |b: &mut ModelBuilder| {
+        b.bodies.push(BodySpec {
+            name: "trunk".into(),
+            parent: "ground".into(),
+            mass: 30.0,
+            com: Vector3::new(0.0, 0.0, 0.2),
+            inertia_com: inertia * 40.0,
+            massless: false,
+            joint: JointSpec { name: "root".into(), kind: JointKind::Free, placement: Pose::identity(), child_placement: Pose::identity(), coordinates: vec![] },
+        });
+    };
+    let mut fused = ModelBuilder::new("fused");
+    root(&mut fused);
+    fused.bodies.push(BodySpec {
+        name: "arm".into(),
+        parent: "trunk".into(),
+        mass: 2.0,
+        com: Vector3::new(0.02, 0.0, -0.15),
+        inertia_com: inertia,
+        massless: false,
+        joint: JointSpec {
+            name: "shoulder".into(),
+            kind: JointKind::Custom(CustomJoint {
+                rotations: (0..3).map(|k| TransformAxis { axis: axes[k], coordinate: Some(k), function: Function::identity() }).collect(),
+                translations: vec![],
+            }),
+            placement,
+            child_placement: Pose::identity(),
+            coordinates: (0..3).map(coord).collect(),
+        },
+    });
+    let mut links = ModelBuilder::new("links");
+    root(&mut links);
+    for k in 0..3 {
+        let last = k == 2;
+        links.bodies.push(BodySpec {
+            name: if last { "arm".into() } else { format!("link{k}") },
+            parent: if k == 0 { "trunk".into() } else { format!("link{}", k - 1) },
+            mass: if last { 2.0 } else { 0.0 },
+            com: if last { Vector3::new(0.02, 0.0, -0.15) } else { Vector3::zeros() },
+            inertia_com: if last { inertia } else { Matrix3::zeros() },
+            massless: !last,
+            joint: JointSpec {
+                name: format!("axis{k}"),
+                kind: JointKind::Revolute { axis: axes[k] },
+                placement: if k == 0 { placement } else { Pose::identity() },
+                child_placement: Pose::identity(),
+                coordinates: vec![coord(k)],
+            },
+        });
+    }
+    let (fused, links) = (fused.compile().unwrap(), links.compile().unwrap());
+    assert!(matches!(fused.joints[1].model, motus_core::JointModel::Axes(_)));
+    assert_eq!((fused.nbodies(), links.nbodies(), &fused.q_names, fused.nv), (2, 4, &links.q_names, links.nv));
+    let (mut df, mut dl) = (Data::<f64>::new(&fused), Data::<f64>::new(&links));
+    let mut rng = Rng(57);
+    let arm = (fused.body_id("arm").unwrap(), links.body_id("arm").unwrap());
+    for _ in 0..10 {
+        let q = random_q(&fused, &mut rng);
+        let v = rng.vec(fused.nv, -2.0, 2.0);
+        let a = rng.vec(fused.nv, -2.0, 2.0);
+        forward_kinematics(&fused, &mut df, &q, &v, &a);
+        forward_kinematics(&links, &mut dl, &q, &v, &a);
+        let (xf, xl) = (df.world_from_body[arm.0], dl.world_from_body[arm.1]);
+        assert!((xf.rotation - xl.rotation).abs().max() < 1e-14 && (xf.translation - xl.translation).abs().max() < 1e-14);
+        let (af, al) = (xf.act_motion(&df.a[arm.0]), xl.act_motion(&dl.a[arm.1]));
+        assert!((af.angular - al.angular).abs().max().max((af.linear - al.linear).abs().max()) < 1e-12, "accelerations");
+        let mf = crba(&fused, &mut df, &q).clone();
+        assert!(max_abs_diff(mf.as_slice(), crba(&links, &mut dl, &q).as_slice()) < 1e-13, "mass matrix");
+        let tf = rnea(&fused, &mut df, &q, &v, &a, None).clone();
+        assert!(max_abs_diff(tf.as_slice(), rnea(&links, &mut dl, &q, &v, &a, None).as_slice()) < 1e-12, "inverse dynamics");
+        let af = aba(&fused, &mut df, &q, &v, tf.as_slice(), None).unwrap().clone();
+        let al = aba(&links, &mut dl, &q, &v, tf.as_slice(), None).unwrap();
+        assert!(max_abs_diff(af.as_slice(), al.as_slice()) < 1e-10 && max_abs_diff(af.as_slice(), &a) < 1e-10, "forward dynamics");
+    }
 }
 
 /// The sparse LTDL factorization: its solves and inverse reproduce M exactly (to rounding).

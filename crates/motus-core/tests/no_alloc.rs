@@ -43,7 +43,7 @@ fn algorithms_do_not_allocate_after_setup() {
         ("generalized_gravity", count(|| generalized_gravity(&model, &mut data, &q).len())),
         ("crba", count(|| crba(&model, &mut data, &q).len())),
         ("aba", count(|| aba(&model, &mut data, &q, &v, &a, None).map(|x| x.len()).ok())),
-        ("body_jacobian", count(|| body_jacobian(&model, &mut data, 20, ReferenceFrame::World).len())),
+        ("body_jacobian", count(|| body_jacobian(&model, &mut data, hand, ReferenceFrame::World).len())),
         ("com_jacobian", count(|| com_jacobian(&model, &mut data).len())),
         ("rnea_derivatives", count(|| deriv.rnea_derivatives(&model, &q, &v, &a))),
         ("aba_derivatives", count(|| deriv.aba_derivatives(&model, &q, &v, &a).ok())),

@@ -15,7 +15,7 @@ use crate::atomic::write_atomic;
 use crate::geometry::MeshRef;
 use crate::IoError;
 use motus_core::spatial::xyz_body_from_rotation;
-use motus_core::{BodyId, Coordinate, CoordinateKind, CustomJoint, FmmSpline, Function, JointModel, Model, NaturalCubicSpline, Pose, TransformAxis};
+use motus_core::{BodyId, Coordinate, CoordinateKind, CustomJoint, FmmSpline, Function, JointKind, JointModel, Model, NaturalCubicSpline, Pose, TransformAxis};
 use motus_muscle::millard::MillardCurves;
 use motus_muscle::{Musculoskeletal, Muscle, MuscleCurves, MuscleKind, PointKind, Quadrant, WrapMethod, WrapShape};
 use nalgebra::{Matrix3, Vector3};
@@ -314,6 +314,13 @@ fn merged_name(names: &[&str], child: &str, taken: &HashSet<String>) -> String {
     }
 }
 
+/// A custom joint as its model file gave it (constant axes kept), its axes made unit as the
+/// compiled joint has them.
+fn as_written(c: &CustomJoint) -> CustomJoint {
+    let unit = |axes: &[TransformAxis]| axes.iter().map(|a| TransformAxis { axis: a.axis / a.axis.norm(), ..a.clone() }).collect();
+    CustomJoint { rotations: unit(&c.rotations), translations: unit(&c.translations) }
+}
+
 fn plan_joints(system: &Musculoskeletal) -> Vec<Planned> {
     let model = &system.model;
     let mut taken: HashSet<String> = model.joints.iter().map(|j| j.name.clone()).collect();
@@ -369,6 +376,10 @@ fn plan_joints(system: &Musculoskeletal) -> Vec<Planned> {
                 JointModel::Revolute { axis: a } => Form::Custom(CustomJoint { rotations: vec![axis(*a)], translations: vec![] }),
                 JointModel::Prismatic { axis: a } => Form::Custom(CustomJoint { rotations: vec![], translations: vec![axis(*a)] }),
                 JointModel::Custom(c) => Form::Custom(c.clone()),
+                JointModel::Axes(chain) => Form::Custom(match &j.kind {
+                    JointKind::Custom(c) => as_written(c),
+                    _ => chain.to_custom(),
+                }),
                 JointModel::Free | JointModel::Spherical => {
                     let angle = |s: &str| Coordinate { range: [-std::f64::consts::PI, std::f64::consts::PI], ..Coordinate::new(format!("{}_{s}", j.name), CoordinateKind::Rotational) };
                     planned.coordinates = vec![angle("rx"), angle("ry"), angle("rz")];

@@ -173,7 +173,7 @@ fn cartesian_targets_in_a_named_frame() {
     assert_eq!(p.steps[0].cartesian[0].target, [expect.x, expect.y, expect.z]);
     let text = "move the wrist to the position 0.1 0.0 -0.2 in ground";
     let e = plan(&m, &t, &parse(text).unwrap(), &q, text).unwrap_err();
-    assert!(e.message.contains("out of reach") && e.message.contains("at most 0.55 m from the joint 'shoulder_flexion_joint'"), "{e}");
+    assert!(e.message.contains("out of reach") && e.message.contains("at most 0.55 m from the joint 'shoulder'"), "{e}");
     let text = "move the wrist to 0 0 0 in the tibia frame";
     assert!(plan(&m, &t, &parse(text).unwrap(), &q, text).unwrap_err().message.contains("no frame 'tibia'"));
 }

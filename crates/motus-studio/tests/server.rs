@@ -88,7 +88,7 @@ async fn an_order_streams_every_channel_at_25_frames_per_second_of_model_time() 
     send(&mut ws, json!({"type": "load", "model": "builtin:arm5"})).await;
     let model = until(&mut ws, "model", &mut seen).await;
     let channels = model["channels"].as_array().expect("channels").len();
-    assert!(channels >= 20 && model["shape"]["bodies"].as_array().expect("bodies").len() == 6, "{model}");
+    assert!(channels >= 20 && model["shape"]["bodies"].as_array().expect("bodies").len() == 3, "{model}");
     send(&mut ws, json!({"type": "say", "text": "flex the elbow to 90 degrees", "speed": 0})).await;
     let plan = until(&mut ws, "plan", &mut seen).await;
     assert!(plan["steps"][0]["plan"][0].as_str().expect("plan").contains("elbow_flexion 0.0° → 90.0°"), "{plan}");
@@ -101,7 +101,7 @@ async fn an_order_streams_every_channel_at_25_frames_per_second_of_model_time() 
     assert!(rate >= 25.0, "{rate} frames per second of model time");
     for f in frames.iter().filter(|f| f["type"] == "frame") {
         assert_eq!(f["values"].as_array().expect("values").len(), channels, "every channel in every frame");
-        assert_eq!(f["pose"]["bodies"].as_array().expect("poses").len(), 6);
+        assert_eq!(f["pose"]["bodies"].as_array().expect("poses").len(), 3);
     }
     let last = frames.iter().rev().find(|f| f["type"] == "frame").expect("a frame");
     let names: Vec<&str> = model["channels"].as_array().expect("channels").iter().map(|c| c["name"].as_str().expect("name")).collect();
