@@ -503,6 +503,46 @@ impl ModelBuilder {
         Self { name: name.into(), gravity: Vector3::new(0.0, 0.0, -9.81), bodies: vec![], markers: vec![] }
     }
 
+    /// Folds each massless link that only joins two revolute joints at one point (no markers,
+    /// one child whose joint starts at the link's origin with no rotation) into its child's
+    /// joint, which becomes one joint of up to three rotations in sequence (an
+    /// [`AxisChain`] once compiled), named as the first. Coordinates keep their names and order.
+    /// Returns how many links were folded.
+    pub fn fold_massless_links(&mut self) -> usize {
+        let mut folded = 0;
+        loop {
+            let Some((at, child)) = (0..self.bodies.len()).find_map(|k| self.foldable(k)) else { return folded };
+            let link = self.bodies.remove(at);
+            let c = &mut self.bodies[if child > at { child - 1 } else { child }];
+            let mut rotations = rotations_of(&link.joint.kind).unwrap_or_default();
+            let shift = rotations.len();
+            rotations.extend(rotations_of(&c.joint.kind).unwrap_or_default().into_iter().map(|a| TransformAxis { coordinate: a.coordinate.map(|i| i + shift), ..a }));
+            let mut coordinates = link.joint.coordinates;
+            coordinates.append(&mut c.joint.coordinates);
+            c.parent = link.parent;
+            c.joint = JointSpec {
+                name: link.joint.name,
+                kind: JointKind::Custom(CustomJoint { rotations, translations: vec![] }),
+                placement: link.joint.placement,
+                child_placement: c.joint.child_placement,
+                coordinates,
+            };
+            folded += 1;
+        }
+    }
+
+    /// `Some((k, child))` when body `k` is a massless link [`fold_massless_links`](Self::fold_massless_links) folds.
+    fn foldable(&self, k: usize) -> Option<(usize, usize)> {
+        let b = &self.bodies[k];
+        let mut children = self.bodies.iter().enumerate().filter(|(_, c)| c.parent == b.name);
+        let (child, c) = children.next()?;
+        let lone = children.next().is_none();
+        let carries = self.markers.iter().any(|(_, body, _)| *body == b.name);
+        let (n_link, n_child) = (rotations_of(&b.joint.kind)?.len(), rotations_of(&c.joint.kind)?.len());
+        (b.massless && lone && !carries && n_link + n_child <= 3 && b.joint.child_placement == Pose::identity() && c.joint.placement == Pose::identity())
+            .then_some((k, child))
+    }
+
     /// Validates the description and builds the model.
     pub fn compile(&self) -> Result<Model, ModelError> {
         check_finite3("model", "gravity", &self.gravity)?;
@@ -731,6 +771,17 @@ impl ModelBuilder {
             return Err(ModelError::Cycle { bodies });
         }
         Ok(order)
+    }
+}
+
+/// The rotation axes of a revolute joint, or of a custom joint made only of identity rotations
+/// of its coordinates in order.
+fn rotations_of(kind: &JointKind) -> Option<Vec<TransformAxis>> {
+    let identity = crate::function::Function::identity();
+    match kind {
+        JointKind::Revolute { axis } => Some(vec![TransformAxis { axis: *axis, coordinate: Some(0), function: identity }]),
+        JointKind::Custom(c) if c.translations.is_empty() && c.rotations.iter().enumerate().all(|(k, a)| a.coordinate == Some(k) && a.function == identity) => Some(c.rotations.clone()),
+        _ => None,
     }
 }
 

@@ -1,7 +1,10 @@
 //! URDF import (through the `urdf-rs` parser). Links become bodies whose frame is the joint
 //! frame; a link's `<inertial>` (centre-of-mass frame and inertia) is expressed in link axes;
-//! the root link is welded to ground. A link without mass becomes a massless virtual body.
-//! Gravity is `(0, 0, −9.81)`.
+//! the root link is welded to ground. A link without mass becomes a massless virtual body,
+//! except a massless link that only joins two revolute joints at one point (how URDF writes a
+//! two- or three-axis joint): it is folded into one multi-axis joint on its child
+//! ([`ModelBuilder::fold_massless_links`]), named as the first joint, the coordinates keeping
+//! the joints' names. Gravity is `(0, 0, −9.81)`.
 //!
 //! URDF `rpy` angles are fixed-axis roll-pitch-yaw: `R = Rz(yaw) Ry(pitch) Rx(roll)`.
 
@@ -122,5 +125,6 @@ pub fn read_str(text: &str, path: &Path) -> Result<Model, IoError> {
             },
         });
     }
+    b.fold_massless_links();
     b.compile().map_err(|source| IoError::Model { path: path.to_path_buf(), line: None, source })
 }

@@ -201,3 +201,68 @@ fn urdf_gravity_and_structure() {
     let j1 = arm7.coordinates().next().unwrap();
     assert_eq!(j1.range, [-2.9, 2.9]);
 }
+
+/// A URDF shoulder written as three revolute joints through two massless links at one point
+/// is read as one three-axis joint: two bodies, not four, the coordinates named by the URDF
+/// joints, and the mass matrix and inverse dynamics of the links as written.
+#[test]
+fn urdf_massless_links_fold_into_one_multi_axis_joint() {
+    let link = |name: &str, inertial: bool| {
+        let i = if inertial { r#"<inertial><origin xyz="0 0 -0.15"/><mass value="2"/><inertia ixx="0.02" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.01"/></inertial>"# } else { "" };
+        format!(r#"<link name="{name}">{i}</link>"#)
+    };
+    let joint = |name: &str, parent: &str, child: &str, xyz: &str, axis: &str| {
+        format!(r#"<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/><origin xyz="{xyz}" rpy="0 0 0"/><axis xyz="{axis}"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>"#)
+    };
+    let text = format!(
+        r#"<robot name="shoulder">{}{}{}{}{}{}{}{}{}</robot>"#,
+        link("trunk", true),
+        link("l1", false),
+        link("l2", false),
+        link("arm", true),
+        link("tool", false),
+        joint("flexion", "trunk", "l1", "0 0.2 0.4", "0 -1 0"),
+        joint("adduction", "l1", "l2", "0 0 0", "1 0 0"),
+        joint("rotation", "l2", "arm", "0 0 0", "0 0 1"),
+        joint("wrist", "arm", "tool", "0 0 -0.3", "0 1 0"),
+    );
+    let model = urdf::read_str(&text, Path::new("shoulder.urdf")).unwrap();
+    assert_eq!((model.nbodies(), &model.q_names[..3]), (3, &["flexion".to_string(), "adduction".into(), "rotation".into()][..]));
+    assert!(matches!(model.joints[model.body_id("arm").unwrap()].model, motus_core::JointModel::Axes(_)));
+    assert!(model.body_id("tool").is_some(), "a massless end link carries no joint to fold into");
+    // The same links compiled unfolded.
+    let mut as_written = motus_core::ModelBuilder::new("links");
+    let spec = model.to_builder().bodies.into_iter().find(|b| b.name == "arm").unwrap();
+    for (name, parent, mass, axis, at) in [("l1", "trunk", 0.0, -nalgebra::Vector3::y(), nalgebra::Vector3::new(0.0, 0.2, 0.4)), ("l2", "l1", 0.0, nalgebra::Vector3::x(), nalgebra::Vector3::zeros()), ("arm", "l2", 2.0, nalgebra::Vector3::z(), nalgebra::Vector3::zeros())] {
+        as_written.bodies.push(motus_core::BodySpec {
+            name: name.into(),
+            parent: parent.into(),
+            mass,
+            com: if mass > 0.0 { spec.com } else { nalgebra::Vector3::zeros() },
+            inertia_com: if mass > 0.0 { spec.inertia_com } else { nalgebra::Matrix3::zeros() },
+            massless: mass == 0.0,
+            joint: motus_core::JointSpec {
+                name: format!("{name}_joint"),
+                kind: motus_core::JointKind::Revolute { axis },
+                placement: motus_core::Pose::new(nalgebra::Matrix3::identity(), at),
+                child_placement: motus_core::Pose::identity(),
+                coordinates: vec![motus_core::Coordinate::new(format!("{name}_q"), motus_core::CoordinateKind::Rotational)],
+            },
+        });
+    }
+    let trunk = model.to_builder().bodies.into_iter().find(|b| b.name == "trunk").unwrap();
+    let tool = model.to_builder().bodies.into_iter().find(|b| b.name == "tool").unwrap();
+    as_written.bodies.insert(0, trunk);
+    as_written.bodies.push(tool);
+    let links = as_written.compile().unwrap();
+    assert_eq!((links.nbodies(), links.nv), (5, model.nv));
+    let (mut a, mut b) = (motus_core::Data::<f64>::new(&model), motus_core::Data::<f64>::new(&links));
+    let q = [0.4, -0.7, 1.1, 0.3];
+    let v = [0.5, -1.0, 0.8, 2.0];
+    let acc = [1.0, 0.2, -0.6, 0.1];
+    let m = motus_core::crba(&model, &mut a, &q).clone();
+    let err = (m - motus_core::crba(&links, &mut b, &q)).abs().max();
+    let tau = motus_core::rnea(&model, &mut a, &q, &v, &acc, None).clone();
+    let tau_err = (tau - motus_core::rnea(&links, &mut b, &q, &v, &acc, None)).abs().max();
+    assert!(err < 1e-14 && tau_err < 1e-13, "mass matrix {err:e}, inverse dynamics {tau_err:e}");
+}
