@@ -137,7 +137,7 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
             vec![Array::new("mass_matrix", nv * nv, "M(q) row-major")],
             &sample(model, 0),
             Reads::Refuse,
-            |x| crba_body_frame(tree, x),
+            |x| crate::body_frame::crba(tree, x),
         ),
         Function::Aba => trace(
             "aba",
@@ -147,11 +147,7 @@ pub fn program(system: &Musculoskeletal, function: Function) -> Result<Program, 
             &sample(model, 2 * nv),
             Reads::Pivots,
             |x| {
-                let mut data = Data::<Sym>::new(tree);
-                match aba(tree, &mut data, &x[..nq], &x[nq..nq + nv], &x[nq + nv..], None) {
-                    Ok(a) => a.iter().copied().collect(),
-                    Err(_) => vec![Sym::constant(f64::NAN); nv],
-                }
+                crate::body_frame::aba(tree, &x[..nq], &x[nq..nq + nv], &x[nq + nv..]).unwrap_or_else(|| vec![Sym::constant(f64::NAN); nv])
             },
         ),
         Function::RneaDerivatives => trace(
@@ -257,71 +253,6 @@ fn tangent_map(model: &Model, q: &[Sym]) -> Vec<Vec<(usize, Sym)>> {
 /// The muscles' names, comma-separated.
 fn names(system: &Musculoskeletal, muscles: &[usize]) -> String {
     muscles.iter().map(|&m| system.muscles[m].name.as_str()).collect::<Vec<_>>().join(", ")
-}
-
-/// The joint-space inertia matrix (row-major) by the composite rigid-body algorithm in body
-/// frames (Featherstone 2008, table 6.2): composite inertias carried to each parent, then each
-/// `Iᶜ S` carried up the path to the root. motus-core computes it in the world frame, which
-/// needs no transform along the path; here the constant body inertias, axes and placements
-/// fold into the traced program, which makes it shorter.
-fn crba_body_frame<T: motus_core::Real>(model: &Model, q: &[T]) -> Vec<T> {
-    use motus_core::spatial::Inertia;
-    let mut data = Data::<T>::new(model);
-    forward_kinematics_position(model, &mut data, q);
-    let (n, nv) = (model.nbodies(), model.nv);
-    let mut composite: Vec<Inertia<T>> = model.bodies.iter().map(|b| if b.massless { Inertia::zero() } else { Inertia::cast_from(&b.inertia) }).collect();
-    let mut m = vec![T::zero(); nv * nv];
-    for i in (0..n).rev() {
-        let j = &model.joints[i];
-        for k in j.idx_v..j.idx_v + j.nv {
-            let mut f = composite[i].mul_motion(&data.s[k]);
-            let mut body = i;
-            loop {
-                let jb = &model.joints[body];
-                for r in jb.idx_v..jb.idx_v + jb.nv {
-                    if r <= k || body != i {
-                        let e = data.s[r].dot(&f);
-                        m[r * nv + k] = e;
-                        m[k * nv + r] = e;
-                    }
-                }
-                match model.bodies[body].parent {
-                    Some(p) => {
-                        f = data.parent_from_body[body].act_force(&f);
-                        body = p;
-                    }
-                    None => break,
-                }
-            }
-        }
-        if let Some(p) = model.bodies[i].parent {
-            let c = transformed_symmetric(&composite[i], &data.parent_from_body[i]);
-            composite[p] += c;
-        }
-    }
-    m
-}
-
-/// `Inertia::transformed` computing each symmetric entry once: with `h = R c m` and the
-/// parallel-axis identity `[a]×[b]× = b aᵀ − (a·b) 1`, the rotational part is
-/// `R I Rᵀ − (p hᵀ + h pᵀ − 2 (h·p) 1) − m (p pᵀ − (p·p) 1)`.
-fn transformed_symmetric<T: motus_core::Real>(inertia: &motus_core::spatial::Inertia<T>, pose: &motus_core::spatial::Pose<T>) -> motus_core::spatial::Inertia<T> {
-    let (r, p, m) = (&pose.rotation, &pose.translation, inertia.mass);
-    let h = r * inertia.first_moment;
-    let ri = r * inertia.rotational;
-    let (hp, pp) = (h.dot(p), p.dot(p));
-    let mut rot = nalgebra::Matrix3::zeros();
-    for a in 0..3 {
-        for b in a..3 {
-            let mut e = ri[(a, 0)] * r[(b, 0)] + ri[(a, 1)] * r[(b, 1)] + ri[(a, 2)] * r[(b, 2)] - (p[a] * h[b] + h[a] * p[b]) - m * p[a] * p[b];
-            if a == b {
-                e += T::c(2.0) * hp + m * pp;
-            }
-            rot[(a, b)] = e;
-            rot[(b, a)] = e;
-        }
-    }
-    motus_core::spatial::Inertia { mass: m, first_moment: h + p * m, rotational: rot }
 }
 
 /// The lengths of `muscles` at `q`, with a free root joint (if any) held at the identity:

@@ -8,6 +8,7 @@
 //! functions compute what the generic ones compute, in the same order of operations up to
 //! the folded terms.
 
+mod body_frame;
 pub mod emit;
 pub mod functions;
 pub mod generate;

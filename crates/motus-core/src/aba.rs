@@ -22,6 +22,15 @@ pub enum DynamicsError {
 
 /// Forward dynamics. `f_ext`: one wrench per body, body frame, about the body origin.
 /// Result in `data.ddq`.
+///
+/// The recursion runs in the world frame (as Pinocchio's does): each body's inertia is
+/// turned into the world frame once, so articulated inertias are summed without a transform
+/// per joint. With world-frame columns `S`, twists `vᵢ = v_λ + X vⱼ` and biases
+/// `cᵢ = X c_J + vᵢ × X vⱼ` (X = world_from_body), the passes are Featherstone's:
+/// `U = Iᴬ S`, `D = Sᵀ U`, `u = τ − Sᵀ pᴬ`, `Iᴬ_λ += Iᴬ − U D⁻¹ Uᵀ`,
+/// `pᴬ_λ += pᴬ + Iᵃ c + U D⁻¹ u`, then `q̈ = D⁻¹ (u − Uᵀ (a_λ + c))`, `a = a_λ + c + S q̈`.
+/// Afterwards `data.world_from_body`, `data.s_world`, and the world-frame twists and
+/// accelerations `data.v_world`, `data.a_world` hold the state's kinematics.
 pub fn aba<'d, T: Real>(
     model: &Model,
     data: &'d mut Data<T>,
@@ -36,38 +45,46 @@ pub fn aba<'d, T: Real>(
     let n = model.nbodies();
     for i in 0..n {
         joint_step(model, data, i, q, v);
-        let x = data.parent_from_body[i];
-        let vp = match model.bodies[i].parent {
-            Some(p) => data.v[p],
-            None => Motion::zero(),
+        let j = &model.joints[i];
+        let (x, vp) = match model.bodies[i].parent {
+            Some(p) => (data.world_from_body[p].compose(&data.parent_from_body[i]), data.v_world[p]),
+            None => (data.parent_from_body[i], Motion::zero()),
         };
-        let vi = x.inv_act_motion(&vp) + data.v_joint[i];
-        data.c_joint[i] = data.c_joint[i] + vi.cross_motion(&data.v_joint[i]);
-        let mut pa = if model.bodies[i].massless {
+        data.world_from_body[i] = x;
+        for k in j.idx_v..j.idx_v + j.nv {
+            data.s_world[k] = x.act_motion(&data.s[k]);
+        }
+        let vj = x.act_motion(&data.v_joint[i]);
+        let vi = vp + vj;
+        data.c_joint[i] = x.act_motion(&data.c_joint[i]) + vi.cross_motion(&vj);
+        let b = &model.bodies[i];
+        let mut pa = if b.massless {
             data.ia[i] = ArticulatedInertia::zero();
             Force::zero()
         } else {
-            let inertia = Inertia::<T>::cast_from(&model.bodies[i].inertia);
+            let inertia = Inertia::from_com_transformed(b.mass, &b.com, &b.inertia_com, &x);
             data.ia[i] = ArticulatedInertia::from_inertia(&inertia);
             vi.cross_force(&inertia.mul_motion(&vi))
         };
         if let Some(fe) = f_ext {
-            pa -= fe[i];
+            pa -= x.act_force(&fe[i]);
         }
         data.pa[i] = pa;
-        data.v[i] = vi;
+        data.v_world[i] = vi;
     }
     for i in (0..n).rev() {
         let j = &model.joints[i];
         let (iv, nvj) = (j.idx_v, j.nv);
         for k in 0..nvj {
-            data.u_cols[iv + k] = data.ia[i].mul_motion(&data.s[iv + k]);
-            data.u[iv + k] = tau[iv + k] - data.s[iv + k].dot(&data.pa[i]);
+            data.u_cols[iv + k] = data.ia[i].mul_motion(&data.s_world[iv + k]);
+            data.u[iv + k] = tau[iv + k] - data.s_world[iv + k].dot(&data.pa[i]);
         }
         let mut d = [T::zero(); 36];
         for r in 0..nvj {
-            for c in 0..nvj {
-                d[r * 6 + c] = data.s[iv + r].dot(&data.u_cols[iv + c]);
+            for c in r..nvj {
+                let dot = data.s_world[iv + r].dot(&data.u_cols[iv + c]);
+                d[r * 6 + c] = dot;
+                d[c * 6 + r] = dot;
             }
         }
         if !invert_spd_small(&mut d, nvj) {
@@ -88,11 +105,8 @@ pub fn aba<'d, T: Real>(
                 pa += data.u_cols[iv + r].scale(du);
             }
             pa += ia.mul_motion(&data.c_joint[i]);
-            let x = data.parent_from_body[i];
-            let ia_p = ia.transformed(&x);
-            data.ia[p] += ia_p;
-            let pa_p = x.act_force(&pa);
-            data.pa[p] += pa_p;
+            data.ia[p] += ia;
+            data.pa[p] += pa;
         }
     }
     let a0 = Motion::new(nalgebra::Vector3::zeros(), -cast3::<T>(&model.gravity));
@@ -100,10 +114,10 @@ pub fn aba<'d, T: Real>(
         let j = &model.joints[i];
         let (iv, nvj) = (j.idx_v, j.nv);
         let ap = match model.bodies[i].parent {
-            Some(p) => data.a[p],
+            Some(p) => data.a_world[p],
             None => a0,
         };
-        let mut ai = data.parent_from_body[i].inv_act_motion(&ap) + data.c_joint[i];
+        let mut ai = ap + data.c_joint[i];
         let mut rhs = [T::zero(); 6];
         for k in 0..nvj {
             rhs[k] = data.u[iv + k] - ai.dot(&data.u_cols[iv + k]);
@@ -117,9 +131,9 @@ pub fn aba<'d, T: Real>(
             data.ddq[iv + r] = qdd;
         }
         for k in 0..nvj {
-            ai.add_scaled(&data.s[iv + k], data.ddq[iv + k]);
+            ai.add_scaled(&data.s_world[iv + k], data.ddq[iv + k]);
         }
-        data.a[i] = ai;
+        data.a_world[i] = ai;
     }
     Ok(&data.ddq)
 }

@@ -20,14 +20,21 @@ pub struct Data<T: Real> {
     pub s: Vec<Motion<T>>,
     /// Joint velocity `S q̇` in the body frame, len nbodies.
     pub v_joint: Vec<Motion<T>>,
-    /// Joint bias `Ṡ q̇` in the body frame, len nbodies (ABA stores `c_J + v × v_J` here).
+    /// Joint bias `Ṡ q̇` in the body frame, len nbodies (ABA stores the world-frame
+    /// `X c_J + v × X v_J` here).
     pub c_joint: Vec<Motion<T>>,
-    /// Body spatial velocities in the body frame, len nbodies; written by forward kinematics,
-    /// RNEA and ABA.
+    /// Body spatial velocities in the body frame, len nbodies; written by forward kinematics
+    /// and RNEA.
     pub v: Vec<Motion<T>>,
     /// Body spatial accelerations in the body frame, without gravity, len nbodies; written by
-    /// forward kinematics and ABA.
+    /// forward kinematics.
     pub a: Vec<Motion<T>>,
+    /// Body spatial velocities in the world frame (at the world origin), len nbodies; written
+    /// by ABA.
+    pub v_world: Vec<Motion<T>>,
+    /// Body spatial accelerations in the world frame including the gravity field (`a − g`),
+    /// len nbodies; written by ABA.
+    pub a_world: Vec<Motion<T>>,
     /// Body accelerations including the gravity field (`a − g`), len nbodies; written by RNEA.
     pub a_gf: Vec<Motion<T>>,
     /// Body forces in the body frame, len nbodies; written by RNEA (net joint wrench
@@ -49,15 +56,15 @@ pub struct Data<T: Real> {
     /// Composite rigid-body inertias in the world frame, len nbodies; written by CRBA.
     pub composite: Vec<Inertia<T>>,
     /// Motion subspace columns in the world frame (at the world origin), len nv; written by
-    /// CRBA and the analytic derivatives.
+    /// CRBA, ABA and the analytic derivatives.
     pub s_world: Vec<Motion<T>>,
     /// `Iᶜ S` per degree of freedom in the world frame, len nv; written by CRBA.
     pub f_crb: Vec<Force<T>>,
-    /// Articulated-body inertias, len nbodies; written by ABA.
+    /// Articulated-body inertias in the world frame, len nbodies; written by ABA.
     pub ia: Vec<ArticulatedInertia<T>>,
-    /// Articulated bias forces, len nbodies; written by ABA.
+    /// Articulated bias forces in the world frame, len nbodies; written by ABA.
     pub pa: Vec<Force<T>>,
-    /// `U = Iᴬ S` columns, len nv; written by ABA.
+    /// `U = Iᴬ S` columns in the world frame, len nv; written by ABA.
     pub u_cols: Vec<Force<T>>,
     /// `u = τ − Sᵀ pᴬ`, len nv; written by ABA.
     pub u: Vec<T>,
@@ -99,6 +106,8 @@ impl<T: Real> Data<T> {
             c_joint: vec![Motion::zero(); nb],
             v: vec![Motion::zero(); nb],
             a: vec![Motion::zero(); nb],
+            v_world: vec![Motion::zero(); nb],
+            a_world: vec![Motion::zero(); nb],
             a_gf: vec![Motion::zero(); nb],
             f: vec![Force::zero(); nb],
             tau: DVector::zeros(nv),
@@ -132,7 +141,7 @@ impl<T: Real> Data<T> {
         let nv = self.tau.len();
         let nm = self.marker_position.len();
         nb * (3 * size_of::<Pose<T>>()
-            + 6 * size_of::<Motion<T>>()
+            + 8 * size_of::<Motion<T>>()
             + 2 * size_of::<Force<T>>()
             + size_of::<Inertia<T>>()
             + size_of::<ArticulatedInertia<T>>()
