@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """Times Motus and Pinocchio (C++, header-only, -O3 -march=native) on the same model and the
-same states in one run and prints the per-call ratios.
+same states in one run and prints the per-call ratios. Pinocchio gets the model as its URDF
+parser would build it: one revolute joint per axis (JointModelRX/RY/RZ where the axis is a
+positive coordinate axis), massless bodies between the axes of a multi-axis joint.
 
 Needs: pip install pin numpy; apt-get install libeigen3-dev g++.
 Run from the repository root:  python3 tools/bench/compare_pinocchio.py [MODEL.toml] [--reps N]
@@ -35,6 +37,8 @@ def model_text(model):
             t, axis = "F", [0, 0, 0]
         elif "Spherical" in sc:
             t, axis = "S", [0, 0, 0]
+        elif sc in ("JointModelRX", "JointModelRY", "JointModelRZ"):
+            t, axis = sc[-1], [0, 0, 0]
         elif "Prismatic" in sc:
             t, axis = "P", j.extract().axis
         else:

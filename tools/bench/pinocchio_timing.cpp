@@ -1,7 +1,7 @@
 // Times Pinocchio (header-only, -O3 -march=native) on a model and states written by
 // compare_pinocchio.py. Input text format, one record per line:
 //   G gx gy gz
-//   J parent type ax ay az  r00 r01 r02 r10 r11 r12 r20 r21 r22  px py pz    (type: R revolute, F free, S spherical, P prismatic)
+//   J parent type ax ay az  r00 r01 r02 r10 r11 r12 r20 r21 r22  px py pz    (type: R revolute, X/Y/Z revolute about +x/+y/+z, F free, S spherical, P prismatic)
 //   B joint mass cx cy cz  ixx ixy ixz iyy iyz izz  r00..r22 px py pz       (body appended to joint at placement)
 //   X q... | v... | a... | tau...                                           (one state, Pinocchio conventions)
 // Prints JSON: mean nanoseconds per call.
@@ -54,6 +54,9 @@ int main(int argc, char **argv) {
       SE3 placement = read_se3(in);
       std::string name = "j" + std::to_string(model.njoints);
       if (type == 'R') model.addJoint(parent, JointModelRevoluteUnaligned(axis), placement, name);
+      else if (type == 'X') model.addJoint(parent, JointModelRX(), placement, name);
+      else if (type == 'Y') model.addJoint(parent, JointModelRY(), placement, name);
+      else if (type == 'Z') model.addJoint(parent, JointModelRZ(), placement, name);
       else if (type == 'P') model.addJoint(parent, JointModelPrismaticUnaligned(axis), placement, name);
       else if (type == 'S') model.addJoint(parent, JointModelSpherical(), placement, name);
       else if (type == 'F') model.addJoint(parent, JointModelFreeFlyer(), placement, name);

@@ -6,6 +6,7 @@
 
 use crate::data::Data;
 use crate::kinematics::forward_kinematics_position;
+use crate::joint::JointModel;
 use crate::model::Model;
 use crate::scalar::Real;
 use crate::spatial::Inertia;
@@ -42,14 +43,35 @@ pub(crate) fn crba_at_poses<'d, T: Real>(model: &Model, data: &'d mut Data<T>) -
             data.composite[p] += c;
         }
     }
-    for r in 0..model.nv {
+    let mut r = 0;
+    while r < model.nv {
+        let i = model.dof_body[r];
+        let j = &model.joints[i];
+        let end = model.subtree_v_end[i];
+        if j.child_is_identity && matches!(j.model, JointModel::Free | JointModel::Spherical) && r == j.idx_v {
+            // The columns are the body's unit twists, so the joint's rows of M are the body-frame
+            // components of each `Iᶜ s_k`: one force transform instead of a dot product per row.
+            let x = data.world_from_body[i];
+            for k in r..end {
+                let f = x.inv_act_force(&data.f_crb[k]);
+                let components = [f.angular.x, f.angular.y, f.angular.z, f.linear.x, f.linear.y, f.linear.z];
+                for (c, &m) in components.iter().take(j.nv).enumerate() {
+                    if k >= r + c {
+                        data.mass_matrix[(k, r + c)] = m;
+                        data.mass_matrix[(r + c, k)] = m;
+                    }
+                }
+            }
+            r += j.nv;
+            continue;
+        }
         let s = data.s_world[r];
-        let end = model.subtree_v_end[model.dof_body[r]];
         for k in r..end {
             let m = s.dot(&data.f_crb[k]);
             data.mass_matrix[(k, r)] = m;
             data.mass_matrix[(r, k)] = m;
         }
+        r += 1;
     }
     &data.mass_matrix
 }

@@ -101,7 +101,13 @@ fn skeleton_summary(model: &Model) -> String {
     for (b, j) in model.bodies.iter().zip(&model.joints) {
         let parent = b.parent.map_or("ground", |p| model.bodies[p].name.as_str());
         let mass = if b.massless { "massless".to_string() } else { format!("{:.4} kg", b.mass) };
-        let _ = writeln!(s, "  {:<22} {:<10} com [{:.4}, {:.4}, {:.4}]  joint {} ({}) to {}", b.name, mass, b.com.x, b.com.y, b.com.z, j.name, j.kind.type_name(), parent);
+        let kind = match &j.model {
+            motus_core::JointModel::Axes(chain) if !matches!(j.kind, motus_core::JointKind::Universal { .. } | motus_core::JointKind::Planar) => {
+                format!("{}, {} axes on one body", j.kind.type_name(), chain.axes.len())
+            }
+            _ => j.kind.type_name().to_string(),
+        };
+        let _ = writeln!(s, "  {:<22} {:<10} com [{:.4}, {:.4}, {:.4}]  joint {} ({kind}) to {}", b.name, mass, b.com.x, b.com.y, b.com.z, j.name, parent);
     }
     let _ = writeln!(s, "\ncoordinates (q names; v in matrix order: {}):", model.v_names.join(", "));
     for j in &model.joints {
