@@ -320,21 +320,20 @@ impl DynamicsDerivatives {
         self.ddq = ddq;
         let w = 2 * nv;
         let rows = &mut self.rows;
-        for r in 0..nv {
-            let row = &mut rows[r * w..(r + 1) * w];
-            for c in 0..nv {
-                row[c] = -self.dtau_dq[(r, c)];
-                row[nv + c] = -self.dtau_dv[(r, c)];
+        for (c, (dq, dv)) in self.dtau_dq.as_slice().chunks_exact(nv).zip(self.dtau_dv.as_slice().chunks_exact(nv)).enumerate() {
+            for (r, (x, y)) in dq.iter().zip(dv).enumerate() {
+                rows[r * w + c] = -x;
+                rows[r * w + nv + c] = -y;
             }
         }
         ltdl_solve_rows_in_place(&self.factor, &model.dof_parent, rows, w);
         ltdl_inverse_rows(&self.factor, &model.dof_parent, &self.dof_subtree_end, &mut self.inverse);
-        for r in 0..nv {
-            let row = &rows[r * w..(r + 1) * w];
+        let (dq, dv, dt) = (self.dddq_dq.as_mut_slice(), self.dddq_dv.as_mut_slice(), self.dddq_dtau.as_mut_slice());
+        for (r, (row, inverse)) in rows.chunks_exact(w).zip(self.inverse.chunks_exact(nv)).enumerate() {
             for c in 0..nv {
-                self.dddq_dq[(r, c)] = row[c];
-                self.dddq_dv[(r, c)] = row[nv + c];
-                self.dddq_dtau[(r, c)] = self.inverse[r * nv + c];
+                dq[c * nv + r] = row[c];
+                dv[c * nv + r] = row[nv + c];
+                dt[c * nv + r] = inverse[c];
             }
         }
         Ok(())

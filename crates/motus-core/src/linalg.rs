@@ -4,17 +4,52 @@ use crate::scalar::Real;
 use nalgebra::DMatrix;
 
 /// Inverts in place the symmetric positive-definite `n × n` matrix stored row-major in the
-/// top-left corner of a 6 × 6 block. Returns `false` when a pivot is not positive.
+/// top-left corner of a 6 × 6 block. Returns `false` when a pivot is not positive. Up to 3 × 3
+/// the inverse is the adjugate over the determinant, positive definiteness checked on the
+/// leading principal minors (Sylvester's criterion); above, by Cholesky factors.
 pub fn invert_spd_small<T: Real>(d: &mut [T; 36], n: usize) -> bool {
-    if n == 0 {
-        return true;
-    }
-    if n == 1 {
-        if d[0].value() <= 0.0 || !d[0].value().is_finite() {
-            return false;
+    let positive = |x: T| x.value() > 0.0 && x.value().is_finite();
+    match n {
+        0 => return true,
+        1 => {
+            if !positive(d[0]) {
+                return false;
+            }
+            d[0] = T::one() / d[0];
+            return true;
         }
-        d[0] = T::one() / d[0];
-        return true;
+        2 => {
+            let (a, b, c) = (d[0], d[1], d[7]);
+            let det = a * c - b * b;
+            if !positive(a) || !positive(det) {
+                return false;
+            }
+            let r = T::one() / det;
+            d[0] = c * r;
+            d[1] = -b * r;
+            d[6] = -b * r;
+            d[7] = a * r;
+            return true;
+        }
+        3 => {
+            let (a, b, c, e, f, i) = (d[0], d[1], d[2], d[7], d[8], d[14]);
+            let (ca, cb, cc) = (e * i - f * f, c * f - b * i, b * f - c * e);
+            let minor = a * e - b * b;
+            let det = a * ca + b * cb + c * cc;
+            if !positive(a) || !positive(minor) || !positive(det) {
+                return false;
+            }
+            let r = T::one() / det;
+            let (ce, cf) = (a * i - c * c, b * c - a * f);
+            for (k, x) in [(0, ca), (1, cb), (2, cc), (7, ce), (8, cf), (14, minor)] {
+                d[k] = x * r;
+            }
+            d[6] = d[1];
+            d[12] = d[2];
+            d[13] = d[8];
+            return true;
+        }
+        _ => {}
     }
     let mut l = [T::zero(); 36];
     for j in 0..n {

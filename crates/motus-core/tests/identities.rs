@@ -371,3 +371,38 @@ fn ltdl_solves_and_inverse_match_the_mass_matrix() {
         assert!((&block - &inv).abs().max() < 1e-10, "{}: block solve differs from the inverse", model.name);
     }
 }
+
+/// The small SPD inverse used by ABA, closed form up to 3 × 3 and Cholesky above: `D D⁻¹ = 1`
+/// on random SPD matrices of every size, and indefinite matrices refused, also when every
+/// diagonal entry is positive.
+#[test]
+fn small_spd_inverse_inverts_and_refuses_indefinite_matrices() {
+    let mut rng = Rng(71);
+    for n in 1..=6 {
+        for _ in 0..20 {
+            let a = DMatrix::from_fn(n, n, |_, _| rng.uniform(-1.0, 1.0));
+            let spd = &a * a.transpose() + DMatrix::identity(n, n) * 0.1;
+            let mut d = [0.0; 36];
+            for r in 0..n {
+                for c in 0..n {
+                    d[r * 6 + c] = spd[(r, c)];
+                }
+            }
+            assert!(motus_core::linalg::invert_spd_small(&mut d, n), "n = {n}");
+            let inv = DMatrix::from_fn(n, n, |r, c| d[r * 6 + c]);
+            let err = (&spd * inv - DMatrix::<f64>::identity(n, n)).abs().max();
+            assert!(err < 1e-10, "n = {n}: D D⁻¹ − 1 = {err:e}");
+        }
+        let mut indefinite = [0.0; 36];
+        for k in 0..n {
+            indefinite[k * 6 + k] = 1.0;
+        }
+        if n >= 2 {
+            indefinite[n - 1] = 2.0;
+            indefinite[(n - 1) * 6] = 2.0;
+        } else {
+            indefinite[0] = -1.0;
+        }
+        assert!(!motus_core::linalg::invert_spd_small(&mut indefinite, n), "n = {n}: indefinite accepted");
+    }
+}
