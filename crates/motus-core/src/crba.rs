@@ -43,35 +43,30 @@ pub(crate) fn crba_at_poses<'d, T: Real>(model: &Model, data: &'d mut Data<T>) -
             data.composite[p] += c;
         }
     }
-    let mut r = 0;
-    while r < model.nv {
-        let i = model.dof_body[r];
-        let j = &model.joints[i];
+    for (i, j) in model.joints.iter().enumerate() {
         let end = model.subtree_v_end[i];
-        if j.child_is_identity && matches!(j.model, JointModel::Free | JointModel::Spherical) && r == j.idx_v {
+        if j.child_is_identity && matches!(j.model, JointModel::Free | JointModel::Spherical) {
             // The columns are the body's unit twists, so the joint's rows of M are the body-frame
             // components of each `Iᶜ s_k`: one force transform instead of a dot product per row.
             let x = data.world_from_body[i];
-            for k in r..end {
+            for k in j.idx_v..end {
                 let f = x.inv_act_force(&data.f_crb[k]);
                 let components = [f.angular.x, f.angular.y, f.angular.z, f.linear.x, f.linear.y, f.linear.z];
-                for (c, &m) in components.iter().take(j.nv).enumerate() {
-                    if k >= r + c {
-                        data.mass_matrix[(k, r + c)] = m;
-                        data.mass_matrix[(r + c, k)] = m;
-                    }
+                for (c, &m) in components.iter().enumerate().take(j.nv).filter(|&(c, _)| j.idx_v + c <= k) {
+                    data.mass_matrix[(k, j.idx_v + c)] = m;
+                    data.mass_matrix[(j.idx_v + c, k)] = m;
                 }
             }
-            r += j.nv;
             continue;
         }
-        let s = data.s_world[r];
-        for k in r..end {
-            let m = s.dot(&data.f_crb[k]);
-            data.mass_matrix[(k, r)] = m;
-            data.mass_matrix[(r, k)] = m;
+        for r in j.idx_v..j.idx_v + j.nv {
+            let s = data.s_world[r];
+            for k in r..end {
+                let m = s.dot(&data.f_crb[k]);
+                data.mass_matrix[(k, r)] = m;
+                data.mass_matrix[(r, k)] = m;
+            }
         }
-        r += 1;
     }
     &data.mass_matrix
 }

@@ -370,7 +370,17 @@ impl AxisChain {
         for (k, a) in self.axes.iter().enumerate().rev() {
             Self::step_back(&mut child_from_k, k + 1 == self.axes.len(), a, q[a.coordinate]);
         }
-        child_from_k.inverse()
+        self.parent_from_child(&child_from_k)
+    }
+
+    /// `parent_from_child` from `ᶜX₀`; a chain of rotations only leaves the origin in place.
+    #[inline(always)]
+    fn parent_from_child<T: Real>(&self, child_from_0: &Pose<T>) -> Pose<T> {
+        if self.axes[0].motion == AxisMotion::Rotation {
+            Pose::new(child_from_0.rotation.transpose(), Vector3::zeros())
+        } else {
+            child_from_0.inverse()
+        }
     }
 
     /// The joint transform with the columns (written to `s` by coordinate) and, `With`
@@ -394,12 +404,7 @@ impl AxisChain {
             }
             Self::step_back(&mut child_from_k, first, a, q[a.coordinate]);
         }
-        let pose = if self.axes[0].motion == AxisMotion::Rotation {
-            Pose::new(child_from_k.rotation.transpose(), Vector3::zeros())
-        } else {
-            child_from_k.inverse()
-        };
-        (pose, after, bias)
+        (self.parent_from_child(&child_from_k), after, bias)
     }
 
     /// The chain of a custom joint whose axes are all driven by the identity of distinct

@@ -511,12 +511,11 @@ impl ModelBuilder {
     pub fn fold_massless_links(&mut self) -> usize {
         let mut folded = 0;
         loop {
-            let Some((at, child)) = (0..self.bodies.len()).find_map(|k| self.foldable(k)) else { return folded };
+            let Some((at, child, mut rotations, after)) = (0..self.bodies.len()).find_map(|k| self.foldable(k)) else { return folded };
             let link = self.bodies.remove(at);
             let c = &mut self.bodies[if child > at { child - 1 } else { child }];
-            let mut rotations = rotations_of(&link.joint.kind).unwrap_or_default();
             let shift = rotations.len();
-            rotations.extend(rotations_of(&c.joint.kind).unwrap_or_default().into_iter().map(|a| TransformAxis { coordinate: a.coordinate.map(|i| i + shift), ..a }));
+            rotations.extend(after.into_iter().map(|a| TransformAxis { coordinate: a.coordinate.map(|i| i + shift), ..a }));
             let mut coordinates = link.joint.coordinates;
             coordinates.append(&mut c.joint.coordinates);
             c.parent = link.parent;
@@ -531,16 +530,20 @@ impl ModelBuilder {
         }
     }
 
-    /// `Some((k, child))` when body `k` is a massless link [`fold_massless_links`](Self::fold_massless_links) folds.
-    fn foldable(&self, k: usize) -> Option<(usize, usize)> {
+    /// When body `k` is a massless link [`fold_massless_links`](Self::fold_massless_links)
+    /// folds: its index, its child's, and the rotations of the two joints.
+    fn foldable(&self, k: usize) -> Option<(usize, usize, Vec<TransformAxis>, Vec<TransformAxis>)> {
         let b = &self.bodies[k];
+        if !b.massless || b.joint.child_placement != Pose::identity() || self.markers.iter().any(|(_, body, _)| *body == b.name) {
+            return None;
+        }
         let mut children = self.bodies.iter().enumerate().filter(|(_, c)| c.parent == b.name);
         let (child, c) = children.next()?;
-        let lone = children.next().is_none();
-        let carries = self.markers.iter().any(|(_, body, _)| *body == b.name);
-        let (n_link, n_child) = (rotations_of(&b.joint.kind)?.len(), rotations_of(&c.joint.kind)?.len());
-        (b.massless && lone && !carries && n_link + n_child <= 3 && b.joint.child_placement == Pose::identity() && c.joint.placement == Pose::identity())
-            .then_some((k, child))
+        if children.next().is_some() || c.joint.placement != Pose::identity() {
+            return None;
+        }
+        let (link, after) = (rotations_of(&b.joint.kind)?, rotations_of(&c.joint.kind)?);
+        (link.len() + after.len() <= 3).then_some((k, child, link, after))
     }
 
     /// Validates the description and builds the model.
